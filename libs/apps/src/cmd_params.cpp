@@ -1,0 +1,48 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// coopmap params: print the default INI, or the effective INI of a --config file.
+#include <coopmap/core/atomic_file.h>
+
+#include <iostream>
+
+#include "commands.h"
+
+namespace coopmap::apps {
+
+AllParams ConfigArg::load() const {
+    AllParams p;
+    if (!arg.getValue().empty()) p.loadFromFile(arg.getValue());
+    return p;
+}
+
+int cmdParams(int argc, char** argv) {
+    TCLAP::CmdLine cmd(
+        "Print coopmap's parameters as INI. With --dump, the defaults (this is how "
+        "share/coopmap/default.ini is made); with --config, that file is checked (unknown "
+        "sections or keys and bad values are errors) and the effective parameters printed.",
+        ' ', "", false);
+    TCLAP::SwitchArg dump("d", "dump", "print the full default INI", cmd);
+    TCLAP::ValueArg<std::string> out("o", "output", "write to this file instead of stdout", false,
+                                     "", "FILE.ini", cmd);
+    ConfigArg config(cmd);
+    TCLAP::SwitchArg help("h", "help", "this help", cmd);
+    cmd.setExceptionHandling(false);
+    cmd.parse(argc, argv);
+    if (help.getValue()) {
+        TCLAP::StdOutput().usage(cmd);
+        return 0;
+    }
+    if (!dump.getValue() && config.arg.getValue().empty()) {
+        std::cerr << argv[0] << ": give --dump or --config FILE.ini (--help for more)\n";
+        return 2;
+    }
+    const std::string ini = config.load().toIni();
+    if (out.getValue().empty()) {
+        std::cout << ini;
+    } else {
+        core::writeTextFileAtomically(out.getValue(), ini);
+        std::cerr << argv[0] << ": wrote " << out.getValue() << '\n';
+    }
+    return 0;
+}
+
+}  // namespace coopmap::apps

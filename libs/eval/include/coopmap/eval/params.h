@@ -1,0 +1,26 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Parameters of the evaluation against ground truth.
+#pragma once
+
+#include <coopmap/core/params.h>
+
+namespace coopmap::eval {
+
+/// What counts as a true overlap, and the segment length of the relative error.
+struct EvalParams {
+    double overlap_distance = 1.0;              ///< [m] keyframes closer than this overlap
+    double overlap_max_heading = 30 * M_PI / 180;  ///< [rad] for scans narrower than 360 deg
+    double segment_length = 10.0;               ///< [m] relative translation error segments
+
+    template <class V>
+    void visit(V& v) {
+        v.field("overlap_distance", overlap_distance, "[m] keyframes closer than this overlap");
+        v.angle("overlap_max_heading", overlap_max_heading,
+                "[deg] heading difference allowed for scans narrower than 360 deg");
+        v.field("segment_length", segment_length, "[m] segment length of the relative error");
+    }
+    void validate() const;
+    COOPMAP_PARAMS_IO()
+};
+
+}  // namespace coopmap::eval

@@ -1,0 +1,14 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "coopmap/eval/params.h"
+
+namespace coopmap::eval {
+using core::require;
+
+void EvalParams::validate() const {
+    require(overlap_distance > 0, "overlap_distance", overlap_distance, "must be > 0");
+    require(overlap_max_heading > 0 && overlap_max_heading <= M_PI, "overlap_max_heading",
+            overlap_max_heading * 180 / M_PI, "must be in (0, 180] deg");
+    require(segment_length > 0, "segment_length", segment_length, "must be > 0");
+}
+
+}  // namespace coopmap::eval

@@ -1,0 +1,74 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Parameters of local map construction (paper Sec. III-A after LeGO-LOAM; METHOD_NOTES A).
+#pragma once
+
+#include <coopmap/core/params.h>
+
+namespace coopmap::localmap {
+
+/// Range image, ground labelling, segmentation and feature selection (3D path).
+struct OdometryParams {
+    int num_columns = 1800;                     ///< range image width (eq. 1)
+    int ground_rings = 8;                       ///< lowest rings searched for ground (LeGO-LOAM)
+    double ground_max_pitch = 10 * M_PI / 180;  ///< [rad] eq. 2
+    double segment_theta = 60 * M_PI / 180;     ///< [rad] range-image BFS angle (LeGO-LOAM)
+    int min_segment_points = 30;                ///< smaller clusters are noise
+    int num_sectors = 6;                        ///< 6 sub-images of 300 columns
+    double edge_threshold = 0.1;                ///< smoothness C above: edge candidate
+    double surf_threshold = 0.1;                ///< smoothness C below: planar candidate
+    int sharp_edges_per_sector = 2;             ///< |F_e| per ring and sector
+    int edges_per_sector = 20;                  ///< |f_e| per ring and sector
+    int flat_per_sector = 4;                    ///< |F_p| per ring and sector
+    double min_range = 0.4;                     ///< [m] closer returns are dropped
+    bool use_imu = true;                        ///< IMU deskew and rotation prior
+
+    template <class V>
+    void visit(V& v) {
+        v.field("num_columns", num_columns, "range image columns (azimuth bins)");
+        v.field("ground_rings", ground_rings, "lowest rings searched for ground points");
+        v.angle("ground_max_pitch", ground_max_pitch, "[deg] ground if adjacent-ring pitch below (eq. 2)");
+        v.angle("segment_theta", segment_theta, "[deg] segmentation angle threshold");
+        v.field("min_segment_points", min_segment_points, "segments with fewer points are noise");
+        v.field("num_sectors", num_sectors, "sectors for even feature selection");
+        v.field("edge_threshold", edge_threshold, "smoothness above which a point is an edge");
+        v.field("surf_threshold", surf_threshold, "smoothness below which a point is planar");
+        v.field("sharp_edges_per_sector", sharp_edges_per_sector, "sharpest edges kept (F_e)");
+        v.field("edges_per_sector", edges_per_sector, "edge candidates kept (f_e)");
+        v.field("flat_per_sector", flat_per_sector, "flattest ground points kept (F_p)");
+        v.field("min_range", min_range, "[m] closer returns are dropped");
+        v.field("use_imu", use_imu, "deskew with the IMU and use it as the rotation prior");
+    }
+    void validate() const;
+    COOPMAP_PARAMS_IO()
+};
+
+/// Scan-to-map refinement and keyframe selection (3D and 2D paths).
+struct MappingParams {
+    int keyframe_every = 10;           ///< one keyframe in this many frames (Sec. III-B)
+    int mapping_every = 3;             ///< scan-to-map refinement every N frames
+    double map_radius = 50.0;          ///< [m] surrounding map radius (Sec. III-A)
+    double map_voxel = 0.2;            ///< [m] voxel of the surrounding map and map.ply
+    int icp_max_iterations = 200;      ///< tuned CICP (MRPT_NOTES)
+    double icp_threshold_dist = 2.0;   ///< [m]
+    double icp_threshold_ang = 1 * M_PI / 180;  ///< [rad]
+    double icp_alfa = 0.7;
+    double icp_smallest_threshold_dist = 0.05;  ///< [m]
+
+    template <class V>
+    void visit(V& v) {
+        v.field("keyframe_every", keyframe_every, "one keyframe in this many frames");
+        v.field("mapping_every", mapping_every, "scan-to-map refinement every N frames");
+        v.field("map_radius", map_radius, "[m] surrounding map radius");
+        v.field("map_voxel", map_voxel, "[m] voxel of the surrounding map and map.ply");
+        v.field("icp_max_iterations", icp_max_iterations, "CICP iteration cap");
+        v.field("icp_threshold_dist", icp_threshold_dist, "[m] CICP thresholdDist");
+        v.angle("icp_threshold_ang", icp_threshold_ang, "[deg] CICP thresholdAng");
+        v.field("icp_alfa", icp_alfa, "CICP ALFA");
+        v.field("icp_smallest_threshold_dist", icp_smallest_threshold_dist,
+                "[m] CICP smallestThresholdDist");
+    }
+    void validate() const;
+    COOPMAP_PARAMS_IO()
+};
+
+}  // namespace coopmap::localmap

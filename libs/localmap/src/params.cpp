@@ -1,0 +1,35 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "coopmap/localmap/params.h"
+
+namespace coopmap::localmap {
+using core::require;
+
+void OdometryParams::validate() const {
+    require(num_columns >= 360, "num_columns", num_columns, "must be >= 360");
+    require(num_sectors >= 1 && num_columns % num_sectors == 0, "num_sectors", num_sectors,
+            "must divide num_columns");
+    require(ground_rings >= 1, "ground_rings", ground_rings, "must be >= 1");
+    require(ground_max_pitch > 0, "ground_max_pitch", ground_max_pitch * 180 / M_PI, "must be > 0");
+    require(segment_theta > 0, "segment_theta", segment_theta * 180 / M_PI, "must be > 0");
+    require(min_segment_points >= 1, "min_segment_points", min_segment_points, "must be >= 1");
+    require(edge_threshold > 0, "edge_threshold", edge_threshold, "must be > 0");
+    require(surf_threshold > 0, "surf_threshold", surf_threshold, "must be > 0");
+    require(sharp_edges_per_sector >= 0 && sharp_edges_per_sector <= edges_per_sector,
+            "sharp_edges_per_sector", sharp_edges_per_sector, "must be in [0, edges_per_sector]");
+    require(flat_per_sector >= 0, "flat_per_sector", flat_per_sector, "must be >= 0");
+    require(min_range >= 0, "min_range", min_range, "must be >= 0");
+}
+
+void MappingParams::validate() const {
+    require(keyframe_every >= 1, "keyframe_every", keyframe_every, "must be >= 1");
+    require(mapping_every >= 1, "mapping_every", mapping_every, "must be >= 1");
+    require(map_radius > 0, "map_radius", map_radius, "must be > 0");
+    require(map_voxel > 0, "map_voxel", map_voxel, "must be > 0");
+    require(icp_max_iterations >= 1, "icp_max_iterations", icp_max_iterations, "must be >= 1");
+    require(icp_threshold_dist > 0, "icp_threshold_dist", icp_threshold_dist, "must be > 0");
+    require(icp_alfa > 0 && icp_alfa < 1, "icp_alfa", icp_alfa, "must be in (0, 1)");
+    require(icp_smallest_threshold_dist > 0, "icp_smallest_threshold_dist",
+            icp_smallest_threshold_dist, "must be > 0");
+}
+
+}  // namespace coopmap::localmap

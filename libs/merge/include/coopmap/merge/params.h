@@ -1,0 +1,31 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Parameters of map merging (paper Sec. III-D, IV-E; METHOD_NOTES D).
+#pragma once
+
+#include <coopmap/core/params.h>
+
+namespace coopmap::merge {
+
+/// Submap pair around the best pair, weighted SE(3) mean, final ICP, multi-robot acceptance.
+struct MergeParams {
+    int neighbourhood = 10;      ///< [keyframes] search radius around the best pair, both sequences
+    int max_pairs = 10;          ///< upper bound on the pairs averaged (best count is searched)
+    double accept_score = 0.5;   ///< [m^2] case 2: edge accepted when its best ICP score is below
+    double consistency_translation = 1.0;      ///< [m] loop-consistency tolerance (case 2)
+    double consistency_rotation = 5 * M_PI / 180;  ///< [rad]
+    double map_voxel = 0.1;      ///< [m] voxel of global_map.ply
+
+    template <class V>
+    void visit(V& v) {
+        v.field("neighbourhood", neighbourhood, "[keyframes] radius around the best pair");
+        v.field("max_pairs", max_pairs, "most pairs averaged into the map transform");
+        v.field("accept_score", accept_score, "[m^2] best ICP score that accepts a robot pair");
+        v.field("consistency_translation", consistency_translation, "[m] loop tolerance");
+        v.angle("consistency_rotation", consistency_rotation, "[deg] loop tolerance");
+        v.field("map_voxel", map_voxel, "[m] voxel size of the merged map");
+    }
+    void validate() const;
+    COOPMAP_PARAMS_IO()
+};
+
+}  // namespace coopmap::merge
