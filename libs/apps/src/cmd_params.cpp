@@ -8,12 +8,6 @@
 
 namespace coopmap::apps {
 
-AllParams ConfigArg::load() const {
-    AllParams p;
-    if (!arg.getValue().empty()) p.loadFromFile(arg.getValue());
-    return p;
-}
-
 int cmdParams(int argc, char** argv) {
     TCLAP::CmdLine cmd(
         "Print coopmap's parameters as INI. With --dump, the defaults (this is how "
