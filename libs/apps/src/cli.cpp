@@ -21,7 +21,7 @@ const std::vector<Command>& commands() {
         {"match", "find the most similar keyframe pair of two local maps", 7, nullptr},
         {"merge", "merge local maps into one global map", 8, nullptr},
         {"run", "rawlogs to a merged global map: localmap, features, match, merge", 8, nullptr},
-        {"eval", "score trajectories, matches and merges against ground truth", 5, nullptr},
+        {"eval", "score trajectories, matches and merges against ground truth", 5, cmdEval},
         {"params", "print the default parameters as INI (--dump), or check a config", 2, cmdParams},
     };
     return table;

@@ -9,22 +9,15 @@
 namespace coopmap::apps {
 
 int cmdParams(int argc, char** argv) {
-    TCLAP::CmdLine cmd(
+    SubcommandLine cmd(
         "Print coopmap's parameters as INI. With --dump, the defaults (this is how "
         "share/coopmap/default.ini is made); with --config, that file is checked (unknown "
-        "sections or keys and bad values are errors) and the effective parameters printed.",
-        ' ', "", false);
+        "sections or keys and bad values are errors) and the effective parameters printed.");
     TCLAP::SwitchArg dump("d", "dump", "print the full default INI", cmd);
     TCLAP::ValueArg<std::string> out("o", "output", "write to this file instead of stdout", false,
                                      "", "FILE.ini", cmd);
     ConfigArg config(cmd);
-    TCLAP::SwitchArg help("h", "help", "this help", cmd);
-    cmd.setExceptionHandling(false);
     cmd.parse(argc, argv);
-    if (help.getValue()) {
-        TCLAP::StdOutput().usage(cmd);
-        return 0;
-    }
     if (!dump.getValue() && config.arg.getValue().empty()) {
         std::cerr << argv[0] << ": give --dump or --config FILE.ini (--help for more)\n";
         return 2;

@@ -7,10 +7,21 @@
 #include <string>
 
 #include "coopmap/apps/all_params.h"
+#include "coopmap/core/version.h"
 
 namespace coopmap::apps {
 
 int cmdParams(int argc, char** argv);
+int cmdEval(int argc, char** argv);
+
+/// A subcommand's command line: TCLAP with its own -h/--help and --version; errors are thrown
+/// (runCoopmap prints them and exits 2) instead of exiting inside TCLAP.
+struct SubcommandLine : TCLAP::CmdLine {
+    explicit SubcommandLine(const std::string& description)
+        : TCLAP::CmdLine(description, ' ', core::version(), true) {
+        setExceptionHandling(false);
+    }
+};
 
 /// The `--config FILE.ini` option every subcommand accepts.
 struct ConfigArg {

@@ -11,6 +11,7 @@ struct EvalParams {
     double overlap_distance = 1.0;              ///< [m] keyframes closer than this overlap
     double overlap_max_heading = 30 * M_PI / 180;  ///< [rad] for scans narrower than 360 deg
     double segment_length = 10.0;               ///< [m] relative translation error segments
+    double interpolation_max_gap = 0.25;        ///< [s] largest gap a pose is interpolated over
 
     template <class V>
     void visit(V& v) {
@@ -18,6 +19,8 @@ struct EvalParams {
         v.angle("overlap_max_heading", overlap_max_heading,
                 "[deg] heading difference allowed for scans narrower than 360 deg");
         v.field("segment_length", segment_length, "[m] segment length of the relative error");
+        v.field("interpolation_max_gap", interpolation_max_gap,
+                "[s] largest time gap a pose is interpolated over when associating trajectories");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()
