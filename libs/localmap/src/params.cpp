@@ -32,4 +32,25 @@ void MappingParams::validate() const {
             icp_smallest_threshold_dist, "must be > 0");
 }
 
+void ScanOdometry2DParams::validate() const {
+    require(keyscan_distance > 0, "keyscan_distance", keyscan_distance, "must be > 0");
+    require(keyscan_rotation > 0, "keyscan_rotation", keyscan_rotation * 180 / M_PI, "must be > 0");
+    require(map_radius > 0, "map_radius", map_radius, "must be > 0");
+    require(max_map_keyscans >= 1, "max_map_keyscans", max_map_keyscans, "must be >= 1");
+    require(map_voxel > 0, "map_voxel", map_voxel, "must be > 0");
+    require(point_spacing >= 0, "point_spacing", point_spacing, "must be >= 0");
+    require(icp_max_iterations >= 1, "icp_max_iterations", icp_max_iterations, "must be >= 1");
+    require(icp_max_distance_end > 0, "icp_max_distance_end", icp_max_distance_end, "must be > 0");
+    require(icp_max_distance_start >= icp_max_distance_end, "icp_max_distance_start",
+            icp_max_distance_start, "must be >= icp_max_distance_end");
+    require(icp_huber > 0, "icp_huber", icp_huber, "must be > 0");
+    require(prior_sigma_xy > 0, "prior_sigma_xy", prior_sigma_xy, "must be > 0");
+    require(prior_sigma_yaw > 0, "prior_sigma_yaw", prior_sigma_yaw * 180 / M_PI, "must be > 0");
+    require(no_odometry_prior_scale >= 1, "no_odometry_prior_scale", no_odometry_prior_scale,
+            "must be >= 1");
+    require(min_inlier_fraction >= 0 && min_inlier_fraction <= 1, "min_inlier_fraction",
+            min_inlier_fraction, "must be in [0, 1]");
+    require(max_correction > 0, "max_correction", max_correction, "must be > 0");
+}
+
 }  // namespace coopmap::localmap

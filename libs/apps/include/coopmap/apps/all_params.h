@@ -20,6 +20,7 @@ struct AllParams {
     sim::ImuModelParams sim_imu;
     localmap::OdometryParams odometry;
     localmap::MappingParams mapping;
+    localmap::ScanOdometry2DParams odometry_2d;
     features::ExtractionParams extraction;
     features::FittingParams fitting;
     similarity::AttributeParams attribute;
@@ -35,6 +36,7 @@ struct AllParams {
         v("sim.imu", sim_imu);
         v("localmap.odometry", odometry);
         v("localmap.mapping", mapping);
+        v("localmap.odometry_2d", odometry_2d);
         v("features.extraction", extraction);
         v("features.fitting", fitting);
         v("similarity.attribute", attribute);

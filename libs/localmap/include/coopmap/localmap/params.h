@@ -71,4 +71,46 @@ struct MappingParams {
     COOPMAP_PARAMS_IO()
 };
 
+/// 2D path: scan-to-map point-to-line ICP odometry for planar laser scans, wheel odometry as the
+/// prior.
+struct ScanOdometry2DParams {
+    double keyscan_distance = 0.2;             ///< [m] a scan joins the map after this motion
+    double keyscan_rotation = 5 * M_PI / 180;  ///< [rad] ... or this rotation
+    double map_radius = 15.0;                  ///< [m] keyscans within this radius form the map
+    int max_map_keyscans = 40;                 ///< most recent keyscans kept in the local map
+    double map_voxel = 0.1;                   ///< [m] voxel of the local map
+    double point_spacing = 0.03;               ///< [m] scan points closer than this are merged
+    int icp_max_iterations = 30;
+    double icp_max_distance_start = 1.0;       ///< [m] correspondence gate, first iteration
+    double icp_max_distance_end = 0.2;         ///< [m] correspondence gate after 5 iterations
+    double icp_huber = 0.05;                   ///< [m] Huber threshold of the residuals
+    double prior_sigma_xy = 0.1;               ///< [m] wheel-odometry prior, per scan
+    double prior_sigma_yaw = 2 * M_PI / 180;   ///< [rad] wheel-odometry prior, per scan
+    double no_odometry_prior_scale = 5.0;      ///< constant-velocity prior is this much weaker
+    double min_inlier_fraction = 0.3;          ///< ICP below this: keep the prior
+    double max_correction = 1.0;               ///< [m] ICP moving the prior further: keep it
+
+    template <class V>
+    void visit(V& v) {
+        v.field("keyscan_distance", keyscan_distance, "[m] motion before a scan joins the map");
+        v.angle("keyscan_rotation", keyscan_rotation, "[deg] rotation before a scan joins the map");
+        v.field("map_radius", map_radius, "[m] keyscans within this radius form the local map");
+        v.field("max_map_keyscans", max_map_keyscans, "most recent keyscans in the local map");
+        v.field("map_voxel", map_voxel, "[m] voxel of the local map");
+        v.field("point_spacing", point_spacing, "[m] scan points closer than this are merged");
+        v.field("icp_max_iterations", icp_max_iterations, "point-to-line ICP iteration cap");
+        v.field("icp_max_distance_start", icp_max_distance_start, "[m] first correspondence gate");
+        v.field("icp_max_distance_end", icp_max_distance_end, "[m] final correspondence gate");
+        v.field("icp_huber", icp_huber, "[m] Huber threshold of point-to-line residuals");
+        v.field("prior_sigma_xy", prior_sigma_xy, "[m] wheel-odometry prior sigma per scan");
+        v.angle("prior_sigma_yaw", prior_sigma_yaw, "[deg] wheel-odometry prior sigma per scan");
+        v.field("no_odometry_prior_scale", no_odometry_prior_scale,
+                "without odometry the constant-velocity prior sigma is this many times larger");
+        v.field("min_inlier_fraction", min_inlier_fraction, "matched share below which the prior is kept");
+        v.field("max_correction", max_correction, "[m] larger ICP corrections of the prior are refused");
+    }
+    void validate() const;
+    COOPMAP_PARAMS_IO()
+};
+
 }  // namespace coopmap::localmap

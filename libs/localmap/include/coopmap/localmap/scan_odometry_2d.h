@@ -1,0 +1,47 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The 2D path of local map construction: scan-to-map ICP odometry for planar laser scans.
+#pragma once
+
+#include <coopmap/core/imu_sample.h>
+#include <coopmap/core/scan_frame.h>
+#include <coopmap/localmap/params.h>
+#include <mrpt/poses/CPose2D.h>
+
+#include <memory>
+#include <optional>
+
+namespace coopmap::localmap {
+
+/// What one scan did to the estimate.
+struct ScanOdometry2DStep {
+    mrpt::poses::CPose2D T_map_robot;  ///< robot pose in the local map after this scan
+    bool icp_used = false;             ///< false: the prior was kept (first scan, poor match)
+    double goodness = 0;               ///< share of scan points matched (inliers)
+    int iterations = 0;
+    bool keyscan = false;              ///< the scan was added to the local map
+};
+
+/// Scan-to-map odometry: each scan is aligned (point-to-line ICP, icp_2d.h) to the voxelised map
+/// of the recent keyscans around the robot, starting from and weakly tied to the wheel-odometry
+/// increment (or a constant-velocity guess without odometry). The first scan defines the map frame: its robot
+/// pose is the origin. Stateful; feed scans in time order.
+class ScanOdometry2D {
+public:
+    explicit ScanOdometry2D(const ScanOdometry2DParams& params);
+    ~ScanOdometry2D();
+    ScanOdometry2D(const ScanOdometry2D&) = delete;
+    ScanOdometry2D& operator=(const ScanOdometry2D&) = delete;
+
+    /// Processes one scan; `T_odom_robot` is the wheel odometry at the scan's time, if any.
+    ScanOdometry2DStep process(const core::ScanFrame& scan,
+                               const std::optional<mrpt::poses::CPose2D>& T_odom_robot);
+
+    /// The current local map (keyscan points in the map frame).
+    [[nodiscard]] std::vector<Eigen::Vector2d> mapPoints() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace coopmap::localmap

@@ -1,0 +1,135 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "coopmap/localmap/icp_2d.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <mrpt/maps/CSimplePointsMap.h>
+
+#include <cmath>
+
+namespace coopmap::localmap {
+using mrpt::poses::CPose2D;
+
+struct LineMap2D::Tree {
+    mrpt::maps::CSimplePointsMap map;
+};
+
+LineMap2D::LineMap2D(std::vector<Eigen::Vector2d> points, int neighbours)
+    : points_(std::move(points)), tree_(std::make_unique<Tree>()) {
+    tree_->map.reserve(points_.size());
+    for (const auto& p : points_)
+        tree_->map.insertPointFast(static_cast<float>(p.x()), static_cast<float>(p.y()), 0.f);
+    tree_->map.mark_as_modified();
+    normals_.resize(points_.size(), Eigen::Vector2d(1, 0));
+    weights_.resize(points_.size(), 0.0);
+    if (points_.size() < 3) return;
+    const auto k = static_cast<std::size_t>(std::min<std::size_t>(neighbours, points_.size()));
+    std::vector<std::size_t> idx;
+    std::vector<float> d2;
+    for (std::size_t i = 0; i < points_.size(); ++i) {
+        tree_->map.kdTreeNClosestPoint2DIdx(static_cast<float>(points_[i].x()),
+                                            static_cast<float>(points_[i].y()), k, idx, d2);
+        Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+        for (auto j : idx) mean += points_[j];
+        mean /= static_cast<double>(idx.size());
+        Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+        for (auto j : idx) cov += (points_[j] - mean) * (points_[j] - mean).transpose();
+        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
+        normals_[i] = es.eigenvectors().col(0);  // smallest eigenvalue: across the line
+        const double l0 = es.eigenvalues()(0), l1 = es.eigenvalues()(1);
+        // Line-like neighbourhoods (l0 << l1) get weight ~1, isotropic ones ~0.
+        weights_[i] = l1 > 0 ? std::clamp(1.0 - 10.0 * l0 / l1, 0.0, 1.0) : 0.0;
+    }
+}
+
+LineMap2D::~LineMap2D() = default;
+LineMap2D::LineMap2D(LineMap2D&&) noexcept = default;
+LineMap2D& LineMap2D::operator=(LineMap2D&&) noexcept = default;
+
+std::optional<std::pair<std::size_t, double>> LineMap2D::nearest(const Eigen::Vector2d& q) const {
+    if (points_.empty()) return std::nullopt;
+    float d2 = 0;
+    const auto i = tree_->map.kdTreeClosestPoint2D(static_cast<float>(q.x()),
+                                                   static_cast<float>(q.y()), d2);
+    return std::pair{i, static_cast<double>(d2)};
+}
+
+struct Icp2DSolver {
+    static Icp2DResult solve(const LineMap2D& map,
+                             std::span<const Eigen::Vector2d> scan,
+                             const CPose2D& initial,
+                             const Icp2DSettings& s) {
+        Icp2DResult r;
+        Eigen::Vector3d x(initial.x(), initial.y(), initial.phi());
+        const Eigen::Vector3d x0 = x;
+        if (map.size() < 3 || scan.empty()) {
+            r.pose = initial;
+            return r;
+        }
+        const double inv_var = 1.0 / (s.point_sigma * s.point_sigma);
+        for (int it = 0; it < s.max_iterations; ++it) {
+            // Gate shrinks geometrically from start to end over the first iterations.
+            const double f = std::min(1.0, it / 5.0);
+            const double gate = s.max_distance_start * std::pow(s.max_distance_end / s.max_distance_start, f);
+            const double c = std::cos(x.z()), sn = std::sin(x.z());
+            Eigen::Matrix3d H = s.prior_information;
+            Eigen::Vector3d dx = x - x0;
+            dx.z() = std::remainder(dx.z(), 2 * M_PI);
+            Eigen::Vector3d g = s.prior_information * dx;
+            int used = 0;
+            for (const auto& p : scan) {
+                const Eigen::Vector2d q(c * p.x() - sn * p.y() + x.x(), sn * p.x() + c * p.y() + x.y());
+                const auto nn = map.nearest(q);
+                if (!nn || nn->second > gate * gate) continue;
+                const auto j = nn->first;
+                const double w_line = map.weights_[j];
+                if (w_line <= 0) continue;
+                const Eigen::Vector2d& n = map.normals_[j];
+                const double e = n.dot(q - map.points_[j]);
+                const double ae = std::abs(e);
+                const double w = w_line * (ae <= s.huber ? 1.0 : s.huber / ae) * inv_var;
+                // d q / d phi = (-sin*px - cos*py, cos*px - sin*py)
+                const Eigen::Vector2d dq(-sn * p.x() - c * p.y(), c * p.x() - sn * p.y());
+                const Eigen::Vector3d J(n.x(), n.y(), n.dot(dq));
+                H += w * J * J.transpose();
+                g += w * J * e;
+                ++used;
+            }
+            if (used < 3) break;
+            const Eigen::Vector3d step = -H.ldlt().solve(g);
+            if (!step.allFinite()) break;
+            x += step;
+            r.iterations = it + 1;
+            if (f >= 1.0 && step.head<2>().norm() < 1e-5 && std::abs(step.z()) < 1e-6) {
+                r.converged = true;
+                break;
+            }
+        }
+        // Final statistics at the end gate.
+        const double c = std::cos(x.z()), sn = std::sin(x.z());
+        int inliers = 0;
+        double sum2 = 0;
+        for (const auto& p : scan) {
+            const Eigen::Vector2d q(c * p.x() - sn * p.y() + x.x(), sn * p.x() + c * p.y() + x.y());
+            const auto nn = map.nearest(q);
+            if (!nn || nn->second > s.max_distance_end * s.max_distance_end) continue;
+            const double e = map.normals_[nn->first].dot(q - map.points_[nn->first]);
+            sum2 += e * e;
+            ++inliers;
+        }
+        r.inlier_fraction = static_cast<double>(inliers) / static_cast<double>(scan.size());
+        r.rms = inliers ? std::sqrt(sum2 / inliers) : 0.0;
+        r.pose = CPose2D(x.x(), x.y(), x.z());
+        r.pose.normalizePhi();
+        return r;
+    }
+};
+
+Icp2DResult alignPointToLine(const LineMap2D& map,
+                             std::span<const Eigen::Vector2d> scan,
+                             const CPose2D& initial,
+                             const Icp2DSettings& settings) {
+    return Icp2DSolver::solve(map, scan, initial, settings);
+}
+
+}  // namespace coopmap::localmap
