@@ -1,0 +1,71 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "coopmap/io/velodyne_obs.h"
+
+#include <mrpt/system/datetime.h>
+
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+namespace coopmap::io {
+
+using mrpt::obs::CObservationVelodyneScan;
+static_assert(sizeof(CObservationVelodyneScan::TVelodyneRawPacket) == vlp16::kPacketSize);
+
+std::vector<vlp16::Packet> packetsOf(const CObservationVelodyneScan& obs) {
+    std::vector<vlp16::Packet> out(obs.scan_packets.size());
+    for (std::size_t i = 0; i < out.size(); ++i)
+        std::memcpy(out[i].data(), &obs.scan_packets[i], vlp16::kPacketSize);
+    return out;
+}
+
+vlp16::Calibration fromMrpt(const mrpt::obs::VelodyneCalibration& calibration) {
+    if (calibration.laser_corrections.size() != vlp16::kChannels)
+        throw std::invalid_argument("Velodyne calibration has " +
+                                    std::to_string(calibration.laser_corrections.size()) +
+                                    " lasers, a VLP-16 has 16");
+    vlp16::Calibration c;
+    for (int i = 0; i < vlp16::kChannels; ++i) {
+        const auto& l = calibration.laser_corrections[static_cast<std::size_t>(i)];
+        c.elevation[i] = l.verticalCorrection * M_PI / 180.0;
+        c.azimuth_offset[i] = l.azimuthCorrection * M_PI / 180.0;
+        c.distance_offset[i] = l.distanceCorrection;
+        c.vertical_offset[i] = l.verticalOffsetCorrection;
+    }
+    return c;
+}
+
+core::LidarFrame toLidarFrame(const CObservationVelodyneScan& obs,
+                              const vlp16::Calibration& calibration,
+                              const vlp16::DecodeOptions& options,
+                              vlp16::DecodeStats* stats) {
+    core::LidarFrame f;
+    f.timestamp = mrpt::Clock::toDouble(obs.timestamp);
+    f.sensor_label = obs.sensorLabel;
+    f.T_robot_sensor = obs.sensorPose;
+    f.num_rings = vlp16::kChannels;
+    const auto packets = packetsOf(obs);
+    f.points = vlp16::decodePackets(packets, calibration, options, stats);
+    return f;
+}
+
+CObservationVelodyneScan::Ptr makeVelodyneScan(std::span<const vlp16::Packet> packets,
+                                               double timestamp,
+                                               const std::string& sensor_label,
+                                               const mrpt::poses::CPose3D& T_robot_sensor) {
+    auto obs = CObservationVelodyneScan::Create();
+    obs->timestamp = mrpt::Clock::fromDouble(timestamp);
+    obs->originalReceivedTimestamp = obs->timestamp;
+    obs->has_satellite_timestamp = false;
+    obs->sensorLabel = sensor_label;
+    obs->sensorPose = T_robot_sensor;
+    obs->minRange = 0.0;
+    obs->maxRange = 130.0;
+    obs->calibration = mrpt::obs::VelodyneCalibration::LoadDefaultCalibration("VLP16");
+    obs->scan_packets.resize(packets.size());
+    for (std::size_t i = 0; i < packets.size(); ++i)
+        std::memcpy(&obs->scan_packets[i], packets[i].data(), vlp16::kPacketSize);
+    return obs;
+}
+
+}  // namespace coopmap::io
