@@ -11,6 +11,9 @@
 namespace coopmap::apps {
 
 int cmdParams(int argc, char** argv);
+int cmdConvert(int argc, char** argv);
+int cmdInfo(int argc, char** argv);
+int cmdSplit(int argc, char** argv);
 
 /// The `--config FILE.ini` option every subcommand accepts.
 struct ConfigArg {

@@ -126,6 +126,12 @@ std::optional<Vlp16Turn> Vlp16TurnReader::next() {
             throw std::runtime_error(pcap_.path().string() + ": byte " + std::to_string(d->offset) +
                                      ": " + e.what());
         }
+        if (packets_ == 0) {
+            anchor_time_ = d->time;
+        } else {
+            elapsed_us_ += (info.gps_us + 3600000000u - prev_us_) % 3600000000u;
+        }
+        prev_us_ = info.gps_us;
         ++packets_;
         // Where does the azimuth wrap (drop by more than half a turn) inside this packet?
         int wrap = -1;
@@ -145,7 +151,7 @@ std::optional<Vlp16Turn> Vlp16TurnReader::next() {
         if (current_.packets.empty()) {
             current_started_at_wrap_ = starts_turn;
             current_.capture_time = d->time;
-            current_.timestamp = vlp16::resolveTopOfHour(info.gps_us, d->time);
+            current_.timestamp = anchor_time_ + static_cast<double>(elapsed_us_) * 1e-6;
         }
         current_.packets.push_back(p);
         if (finished) return finished;

@@ -4,6 +4,7 @@
 
 #include <coopmap/eval/params.h>
 #include <coopmap/features/params.h>
+#include <coopmap/io/params.h>
 #include <coopmap/localmap/params.h>
 #include <coopmap/merge/params.h>
 #include <coopmap/similarity/params.h>
@@ -16,6 +17,8 @@ namespace coopmap::apps {
 
 /// All parameters of coopmap, one struct per stage, defaults from the paper.
 struct AllParams {
+    io::Vlp16Params io_vlp16;
+    io::CarmenParams io_carmen;
     sim::LidarModelParams sim_lidar;
     sim::ImuModelParams sim_imu;
     localmap::OdometryParams odometry;
@@ -31,6 +34,8 @@ struct AllParams {
     /// Calls `v(section_name, params)` for every stage, in INI order.
     template <class V>
     void forEachSection(V&& v) {
+        v("io.vlp16", io_vlp16);
+        v("io.carmen", io_carmen);
         v("sim.lidar", sim_lidar);
         v("sim.imu", sim_imu);
         v("localmap.odometry", odometry);

@@ -50,7 +50,10 @@ private:
 /// The packets of one sensor turn, split at the azimuth wrap (to packet granularity: a packet in
 /// which the wrap falls goes to the turn holding most of its blocks).
 struct Vlp16Turn {
-    double timestamp = 0;     ///< [s] UNIX time of the first firing (packet counter + capture hour)
+    /// [s] UNIX time of the first firing: the sensor's microsecond counter (unwrapped at the
+    /// hour), anchored to the capture clock at the first packet of the file. (Without GPS the
+    /// counter runs from power-on, so its "hour" says nothing about UNIX time.)
+    double timestamp = 0;
     double capture_time = 0;  ///< [s] capture time of the first packet
     std::vector<vlp16::Packet> packets;
     bool complete = false;    ///< begins and ends at an azimuth wrap (not the partial first/last)
@@ -74,6 +77,9 @@ private:
     bool current_started_at_wrap_ = false;
     bool pending_new_turn_ = false;  ///< the next packet starts a turn
     int prev_azimuth_ = -1;
+    double anchor_time_ = 0;          ///< capture time of the first packet
+    std::uint32_t prev_us_ = 0;       ///< counter of the previous packet
+    std::uint64_t elapsed_us_ = 0;    ///< unwrapped counter since the first packet
     std::size_t packets_ = 0;
     std::size_t skipped_ = 0;
     bool done_ = false;

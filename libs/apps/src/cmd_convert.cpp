@@ -1,0 +1,79 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// coopmap convert: pcap (VLP-16) and CARMEN logs -> MRPT rawlog.
+#include <coopmap/io/convert.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <iostream>
+
+#include "commands.h"
+
+namespace coopmap::apps {
+
+int cmdConvert(int argc, char** argv) {
+    TCLAP::CmdLine cmd(
+        "Convert a recording to an MRPT rawlog: a VLP-16 pcap (one CObservationVelodyneScan per "
+        "turn, raw packets kept, capture times) or a CARMEN log (.clf/.log, .gz/.bz2: "
+        "CObservation2DRangeScan + CObservationOdometry; the corrected poses of a *-corrected "
+        "log go to OUT.gt.tum, never into the rawlog).",
+        ' ', "", false);
+    TCLAP::UnlabeledValueArg<std::string> input("input", "recording to convert", false, "", "IN",
+                                                cmd);
+    TCLAP::ValueArg<std::string> out("o", "output", "rawlog to write", false, "", "OUT.rawlog",
+                                     cmd);
+    TCLAP::ValueArg<std::string> label("l", "label", "sensor label (default VLP16 / from config)",
+                                       false, "", "LABEL", cmd);
+    TCLAP::SwitchArg verbose("v", "verbose", "print per-frame figures", cmd);
+    ConfigArg config(cmd);
+    TCLAP::SwitchArg help("h", "help", "this help", cmd);
+    cmd.setExceptionHandling(false);
+    cmd.parse(argc, argv);
+    if (help.getValue()) {
+        TCLAP::StdOutput().usage(cmd);
+        return 0;
+    }
+    if (input.getValue().empty() || out.getValue().empty()) {
+        std::cerr << argv[0] << ": give IN and -o OUT.rawlog (--help for more)\n";
+        return 2;
+    }
+    const AllParams params = config.load();
+    const std::filesystem::path in = input.getValue();
+    switch (io::detectFormat(in)) {
+        case io::InputFormat::kPcap: {
+            const auto r = io::convertPcap(in, out.getValue(), params.io_vlp16,
+                                           label.getValue().empty() ? "VLP16" : label.getValue());
+            std::size_t full = 0, kept = 0, nonzero = 0, returns = 0;
+            for (std::size_t i = 0; i < r.turns.size(); ++i) {
+                const auto& t = r.turns[i];
+                if (verbose.getValue())
+                    std::printf("turn %2zu  t=%.6f  packets=%3zu  returns=%6zu  nonzero=%6zu  "
+                                "kept=%6zu%s\n",
+                                i, t.timestamp, t.packets, t.ours.returns, t.ours.nonzero,
+                                t.ours.kept, t.complete ? "" : "  (partial)");
+                if (!t.complete) continue;
+                ++full;
+                kept += t.ours.kept;
+                nonzero += t.ours.nonzero;
+                returns += t.ours.returns;
+            }
+            const double n = static_cast<double>(std::max<std::size_t>(full, 1));
+            std::printf("%s: %zu turns (%zu full) from %zu packets; per full turn: %.0f returns, "
+                        "%.0f non-zero, %.0f kept (min range %.2f m) -> %s\n",
+                        in.filename().c_str(), r.turns.size(), full, r.packets,
+                        static_cast<double>(returns) / n,
+                        static_cast<double>(nonzero) / n, static_cast<double>(kept) / n,
+                        params.io_vlp16.min_range, out.getValue().c_str());
+            return 0;
+        }
+        case io::InputFormat::kCarmen:
+            throw std::runtime_error(in.string() + ": CARMEN conversion is not built yet");
+        case io::InputFormat::kRawlog:
+            throw std::runtime_error(in.string() + ": already a rawlog (use `coopmap split` to cut it)");
+        case io::InputFormat::kUnknown:
+        default:
+            throw std::runtime_error(in.string() +
+                                     ": unknown format (expected .pcap, .clf/.log[.gz|.bz2])");
+    }
+}
+
+}  // namespace coopmap::apps
