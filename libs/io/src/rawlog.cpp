@@ -84,6 +84,13 @@ void RawlogWriter::commit() {
 // ---------------------------------------------------------------------------------------------
 namespace {
 
+/// "mrpt::obs::CObservationIMU" -> "CObservationIMU".
+std::string shortClassName(const mrpt::rtti::CObject& o) {
+    const std::string n = o.GetRuntimeClass()->className;
+    const auto k = n.rfind("::");
+    return k == std::string::npos ? n : n.substr(k + 2);
+}
+
 core::ScanFrame toScan(const CObservation2DRangeScan& o) {
     core::ScanFrame s;
     s.timestamp = mrpt::Clock::toDouble(o.timestamp);
@@ -254,7 +261,7 @@ struct RawlogReader::Impl {
                 }
             } else {
                 fail(at, std::string("unexpected object of class ") +
-                             obj->GetRuntimeClass()->className + " in a rawlog");
+                             shortClassName(*obj) + " in a rawlog");
             }
         }
     }
@@ -298,16 +305,16 @@ std::optional<Sample> RawlogReader::next() {
             d = toSample(*o, m.options);
         } catch (const std::exception& e) {
             throw std::runtime_error(m.path.string() + ": observation '" + label + "' (" +
-                                     o->GetRuntimeClass()->className + "): " + e.what());
+                                     shortClassName(*o) + "): " + e.what());
         }
         if (!d) {
-            ++m.skipped_map[o->GetRuntimeClass()->className];
+            ++m.skipped_map[shortClassName(*o)];
             continue;
         }
         auto s = std::make_shared<Sample>();
         s->timestamp = mrpt::Clock::toDouble(o->timestamp);
         s->sensor_label = label;
-        s->mrpt_class = o->GetRuntimeClass()->className;
+        s->mrpt_class = shortClassName(*o);
         s->data = std::move(*d);
         m.heap.push({s->timestamp, m.seq++, std::move(s)});
     }
