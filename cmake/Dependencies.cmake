@@ -26,6 +26,8 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)    # io: .gz CARMEN logs
+find_package(BZip2 REQUIRED)   # io: .bz2 CARMEN logs
 
 find_path(TCLAP_INCLUDE_DIR tclap/CmdLine.h REQUIRED)
 

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // coopmap convert: pcap (VLP-16) and CARMEN logs -> MRPT rawlog.
+#include <coopmap/io/carmen.h>
 #include <coopmap/io/convert.h>
 
 #include <algorithm>
@@ -65,8 +66,21 @@ int cmdConvert(int argc, char** argv) {
                         params.io_vlp16.min_range, out.getValue().c_str());
             return 0;
         }
-        case io::InputFormat::kCarmen:
-            throw std::runtime_error(in.string() + ": CARMEN conversion is not built yet");
+        case io::InputFormat::kCarmen: {
+            auto cp = params.io_carmen;
+            if (!label.getValue().empty()) cp.laser_label = label.getValue();
+            const auto r = io::convertCarmen(in, out.getValue(), cp);
+            std::printf("%s: %s log, %zu scans (%zu-%zu beams), %zu ODOM; no return at >= %.2f m "
+                        "(%zu readings); %zu scan / %zu ODOM stamps repaired -> %s: %zu scans, %zu odometry",
+                        in.filename().c_str(), r.info.corrected ? "corrected" : "raw",
+                        r.info.scans, r.info.beams_min, r.info.beams_max, r.info.odometry,
+                        r.no_return_range, r.info.max_readings, r.timestamps_repaired,
+                        r.odometry_timestamps_repaired,
+                        out.getValue().c_str(), r.scans_written, r.odometry_written);
+            if (r.truth_poses) std::printf(", truth %zu poses -> %s", r.truth_poses, r.truth_path.c_str());
+            std::printf("\n");
+            return 0;
+        }
         case io::InputFormat::kRawlog:
             throw std::runtime_error(in.string() + ": already a rawlog (use `coopmap split` to cut it)");
         case io::InputFormat::kUnknown:
