@@ -13,7 +13,7 @@ namespace coopmap::apps {
 const std::vector<Command>& commands() {
     static const std::vector<Command> table = {
         {"simulate", "simulate robots with VLP-16 and IMU in a built-in or given scene", 3, nullptr},
-        {"info", "summarise a rawlog or recording: sensors, rates, duration", 4, nullptr},
+        {"info", "summarise a rawlog or recording: sensors, rates, duration", 4, cmdInfo},
         {"convert", "convert pcap, ROS bag, KITTI or CARMEN recordings to an MRPT rawlog", 4, cmdConvert},
         {"split", "split a rawlog into robots (ranges of frames), with ground truth", 4, nullptr},
         {"localmap", "build a robot's local map (LiDAR-inertial or 2D ICP odometry)", 5, nullptr},
