@@ -6,15 +6,26 @@
 namespace {
 using coopmap::apps::AllParams;
 
+/// The keys whose values are numbers or booleans (text-valued keys may hold any text).
+struct NonTextKeys {
+    std::vector<std::string> keys;
+    template <class T>
+    void field(const char* key, const T&, const char* = "") {
+        if constexpr (!std::is_same_v<T, std::string>) keys.emplace_back(key);
+    }
+    void angle(const char* key, const double&, const char* = "") { keys.emplace_back(key); }
+};
+
 TEST(AllParams, EveryKeyRejectsGarbageNamingSectionKeyAndValue) {
     AllParams all;
     int checked = 0;
     all.forEachSection([&](const std::string& section, auto& p) {
-        for (const auto& key : coopmap::core::knownKeys(p)) {
+        NonTextKeys lister;
+        p.visit(lister);
+        for (const auto& key : lister.keys) {
             AllParams fresh;
             try {
                 fresh.loadFromIni("[" + section + "]\n" + key + " = @@bogus@@\n");
-                // Only string-valued keys may accept arbitrary text.
                 ADD_FAILURE() << "[" << section << "] " << key << " accepted garbage";
             } catch (const coopmap::core::ParamError& e) {
                 const std::string msg = e.what();
