@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
-add_library(coopmap_test_helpers STATIC helpers.cpp)
+add_library(coopmap_test_helpers STATIC helpers.cpp room2d.cpp)
 target_include_directories(coopmap_test_helpers PUBLIC include)
-target_link_libraries(coopmap_test_helpers PUBLIC GTest::gtest)
+target_link_libraries(coopmap_test_helpers PUBLIC GTest::gtest coopmap_core)
 target_compile_definitions(coopmap_test_helpers PRIVATE
   COOPMAP_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
   COOPMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -16,7 +16,7 @@ const std::vector<Command>& commands() {
         {"info", "summarise a rawlog or recording: sensors, rates, duration", 4, cmdInfo},
         {"convert", "convert pcap, ROS bag, KITTI or CARMEN recordings to an MRPT rawlog", 4, cmdConvert},
         {"split", "split a rawlog into robots (ranges of frames), with ground truth", 4, nullptr},
-        {"localmap", "build a robot's local map (LiDAR-inertial or 2D ICP odometry)", 5, nullptr},
+        {"localmap", "build a robot's local map (LiDAR-inertial or 2D ICP odometry)", 5, cmdLocalmap},
         {"features", "fit the six geometric feature types of every keyframe", 6, nullptr},
         {"match", "find the most similar keyframe pair of two local maps", 7, nullptr},
         {"merge", "merge local maps into one global map", 8, nullptr},

@@ -1,0 +1,37 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// `coopmap localmap`: a rawlog in, a local-map folder out.
+#pragma once
+
+#include <coopmap/apps/all_params.h>
+#include <coopmap/core/progress.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace coopmap::apps {
+
+/// What runLocalMap did.
+struct LocalMapReport {
+    std::string path_kind;          ///< "2d" (laser scans) or "3d" (LiDAR)
+    std::size_t frames = 0;
+    std::size_t keyframes = 0;
+    std::size_t prior_only_frames = 0;  ///< frames whose scan match was refused
+    std::size_t odometry_samples = 0;
+    double path_length = 0;         ///< [m]
+    double processing_time = 0;     ///< [s] wall time of the odometry (reading included)
+    double frames_per_second = 0;
+};
+
+/// Builds the local map of one robot's rawlog and writes, each file atomically, into `out_dir`:
+/// trajectory.tum (T_map_sensor of every frame), keyframes.tum, keyframes.simplemap (MRPT
+/// CSimpleMap: robot pose + observation of every keyframe), map.ply (voxelised) and stats.json.
+/// `labels` selects the sensor (empty: the first scan or LiDAR sensor found). Throws
+/// std::runtime_error naming the file on bad input.
+LocalMapReport runLocalMap(const std::filesystem::path& rawlog,
+                           const std::filesystem::path& out_dir,
+                           const AllParams& params,
+                           const std::vector<std::string>& labels = {},
+                           const core::ProgressFn& progress = {});
+
+}  // namespace coopmap::apps

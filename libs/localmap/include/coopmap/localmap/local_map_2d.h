@@ -1,0 +1,46 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// A robot's local map from 2D laser scans and wheel odometry (the 2D path of paper Sec. III-A).
+#pragma once
+
+#include <coopmap/core/imu_sample.h>
+#include <coopmap/core/keyframe.h>
+#include <coopmap/core/trajectory.h>
+#include <coopmap/localmap/params.h>
+#include <coopmap/localmap/scan_odometry_2d.h>
+
+#include <optional>
+#include <vector>
+
+namespace coopmap::localmap {
+
+/// Feeds scans and odometry in time order; keeps the trajectory of every frame and one keyframe
+/// every `keyframe_every` frames. The map frame is the first scan's sensor pose.
+class LocalMapBuilder2D {
+public:
+    LocalMapBuilder2D(const ScanOdometry2DParams& odometry, const MappingParams& mapping);
+
+    /// Wheel odometry; the latest sample at or before a scan's time is its prior.
+    void addOdometry(const core::OdometrySample& odo);
+    /// One scan: aligned, appended to the trajectory, kept as a keyframe every N frames.
+    const ScanOdometry2DStep& addScan(const core::ScanFrame& scan);
+
+    /// T_map_sensor of every frame.
+    [[nodiscard]] const core::Trajectory& trajectory() const { return trajectory_; }
+    /// Every keyframe_every-th frame, starting with the first.
+    [[nodiscard]] const std::vector<core::Keyframe>& keyframes() const { return keyframes_; }
+    [[nodiscard]] std::size_t frames() const { return frames_; }
+    /// Frames whose ICP result was refused (the prior was kept).
+    [[nodiscard]] std::size_t priorOnlyFrames() const { return prior_only_; }
+
+private:
+    MappingParams mapping_;
+    ScanOdometry2D odometry_;
+    std::optional<core::OdometrySample> last_odo_;
+    std::optional<mrpt::poses::CPose3D> T_sensor0_robot_;  // fixes the map frame at the first sensor
+    core::Trajectory trajectory_;
+    std::vector<core::Keyframe> keyframes_;
+    ScanOdometry2DStep last_step_;
+    std::size_t frames_ = 0, prior_only_ = 0;
+};
+
+}  // namespace coopmap::localmap

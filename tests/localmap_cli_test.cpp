@@ -1,0 +1,101 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// coopmap localmap on a synthetic 2D rawlog with known truth, and on bad input.
+#include <coopmap/eval/trajectory_metrics.h>
+#include <coopmap/io/ply.h>
+#include <coopmap/io/rawlog.h>
+#include <coopmap/io/to_observation.h>
+#include <coopmap/io/tum.h>
+#include <coopmap/test/helpers.h>
+#include <coopmap/test/room2d.h>
+#include <gtest/gtest.h>
+#include <mrpt/maps/CSimpleMap.h>
+#include <mrpt/obs/CObservationOdometry.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+namespace {
+namespace fs = std::filesystem;
+using coopmap::test::runCoopmap;
+using mrpt::poses::CPose2D;
+
+/// Writes the loop through the synthetic room as a rawlog (scans + biased wheel odometry) and its
+/// ground truth (sensor poses, the first at the origin).
+void writeRoomRawlog(const fs::path& rawlog, const fs::path& gt_tum) {
+    std::mt19937 rng(3);
+    const auto world = coopmap::test::room2d();
+    const auto path = coopmap::test::loopPath2d();
+    coopmap::io::RawlogWriter w(rawlog);
+    coopmap::core::Trajectory gt;
+    CPose2D odom;
+    for (std::size_t i = 0; i < path.size(); ++i) {
+        const double t = 1000.0 + 0.1 * static_cast<double>(i);
+        if (i > 0) {
+            const CPose2D inc = path[i] - path[i - 1];
+            odom = odom + CPose2D(inc.x() * 1.03, inc.y(), inc.phi() + 0.005);
+        }
+        auto o = mrpt::obs::CObservationOdometry::Create();
+        o->timestamp = mrpt::Clock::fromDouble(t - 0.001);
+        o->sensorLabel = "ODOMETRY";
+        o->odometry = odom;
+        w.write(*o);
+        auto scan = coopmap::test::castScan2d(world, path[i], 0.01, rng);
+        scan.timestamp = t;
+        scan.sensor_label = "LASER";
+        w.write(*coopmap::io::toObservation(scan));
+        gt.push_back(t, mrpt::poses::CPose3D(path[i] - path[0]));
+    }
+    w.commit();
+    coopmap::io::saveTum(gt_tum, gt);
+}
+
+TEST(CoopmapLocalmap, ScansAndOdometryGiveAnAccurateLocalMap) {
+    const auto dir = coopmap::test::scratchDir("localmap_cli");
+    writeRoomRawlog(dir / "room.rawlog", dir / "gt.tum");
+    const auto r = runCoopmap("localmap " + (dir / "room.rawlog").string() + " -o " +
+                              (dir / "lm").string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    for (const char* f : {"trajectory.tum", "keyframes.tum", "keyframes.simplemap", "map.ply",
+                          "stats.json"})
+        EXPECT_TRUE(fs::exists(dir / "lm" / f)) << f;
+
+    const auto est = coopmap::io::loadTum(dir / "lm" / "trajectory.tum");
+    const auto gt = coopmap::io::loadTum(dir / "gt.tum");
+    ASSERT_EQ(est.size(), gt.size());
+    EXPECT_TRUE(est[0].pose == mrpt::poses::CPose3D()) << "the map frame is the first sensor pose";
+    const auto m = coopmap::eval::evaluateTrajectory(est, gt, coopmap::eval::EvalParams{});
+    EXPECT_LT(m.ate_rmse, 0.03);
+    EXPECT_LT(m.endpoint_percent, 0.5);
+
+    std::ifstream sf(dir / "lm" / "stats.json");
+    const auto stats = nlohmann::json::parse(sf);
+    EXPECT_EQ(stats["frames"], gt.size());
+    EXPECT_EQ(stats["keyframes"], (gt.size() + 9) / 10);
+    EXPECT_EQ(coopmap::io::loadTum(dir / "lm" / "keyframes.tum").size(), stats["keyframes"]);
+    mrpt::maps::CSimpleMap sm;
+    ASSERT_TRUE(sm.loadFromFile((dir / "lm" / "keyframes.simplemap").string()));
+    EXPECT_EQ(sm.size(), stats["keyframes"]);
+    EXPECT_GT(coopmap::io::loadPly(dir / "lm" / "map.ply").size(), 100u);
+}
+
+TEST(CoopmapLocalmap, BadInputFailsNamingTheFileAndWritesNothing) {
+    const auto dir = coopmap::test::scratchDir("localmap_cli_bad");
+    auto r = runCoopmap("localmap " + (dir / "missing.rawlog").string() + " -o " +
+                        (dir / "out").string());
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_NE(r.err.find("missing.rawlog"), std::string::npos) << r.err;
+    // A rawlog with odometry only: no scans to build a map from.
+    {
+        coopmap::io::RawlogWriter w(dir / "odo.rawlog");
+        auto o = mrpt::obs::CObservationOdometry::Create();
+        o->timestamp = mrpt::Clock::fromDouble(1.0);
+        w.write(*o);
+        w.commit();
+    }
+    r = runCoopmap("localmap " + (dir / "odo.rawlog").string() + " -o " + (dir / "out").string());
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_NE(r.err.find("no 2D laser scans"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "out" / "trajectory.tum"));
+}
+
+}  // namespace
