@@ -9,6 +9,13 @@ namespace coopmap::features {
 /// Keyframe -> 2D clusters: z-correction, height filter, voxel grids, projection, clustering.
 struct ExtractionParams {
     double ground_inlier_distance = 0.05;  ///< [m] ground-plane fit inlier band (ours)
+    int ground_rings = 4;                  ///< rings below this are ground candidates (ours)
+    double ground_max_z = -0.3;            ///< [m] sensor-frame z of ground candidates (ours)
+    double ground_max_tilt = 10 * M_PI / 180;  ///< [rad] plane normal vs sensor z (ours)
+    int ground_min_inliers = 50;           ///< fewer: ground too sparse, fall back (ours)
+    double ground_max_below = 0.1;         ///< max fraction of candidates under the plane (ours)
+    int ground_ransac_iterations = 100;    ///< RANSAC plane hypotheses (ours)
+    double sensor_height = 0.85;           ///< [m] used when the ground cannot be fitted (Sec. IV)
     double z_min = 0.1;                    ///< [m] above ground, eq. 5 (Table 2)
     double z_max = 2.5;                    ///< [m] above ground, eq. 5 (Table 2)
     double voxel_3d = 0.15;                ///< [m] eq. 6
@@ -21,6 +28,14 @@ struct ExtractionParams {
     template <class V>
     void visit(V& v) {
         v.field("ground_inlier_distance", ground_inlier_distance, "[m] ground-plane fit band");
+        v.field("ground_rings", ground_rings, "rings below this index are ground candidates");
+        v.field("ground_max_z", ground_max_z, "[m] ground candidates lie below this sensor z");
+        v.angle("ground_max_tilt", ground_max_tilt, "[deg] max angle of ground normal to sensor z");
+        v.field("ground_min_inliers", ground_min_inliers, "fewer ground inliers: no plane fit");
+        v.field("ground_max_below", ground_max_below,
+                "max fraction of ground candidates below the plane (the floor is lowest)");
+        v.field("ground_ransac_iterations", ground_ransac_iterations, "RANSAC plane hypotheses");
+        v.field("sensor_height", sensor_height, "[m] sensor height if the ground is not fitted");
         v.field("z_min", z_min, "[m] keep points above this height over the ground (eq. 5)");
         v.field("z_max", z_max, "[m] keep points below this height over the ground (eq. 5)");
         v.field("voxel_3d", voxel_3d, "[m] 3D voxel grid (eq. 6)");
@@ -46,6 +61,17 @@ struct FittingParams {
     double polyline_angle_min = 60 * M_PI / 180;  ///< [rad] theta_c, confirmed feet
     double polyline_angle_max = 120 * M_PI / 180; ///< [rad]
     double canonical_size = 10.0;         ///< [m] side of the canonical area (Step 3)
+    double column_radius_min = 0.05;      ///< [m] a_c radius range (ours)
+    double column_radius_max = 1.0;       ///< [m] (ours)
+    double column_leg_error = 0.03;       ///< [m] RMS of each r_c leg line (ours)
+    double arc_radius_min = 0.5;          ///< [m] a_w radius range (ours)
+    double arc_radius_max = 20.0;         ///< [m] (ours)
+    double arc_min_span = 20 * M_PI / 180;  ///< [rad] a_w angular span seen from the centre (ours)
+    double arc_min_sagitta = 0.1;         ///< [m] a_w must bulge this much off its chord (ours)
+    double sharpness_span = 0.45;         ///< [m] arc length to the neighbours in eq. 12 (ours)
+    double segment_error = 0.04;          ///< [m] RMS of every polyline segment (ours)
+    int min_segment_points = 3;           ///< points of a polyline segment (ours)
+    double direction_tolerance = 10 * M_PI / 180;  ///< [rad] parallel/perpendicular band (ours)
 
     template <class V>
     void visit(V& v) {
@@ -59,6 +85,17 @@ struct FittingParams {
         v.angle("polyline_angle_min", polyline_angle_min, "[deg] confirmed foot angle lower bound");
         v.angle("polyline_angle_max", polyline_angle_max, "[deg] confirmed foot angle upper bound");
         v.field("canonical_size", canonical_size, "[m] side of the canonical area");
+        v.field("column_radius_min", column_radius_min, "[m] smallest a_c radius");
+        v.field("column_radius_max", column_radius_max, "[m] largest a_c radius");
+        v.field("column_leg_error", column_leg_error, "[m] max RMS of each r_c leg");
+        v.field("arc_radius_min", arc_radius_min, "[m] smallest a_w radius");
+        v.field("arc_radius_max", arc_radius_max, "[m] largest a_w radius");
+        v.angle("arc_min_span", arc_min_span, "[deg] smallest a_w angular span");
+        v.field("arc_min_sagitta", arc_min_sagitta, "[m] smallest a_w bulge off its chord");
+        v.field("sharpness_span", sharpness_span, "[m] neighbour distance for sharpness (eq. 12)");
+        v.field("segment_error", segment_error, "[m] max RMS of each polyline segment");
+        v.field("min_segment_points", min_segment_points, "fewest points of a polyline segment");
+        v.angle("direction_tolerance", direction_tolerance, "[deg] parallel/perpendicular band");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()
