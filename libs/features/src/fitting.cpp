@@ -220,31 +220,96 @@ PolylineFit fitPolyline(std::span<const Eigen::Vector2d> ordered, const FittingP
     };
     // Merge at breaks that make a too short segment or whose segments do not meet at theta_c;
     // the worst joint goes first, then refit.
-    for (;;) {
-        if (breaks.size() <= 2) break;
-        std::vector<LineFit> segs;
-        for (std::size_t k = 0; k + 1 < breaks.size(); ++k) segs.push_back(segment(breaks[k], breaks[k + 1]));
-        int worst = -1;
-        double worst_score = 0;
-        for (std::size_t k = 1; k + 1 < breaks.size(); ++k) {
-            const auto& a = segs[k - 1];
-            const auto& b = segs[k];
-            double score = 0;
-            if (a.num_points < m || b.num_points < m) {
-                score = 10.0 + 1.0 / std::min(a.num_points, b.num_points);
-            } else {
-                const double ang = interiorAngle(a, b);
-                if (ang < p.polyline_angle_min) score = 1.0 + (p.polyline_angle_min - ang);
-                if (ang > p.polyline_angle_max) score = 1.0 + (ang - p.polyline_angle_max);
+    auto mergeBadJoints = [&] {
+        while (breaks.size() > 2) {
+            std::vector<LineFit> segs;
+            for (std::size_t k = 0; k + 1 < breaks.size(); ++k)
+                segs.push_back(segment(breaks[k], breaks[k + 1]));
+            int worst = -1;
+            double worst_score = 0;
+            for (std::size_t k = 1; k + 1 < breaks.size(); ++k) {
+                const auto& a = segs[k - 1];
+                const auto& b = segs[k];
+                double score = 0;
+                if (a.num_points < m || b.num_points < m) {
+                    score = 10.0 + 1.0 / std::min(a.num_points, b.num_points);
+                } else {
+                    const double ang = interiorAngle(a, b);
+                    if (ang < p.polyline_angle_min) score = 1.0 + (p.polyline_angle_min - ang);
+                    if (ang > p.polyline_angle_max) score = 1.0 + (ang - p.polyline_angle_max);
+                }
+                if (score > worst_score) {
+                    worst_score = score;
+                    worst = static_cast<int>(k);
+                }
             }
-            if (score > worst_score) {
-                worst_score = score;
-                worst = static_cast<int>(k);
+            if (worst < 0) break;
+            breaks.erase(breaks.begin() + worst);
+        }
+    };
+    // Beyond the paper: eq. 12 needs sharpness_span of points on both sides, so a corner close
+    // to an end of the cluster (a wall cut by an occlusion shadow) gets no candidate. A segment
+    // over segment_error is split at its farthest point (Douglas-Peucker) if both parts can be
+    // segments, else up to min_segment_points - 1 stray points at the cluster's end are trimmed.
+    // Each interior break moves by up to two points to where the two segments fit best (a
+    // sharpness minimum or a farthest point can sit one point off the corner).
+    auto sse = [&](int a, int b) {
+        const LineFit f = segment(a, b);
+        return f.error * f.error * (f.num_points - 1);
+    };
+    auto refineBreaks = [&] {
+        for (std::size_t k = 1; k + 1 < breaks.size(); ++k) {
+            const int lo_b = std::max(breaks[k - 1] + m - 1, breaks[k] - 2);
+            const int hi_b = std::min(breaks[k + 1] - m + 1, breaks[k] + 2);
+            double best = kInf;
+            int arg = breaks[k];
+            for (int c = lo_b; c <= hi_b; ++c) {
+                const double e = sse(breaks[k - 1], c) + sse(c, breaks[k + 1]);
+                if (e < best - 1e-12) {
+                    best = e;
+                    arg = c;
+                }
+            }
+            breaks[k] = arg;
+        }
+    };
+    std::vector<int> tried;
+    for (int iter = 0; iter < 4 * n; ++iter) {
+        mergeBadJoints();
+        refineBreaks();
+        bool changed = false;
+        for (std::size_t k = 0; k + 1 < breaks.size() && !changed; ++k) {
+            const int a = breaks[k], b = breaks[k + 1];
+            const LineFit sg = segment(a, b);
+            if (sg.error < p.segment_error) continue;
+            const Eigen::Vector2d nrm(-sg.direction.y(), sg.direction.x());
+            int j = -1;
+            double dmax = -1;
+            for (int i = a + 1; i < b; ++i) {
+                const double d = std::abs((at(i) - sg.centroid).dot(nrm));
+                if (d > dmax) {
+                    dmax = d;
+                    j = i;
+                }
+            }
+            if (j < 0) continue;
+            if (j - a >= m - 1 && b - j >= m - 1 &&
+                std::find(tried.begin(), tried.end(), j) == tried.end()) {
+                tried.push_back(j);
+                breaks.insert(breaks.begin() + static_cast<std::ptrdiff_t>(k) + 1, j);
+                changed = true;
+            } else if (k == 0 && j < m - 1 && j > breaks.front()) {
+                breaks.front() = j;
+                changed = true;
+            } else if (k + 2 == breaks.size() && j > n - m && j < breaks.back()) {
+                breaks.back() = j;
+                changed = true;
             }
         }
-        if (worst < 0) break;
-        breaks.erase(breaks.begin() + worst);
+        if (!changed) break;
     }
+    mergeBadJoints();
+    refineBreaks();
     for (std::size_t k = 0; k + 1 < breaks.size(); ++k) out.segments.push_back(segment(breaks[k], breaks[k + 1]));
     double E = 0;
     int cnt = 0;

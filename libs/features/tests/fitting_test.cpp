@@ -169,6 +169,19 @@ TEST(FitPolyline, SeveralFeet_Exact) {
     for (int k = 0; k < 4; ++k) EXPECT_LT((pl.feet[static_cast<std::size_t>(k)] - c[static_cast<std::size_t>(k + 1)]).norm(), 1e-9);
 }
 
+TEST(FitPolyline, CornerNearClusterEndAndStrayEndPoint) {
+    // A 0.3 m stub (too short for eq. 12's 0.45 m neighbourhood) and one stray point at the far
+    // end: the stub's corner is still a foot (segment split), the stray point is trimmed.
+    auto pts = polylinePoints({V2(0, 0.3), V2(0, 0), V2(3, 0), V2(3, 3)}, 0.15);
+    pts.emplace_back(3.3, 3.0);
+    const auto pl = fitPolyline(pts, defaults());
+    ASSERT_TRUE(pl.ok);
+    ASSERT_EQ(pl.feet.size(), 2u);
+    EXPECT_LT(pl.feet[0].norm(), 1e-9);
+    EXPECT_LT((pl.feet[1] - V2(3, 0)).norm(), 1e-9);
+    EXPECT_LT(pl.error, 1e-9);
+}
+
 TEST(FitPolyline, NoFootOnStraightOrObtuse) {
     EXPECT_FALSE(fitPolyline(segmentPoints(V2(0, 0), V2(4, 0), 0.15), defaults()).ok);
     // 150 deg turn: sharpness is outside 60..120, no foot.

@@ -1,0 +1,241 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include <coopmap/features/keyframe_features.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <random>
+
+#include "synthetic_scene.h"
+
+namespace {
+using namespace coopmap::features;
+using V2 = Eigen::Vector2d;
+namespace syn = coopmap::features::test;
+
+/// Type of the feature with most points, -1 if none.
+int dominantType(const KeyframeFeatures& kf) {
+    int best = -1, n = 0;
+    for (const auto& f : kf.features) {
+        if (f.num_points > n) {
+            n = f.num_points;
+            best = static_cast<int>(f.type);
+        }
+    }
+    return best;
+}
+
+/// Fraction of `trials` random instances of `type` whose dominant feature has that type.
+double classificationRate(int type, double sigma, const FittingParams& fp, int trials,
+                          unsigned seed) {
+    std::mt19937 rng(seed + static_cast<unsigned>(type));
+    int ok = 0;
+    for (int i = 0; i < trials; ++i) {
+        const auto c = syn::randomShape(type, rng);
+        const auto pts = syn::scan2D(c.scene, c.sensor, c.yaw, sigma, rng);
+        ok += dominantType(computeFeatures2D(pts, ExtractionParams{}, fp)) == type;
+    }
+    return static_cast<double>(ok) / trials;
+}
+
+struct ShapeNoise {
+    int type;
+    double sigma;
+};
+class ClassifyShape : public testing::TestWithParam<ShapeNoise> {};
+
+// Each shape is seen by a planar scanner (1800 beams, range noise sigma) from a random pose,
+// goes through eq. 7-8 and clustering, then the four fitting steps with the paper's defaults.
+TEST_P(ClassifyShape, DominantFeatureHasTheRightType_RandomPoses) {
+    const auto [type, sigma] = GetParam();
+    const double rate = classificationRate(type, sigma, FittingParams{}, 150, 100);
+    // r_c at 2 cm: measured 96.7 %. Noise smears a column over more 2D voxels, and from
+    // num_thr = 15 voxels on it is no longer a column candidate (Step 2) but a corner (p_f).
+    const double need = type == 5 && sigma >= 0.02 ? 0.95 : 0.97;
+    EXPECT_GE(rate, need) << toString(static_cast<FeatureType>(type)) << " sigma " << sigma;
+}
+std::vector<ShapeNoise> shapeCases() {
+    std::vector<ShapeNoise> v;
+    for (double s : {0.0, 0.01, 0.02})
+        for (int t = 0; t < kNumFeatureTypes; ++t) v.push_back({t, s});
+    return v;
+}
+INSTANTIATE_TEST_SUITE_P(TypesAndSigmas, ClassifyShape, testing::ValuesIn(shapeCases()),
+                         [](const auto& info) {
+                             return std::string(toString(static_cast<FeatureType>(info.param.type))) +
+                                    "_sigma" + std::to_string(static_cast<int>(info.param.sigma * 1000)) + "mm";
+                         });
+
+// What the paper's error_l = 0.02 m means after the 0.15 m voxel grid: a wall's centroids keep
+// ~0.6-0.9 sigma of the range noise (a wall near a cell border splits into two rows of
+// centroids offset by ~0.8 sigma), so at sigma = 3 cm most walls fail Step 1. This documents the
+// measured behaviour: the default keeps the paper's value, line_error = 0.04 restores walls.
+TEST(ClassifyShape, WallsAtThreeCmNoise_PaperThresholdFailsLooserOneWorks) {
+    const double paper = classificationRate(0, 0.03, FittingParams{}, 150, 200);
+    EXPECT_LT(paper, 0.3);
+    FittingParams loose;
+    loose.line_error = 0.04;
+    EXPECT_GE(classificationRate(0, 0.03, loose, 150, 200), 0.97);
+    // The looser threshold does not turn the other shapes into lines.
+    for (int t = 1; t < kNumFeatureTypes; ++t)
+        EXPECT_GE(classificationRate(t, 0.03, loose, 100, 300), t == 5 ? 0.7 : 0.85)
+            << toString(static_cast<FeatureType>(t));
+}
+
+TEST(FitFeatures, EdgeCases_EmptyOnePointCollinear) {
+    const FittingParams fp;
+    const auto empty = fitFeatures({}, fp);
+    EXPECT_TRUE(empty.features.empty());
+    EXPECT_EQ(empty.main_feature, -1);
+    for (int g : empty.G) EXPECT_EQ(g, 0);
+
+    std::vector<Cluster> cl(2);
+    cl[0].points = {V2(1, 1)};
+    for (int i = 0; i < 12; ++i) cl[1].points.emplace_back(2 + 0.15 * i, 2 + 0.15 * i);
+    const auto kf = fitFeatures(cl, fp);
+    EXPECT_EQ(kf.noise_clusters, 1);
+    ASSERT_EQ(kf.features.size(), 1u);
+    EXPECT_EQ(kf.features[0].type, FeatureType::l_w);
+    EXPECT_EQ(kf.features[0].cluster, 1);
+    EXPECT_NEAR(kf.features[0].fit_error, 0, 1e-12);
+    EXPECT_EQ(kf.G[0], 1);
+    EXPECT_EQ(kf.main_feature, 0);
+}
+
+TEST(FitFeatures, CanonicalFrameAlignsMainLineAndCentresFeatures) {
+    std::mt19937 rng(8);
+    std::uniform_real_distribution<double> U(-M_PI, M_PI);
+    for (int trial = 0; trial < 20; ++trial) {
+        syn::Scene s;
+        const double a = U(rng);
+        const V2 d(std::cos(a), std::sin(a)), n(-d.y(), d.x());
+        s.walls.push_back({3 * n - 3 * d, 3 * n + 3 * d, 3});            // long wall: main line
+        s.walls.push_back({-3 * n - 1 * d, -3 * n + 1 * d, 3});          // short parallel wall
+        s.columns.push_back({2 * d, 0.4, 3});
+        const auto pts = syn::scan2D(s, V2::Zero(), 0, 0.005, rng);
+        const auto kf = computeFeatures2D(pts, ExtractionParams{}, FittingParams{});
+        ASSERT_GE(kf.main_feature, 0) << trial;
+        const auto& m = kf.features[static_cast<std::size_t>(kf.main_feature)];
+        ASSERT_EQ(m.type, FeatureType::l_w);
+        EXPECT_GT(m.num_points, 30);
+        const V2 dc = m.canonical.vertices[1] - m.canonical.vertices[0];
+        EXPECT_LT(std::abs(dc.y()), 0.01 * dc.norm()) << trial;  // parallel to canonical x
+        EXPECT_NEAR(m.canonical.vertices[0].y(), m.canonical.vertices[1].y(), 0.05);
+        // Lengths survive the rigid transform; everything fits in the 10 m square.
+        EXPECT_NEAR(dc.norm(), (m.sensor.vertices[1] - m.sensor.vertices[0]).norm(), 1e-9);
+        for (const auto& f : kf.features) {
+            for (const auto& v : f.canonical.vertices) {
+                EXPECT_GE(v.minCoeff(), 0.0);
+                EXPECT_LE(v.maxCoeff(), 10.0);
+            }
+        }
+        EXPECT_EQ(kf.G[0], 2);
+        EXPECT_EQ(kf.G[4], 1);
+    }
+}
+
+TEST(FitFeatures, DirectionRelationsOfSeparateWalls) {
+    syn::Scene s;
+    s.walls.push_back({V2(-3, 3), V2(3, 3), 3});         // 0: along x
+    s.walls.push_back({V2(-2, -3), V2(2, -3), 3});       // 1: parallel to 0
+    s.walls.push_back({V2(5, -2), V2(5, 1.5), 3});       // 2: perpendicular
+    const V2 o(-5, 0), d(std::cos(1.0), std::sin(1.0));  // 3: oblique (57 deg)
+    s.walls.push_back({o - 1.2 * d, o + 1.2 * d, 3});
+    std::mt19937 rng(4);
+    const auto kf = computeFeatures2D(syn::scan2D(s, V2::Zero(), 0.3, 0.0, rng), ExtractionParams{},
+                                      FittingParams{});
+    ASSERT_EQ(kf.G[0], 4);
+    EXPECT_EQ(kf.relations.size(), 6u);
+    int count[3] = {0, 0, 0};
+    for (const auto& r : kf.relations) ++count[static_cast<int>(r.kind)];
+    EXPECT_EQ(count[0], 1);  // 0-1
+    EXPECT_EQ(count[1], 2);  // 0-2, 1-2
+    EXPECT_EQ(count[2], 3);  // each with 3
+    EXPECT_EQ(kf.relation_kinds, 7u);
+    EXPECT_STREQ(toString(Direction::Perpendicular), "perpendicular");
+}
+
+TEST(FeatureType, PaperNames) {
+    EXPECT_STREQ(toString(FeatureType::l_w), "l_w");
+    EXPECT_STREQ(toString(FeatureType::a_w), "a_w");
+    EXPECT_STREQ(toString(FeatureType::p_f), "p_f");
+    EXPECT_STREQ(toString(FeatureType::p_F), "p_F");
+    EXPECT_STREQ(toString(FeatureType::a_c), "a_c");
+    EXPECT_STREQ(toString(FeatureType::r_c), "r_c");
+}
+
+TEST(ComputeFeatures, ClutterUnderHminIsDropped) {
+    for (const double h : {0.8, 1.5}) {
+        syn::Scene s;
+        s.ceiling = 0;
+        s.columns.push_back({V2(2.5, 0.5), 0.4, h});
+        std::mt19937 rng(6);
+        const auto f = syn::scan3D(s, V2::Zero(), 0, 0.01, rng);
+        const auto kf = computeFeatures(f.points, ExtractionParams{}, FittingParams{});
+        EXPECT_EQ(kf.ground_status, GroundStatus::Fitted);
+        if (h < 1.0) {
+            EXPECT_TRUE(kf.features.empty());
+            EXPECT_EQ(kf.counts.clusters_low, 1);
+        } else {
+            ASSERT_EQ(kf.features.size(), 1u);
+            EXPECT_EQ(kf.features[0].type, FeatureType::a_c);
+            EXPECT_NEAR(kf.features[0].sensor.radius, 0.4, 0.05);
+        }
+    }
+}
+
+/// The office scene through the whole 3D pipeline.
+KeyframeFeatures officeFeatures(const V2& pos, double yaw, double sigma, std::mt19937& rng,
+                                double frame_rotation = 0) {
+    auto f = syn::scan3D(syn::officeScene(), pos, yaw, sigma, rng, 0.85, 0.02, -0.03);
+    const float c = static_cast<float>(std::cos(frame_rotation)),
+                s = static_cast<float>(std::sin(frame_rotation));
+    for (auto& q : f.points) {
+        const float x = q.x, y = q.y;
+        q.x = c * x - s * y;
+        q.y = s * x + c * y;
+    }
+    return computeFeatures(f.points, ExtractionParams{}, FittingParams{});
+}
+
+TEST(ComputeFeatures, OfficeRoom_ExpectedFeatures) {
+    std::mt19937 rng(12);
+    const auto kf = officeFeatures(V2(0.3, 0.2), 0.4, 0.01, rng);
+    EXPECT_EQ(kf.ground_status, GroundStatus::Fitted);
+    // The connected walls form polylines, plus the two columns; the 0.4 m bin is dropped.
+    EXPECT_EQ(kf.G[2] + kf.G[3], 2);
+    EXPECT_EQ(kf.G[4], 1);
+    EXPECT_EQ(kf.G[5], 1);
+    EXPECT_EQ(kf.counts.clusters_low, 1);
+    for (const auto& f : kf.features) {
+        if (f.type == FeatureType::a_c) {
+            EXPECT_NEAR(f.sensor.radius, 0.25, 0.04);
+        }
+    }
+}
+
+class FrameRotation : public testing::TestWithParam<double> {};
+// A constant rotation of the frame about the vertical changes the voxel grid's alignment but
+// must not change what is found.
+TEST_P(FrameRotation, DoesNotChangeG_RandomPoses) {
+    const double sigma = GetParam();
+    std::mt19937 rng(21);
+    std::uniform_real_distribution<double> U(-1, 1);
+    int same = 0, total = 0;
+    for (int trial = 0; trial < 6; ++trial) {
+        const V2 pos(2 * U(rng), 1.5 * U(rng));
+        const double yaw = M_PI * U(rng);
+        std::mt19937 noise_a(100 + trial), noise_b(100 + trial);  // same noise draws
+        const auto ref = officeFeatures(pos, yaw, sigma, noise_a);
+        for (const double rot : {0.3, 1.2, 2.5}) {
+            std::mt19937 nb = noise_b;
+            const auto kf = officeFeatures(pos, yaw, sigma, nb, rot);
+            ++total;
+            same += kf.G == ref.G;
+            EXPECT_EQ(kf.relation_kinds, ref.relation_kinds) << trial << " " << rot;
+        }
+    }
+    EXPECT_GE(same, total - 1) << "G changed under a frame rotation";
+}
+INSTANTIATE_TEST_SUITE_P(Sigmas, FrameRotation, testing::Values(0.0, 0.01, 0.02));
+
+}  // namespace
