@@ -142,7 +142,9 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
         }
         const CircleFit c = fitCircle(pc.ordered);
         const bool circle_ok = c.ok && c.error < p.circle_error &&
-                               c.radius >= p.column_radius_min && c.radius <= p.column_radius_max;
+                               c.error < p.circle_relative_error * c.radius &&
+                               c.radius >= p.column_radius_min &&
+                               c.radius <= p.column_radius_max && c.span >= p.column_min_span;
         const ColumnLegsFit legs = fitColumnLegs(pc.ordered, p);
         if (circle_ok && (!legs.ok || c.error <= legs.error)) {
             add(makeArc(FeatureType::a_c, c), pc.cluster, {});
@@ -158,7 +160,9 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
     // Step 4: remaining clusters: wall arc a_w, else polyline p_f / p_F, else noise.
     for (auto& pc : rest) {
         const CircleFit c = fitCircle(pc.ordered);
-        const bool arc_ok = c.ok && c.error < p.circle_error && c.radius >= p.arc_radius_min &&
+        const bool arc_ok = c.ok && c.error < p.circle_error &&
+                            c.error < p.circle_relative_error * c.radius &&
+                            c.radius >= p.arc_radius_min &&
                             c.radius <= p.arc_radius_max && c.span >= p.arc_min_span &&
                             c.sagitta >= p.arc_min_sagitta;
         const PolylineFit pl = fitPolyline(pc.ordered, p);

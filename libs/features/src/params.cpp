@@ -37,6 +37,9 @@ void FittingParams::validate() const {
     require(canonical_size > 0, "canonical_size", canonical_size, "must be > 0");
     require(column_radius_min > 0 && column_radius_min < column_radius_max, "column_radius_min",
             column_radius_min, "must be in (0, column_radius_max)");
+    require(column_min_span >= 0, "column_min_span", column_min_span * 180 / M_PI, "must be >= 0");
+    require(circle_relative_error > 0, "circle_relative_error", circle_relative_error,
+            "must be > 0");
     require(column_leg_error > 0, "column_leg_error", column_leg_error, "must be > 0");
     require(arc_radius_min > 0 && arc_radius_min < arc_radius_max, "arc_radius_min",
             arc_radius_min, "must be in (0, arc_radius_max)");

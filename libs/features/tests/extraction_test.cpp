@@ -67,7 +67,7 @@ TEST_P(GroundFitNoise, RecoversTiltAndHeight_RandomPoses) {
     std::uniform_real_distribution<double> U(-1, 1);
     const auto scene = syn::officeScene();
     for (int trial = 0; trial < 8; ++trial) {
-        const double roll = 0.08 * U(rng), pitch = 0.08 * U(rng), h = 0.85 + 0.2 * U(rng);
+        const double roll = 0.05 * U(rng), pitch = 0.05 * U(rng), h = 0.85 + 0.2 * U(rng);
         const auto f = syn::scan3D(scene, {U(rng), U(rng)}, M_PI * U(rng), sigma, rng, h, roll,
                                    pitch, 900);
         const auto g = fitGroundPlane(f.points, ExtractionParams{});

@@ -170,9 +170,10 @@ TEST(FitPolyline, SeveralFeet_Exact) {
 }
 
 TEST(FitPolyline, CornerNearClusterEndAndStrayEndPoint) {
-    // A 0.3 m stub (too short for eq. 12's 0.45 m neighbourhood) and one stray point at the far
-    // end: the stub's corner is still a foot (segment split), the stray point is trimmed.
-    auto pts = polylinePoints({V2(0, 0.3), V2(0, 0), V2(3, 0), V2(3, 3)}, 0.15);
+    // A 0.45 m stub (4 points: eq. 12 cannot look 0.45 m past its corner) and one stray point
+    // at the far end: the stub's corner is still a foot (segment split), the stray point is
+    // trimmed.
+    auto pts = polylinePoints({V2(0, 0.45), V2(0, 0), V2(3, 0), V2(3, 3)}, 0.15);
     pts.emplace_back(3.3, 3.0);
     const auto pl = fitPolyline(pts, defaults());
     ASSERT_TRUE(pl.ok);

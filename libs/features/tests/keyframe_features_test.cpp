@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <iostream>
 #include <random>
 
 #include "synthetic_scene.h"
@@ -25,14 +26,17 @@ int dominantType(const KeyframeFeatures& kf) {
 }
 
 /// Fraction of `trials` random instances of `type` whose dominant feature has that type.
+/// `confusion[k]`: how often the dominant type was k (index 6: no feature).
 double classificationRate(int type, double sigma, const FittingParams& fp, int trials,
-                          unsigned seed) {
+                          unsigned seed, std::array<int, 7>* confusion = nullptr) {
     std::mt19937 rng(seed + static_cast<unsigned>(type));
     int ok = 0;
     for (int i = 0; i < trials; ++i) {
         const auto c = syn::randomShape(type, rng);
         const auto pts = syn::scan2D(c.scene, c.sensor, c.yaw, sigma, rng);
-        ok += dominantType(computeFeatures2D(pts, ExtractionParams{}, fp)) == type;
+        const int got = dominantType(computeFeatures2D(pts, ExtractionParams{}, fp));
+        ok += got == type;
+        if (confusion) ++(*confusion)[static_cast<std::size_t>(got < 0 ? 6 : got)];
     }
     return static_cast<double>(ok) / trials;
 }
@@ -70,8 +74,12 @@ INSTANTIATE_TEST_SUITE_P(TypesAndSigmas, ClassifyShape, testing::ValuesIn(shapeC
 // centroids offset by ~0.8 sigma), so at sigma = 3 cm most walls fail Step 1. This documents the
 // measured behaviour: the default keeps the paper's value, line_error = 0.04 restores walls.
 TEST(ClassifyShape, WallsAtThreeCmNoise_PaperThresholdFailsLooserOneWorks) {
-    const double paper = classificationRate(0, 0.03, FittingParams{}, 150, 200);
+    std::array<int, 7> confusion{};
+    const double paper = classificationRate(0, 0.03, FittingParams{}, 150, 200, &confusion);
     EXPECT_LT(paper, 0.3);
+    // The walls that fail Step 1 become noise, never a wall arc or a polyline.
+    EXPECT_EQ(confusion[1], 0);
+    EXPECT_EQ(confusion[2] + confusion[3], 0);
     FittingParams loose;
     loose.line_error = 0.04;
     EXPECT_GE(classificationRate(0, 0.03, loose, 150, 200), 0.97);
@@ -152,6 +160,27 @@ TEST(FitFeatures, DirectionRelationsOfSeparateWalls) {
     EXPECT_EQ(count[2], 3);  // each with 3
     EXPECT_EQ(kf.relation_kinds, 7u);
     EXPECT_STREQ(toString(Direction::Perpendicular), "perpendicular");
+}
+
+TEST(FitFeatures, SmallIrregularBlobIsNotAColumn) {
+    // Clutter (a chair, legs): a few scattered voxels that a circle fits within the paper's lax
+    // error_c = 0.1 m, but not as a meaningful arc (error / radius, angular span).
+    std::mt19937 rng(13);
+    std::uniform_real_distribution<double> U(-0.25, 0.25);
+    FittingParams paper_only;  // only the paper's error_c and our radius range
+    paper_only.column_min_span = 0;
+    paper_only.circle_relative_error = 1e9;
+    int columns = 0, paper_columns = 0;
+    for (int trial = 0; trial < 200; ++trial) {
+        std::vector<Cluster> cl(1);
+        for (int i = 0; i < 7; ++i) cl[0].points.emplace_back(4 + U(rng), 1 + U(rng));
+        columns += fitFeatures(cl, FittingParams{}).G[4];
+        paper_columns += fitFeatures(cl, paper_only).G[4];
+    }
+    EXPECT_LE(columns, 10);  // of 200
+    EXPECT_GT(paper_columns, 5 * std::max(columns, 1));
+    std::cout << "blobs taken for a_c: " << columns << " of 200 (paper's error_c alone: "
+              << paper_columns << ")\n";
 }
 
 TEST(FeatureType, PaperNames) {

@@ -11,7 +11,7 @@ struct ExtractionParams {
     double ground_inlier_distance = 0.05;  ///< [m] ground-plane fit inlier band (ours)
     int ground_rings = 4;                  ///< rings below this are ground candidates (ours)
     double ground_max_z = -0.3;            ///< [m] sensor-frame z of ground candidates (ours)
-    double ground_max_tilt = 10 * M_PI / 180;  ///< [rad] plane normal vs sensor z (ours)
+    double ground_max_tilt = 5 * M_PI / 180;  ///< [rad] plane normal vs sensor z (ours)
     int ground_min_inliers = 50;           ///< fewer: ground too sparse, fall back (ours)
     double ground_max_below = 0.1;         ///< max fraction of candidates under the plane (ours)
     int ground_ransac_iterations = 100;    ///< RANSAC plane hypotheses (ours)
@@ -64,13 +64,15 @@ struct FittingParams {
     double column_radius_min = 0.05;      ///< [m] a_c radius range (ours)
     double column_radius_max = 1.0;       ///< [m] (ours)
     double column_leg_error = 0.03;       ///< [m] RMS of each r_c leg line (ours)
+    double column_min_span = 90 * M_PI / 180;  ///< [rad] a_c arc seen from its centre (ours)
+    double circle_relative_error = 0.1;   ///< a_c, a_w: error_c / R must be below this (ours)
     double arc_radius_min = 0.5;          ///< [m] a_w radius range (ours)
     double arc_radius_max = 20.0;         ///< [m] (ours)
     double arc_min_span = 20 * M_PI / 180;  ///< [rad] a_w angular span seen from the centre (ours)
     double arc_min_sagitta = 0.1;         ///< [m] a_w must bulge this much off its chord (ours)
     double sharpness_span = 0.45;         ///< [m] arc length to the neighbours in eq. 12 (ours)
     double segment_error = 0.04;          ///< [m] RMS of every polyline segment (ours)
-    int min_segment_points = 3;           ///< points of a polyline segment (ours)
+    int min_segment_points = 4;           ///< points of a polyline segment (ours)
     double direction_tolerance = 10 * M_PI / 180;  ///< [rad] parallel/perpendicular band (ours)
 
     template <class V>
@@ -88,6 +90,9 @@ struct FittingParams {
         v.field("column_radius_min", column_radius_min, "[m] smallest a_c radius");
         v.field("column_radius_max", column_radius_max, "[m] largest a_c radius");
         v.field("column_leg_error", column_leg_error, "[m] max RMS of each r_c leg");
+        v.angle("column_min_span", column_min_span, "[deg] smallest a_c angular span");
+        v.field("circle_relative_error", circle_relative_error,
+                "max error_c / radius for a_c and a_w");
         v.field("arc_radius_min", arc_radius_min, "[m] smallest a_w radius");
         v.field("arc_radius_max", arc_radius_max, "[m] largest a_w radius");
         v.angle("arc_min_span", arc_min_span, "[deg] smallest a_w angular span");
