@@ -15,18 +15,29 @@ namespace coopmap::features {
 namespace {
 
 /// Maps voxel keys to slots: a dense table when the grid is small (the paper's 20 m x 20 m
-/// window at 0.15 m is 134 x 134 x 16 cells), a hash map otherwise.
+/// window at 0.15 m is 134 x 134 x 16 cells), a hash map otherwise. The dense table is a
+/// per-thread buffer that is reset entry by entry (no 1 MB clear per keyframe).
 class VoxelIndex {
 public:
-    explicit VoxelIndex(std::uint64_t cells) {
-        if (cells <= (std::uint64_t{1} << 22)) dense_.assign(static_cast<std::size_t>(cells), -1);
+    VoxelIndex(std::uint64_t cells, int which) : table_(buffer(which)) {
+        dense_ = cells <= (std::uint64_t{1} << 22);
+        if (dense_ && table_.size() < cells) table_.assign(static_cast<std::size_t>(cells), -1);
     }
+    ~VoxelIndex() {
+        for (auto k : used_) table_[static_cast<std::size_t>(k)] = -1;
+    }
+    VoxelIndex(const VoxelIndex&) = delete;
+    VoxelIndex& operator=(const VoxelIndex&) = delete;
+
     /// Slot of `key`, creating slot `next` if new (then `created` is true).
     int slot(std::uint64_t key, int next, bool& created) {
-        if (!dense_.empty()) {
-            int& s = dense_[static_cast<std::size_t>(key)];
+        if (dense_) {
+            int& s = table_[static_cast<std::size_t>(key)];
             created = s < 0;
-            if (created) s = next;
+            if (created) {
+                s = next;
+                used_.push_back(key);
+            }
             return s;
         }
         auto [it, inserted] = hash_.try_emplace(key, next);
@@ -35,7 +46,13 @@ public:
     }
 
 private:
-    std::vector<int> dense_;
+    static std::vector<int>& buffer(int which) {
+        thread_local std::vector<int> b[2];
+        return b[which];
+    }
+    std::vector<int>& table_;
+    bool dense_ = false;
+    std::vector<std::uint64_t> used_;
     std::unordered_map<std::uint64_t, int> hash_;
 };
 
@@ -62,7 +79,7 @@ void voxel2dAndCluster(const std::vector<Eigen::Vector2d>& pts,
                        ExtractionResult& out) {
     const double W = p.window_half_size;
     const auto n2 = static_cast<std::uint64_t>(std::ceil(2 * W / p.voxel_2d)) + 1;
-    VoxelIndex index(n2 * n2);
+    VoxelIndex index(n2 * n2, 0);
     std::vector<Voxel2> vox;
     vox.reserve(pts.size() / 4 + 16);
     for (std::size_t i = 0; i < pts.size(); ++i) {
@@ -158,8 +175,8 @@ std::optional<GroundPlane> fitGroundPlane(std::span<const core::LidarPoint> poin
         if (isGroundCandidate(q, has_rings, p)) cand.emplace_back(q.x, q.y, q.z);
     if (static_cast<int>(cand.size()) < p.ground_min_inliers) return std::nullopt;
 
-    // Score hypotheses on at most ~2000 candidates (speed); collect inliers on all of them.
-    const std::size_t stride = std::max<std::size_t>(1, cand.size() / 2000);
+    // Score hypotheses on at most ~600 candidates (speed); collect inliers on all of them.
+    const std::size_t stride = std::max<std::size_t>(1, cand.size() / 600);
     const double cos_tilt = std::cos(p.ground_max_tilt);
     std::mt19937 rng(20240601u);  // fixed: the same frame always gives the same plane
     std::uniform_int_distribution<std::size_t> pick(0, cand.size() - 1);
@@ -245,7 +262,7 @@ ExtractionResult extractClusters(std::span<const core::LidarPoint> points,
     const double W = p.window_half_size;
     const auto nxy = static_cast<std::uint64_t>(std::ceil(2 * W / p.voxel_3d)) + 1;
     const auto nz = static_cast<std::uint64_t>(std::ceil((p.z_max - p.z_min) / p.voxel_3d)) + 1;
-    VoxelIndex index(nxy * nxy * nz);
+    VoxelIndex index(nxy * nxy * nz, 1);
     std::vector<Voxel3> vox;
     vox.reserve(4096);
     const Eigen::Matrix3f R = out.R_calib.cast<float>();
