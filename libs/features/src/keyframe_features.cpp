@@ -271,4 +271,20 @@ KeyframeFeatures computeFeatures2D(std::span<const Eigen::Vector2d> points,
     return out;
 }
 
+KeyframeFeatures computeFeatures(const core::ScanFrame& scan,
+                                 const ExtractionParams& ep,
+                                 const FittingParams& fp) {
+    const auto pts = scan.points();
+    return computeFeatures2D(pts, ep, fp);
+}
+
+KeyframeFeatures computeFeatures(const core::Keyframe& kf,
+                                 const ExtractionParams& ep,
+                                 const FittingParams& fp,
+                                 const std::optional<Eigen::Vector3d>& gravity_up) {
+    if (const auto* f = std::get_if<core::LidarFrame>(&kf.data))
+        return computeFeatures(f->points, ep, fp, gravity_up);
+    return computeFeatures(std::get<core::ScanFrame>(kf.data), ep, fp);
+}
+
 }  // namespace coopmap::features

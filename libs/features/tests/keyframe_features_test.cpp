@@ -183,6 +183,45 @@ TEST(FitFeatures, SmallIrregularBlobIsNotAColumn) {
               << paper_columns << ")\n";
 }
 
+TEST(ComputeFeatures, ScanFrameAndKeyframeEntryPoints_SameAsPoints) {
+    // A room corner and a column seen by a 180-beam, 180 deg planar scanner (Radish-like).
+    syn::Scene s;
+    s.addPolyline({V2(4, -3), V2(4, 3), V2(-1, 3)});
+    s.columns.push_back({V2(2, -1.5), 0.4, 3});
+    coopmap::core::ScanFrame scan;
+    scan.angle_start = -M_PI / 2;
+    scan.aperture = M_PI;
+    scan.max_range = 30;
+    for (int i = 0; i < 361; ++i) {
+        const double a = scan.angle_start + scan.aperture * i / 360;
+        const auto hits = syn::horizontalHits(s, V2::Zero(), V2(std::cos(a), std::sin(a)));
+        scan.ranges.push_back(hits.empty() ? 30.0f : static_cast<float>(hits.front().first));
+        scan.valid.push_back(!hits.empty());
+    }
+    const auto a = computeFeatures(scan, ExtractionParams{}, FittingParams{});
+    EXPECT_EQ(a.ground_status, GroundStatus::NotApplicable);
+    EXPECT_EQ(a.G[2], 1);  // the corner
+    EXPECT_EQ(a.G[4], 1);  // the column
+    coopmap::core::Keyframe kf;
+    kf.data = scan;
+    EXPECT_EQ(computeFeatures(kf, ExtractionParams{}, FittingParams{}).G, a.G);
+}
+
+TEST(ComputeFeatures2D, DoesNotDependOnPointOrder) {
+    std::mt19937 rng(31);
+    for (int type = 0; type < kNumFeatureTypes; ++type) {
+        const auto c = syn::randomShape(type, rng);
+        auto pts = syn::scan2D(c.scene, c.sensor, c.yaw, 0.01, rng);
+        const auto a = computeFeatures2D(pts, ExtractionParams{}, FittingParams{});
+        std::shuffle(pts.begin(), pts.end(), rng);
+        const auto b = computeFeatures2D(pts, ExtractionParams{}, FittingParams{});
+        EXPECT_EQ(a.G, b.G) << type;
+        ASSERT_EQ(a.features.size(), b.features.size());
+        for (std::size_t i = 0; i < a.features.size(); ++i)
+            EXPECT_NEAR(a.features[i].fit_error, b.features[i].fit_error, 1e-9);
+    }
+}
+
 TEST(FeatureType, PaperNames) {
     EXPECT_STREQ(toString(FeatureType::l_w), "l_w");
     EXPECT_STREQ(toString(FeatureType::a_w), "a_w");

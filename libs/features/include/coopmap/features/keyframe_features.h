@@ -2,6 +2,8 @@
 // The geometric features of one keyframe (paper Sec. III-B): what the similarity stage needs.
 #pragma once
 
+#include <coopmap/core/keyframe.h>
+#include <coopmap/core/scan_frame.h>
 #include <coopmap/features/extraction.h>
 #include <coopmap/features/params.h>
 
@@ -99,5 +101,17 @@ struct KeyframeFeatures {
 [[nodiscard]] KeyframeFeatures computeFeatures2D(std::span<const Eigen::Vector2d> points,
                                                  const ExtractionParams& ep,
                                                  const FittingParams& fp);
+
+/// Extraction + fitting of a planar scan's valid returns.
+[[nodiscard]] KeyframeFeatures computeFeatures(const core::ScanFrame& scan,
+                                               const ExtractionParams& ep,
+                                               const FittingParams& fp);
+
+/// Extraction + fitting of a keyframe (3D turn or 2D scan). `gravity_up` as for 3D frames.
+[[nodiscard]] KeyframeFeatures computeFeatures(
+    const core::Keyframe& kf,
+    const ExtractionParams& ep,
+    const FittingParams& fp,
+    const std::optional<Eigen::Vector3d>& gravity_up = std::nullopt);
 
 }  // namespace coopmap::features
