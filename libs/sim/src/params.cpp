@@ -21,4 +21,31 @@ void ImuModelParams::validate() const {
     require(accel_bias_walk >= 0, "accel_bias_walk", accel_bias_walk, "must be >= 0");
 }
 
+void MotionParams::validate() const {
+    require(max_speed > 0 && max_speed <= 3, "max_speed", max_speed, "must be in (0, 3]");
+    require(max_accel > 0, "max_accel", max_accel, "must be > 0");
+    require(max_decel > 0, "max_decel", max_decel, "must be > 0");
+    require(max_yaw_rate > 0, "max_yaw_rate", max_yaw_rate, "must be > 0");
+    require(max_yaw_accel > 0, "max_yaw_accel", max_yaw_accel, "must be > 0");
+    require(lookahead > 0.05, "lookahead", lookahead, "must be > 0.05");
+    require(max_lateral_accel > 0, "max_lateral_accel", max_lateral_accel, "must be > 0");
+    require(goal_tolerance > 0, "goal_tolerance", goal_tolerance, "must be > 0");
+    require(still_time >= 0, "still_time", still_time, "must be >= 0");
+    require(bump_roll >= 0 && bump_roll < 0.2, "bump_roll", bump_roll, "must be in [0, 11.5 deg)");
+    require(bump_pitch >= 0 && bump_pitch < 0.2, "bump_pitch", bump_pitch,
+            "must be in [0, 11.5 deg)");
+    require(bump_wavelength > 0.1, "bump_wavelength", bump_wavelength, "must be > 0.1");
+}
+
+void TruthParams::validate() const {
+    require(keyframe_every >= 1, "keyframe_every", keyframe_every, "must be >= 1");
+    require(overlap_distance > 0, "overlap_distance", overlap_distance, "must be > 0");
+    require(window_half_size > 0, "window_half_size", window_half_size, "must be > 0");
+    require(z_min < z_max, "z_min", z_min, "must be < z_max");
+    require(cell_size > 0, "cell_size", cell_size, "must be > 0");
+    require(min_cells >= 1, "min_cells", min_cells, "must be >= 1");
+    require(corner_angle_min < corner_angle_max, "corner_angle_min", corner_angle_min,
+            "must be < corner_angle_max");
+}
+
 }  // namespace coopmap::sim

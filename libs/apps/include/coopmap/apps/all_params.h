@@ -18,6 +18,8 @@ namespace coopmap::apps {
 struct AllParams {
     sim::LidarModelParams sim_lidar;
     sim::ImuModelParams sim_imu;
+    sim::MotionParams sim_motion;
+    sim::TruthParams sim_truth;
     localmap::OdometryParams odometry;
     localmap::MappingParams mapping;
     features::ExtractionParams extraction;
@@ -33,6 +35,8 @@ struct AllParams {
     void forEachSection(V&& v) {
         v("sim.lidar", sim_lidar);
         v("sim.imu", sim_imu);
+        v("sim.motion", sim_motion);
+        v("sim.truth", sim_truth);
         v("localmap.odometry", odometry);
         v("localmap.mapping", mapping);
         v("features.extraction", extraction);

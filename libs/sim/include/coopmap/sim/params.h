@@ -4,6 +4,8 @@
 
 #include <coopmap/core/params.h>
 
+#include <cmath>
+
 namespace coopmap::sim {
 
 /// VLP-16 model: geometry and timing are the sensor's; noise and dropouts are ours.
@@ -43,6 +45,69 @@ struct ImuModelParams {
         v.field("accel_noise", accel_noise, "[m/s^2] accelerometer white noise sigma");
         v.field("gyro_bias_walk", gyro_bias_walk, "[rad/s/sqrt(s)] gyro bias random walk");
         v.field("accel_bias_walk", accel_bias_walk, "[m/s^2/sqrt(s)] accel bias random walk");
+    }
+    void validate() const;
+    COOPMAP_PARAMS_IO()
+};
+
+/// Robot motion: a differential-drive base following its waypoints (pure pursuit with speed,
+/// acceleration and turn-rate limits), on a floor with small bumps.
+struct MotionParams {
+    double max_speed = 1.3;                ///< [m/s] paper Sec. IV: robots up to 1.3 m/s
+    double max_accel = 0.5;                ///< [m/s^2] forward acceleration limit
+    double max_decel = 0.7;                ///< [m/s^2] braking limit
+    double max_yaw_rate = 60 * M_PI / 180;   ///< [rad/s]
+    double max_yaw_accel = 120 * M_PI / 180; ///< [rad/s^2]
+    double lookahead = 0.8;                ///< [m] pure-pursuit lookahead distance
+    double max_lateral_accel = 0.6;        ///< [m/s^2] limits speed in turns (v^2 * curvature)
+    double goal_tolerance = 0.05;          ///< [m] the run ends when stopped this close to the goal
+    double still_time = 1.0;               ///< [s] standing still before starting to move
+    double bump_roll = 0.5 * M_PI / 180;   ///< [rad] amplitude of floor-induced roll (0: flat)
+    double bump_pitch = 0.5 * M_PI / 180;  ///< [rad] amplitude of floor-induced pitch (0: flat)
+    double bump_wavelength = 1.5;          ///< [m] typical spacing of floor bumps along the path
+
+    template <class V>
+    void visit(V& v) {
+        v.field("max_speed", max_speed, "[m/s] top speed");
+        v.field("max_accel", max_accel, "[m/s^2] forward acceleration limit");
+        v.field("max_decel", max_decel, "[m/s^2] braking limit");
+        v.angle("max_yaw_rate", max_yaw_rate, "[deg/s] turn rate limit");
+        v.angle("max_yaw_accel", max_yaw_accel, "[deg/s^2] turn acceleration limit");
+        v.field("lookahead", lookahead, "[m] pure-pursuit lookahead distance");
+        v.field("max_lateral_accel", max_lateral_accel, "[m/s^2] lateral acceleration limit");
+        v.field("goal_tolerance", goal_tolerance, "[m] goal reached when stopped this close");
+        v.field("still_time", still_time, "[s] standing still before moving off");
+        v.angle("bump_roll", bump_roll, "[deg] floor bump roll amplitude (0: flat floor)");
+        v.angle("bump_pitch", bump_pitch, "[deg] floor bump pitch amplitude (0: flat floor)");
+        v.field("bump_wavelength", bump_wavelength, "[m] floor bump spacing along the path");
+    }
+    void validate() const;
+    COOPMAP_PARAMS_IO()
+};
+
+/// Ground truth written to truth.json: keyframes, visible structures, overlap.
+struct TruthParams {
+    int keyframe_every = 10;         ///< one turn in ten is a keyframe (paper Sec. III-B)
+    double overlap_distance = 1.0;   ///< [m] keyframes of two robots closer than this overlap
+    double window_half_size = 10.0;  ///< [m] a structure counts if seen within this x/y window (eq. 7)
+    double z_min = 0.1;              ///< [m] band of heights above the floor that counts (eq. 5)
+    double z_max = 2.5;              ///< [m]
+    double cell_size = 0.15;         ///< [m] hits are counted in 2D cells of this size (eq. 8)
+    int min_cells = 5;               ///< a structure (or polyline leg) is visible with this many cells
+    double corner_angle_min = 60 * M_PI / 180;   ///< [rad] a polyline vertex is a foot in 60..120 deg
+    double corner_angle_max = 120 * M_PI / 180;  ///< [rad]
+
+    template <class V>
+    void visit(V& v) {
+        v.field("keyframe_every", keyframe_every, "one LiDAR turn in this many is a keyframe");
+        v.field("overlap_distance", overlap_distance, "[m] keyframe pairs closer than this overlap");
+        v.field("window_half_size", window_half_size, "[m] half side of the visibility window");
+        v.field("z_min", z_min, "[m] lowest hit height above the floor that counts");
+        v.field("z_max", z_max, "[m] highest hit height above the floor that counts");
+        v.field("cell_size", cell_size, "[m] 2D cell size for counting hits");
+        v.field("min_cells", min_cells, "cells of hits for a structure or leg to be visible");
+        v.angle("corner_angle_min", corner_angle_min, "[deg] foot angle lower bound");
+        v.angle("corner_angle_max", corner_angle_max, "[deg] foot angle upper bound");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()
