@@ -19,6 +19,8 @@ void ImuModelParams::validate() const {
     require(accel_noise >= 0, "accel_noise", accel_noise, "must be >= 0");
     require(gyro_bias_walk >= 0, "gyro_bias_walk", gyro_bias_walk, "must be >= 0");
     require(accel_bias_walk >= 0, "accel_bias_walk", accel_bias_walk, "must be >= 0");
+    require(gyro_bias_init >= 0, "gyro_bias_init", gyro_bias_init, "must be >= 0");
+    require(accel_bias_init >= 0, "accel_bias_init", accel_bias_init, "must be >= 0");
 }
 
 void MotionParams::validate() const {

@@ -37,6 +37,8 @@ struct ImuModelParams {
     double accel_noise = 0.02;      ///< [m/s^2] white noise sigma per sample
     double gyro_bias_walk = 2e-5;   ///< [rad/s/sqrt(s)] bias random walk
     double accel_bias_walk = 2e-4;  ///< [m/s^2/sqrt(s)] bias random walk
+    double gyro_bias_init = 1e-3;   ///< [rad/s] sigma of the turn-on gyro bias
+    double accel_bias_init = 0.02;  ///< [m/s^2] sigma of the turn-on accelerometer bias
 
     template <class V>
     void visit(V& v) {
@@ -45,6 +47,8 @@ struct ImuModelParams {
         v.field("accel_noise", accel_noise, "[m/s^2] accelerometer white noise sigma");
         v.field("gyro_bias_walk", gyro_bias_walk, "[rad/s/sqrt(s)] gyro bias random walk");
         v.field("accel_bias_walk", accel_bias_walk, "[m/s^2/sqrt(s)] accel bias random walk");
+        v.field("gyro_bias_init", gyro_bias_init, "[rad/s] turn-on gyro bias sigma");
+        v.field("accel_bias_init", accel_bias_init, "[m/s^2] turn-on accel bias sigma");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()

@@ -89,11 +89,11 @@ struct Clutter {
 
 /// One robot's route.
 struct RobotRoute {
-    std::string name;
+    std::string name{};
     double start_time = 0;                   ///< [s] after the scene's start time
     double max_speed = 0;                    ///< [m/s] 0: the motion parameters' max_speed
-    std::optional<double> start_yaw;         ///< [rad] default: facing the first leg
-    std::vector<Eigen::Vector2d> waypoints;  ///< [m] at least two
+    std::optional<double> start_yaw{};         ///< [rad] default: facing the first leg
+    std::vector<Eigen::Vector2d> waypoints{};  ///< [m] at least two
 };
 
 /// A whole scene.
