@@ -12,7 +12,7 @@ namespace coopmap::apps {
 
 const std::vector<Command>& commands() {
     static const std::vector<Command> table = {
-        {"simulate", "simulate robots with VLP-16 and IMU in a built-in or given scene", 3, nullptr},
+        {"simulate", "simulate robots with VLP-16 and IMU in a built-in or given scene", 3, cmdSimulate},
         {"info", "summarise a rawlog or recording: sensors, rates, duration", 4, nullptr},
         {"convert", "convert pcap, ROS bag, KITTI or CARMEN recordings to an MRPT rawlog", 4, nullptr},
         {"split", "split a rawlog into robots (ranges of frames), with ground truth", 4, nullptr},

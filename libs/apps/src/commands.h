@@ -11,6 +11,7 @@
 namespace coopmap::apps {
 
 int cmdParams(int argc, char** argv);
+int cmdSimulate(int argc, char** argv);
 
 /// The `--config FILE.ini` option every subcommand accepts.
 struct ConfigArg {

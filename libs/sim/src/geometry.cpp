@@ -37,13 +37,13 @@ SceneGeometry::SceneGeometry(const Scene& scene, double corner_min, double corne
       ceiling_refl_(static_cast<float>(scene.ceiling_reflectivity)),
       cell_(cell_size) {
     const auto top = [&](double h) { return h > 0 ? std::min(floor_z_ + h, ceiling_z_) : ceiling_z_; };
-    const auto addStructure = [&](const std::string& id, StructureType t) {
-        structures_.push_back({id, t, {}, false});
+    const auto addStructure = [&](const std::string& id, StructureType t, double z_top) {
+        structures_.push_back({id, t, {}, false, z_top - floor_z_});
         return static_cast<int>(structures_.size()) - 1;
     };
 
     for (const auto& w : scene.walls) {
-        const int si = addStructure(w.id, wallType(w, corner_min, corner_max));
+        const int si = addStructure(w.id, wallType(w, corner_min, corner_max), top(w.height));
         std::vector<Eigen::Vector2d> pts = w.points;
         if (w.closed) pts.push_back(w.points.front());
         double length = 0;
@@ -113,7 +113,7 @@ SceneGeometry::SceneGeometry(const Scene& scene, double corner_min, double corne
         p.z_min = floor_z_;
         p.z_max = top(a.height);
         p.reflectivity = static_cast<float>(a.reflectivity);
-        p.structure = addStructure(a.id, StructureType::WallArc);
+        p.structure = addStructure(a.id, StructureType::WallArc, p.z_max);
         p.part = 0;
         prims_.push_back(p);
     }
@@ -125,7 +125,7 @@ SceneGeometry::SceneGeometry(const Scene& scene, double corner_min, double corne
         p.z_min = floor_z_;
         p.z_max = ceiling_z_;
         p.reflectivity = static_cast<float>(c.reflectivity);
-        p.structure = addStructure(c.id, StructureType::RoundColumn);
+        p.structure = addStructure(c.id, StructureType::RoundColumn, ceiling_z_);
         p.part = 0;
         prims_.push_back(p);
     }
@@ -146,14 +146,14 @@ SceneGeometry::SceneGeometry(const Scene& scene, double corner_min, double corne
     };
     for (const auto& c : scene.rect_columns)
         box(c.center, c.size / 2, c.yaw, floor_z_, ceiling_z_, c.reflectivity,
-            addStructure(c.id, StructureType::RectColumn));
+            addStructure(c.id, StructureType::RectColumn, ceiling_z_));
     for (const auto& b : scene.beams) {
         const Eigen::Vector2d d = b.to - b.from;
         box((b.from + b.to) / 2, Eigen::Vector2d(d.norm() / 2, b.width / 2), std::atan2(d.y(), d.x()),
-            ceiling_z_ - b.depth, ceiling_z_, b.reflectivity, addStructure(b.id, StructureType::Beam));
+            ceiling_z_ - b.depth, ceiling_z_, b.reflectivity, addStructure(b.id, StructureType::Beam, ceiling_z_));
     }
     for (const auto& c : scene.clutter) {
-        const int si = addStructure(c.id, StructureType::Clutter);
+        const int si = addStructure(c.id, StructureType::Clutter, floor_z_ + c.height);
         if (c.cylinder) {
             Primitive p;
             p.kind = Primitive::Kind::Cylinder;

@@ -38,6 +38,7 @@ struct StructureInfo {
     /// Wall polylines only: the pieces left between openings, each an ordered list of points.
     std::vector<std::vector<Eigen::Vector2d>> pieces;
     bool closed = false;  ///< closed wall without openings: the single piece wraps around
+    double height = 0;    ///< [m] top above the floor
 };
 
 /// A ray hit.

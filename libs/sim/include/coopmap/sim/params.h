@@ -98,6 +98,7 @@ struct TruthParams {
     double z_max = 2.5;              ///< [m]
     double cell_size = 0.15;         ///< [m] hits are counted in 2D cells of this size (eq. 8)
     int min_cells = 5;               ///< a structure (or polyline leg) is visible with this many cells
+    double h_min = 1.0;              ///< [m] lower structures are not features (Table 2: H_min)
     double corner_angle_min = 60 * M_PI / 180;   ///< [rad] a polyline vertex is a foot in 60..120 deg
     double corner_angle_max = 120 * M_PI / 180;  ///< [rad]
 
@@ -110,6 +111,7 @@ struct TruthParams {
         v.field("z_max", z_max, "[m] highest hit height above the floor that counts");
         v.field("cell_size", cell_size, "[m] 2D cell size for counting hits");
         v.field("min_cells", min_cells, "cells of hits for a structure or leg to be visible");
+        v.field("h_min", h_min, "[m] structures lower than this are not features (H_min)");
         v.angle("corner_angle_min", corner_angle_min, "[deg] foot angle lower bound");
         v.angle("corner_angle_max", corner_angle_max, "[deg] foot angle upper bound");
     }

@@ -1,0 +1,48 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Ground truth for scoring: which structures a keyframe sees, with the paper's type, and which
+// keyframes of two robots overlap.
+#pragma once
+
+#include <coopmap/sim/geometry.h>
+#include <coopmap/sim/lidar.h>
+#include <coopmap/sim/params.h>
+
+#include <Eigen/Geometry>
+
+#include <array>
+#include <vector>
+
+namespace coopmap::sim {
+
+/// A structure (or, for a wall, one run of consecutive segments) that a keyframe sees.
+struct VisibleStructure {
+    int structure = -1;     ///< index into SceneGeometry::structures
+    StructureType type = StructureType::WallLine;
+    int piece = -1;         ///< walls: the piece (between openings) and its segments [first, last]
+    int first_part = -1, last_part = -1;
+    int cells = 0;          ///< 2D cells of hits (TruthParams::cell_size) on it
+};
+
+/// The structures a turn sees: hits between z_min and z_max above the floor and within the x/y
+/// window around the sensor (in its yaw frame, as eq. 7), counted in 2D cells. A wall segment is
+/// seen with min_cells cells; consecutive seen segments of a wall form one feature whose type is
+/// l_w (no foot), p_f (one vertex with an angle in the corner range) or p_F (several). Beams and
+/// clutter are not listed (the method must ignore them).
+[[nodiscard]] std::vector<VisibleStructure> visibleStructures(const LidarTurn& turn, const SceneGeometry& geometry,
+                                                              const Eigen::Isometry3d& T_world_sensor,
+                                                              const TruthParams& params);
+
+/// The attribute vector G = [l_w, a_w, p_f, p_F, a_c, r_c] of the visible structures.
+[[nodiscard]] std::array<int, 6> attributeVector(const std::vector<VisibleStructure>& visible);
+
+/// A pair of keyframes of two robots closer than the overlap distance.
+struct OverlapPair {
+    int keyframe_a = 0, keyframe_b = 0;  ///< keyframe indices
+    double distance = 0;                 ///< [m] between the sensor positions (2D)
+};
+
+/// Every keyframe pair (a from `a`, b from `b`) with positions closer than `max_distance`.
+[[nodiscard]] std::vector<OverlapPair> overlapPairs(const std::vector<Eigen::Vector2d>& a,
+                                                    const std::vector<Eigen::Vector2d>& b, double max_distance);
+
+}  // namespace coopmap::sim

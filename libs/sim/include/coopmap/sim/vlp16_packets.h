@@ -1,0 +1,27 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// A minimal VLP-16 packet encoder for the simulator (strongest-return mode): the io module owns
+// the project's packet encoder/decoder; this one exists so that the simulator can write packets
+// on its own, and is checked against MRPT's decoder.
+#pragma once
+
+#include <coopmap/sim/lidar.h>
+
+#include <mrpt/obs/CObservationVelodyneScan.h>
+
+namespace coopmap::sim {
+
+/// Packs a turn into VLP-16 data packets: 12 blocks of two firing sequences (24 columns) per
+/// packet, azimuth in hundredths of a degree (clockwise, Velodyne convention as MRPT decodes it),
+/// distance in 2 mm units (0 = no return), reflectivity, and the packet time in microseconds past
+/// the hour. The calibration is MRPT's default VLP16 one. `turn.columns` must be a multiple of 24.
+[[nodiscard]] mrpt::obs::CObservationVelodyneScan::Ptr encodeVlp16Turn(const LidarTurn& turn,
+                                                                       const std::string& label,
+                                                                       const mrpt::poses::CPose3D& T_robot_sensor,
+                                                                       double rotation_rate,
+                                                                       double min_range,
+                                                                       double max_range);
+
+/// Sensor-frame azimuth [rad] (counter-clockwise from +x) to the packet's azimuth in 0.01 deg.
+[[nodiscard]] std::uint16_t packetAzimuth(double bearing);
+
+}  // namespace coopmap::sim

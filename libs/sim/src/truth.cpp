@@ -1,0 +1,131 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "coopmap/sim/truth.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <tuple>
+
+namespace coopmap::sim {
+namespace {
+double interiorAngle(const Eigen::Vector2d& prev, const Eigen::Vector2d& p, const Eigen::Vector2d& next) {
+    const Eigen::Vector2d a = (prev - p).normalized(), b = (next - p).normalized();
+    return std::acos(std::clamp(a.dot(b), -1.0, 1.0));
+}
+}  // namespace
+
+std::vector<VisibleStructure> visibleStructures(const LidarTurn& turn, const SceneGeometry& g,
+                                                const Eigen::Isometry3d& T_world_sensor, const TruthParams& p) {
+    const Eigen::Matrix3d& R = T_world_sensor.linear();
+    const double yaw = std::atan2(R(1, 0), R(0, 0));
+    const double c = std::cos(yaw), s = std::sin(yaw);
+    const Eigen::Vector2d o = T_world_sensor.translation().head<2>();
+    // (primitive, cell x, cell y) of every counted hit.
+    std::vector<std::tuple<int, int, int>> keys;
+    keys.reserve(turn.returns.size() / 2);
+    for (const auto& r : turn.returns) {
+        if (r.primitive < 0) continue;
+        const double h = r.world.z() - g.floorZ();
+        if (h < p.z_min || h > p.z_max) continue;
+        const Eigen::Vector2d d = r.world.head<2>().cast<double>() - o;
+        const double lx = c * d.x() + s * d.y(), ly = -s * d.x() + c * d.y();
+        if (std::abs(lx) > p.window_half_size || std::abs(ly) > p.window_half_size) continue;
+        keys.emplace_back(r.primitive, static_cast<int>(std::floor(r.world.x() / p.cell_size)),
+                          static_cast<int>(std::floor(r.world.y() / p.cell_size)));
+    }
+    std::sort(keys.begin(), keys.end());
+    keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+    std::map<int, int> cells_of_prim;
+    for (const auto& k : keys) ++cells_of_prim[std::get<0>(k)];
+
+    // Cells per structure (non-walls) and per wall (piece, part).
+    std::map<int, int> cells_of_structure;
+    std::map<std::pair<int, int>, std::map<int, int>> wall_parts;  // (structure, piece) -> part -> cells
+    for (const auto& [prim, n] : cells_of_prim) {
+        const Primitive& pr = g.primitives()[prim];
+        const StructureInfo& st = g.structures()[pr.structure];
+        if (!isFeatureType(st.type) || st.height < p.h_min) continue;
+        if (pr.kind == Primitive::Kind::Segment) {
+            if (pr.part >= 0) wall_parts[{pr.structure, pr.piece}][pr.part] += n;
+        } else {
+            cells_of_structure[pr.structure] += n;
+        }
+    }
+    std::vector<VisibleStructure> out;
+    for (const auto& [si, n] : cells_of_structure) {
+        if (n < p.min_cells) continue;
+        out.push_back({si, g.structures()[si].type, -1, -1, -1, n});
+    }
+    for (const auto& [key, parts] : wall_parts) {
+        const auto [si, piece] = key;
+        const StructureInfo& st = g.structures()[si];
+        const auto& pts = st.pieces[piece];
+        const int nparts = static_cast<int>(st.closed ? pts.size() : pts.size() - 1);
+        std::vector<int> cells(nparts, 0);
+        for (const auto& [part, n] : parts) cells[part] = n;
+        std::vector<bool> seen(nparts);
+        for (int i = 0; i < nparts; ++i) seen[i] = cells[i] >= p.min_cells;
+        const auto point = [&](int i) { return pts[((i % static_cast<int>(pts.size())) + static_cast<int>(pts.size())) % static_cast<int>(pts.size())]; };
+        // Vertex between part i and part i + 1 is point i + 1.
+        const auto isFoot = [&](int i) {
+            const double a = interiorAngle(point(i), point(i + 1), point(i + 2));
+            return a >= p.corner_angle_min && a <= p.corner_angle_max;
+        };
+        const auto emit = [&](int first, int last, int feet) {
+            VisibleStructure v{si, StructureType::WallLine, piece, first, last, 0};
+            for (int i = first; i <= last; ++i) v.cells += cells[((i % nparts) + nparts) % nparts];
+            v.type = feet == 0 ? StructureType::WallLine : feet == 1 ? StructureType::Corner : StructureType::MultiCorner;
+            out.push_back(v);
+        };
+        if (st.closed && std::all_of(seen.begin(), seen.end(), [](bool b) { return b; })) {
+            int feet = 0;
+            for (int i = 0; i < nparts; ++i) feet += isFoot(i) ? 1 : 0;
+            emit(0, nparts - 1, feet);
+            continue;
+        }
+        // Start after an unseen part when the polyline is closed, so that no run wraps unseen.
+        int start = 0;
+        if (st.closed) {
+            while (seen[start]) ++start;
+            start += 1;
+        }
+        for (int k = 0; k < nparts;) {
+            const int i = start + k;
+            if (!seen[((i % nparts) + nparts) % nparts]) {
+                ++k;
+                continue;
+            }
+            int j = k;
+            int feet = 0;
+            while (j + 1 < nparts && seen[((start + j + 1) % nparts + nparts) % nparts]) {
+                if (isFoot(start + j)) ++feet;
+                ++j;
+            }
+            const int first = (start + k) % nparts, last = (start + j) % nparts;
+            emit(first, last < first ? last + nparts : last, feet);
+            out.back().last_part = last;
+            k = j + 1;
+        }
+    }
+    return out;
+}
+
+std::array<int, 6> attributeVector(const std::vector<VisibleStructure>& visible) {
+    std::array<int, 6> g{0, 0, 0, 0, 0, 0};
+    for (const auto& v : visible)
+        if (isFeatureType(v.type)) ++g[static_cast<std::size_t>(v.type)];
+    return g;
+}
+
+std::vector<OverlapPair> overlapPairs(const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b,
+                                      double max_distance) {
+    std::vector<OverlapPair> out;
+    for (std::size_t i = 0; i < a.size(); ++i)
+        for (std::size_t j = 0; j < b.size(); ++j) {
+            const double d = (a[i] - b[j]).norm();
+            if (d < max_distance) out.push_back({static_cast<int>(i), static_cast<int>(j), d});
+        }
+    return out;
+}
+
+}  // namespace coopmap::sim
