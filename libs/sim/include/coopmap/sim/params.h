@@ -111,7 +111,7 @@ struct TruthParams {
         v.field("z_max", z_max, "[m] highest hit height above the floor that counts");
         v.field("cell_size", cell_size, "[m] 2D cell size for counting hits");
         v.field("min_cells", min_cells, "cells of hits for a structure or leg to be visible");
-        v.field("h_min", h_min, "[m] structures lower than this are not features (H_min)");
+        v.field("feature_min_height", h_min, "[m] structures lower than this are not features (H_min)");
         v.angle("corner_angle_min", corner_angle_min, "[deg] foot angle lower bound");
         v.angle("corner_angle_max", corner_angle_max, "[deg] foot angle upper bound");
     }

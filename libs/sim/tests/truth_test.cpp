@@ -1,0 +1,129 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include <coopmap/sim/truth.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+namespace coopmap::sim {
+namespace {
+
+// An L-shaped wall (one corner), a straight wall, a round column, a low bench and a tall rect
+// column far outside the 10 m window.
+Scene scene() {
+    return parseScene(R"({"ceiling_height": 3,
+      "walls": [{"id": "corner", "points": [[0, 6], [0, 0], [8, 0]]},
+                {"id": "straight", "points": [[10, 2], [10, 9]]},
+                {"id": "zigzag", "points": [[2, 9], [4, 9], [4, 11], [6, 11]]},
+                {"id": "far", "points": [[30, -5], [30, 5]]},
+                {"id": "parapet", "points": [[2, 7.5], [7, 7.5]], "height": 0.8}],
+      "round_columns": [{"id": "pillar", "center": [6, 4], "radius": 0.3}],
+      "clutter": [{"id": "bench", "center": [3, 2], "size": [1, 0.4], "height": 0.45}],
+      "robots": [{"waypoints": [[4, 4], [5, 4]]}]})", "truth.json");
+}
+
+TEST(VisibleStructures, TypesFollowWhatTheKeyframeSees) {
+    const Scene s = scene();
+    const SceneGeometry g(s);
+    LidarModelParams lp;
+    lp.range_noise = 0;
+    lp.dropout = 0;
+    const Vlp16Simulator sim(g, lp);
+    const RobotMotion m(s.robots[0], MotionParams{.bump_roll = 0, .bump_pitch = 0}, 0.0, 1);
+    Eigen::Isometry3d T_rs = Eigen::Isometry3d::Identity();
+    T_rs.translation().z() = 0.85;
+    std::mt19937_64 rng(1);
+    const LidarTurn turn = sim.simulateTurn(m, T_rs, 0.0, 0.0, rng);
+    const auto vis = visibleStructures(turn, g, m.isoWorldRobot(0) * T_rs, TruthParams{});
+    const auto find = [&](const std::string& id) {
+        return std::find_if(vis.begin(), vis.end(), [&](const VisibleStructure& v) { return g.structures()[v.structure].id == id; });
+    };
+    ASSERT_NE(find("corner"), vis.end());
+    EXPECT_EQ(find("corner")->type, StructureType::Corner);
+    ASSERT_NE(find("straight"), vis.end());
+    EXPECT_EQ(find("straight")->type, StructureType::WallLine);
+    ASSERT_NE(find("pillar"), vis.end());
+    EXPECT_EQ(find("pillar")->type, StructureType::RoundColumn);
+    EXPECT_EQ(find("far"), vis.end());      // 26 m away: outside the 10 m window
+    EXPECT_EQ(find("bench"), vis.end());    // clutter is not a feature
+    EXPECT_EQ(find("parapet"), vis.end());  // lower than H_min
+    const auto G = attributeVector(vis);
+    EXPECT_EQ(G[static_cast<int>(StructureType::Corner)], 1);
+    EXPECT_EQ(G[static_cast<int>(StructureType::RoundColumn)], 1);
+    EXPECT_EQ(G[static_cast<int>(StructureType::WallArc)], 0);
+}
+
+/// A turn with hits every 5 cm along the given parts of a wall (at 1 m height).
+LidarTurn hitsAlong(const SceneGeometry& g, const std::string& id, const std::vector<int>& parts) {
+    LidarTurn turn;
+    for (std::size_t i = 0; i < g.primitives().size(); ++i) {
+        const auto& p = g.primitives()[i];
+        if (g.structures()[p.structure].id != id || p.part < 0) continue;
+        if (std::find(parts.begin(), parts.end(), p.part) == parts.end()) continue;
+        const double len = (p.b - p.a).norm();
+        for (double u = 0.025; u < len; u += 0.05) {
+            LidarReturn r;
+            r.primitive = static_cast<int>(i);
+            const Eigen::Vector2d q = p.a + (p.b - p.a) * (u / len);
+            r.world = Eigen::Vector3f(static_cast<float>(q.x()), static_cast<float>(q.y()), 1.0f);
+            turn.returns.push_back(r);
+        }
+    }
+    return turn;
+}
+
+TEST(VisibleStructures, SeenLegsDecideLineCornerOrMultiCorner) {
+    const Scene s = scene();
+    const SceneGeometry g(s);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() = Eigen::Vector3d(4, 4, 0.85);
+    const auto typeOf = [&](const std::string& id, const std::vector<int>& parts) {
+        const auto v = visibleStructures(hitsAlong(g, id, parts), g, T, TruthParams{});
+        EXPECT_EQ(v.size(), 1u) << id;
+        return v.empty() ? StructureType::Beam : v[0].type;
+    };
+    EXPECT_EQ(typeOf("corner", {0, 1}), StructureType::Corner);
+    EXPECT_EQ(typeOf("corner", {1}), StructureType::WallLine);  // the other leg hidden: a line
+    EXPECT_EQ(typeOf("zigzag", {0, 1, 2}), StructureType::MultiCorner);
+    EXPECT_EQ(typeOf("zigzag", {1, 2}), StructureType::Corner);
+    // Two legs seen with the one between them hidden: two separate lines.
+    const auto v = visibleStructures(hitsAlong(g, "zigzag", {0, 2}), g, T, TruthParams{});
+    ASSERT_EQ(v.size(), 2u);
+    EXPECT_EQ(v[0].type, StructureType::WallLine);
+    EXPECT_EQ(v[1].type, StructureType::WallLine);
+    EXPECT_EQ(v[0].first_part, 0);
+    EXPECT_EQ(v[1].first_part, 2);
+    // Hits above z_max (2.5 m) do not count.
+    LidarTurn high = hitsAlong(g, "corner", {0, 1});
+    for (auto& r : high.returns) r.world.z() = 2.8f;
+    EXPECT_TRUE(visibleStructures(high, g, T, TruthParams{}).empty());
+}
+
+TEST(VisibleStructures, ClosedRoomSeenWholeCountsEveryCorner) {
+    const Scene s = parseScene(R"({"walls": [{"id": "room", "closed": true, "points": [[0,0],[6,0],[6,4],[0,4]]}],
+      "robots": [{"waypoints": [[1,1],[2,1]]}]})", "room.json");
+    const SceneGeometry g(s);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() = Eigen::Vector3d(3, 2, 0.85);
+    auto v = visibleStructures(hitsAlong(g, "room", {0, 1, 2, 3}), g, T, TruthParams{});
+    ASSERT_EQ(v.size(), 1u);
+    EXPECT_EQ(v[0].type, StructureType::MultiCorner);
+    // Three walls seen, the one through the first point hidden: one run of 3 legs wrapping round.
+    v = visibleStructures(hitsAlong(g, "room", {0, 1, 3}), g, T, TruthParams{});
+    ASSERT_EQ(v.size(), 1u);
+    EXPECT_EQ(v[0].type, StructureType::MultiCorner);  // feet at (0,0) and (6,0)
+    EXPECT_EQ(v[0].first_part, 3);
+    EXPECT_EQ(v[0].last_part, 1);
+}
+
+TEST(OverlapPairs, PairsCloserThanTheDistance) {
+    const std::vector<Eigen::Vector2d> a = {{0, 0}, {1, 0}, {2, 0}}, b = {{5, 5}, {1.5, 0.5}, {2.2, 0}};
+    const auto pairs = overlapPairs(a, b, 1.0);
+    ASSERT_EQ(pairs.size(), 3u);  // (1, 1) 0.71, (2, 1) 0.71, (2, 2) 0.2
+    EXPECT_EQ(pairs[2].keyframe_a, 2);
+    EXPECT_EQ(pairs[2].keyframe_b, 2);
+    EXPECT_NEAR(pairs[2].distance, 0.2, 1e-12);
+    EXPECT_TRUE(overlapPairs(a, {}, 1.0).empty());
+}
+
+}  // namespace
+}  // namespace coopmap::sim
