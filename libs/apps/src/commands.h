@@ -17,6 +17,7 @@ int cmdLocalmap(int argc, char** argv);
 int cmdConvert(int argc, char** argv);
 int cmdInfo(int argc, char** argv);
 int cmdSplit(int argc, char** argv);
+int cmdSimulate(int argc, char** argv);
 
 /// A subcommand's command line: TCLAP with its own -h/--help and --version; errors are thrown
 /// (runCoopmap prints them and exits 2) instead of exiting inside TCLAP.

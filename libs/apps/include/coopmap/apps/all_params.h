@@ -21,6 +21,8 @@ struct AllParams {
     io::CarmenParams io_carmen;
     sim::LidarModelParams sim_lidar;
     sim::ImuModelParams sim_imu;
+    sim::MotionParams sim_motion;
+    sim::TruthParams sim_truth;
     localmap::OdometryParams odometry;
     localmap::MappingParams mapping;
     localmap::ScanOdometry2DParams odometry_2d;
@@ -39,6 +41,8 @@ struct AllParams {
         v("io.carmen", io_carmen);
         v("sim.lidar", sim_lidar);
         v("sim.imu", sim_imu);
+        v("sim.motion", sim_motion);
+        v("sim.truth", sim_truth);
         v("localmap.odometry", odometry);
         v("localmap.mapping", mapping);
         v("localmap.odometry_2d", odometry_2d);
