@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # Modules, bottom to top. A module may only depend on modules added before it.
 add_subdirectory(core)
+add_subdirectory(registration)
 add_subdirectory(io)
 add_subdirectory(sim)
 add_subdirectory(localmap)

@@ -5,10 +5,13 @@
 #include <deque>
 #include <unordered_map>
 
-#include "coopmap/localmap/icp_2d.h"
+#include <coopmap/registration/icp_2d.h>
 
 namespace coopmap::localmap {
 using mrpt::poses::CPose2D;
+using registration::alignPointToLine;
+using registration::Icp2DSettings;
+using registration::LineMap2D;
 
 namespace {
 /// Valid scan returns in the robot frame, thinned so that consecutive kept points are at least

@@ -15,7 +15,7 @@
 #include <span>
 #include <vector>
 
-namespace coopmap::localmap {
+namespace coopmap::registration {
 
 /// Reference points with normals, and a kd-tree over them (MRPT's nanoflann wrapper).
 class LineMap2D {
@@ -68,4 +68,18 @@ struct Icp2DResult {
                                            const mrpt::poses::CPose2D& initial,
                                            const Icp2DSettings& settings);
 
-}  // namespace coopmap::localmap
+/// Agreement of a scan with a map at a pose: nearest-neighbour distances of the scan points.
+struct AlignmentScore {
+    double mean_squared = 0;   ///< [m^2] mean squared distance of the matched points
+    double matched_fraction = 0;  ///< share of scan points with a map point within the gate
+    std::size_t matched = 0;
+};
+
+/// Scores `scan` placed at `T_map_scan` against `map`: points farther than `max_distance` from
+/// any map point are unmatched. The similarity stage's ICP score (METHOD_NOTES C.3).
+[[nodiscard]] AlignmentScore scoreAlignment(const LineMap2D& map,
+                                            std::span<const Eigen::Vector2d> scan,
+                                            const mrpt::poses::CPose2D& T_map_scan,
+                                            double max_distance);
+
+}  // namespace coopmap::registration

@@ -1,13 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include "coopmap/localmap/icp_2d.h"
+#include "coopmap/registration/icp_2d.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <mrpt/maps/CSimplePointsMap.h>
 
 #include <cmath>
+#include <limits>
 
-namespace coopmap::localmap {
+namespace coopmap::registration {
 using mrpt::poses::CPose2D;
 
 struct LineMap2D::Tree {
@@ -67,6 +68,9 @@ struct Icp2DSolver {
             return r;
         }
         const double inv_var = 1.0 / (s.point_sigma * s.point_sigma);
+        double best_cost = std::numeric_limits<double>::infinity();
+        Eigen::Vector3d best_x = x;
+        int stall = 0;
         for (int it = 0; it < s.max_iterations; ++it) {
             // Gate shrinks geometrically from start to end over the first iterations.
             const double f = std::min(1.0, it / 5.0);
@@ -77,6 +81,7 @@ struct Icp2DSolver {
             dx.z() = std::remainder(dx.z(), 2 * M_PI);
             Eigen::Vector3d g = s.prior_information * dx;
             int used = 0;
+            double cost = dx.dot(s.prior_information * dx);
             for (const auto& p : scan) {
                 const Eigen::Vector2d q(c * p.x() - sn * p.y() + x.x(), sn * p.x() + c * p.y() + x.y());
                 const auto nn = map.nearest(q);
@@ -93,6 +98,7 @@ struct Icp2DSolver {
                 const Eigen::Vector3d J(n.x(), n.y(), n.dot(dq));
                 H += w * J * J.transpose();
                 g += w * J * e;
+                cost += w * e * e;
                 ++used;
             }
             if (used < 3) break;
@@ -100,9 +106,23 @@ struct Icp2DSolver {
             if (!step.allFinite()) break;
             x += step;
             r.iterations = it + 1;
-            if (f >= 1.0 && step.head<2>().norm() < 1e-5 && std::abs(step.z()) < 1e-6) {
-                r.converged = true;
-                break;
+            // Converged once the gate is final and either the step is negligible or the cost has
+            // stopped improving (a correspondence flipping back and forth makes a 2-cycle).
+            const bool tiny_step = step.head<2>().norm() < 1e-5 && std::abs(step.z()) < 1e-6;
+            if (f >= 1.0) {
+                if (cost < best_cost * (1 - 1e-9)) {
+                    best_cost = cost;
+                    best_x = x - step;  // the cost was evaluated before this step
+                    stall = 0;
+                } else if (++stall >= 2) {
+                    x = best_x;
+                    r.converged = true;
+                    break;
+                }
+                if (tiny_step) {
+                    r.converged = true;
+                    break;
+                }
             }
         }
         // Final statistics at the end gate.
@@ -132,4 +152,25 @@ Icp2DResult alignPointToLine(const LineMap2D& map,
     return Icp2DSolver::solve(map, scan, initial, settings);
 }
 
-}  // namespace coopmap::localmap
+AlignmentScore scoreAlignment(const LineMap2D& map,
+                              std::span<const Eigen::Vector2d> scan,
+                              const CPose2D& T_map_scan,
+                              double max_distance) {
+    AlignmentScore r;
+    if (scan.empty() || map.size() == 0) return r;
+    const double c = std::cos(T_map_scan.phi()), sn = std::sin(T_map_scan.phi());
+    double sum = 0;
+    for (const auto& p : scan) {
+        const Eigen::Vector2d q(c * p.x() - sn * p.y() + T_map_scan.x(),
+                                sn * p.x() + c * p.y() + T_map_scan.y());
+        const auto nn = map.nearest(q);
+        if (!nn || nn->second > max_distance * max_distance) continue;
+        sum += nn->second;
+        ++r.matched;
+    }
+    r.matched_fraction = static_cast<double>(r.matched) / static_cast<double>(scan.size());
+    r.mean_squared = r.matched ? sum / static_cast<double>(r.matched) : 0.0;
+    return r;
+}
+
+}  // namespace coopmap::registration

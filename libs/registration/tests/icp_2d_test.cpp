@@ -1,0 +1,70 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include <coopmap/registration/icp_2d.h>
+#include <coopmap/test/room2d.h>
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace {
+using coopmap::registration::alignPointToLine;
+using coopmap::registration::Icp2DSettings;
+using coopmap::registration::LineMap2D;
+using mrpt::poses::CPose2D;
+
+std::vector<Eigen::Vector2d> scanPoints(const CPose2D& T_world_sensor, double sigma, int seed) {
+    std::mt19937 rng(static_cast<unsigned>(seed));
+    return coopmap::test::castScan2d(coopmap::test::room2d(), T_world_sensor, sigma, rng).points();
+}
+
+class AlignPointToLineNoise : public testing::TestWithParam<double> {};
+
+TEST_P(AlignPointToLineNoise, RecoversAKnownOffset) {
+    const double sigma = GetParam();
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(-1, 1);
+    const CPose2D T_world_a(2, 1.0, 0.3);
+    const LineMap2D map(scanPoints(T_world_a, sigma, 1));
+    for (int trial = 0; trial < 20; ++trial) {
+        const CPose2D T_a_b(0.3 * u(rng), 0.3 * u(rng), 0.1 * u(rng));  // up to 0.3 m, 6 deg
+        const auto scan = scanPoints(T_world_a + T_a_b, sigma, 100 + trial);
+        const auto r = alignPointToLine(map, scan, CPose2D(), Icp2DSettings{});
+        EXPECT_LT(r.pose.distanceTo(T_a_b), 0.01 + 0.5 * sigma) << "trial " << trial;
+        EXPECT_LT(std::abs(r.pose.phi() - T_a_b.phi()), 0.005 + 0.1 * sigma) << "trial " << trial;
+        EXPECT_GT(r.inlier_fraction, 0.9);
+        EXPECT_TRUE(r.converged);
+    }
+}
+INSTANTIATE_TEST_SUITE_P(Sigmas, AlignPointToLineNoise, testing::Values(0.0, 0.01, 0.03));
+
+TEST(AlignPointToLine, PointOrderDoesNotMatter) {
+    const LineMap2D map(scanPoints(CPose2D(2, 1, 0.3), 0.01, 1));
+    auto scan = scanPoints(CPose2D(2.2, 1.1, 0.35), 0.01, 2);
+    const auto r1 = alignPointToLine(map, scan, CPose2D(), Icp2DSettings{});
+    std::reverse(scan.begin(), scan.end());
+    const auto r2 = alignPointToLine(map, scan, CPose2D(), Icp2DSettings{});
+    EXPECT_LT(r1.pose.distanceTo(r2.pose), 1e-6);
+}
+
+TEST(AlignPointToLine, EmptyInputsKeepTheInitialPose) {
+    const LineMap2D empty({});
+    const auto scan = scanPoints(CPose2D(2, 1, 0.3), 0.0, 1);
+    const auto r = alignPointToLine(empty, scan, CPose2D(1, 2, 3), Icp2DSettings{});
+    EXPECT_EQ(r.pose, CPose2D(1, 2, 3));
+    EXPECT_FALSE(r.converged);
+    const LineMap2D map(scan);
+    EXPECT_EQ(alignPointToLine(map, {}, CPose2D(1, 2, 0.5), Icp2DSettings{}).pose, CPose2D(1, 2, 0.5));
+}
+
+TEST(ScoreAlignment, IsZeroAtTheTruthAndGrowsWithTheError) {
+    const auto pts = scanPoints(CPose2D(2, 1, 0.3), 0.0, 1);
+    const LineMap2D map(pts);
+    const auto at_truth = coopmap::registration::scoreAlignment(map, pts, CPose2D(), 1.0);
+    EXPECT_NEAR(at_truth.mean_squared, 0.0, 1e-12);
+    EXPECT_EQ(at_truth.matched_fraction, 1.0);
+    const auto off = coopmap::registration::scoreAlignment(map, pts, CPose2D(0.2, 0, 0), 1.0);
+    EXPECT_GT(off.mean_squared, 1e-3);
+    const auto far = coopmap::registration::scoreAlignment(map, pts, CPose2D(50, 0, 0), 1.0);
+    EXPECT_EQ(far.matched, 0u);
+}
+
+}  // namespace
