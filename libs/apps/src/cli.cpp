@@ -15,7 +15,7 @@ const std::vector<Command>& commands() {
         {"simulate", "simulate robots with VLP-16 and IMU in a built-in or given scene", 3, nullptr},
         {"info", "summarise a rawlog or recording: sensors, rates, duration", 4, cmdInfo},
         {"convert", "convert pcap, ROS bag, KITTI or CARMEN recordings to an MRPT rawlog", 4, cmdConvert},
-        {"split", "split a rawlog into robots (ranges of frames), with ground truth", 4, nullptr},
+        {"split", "split a rawlog into robots (ranges of frames), with ground truth", 4, cmdSplit},
         {"localmap", "build a robot's local map (LiDAR-inertial or 2D ICP odometry)", 5, nullptr},
         {"features", "fit the six geometric feature types of every keyframe", 6, nullptr},
         {"match", "find the most similar keyframe pair of two local maps", 7, nullptr},
