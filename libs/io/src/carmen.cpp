@@ -78,7 +78,8 @@ bool LineReader::fill() {
             int err;
             gzerror(impl_->gz, &err);
             if (err != Z_OK && err != Z_STREAM_END)
-                throw std::runtime_error(path_.string() + ": truncated gzip stream");
+                throw std::runtime_error(path_.string() + ": line " + std::to_string(line_no_ + 1) +
+                                         ": truncated gzip stream");
         }
     } else {
         if (!impl_->bz) {

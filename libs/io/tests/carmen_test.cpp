@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <random>
+#include <zlib.h>
 #include <sstream>
 
 namespace {
@@ -156,4 +158,73 @@ TEST(ConvertCarmen, RealAcesCorrected) {
     EXPECT_NEAR(rep.no_return_range, 50.0, 1e-4);
 }
 
+}  // namespace
+
+namespace {
+// Fuzz-style: truncated and corrupted CARMEN logs (plain and gzip) give an error naming the file,
+// or a shorter conversion, never a crash or a partial output.
+TEST(ConvertCarmen, FuzzedLogsNeverCrash) {
+    const auto dir = coopmap::test::scratchDir("carmen_fuzz");
+    std::string good;
+    for (int k = 0; k < 20; ++k) {
+        good += "ODOM 0.1 0.2 0.3 0 0 0 " + std::to_string(100 + k) + ".5 h 0\n";
+        good += flaser(100.0 + k, 0, 0, 0, 0, 0, 0, 1.0f, 81.83f);
+    }
+    std::mt19937 rng(5);
+    for (int trial = 0; trial < 40; ++trial) {
+        std::string b = good;
+        if (trial % 2 == 0) {
+            b.resize(std::uniform_int_distribution<std::size_t>(0, b.size() - 1)(rng));
+        } else {
+            for (int k = 0; k < 5; ++k)
+                b[std::uniform_int_distribution<std::size_t>(0, b.size() - 1)(rng)] =
+                    "x-9. \n#e"[k % 9];
+        }
+        const bool gz = trial % 4 < 2;
+        auto p = dir / "f";
+        p += std::to_string(trial);
+        p += gz ? ".log.gz" : ".log";
+        if (gz) {
+            gzFile f = gzopen(p.c_str(), "wb");
+            gzwrite(f, b.data(), static_cast<unsigned>(b.size()));
+            gzclose(f);
+            if (trial % 8 == 0) {  // and cut the compressed stream
+                std::string z;
+                {
+                    std::ifstream in(p, std::ios::binary);
+                    z.assign(std::istreambuf_iterator<char>(in), {});
+                }
+                std::ofstream(p, std::ios::binary).write(z.data(), static_cast<std::streamsize>(z.size() / 2));
+            }
+        } else {
+            std::ofstream(p, std::ios::binary).write(b.data(), static_cast<std::streamsize>(b.size()));
+        }
+        auto out = dir / "o";
+        out += std::to_string(trial);
+        out += ".rawlog";
+        try {
+            (void)coopmap::io::convertCarmen(p, out, coopmap::io::CarmenParams{});
+        } catch (const std::exception& e) {
+            EXPECT_NE(std::string(e.what()).find(p.filename().string()), std::string::npos) << e.what();
+            EXPECT_FALSE(fs::exists(out));
+        }
+    }
+}
+}  // namespace
+
+namespace {
+TEST(ConvertCarmen, TruncatedGzipIsAnError) {
+    const auto dir = coopmap::test::scratchDir("carmen_trunc_gz");
+    std::ifstream in(real2d() / "intel-corrected.log.gz", std::ios::binary);
+    std::string head(100000, '\0');
+    in.read(head.data(), static_cast<std::streamsize>(head.size()));
+    std::ofstream(dir / "t.log.gz", std::ios::binary).write(head.data(), in.gcount());
+    try {
+        (void)coopmap::io::convertCarmen(dir / "t.log.gz", dir / "t.rawlog", coopmap::io::CarmenParams{});
+        FAIL();
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("truncated gzip"), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(fs::exists(dir / "t.rawlog"));
+}
 }  // namespace

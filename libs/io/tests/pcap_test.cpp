@@ -7,7 +7,9 @@
 #include <gtest/gtest.h>
 #include <mrpt/obs/CObservationVelodyneScan.h>
 
+#include <cmath>
 #include <fstream>
+#include <random>
 
 namespace {
 using namespace coopmap;
@@ -112,4 +114,42 @@ TEST(PcapReader, NotAPcapIsAnError) {
     EXPECT_THROW(io::PcapReader r(dir / "x.pcap"), std::runtime_error);
 }
 
+}  // namespace
+
+namespace {
+// Fuzz-style: truncated and bit-flipped captures give an error or fewer turns, never a crash.
+TEST(Vlp16TurnReader, FuzzedCapturesNeverCrash) {
+    const auto dir = coopmap::test::scratchDir("pcap_fuzz");
+    std::string good = readBytes(einride());
+    good.resize(24 + 30 * 1264);
+    std::mt19937 rng(11);
+    std::size_t errors = 0;
+    for (int trial = 0; trial < 60; ++trial) {
+        std::string b = good;
+        if (trial % 3 == 0) {
+            b.resize(std::uniform_int_distribution<std::size_t>(0, b.size() - 1)(rng));
+        } else {
+            const int flips = trial % 3 == 1 ? 1 : 20;
+            for (int k = 0; k < flips; ++k)
+                b[std::uniform_int_distribution<std::size_t>(0, b.size() - 1)(rng)] ^=
+                    static_cast<char>(1 << (k % 8));
+        }
+        auto p = dir / "f";
+        p += std::to_string(trial);
+        p += ".pcap";
+        std::ofstream(p, std::ios::binary).write(b.data(), static_cast<std::streamsize>(b.size()));
+        try {
+            coopmap::io::Vlp16TurnReader r(p);
+            while (auto t = r.next()) {
+                const auto pts = coopmap::io::vlp16::decodePackets(
+                    t->packets, coopmap::io::vlp16::Calibration::vlp16());
+                for (const auto& q : pts) ASSERT_TRUE(std::isfinite(q.x) && std::isfinite(q.time));
+            }
+        } catch (const std::runtime_error& e) {
+            ++errors;
+            EXPECT_NE(std::string(e.what()).find(p.filename().string()), std::string::npos) << e.what();
+        }
+    }
+    EXPECT_GT(errors, 10u);  // truncations are reported
+}
 }  // namespace
