@@ -2,6 +2,7 @@
 // coopmap convert: pcap (VLP-16) and CARMEN logs -> MRPT rawlog.
 #include <coopmap/io/carmen.h>
 #include <coopmap/io/convert.h>
+#include <coopmap/io/kitti.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -13,7 +14,8 @@ namespace coopmap::apps {
 
 int cmdConvert(int argc, char** argv) {
     TCLAP::CmdLine cmd(
-        "Convert a recording to an MRPT rawlog: a VLP-16 pcap (one CObservationVelodyneScan per "
+        "Convert a recording to an MRPT rawlog: a KITTI-style folder (.bin frames + times.txt, "
+        "optional --imu CSV), a VLP-16 pcap (one CObservationVelodyneScan per "
         "turn, raw packets kept, capture times) or a CARMEN log (.clf/.log, .gz/.bz2: "
         "CObservation2DRangeScan + CObservationOdometry; the corrected poses of a *-corrected "
         "log go to OUT.gt.tum, never into the rawlog).",
@@ -24,6 +26,11 @@ int cmdConvert(int argc, char** argv) {
                                      cmd);
     TCLAP::ValueArg<std::string> label("l", "label", "sensor label (default VLP16 / from config)",
                                        false, "", "LABEL", cmd);
+    TCLAP::ValueArg<std::string> imu("", "imu", "KITTI folder: IMU CSV t,wx,wy,wz,ax,ay,az[,qx,qy,qz,qw]",
+                                     false, "", "FILE.csv", cmd);
+    TCLAP::ValueArg<double> time_offset("", "time-offset",
+                                        "KITTI folder: [s] added to every stamp (times.txt from 0)",
+                                        false, 0.0, "S", cmd);
     TCLAP::SwitchArg verbose("v", "verbose", "print per-frame figures", cmd);
     ConfigArg config(cmd);
     TCLAP::SwitchArg help("h", "help", "this help", cmd);
@@ -79,6 +86,17 @@ int cmdConvert(int argc, char** argv) {
                         out.getValue().c_str(), r.scans_written, r.odometry_written);
             if (r.truth_poses) std::printf(", truth %zu poses -> %s", r.truth_poses, r.truth_path.c_str());
             std::printf("\n");
+            return 0;
+        }
+        case io::InputFormat::kKitti: {
+            io::KittiOptions ko;
+            if (!label.getValue().empty()) ko.lidar_label = label.getValue();
+            ko.imu_csv = imu.getValue();
+            ko.time_offset = time_offset.getValue();
+            const auto r = io::convertKitti(in, out.getValue(), ko);
+            std::printf("%s: %zu frames (%zu points), %zu IMU samples, stamps from %s -> %s\n",
+                        in.c_str(), r.frames, r.points, r.imu, r.timestamps.c_str(),
+                        out.getValue().c_str());
             return 0;
         }
         case io::InputFormat::kRawlog:

@@ -12,6 +12,7 @@
 namespace coopmap::io {
 
 InputFormat detectFormat(const std::filesystem::path& path) {
+    if (std::filesystem::is_directory(path)) return InputFormat::kKitti;
     std::ifstream f(path, std::ios::binary);
     if (!f) throw std::runtime_error(path.string() + ": cannot open");
     std::string name = path.filename().string();

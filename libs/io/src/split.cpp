@@ -190,7 +190,9 @@ SplitReport splitRecording(const std::filesystem::path& in,
                 any = true;
             }
         } else {
-            rep.truth_source = truth.filename().string() + " (TUM, by time)";
+            rep.truth_source = options.truth.empty() && fmt == InputFormat::kCarmen
+                                   ? in.filename().string() + " (its own corrected poses)"
+                                   : truth.filename().string() + " (TUM, by time)";
             const auto gt = loadTum(truth);
             for (auto& f : frames) {
                 // Exact stamps first (a converted corrected log), else interpolation.

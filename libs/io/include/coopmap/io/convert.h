@@ -14,10 +14,10 @@
 namespace coopmap::io {
 
 /// The input formats `convert` knows.
-enum class InputFormat { kRawlog, kPcap, kCarmen, kUnknown };
+enum class InputFormat { kRawlog, kPcap, kCarmen, kKitti, kUnknown };
 
-/// Guesses the format from the name (.pcap; .clf/.log with .gz/.bz2; .rawlog) and, failing that,
-/// the first bytes. Throws std::runtime_error if the file cannot be opened.
+/// Guesses the format from the name (.pcap; .clf/.log with .gz/.bz2; .rawlog; a folder = KITTI)
+/// and, failing that, the first bytes. Throws std::runtime_error if the file cannot be opened.
 [[nodiscard]] InputFormat detectFormat(const std::filesystem::path& path);
 
 /// Per-turn figures of a pcap conversion.
