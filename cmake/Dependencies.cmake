@@ -31,6 +31,26 @@ find_package(BZip2 REQUIRED)   # io: .bz2 CARMEN logs
 
 find_path(TCLAP_INCLUDE_DIR tclap/CmdLine.h REQUIRED)
 
+# ROS 1 bags (optional): Debian's rosbag_storage, linked by name (find_package pulls ament, see
+# MRPT_NOTES.md); its pluginlib/class_loader headers are the ROS 2 ones and need these paths.
+set(COOPMAP_HAVE_ROSBAG ON)
+set(COOPMAP_ROSBAG_LIBS "")
+foreach(l rosbag_storage roscpp_serialization rostime cpp_common console_bridge class_loader)
+  find_library(COOPMAP_LIB_${l} ${l})
+  if(COOPMAP_LIB_${l})
+    list(APPEND COOPMAP_ROSBAG_LIBS ${COOPMAP_LIB_${l}})
+  else()
+    set(COOPMAP_HAVE_ROSBAG OFF)
+  endif()
+endforeach()
+find_path(COOPMAP_ROSBAG_INCLUDE rosbag/bag.h)
+if(NOT COOPMAP_ROSBAG_INCLUDE)
+  set(COOPMAP_HAVE_ROSBAG OFF)
+endif()
+set(COOPMAP_ROSBAG_INCLUDES /usr/include/pluginlib /usr/include/class_loader /usr/include/rcpputils
+  /usr/include/rcutils /usr/include/ament_index_cpp)
+message(STATUS "coopmap: ROS 1 bag support: ${COOPMAP_HAVE_ROSBAG}")
+
 if(COOPMAP_BUILD_VIEWER)
   find_package(wxWidgets REQUIRED COMPONENTS gl core base)
   find_package(OpenGL REQUIRED)

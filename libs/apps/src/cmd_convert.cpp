@@ -3,6 +3,7 @@
 #include <coopmap/io/carmen.h>
 #include <coopmap/io/convert.h>
 #include <coopmap/io/kitti.h>
+#include <coopmap/io/rosbag.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -14,7 +15,8 @@ namespace coopmap::apps {
 
 int cmdConvert(int argc, char** argv) {
     TCLAP::CmdLine cmd(
-        "Convert a recording to an MRPT rawlog: a KITTI-style folder (.bin frames + times.txt, "
+        "Convert a recording to an MRPT rawlog: a ROS 1 bag (PointCloud2 with ring/time/intensity, "
+        "Imu, /tf_static sensor poses), a KITTI-style folder (.bin frames + times.txt, "
         "optional --imu CSV), a VLP-16 pcap (one CObservationVelodyneScan per "
         "turn, raw packets kept, capture times) or a CARMEN log (.clf/.log, .gz/.bz2: "
         "CObservation2DRangeScan + CObservationOdometry; the corrected poses of a *-corrected "
@@ -31,6 +33,13 @@ int cmdConvert(int argc, char** argv) {
     TCLAP::ValueArg<double> time_offset("", "time-offset",
                                         "KITTI folder: [s] added to every stamp (times.txt from 0)",
                                         false, 0.0, "S", cmd);
+    TCLAP::ValueArg<std::string> lidar_topic("", "lidar-topic", "bag: sensor_msgs/PointCloud2 topic",
+                                             false, "", "TOPIC", cmd);
+    TCLAP::ValueArg<std::string> imu_topic("", "imu-topic", "bag: sensor_msgs/Imu topic", false,
+                                           "", "TOPIC", cmd);
+    TCLAP::ValueArg<std::string> base_frame("", "base-frame",
+                                            "bag: robot frame of the /tf_static sensor poses",
+                                            false, "base_link", "FRAME", cmd);
     TCLAP::SwitchArg verbose("v", "verbose", "print per-frame figures", cmd);
     ConfigArg config(cmd);
     TCLAP::SwitchArg help("h", "help", "this help", cmd);
@@ -97,6 +106,20 @@ int cmdConvert(int argc, char** argv) {
             std::printf("%s: %zu frames (%zu points), %zu IMU samples, stamps from %s -> %s\n",
                         in.c_str(), r.frames, r.points, r.imu, r.timestamps.c_str(),
                         out.getValue().c_str());
+            return 0;
+        }
+        case io::InputFormat::kBag: {
+            io::BagOptions bo;
+            bo.lidar_topic = lidar_topic.getValue();
+            bo.imu_topic = imu_topic.getValue();
+            bo.base_frame = base_frame.getValue();
+            if (!label.getValue().empty()) bo.lidar_label = label.getValue();
+            const auto r = io::convertBag(in, out.getValue(), bo);
+            for (const auto& n : r.notes) std::fprintf(stderr, "%s: note: %s\n", argv[0], n.c_str());
+            std::printf("%s: %zu clouds from %s (%zu points), %zu IMU samples from %s -> %s\n",
+                        in.filename().c_str(), r.clouds,
+                        r.lidar_topic.empty() ? "-" : r.lidar_topic.c_str(), r.points, r.imu,
+                        r.imu_topic.empty() ? "-" : r.imu_topic.c_str(), out.getValue().c_str());
             return 0;
         }
         case io::InputFormat::kRawlog:

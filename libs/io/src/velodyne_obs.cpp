@@ -3,6 +3,7 @@
 
 #include <mrpt/system/datetime.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -44,6 +45,32 @@ core::LidarFrame toLidarFrame(const CObservationVelodyneScan& obs,
     f.sensor_label = obs.sensorLabel;
     f.T_robot_sensor = obs.sensorPose;
     f.num_rings = vlp16::kChannels;
+    if (obs.scan_packets.empty() && obs.point_cloud.size() > 0) {
+        // No packets, a decoded cloud (e.g. a ROS PointCloud2 converted by `coopmap convert`):
+        // take its per-point fields as they are.
+        const auto& pc = obs.point_cloud;
+        const std::size_t n = pc.size();
+        const bool has_t = pc.timestamp.size() == n, has_i = pc.intensity.size() == n,
+                   has_r = pc.laser_id.size() == n;
+        int max_ring = -1;
+        f.points.resize(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            auto& p = f.points[i];
+            p.x = pc.x[i];
+            p.y = pc.y[i];
+            p.z = pc.z[i];
+            if (has_i) p.intensity = pc.intensity[i];
+            if (has_t)
+                p.time = static_cast<float>(mrpt::Clock::toDouble(pc.timestamp[i]) - f.timestamp);
+            if (has_r && pc.laser_id[i] >= 0) {
+                p.ring = static_cast<std::uint16_t>(pc.laser_id[i]);
+                max_ring = std::max(max_ring, static_cast<int>(pc.laser_id[i]));
+            }
+        }
+        f.num_rings = has_r ? max_ring + 1 : 0;
+        if (stats) *stats = {n, n, n};
+        return f;
+    }
     const auto packets = packetsOf(obs);
     f.points = vlp16::decodePackets(packets, calibration, options, stats);
     return f;

@@ -14,7 +14,7 @@
 namespace coopmap::io {
 
 /// The input formats `convert` knows.
-enum class InputFormat { kRawlog, kPcap, kCarmen, kKitti, kUnknown };
+enum class InputFormat { kRawlog, kPcap, kCarmen, kKitti, kBag, kUnknown };
 
 /// Guesses the format from the name (.pcap; .clf/.log with .gz/.bz2; .rawlog; a folder = KITTI)
 /// and, failing that, the first bytes. Throws std::runtime_error if the file cannot be opened.

@@ -21,7 +21,9 @@ namespace coopmap::io {
 
 /// Decodes the observation with our decoder. The frame's timestamp is the observation's (the
 /// first firing of its first packet), T_robot_sensor its sensorPose, the points in the sensor
-/// frame with times relative to the timestamp.
+/// frame with times relative to the timestamp. An observation without packets but with a
+/// `point_cloud` (how `convert` stores a ROS PointCloud2: MRPT 2.5.8 has no other observation
+/// that keeps ring and per-point time) gives that cloud (laser_id = ring).
 [[nodiscard]] core::LidarFrame toLidarFrame(const mrpt::obs::CObservationVelodyneScan& obs,
                                             const vlp16::Calibration& calibration,
                                             const vlp16::DecodeOptions& options = {},
