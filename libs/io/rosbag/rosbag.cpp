@@ -274,6 +274,10 @@ BagReport convertBag(const std::filesystem::path& in,
         throw std::runtime_error(in.string() + ": not a readable ROS 1 bag (" + e.what() + ")");
     } catch (const ros::Exception& e) {
         throw std::runtime_error(in.string() + ": corrupt ROS 1 bag (" + e.what() + ")");
+    } catch (const std::runtime_error&) {
+        throw;  // ours, naming the file
+    } catch (const std::exception& e) {  // e.g. bad_alloc on a corrupt length field
+        throw std::runtime_error(in.string() + ": corrupt ROS 1 bag (" + e.what() + ")");
     }
     return rep;
 }

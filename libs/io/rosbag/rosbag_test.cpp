@@ -16,6 +16,7 @@
 
 #include <cstring>
 #include <fstream>
+#include <random>
 
 namespace {
 namespace fs = std::filesystem;
@@ -146,6 +147,39 @@ TEST(ConvertBag, MissingTopicAndBadFileAreErrors_NoOutput) {
     std::ofstream(dir / "bad.bag") << "#ROSBAG V2.0\ngarbage";
     EXPECT_THROW((void)coopmap::io::convertBag(dir / "bad.bag", dir / "c.rawlog"), std::runtime_error);
     EXPECT_FALSE(fs::exists(dir / "c.rawlog"));
+}
+
+// Fuzz-style: truncated and bit-flipped bags give an error (naming the file) or a conversion,
+// never a crash.
+TEST(ConvertBag, FuzzedBagsNeverCrash) {
+    const auto dir = coopmap::test::scratchDir("bag_fuzz");
+    const auto bag = writeBag(dir);
+    std::string good;
+    {
+        std::ifstream f(bag, std::ios::binary);
+        good.assign(std::istreambuf_iterator<char>(f), {});
+    }
+    std::mt19937 rng(17);
+    std::size_t errors = 0;
+    for (int trial = 0; trial < 30; ++trial) {
+        std::string b = good;
+        if (trial % 2 == 0) {
+            b.resize(std::uniform_int_distribution<std::size_t>(0, b.size() - 1)(rng));
+        } else {
+            for (int k = 0; k < 4; ++k)
+                b[std::uniform_int_distribution<std::size_t>(0, b.size() - 1)(rng)] ^=
+                    static_cast<char>(1 << (k + trial % 4));
+        }
+        const auto p = dir / ("f" + std::to_string(trial) + ".bag");
+        std::ofstream(p, std::ios::binary).write(b.data(), static_cast<std::streamsize>(b.size()));
+        try {
+            (void)coopmap::io::convertBag(p, dir / "o.rawlog");
+        } catch (const std::runtime_error& e) {
+            ++errors;
+            EXPECT_NE(std::string(e.what()).find(p.filename().string()), std::string::npos) << e.what();
+        }
+    }
+    EXPECT_GT(errors, 5u);
 }
 
 TEST(CoopmapConvertBag, BlackBox_ConvertThenInfo) {
