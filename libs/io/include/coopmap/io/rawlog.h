@@ -6,6 +6,7 @@
 #include <coopmap/core/imu_sample.h>
 #include <coopmap/core/lidar_frame.h>
 #include <coopmap/core/scan_frame.h>
+#include <coopmap/io/params.h>
 #include <coopmap/io/vlp16.h>
 #include <mrpt/obs/CObservation.h>
 #include <mrpt/serialization/CSerializable.h>
@@ -60,8 +61,9 @@ struct Sample {
 /// Reader options.
 struct RawlogReadOptions {
     std::vector<std::string> labels;  ///< keep only these sensor labels (empty: all)
-    vlp16::Calibration calibration = vlp16::Calibration::vlp16();  ///< for CObservationVelodyneScan
-    vlp16::DecodeOptions decode;      ///< for CObservationVelodyneScan
+    /// For CObservationVelodyneScan: the [io.vlp16] defaults (manual calibration, 0.3 m minimum).
+    vlp16::Calibration calibration = Vlp16Params{}.calibration();
+    vlp16::DecodeOptions decode = Vlp16Params{}.decodeOptions();
     std::size_t reorder_window = 64;  ///< samples buffered to put slightly unordered input in time order
 };
 
