@@ -13,6 +13,8 @@ PACKAGES=(
   libeigen3-dev libopencv-dev libwxgtk3.2-dev libgl-dev
   # I/O helpers: JSON, command line, pcap, bzip2/zlib streams
   nlohmann-json3-dev libtclap-dev libpcap-dev libbz2-dev zlib1g-dev bzip2
+  # ROS 1 bags (coopmap convert IN.bag): rosbag_storage and the message headers
+  librosbag-storage-dev libsensor-msgs-dev libtf2-msgs-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # headless GUI tests and screenshots
