@@ -8,6 +8,8 @@ out=${2:-out/demo}
 mkdir -p "$out"
 "$bin/coopmap" --version
 "$bin/coopmap" params --dump -o "$out/params.ini"
+# Two robots in the simulated lab building (VLP-16 packets + IMU, ground truth in truth.json).
+"$bin/coopmap" simulate --scene lab --out "$out/lab" --seed 1
 echo
 echo "demo: results in $out/"
 ls -l "$out"
