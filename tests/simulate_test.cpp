@@ -194,6 +194,11 @@ TEST(CoopmapSimulate, ErrorsNameTheProblem) {
     EXPECT_EQ(r.exit_code, 1);
     EXPECT_NE(r.err.find("broken.json"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("at least 2 points"), std::string::npos) << r.err;
+    std::ofstream(dir / "through_wall.json")
+        << R"({"walls": [{"id": "w1", "points": [[5, -3], [5, 3]]}], "robots": [{"waypoints": [[0, 0], [10, 0]]}]})";
+    r = runCoopmap("simulate --scene " + (dir / "through_wall.json").string() + " --out " + dir.string());
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_NE(r.err.find("robot 'robot1' comes within 0.25 m of 'w1'"), std::string::npos) << r.err;
     r = runCoopmap("simulate --scene lab");
     EXPECT_EQ(r.exit_code, 2);  // --out is required
 }

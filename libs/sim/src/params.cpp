@@ -37,6 +37,7 @@ void MotionParams::validate() const {
     require(bump_pitch >= 0 && bump_pitch < 0.2, "bump_pitch", bump_pitch,
             "must be in [0, 11.5 deg)");
     require(bump_wavelength > 0.1, "bump_wavelength", bump_wavelength, "must be > 0.1");
+    require(clearance >= 0, "clearance", clearance, "must be >= 0");
 }
 
 void TruthParams::validate() const {

@@ -318,7 +318,7 @@ std::filesystem::path builtinSceneDir() { return std::filesystem::path(COOPMAP_S
 
 Scene findScene(const std::string& name_or_path) {
     const std::filesystem::path p(name_or_path);
-    if (p.extension() == ".json" || std::filesystem::exists(p)) return loadScene(p);
+    if (p.extension() == ".json" || std::filesystem::is_regular_file(p)) return loadScene(p);
     const auto builtin = builtinSceneDir() / (name_or_path + ".json");
     if (!std::filesystem::exists(builtin)) {
         std::string list;

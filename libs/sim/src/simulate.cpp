@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 namespace coopmap::sim {
@@ -84,12 +85,38 @@ SimulateResult simulate(const Scene& scene, const SimulateOptions& opt, const co
     const Eigen::Isometry3d T_rs = toIso(T_robot_sensor);
     const double period = 1.0 / opt.lidar.rotation_rate;
 
+    // A route through a wall or a bench would make a meaningless recording: check the planned
+    // path (every 0.1 s, 24 horizontal rays at 0.3 m and 1.5 m above the floor).
+    const auto checkClearance = [&](const RobotMotion& m, const RobotRoute& route) {
+        if (opt.motion.clearance <= 0) return;
+        for (double t = 0; t <= m.duration(); t += 0.1) {
+            const MotionState st = m.state(t);
+            for (const double h : {0.3, 1.5}) {
+                for (int k = 0; k < 24; ++k) {
+                    const double a = k * M_PI / 12;
+                    const auto hit = geometry.castRay({st.x, st.y, scene.floor_z + h}, {std::cos(a), std::sin(a), 0},
+                                                      opt.motion.clearance);
+                    if (!hit) continue;
+                    const std::string what = hit->primitive >= 0
+                                                 ? "'" + geometry.structures()[geometry.primitives()[hit->primitive].structure].id + "'"
+                                                 : "the floor or ceiling";
+                    std::ostringstream os;
+                    os << scene.source.string() << ": robot '" << route.name << "' comes within "
+                       << opt.motion.clearance << " m of " << what << " at (" << st.x << ", " << st.y << ") after "
+                       << t << " s (check its waypoints)";
+                    throw std::runtime_error(os.str());
+                }
+            }
+        }
+    };
+
     // Plan every robot first (to know the total work for progress).
     std::vector<RobotMotion> motions;
     std::vector<int> turns;
     std::size_t total_turns = 0;
     for (std::size_t k = 0; k < routes.size(); ++k) {
         motions.emplace_back(routes[k], opt.motion, scene.floor_z, splitmix(opt.seed * 1000 + k));
+        checkClearance(motions.back(), routes[k]);
         int n = static_cast<int>(std::floor(motions.back().duration() / period + 1e-9));
         if (opt.max_turns > 0) n = std::min(n, opt.max_turns);
         turns.push_back(n);

@@ -69,6 +69,7 @@ struct MotionParams {
     double bump_roll = 0.5 * M_PI / 180;   ///< [rad] amplitude of floor-induced roll (0: flat)
     double bump_pitch = 0.5 * M_PI / 180;  ///< [rad] amplitude of floor-induced pitch (0: flat)
     double bump_wavelength = 1.5;          ///< [m] typical spacing of floor bumps along the path
+    double clearance = 0.25;               ///< [m] a route closer than this to a structure is an error
 
     template <class V>
     void visit(V& v) {
@@ -84,6 +85,7 @@ struct MotionParams {
         v.angle("bump_roll", bump_roll, "[deg] floor bump roll amplitude (0: flat floor)");
         v.angle("bump_pitch", bump_pitch, "[deg] floor bump pitch amplitude (0: flat floor)");
         v.field("bump_wavelength", bump_wavelength, "[m] floor bump spacing along the path");
+        v.field("clearance", clearance, "[m] routes must keep this far from structures (0: no check)");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()
