@@ -338,7 +338,7 @@ bool SceneGeometry::intersect(const Primitive& p, const Eigen::Vector3d& o, cons
                 n.x() = p.cos_yaw * local.x() - p.sin_yaw * local.y();
                 n.y() = p.sin_yaw * local.x() + p.cos_yaw * local.y();
             }
-            hit = {t0, -1, n};
+            hit = {t0, -1, n, 2 * axis + (sign > 0 ? 1 : 0)};
             return true;
         }
     }

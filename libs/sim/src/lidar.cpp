@@ -59,6 +59,7 @@ LidarTurn Vlp16Simulator::simulateTurn(const RobotMotion& motion, const Eigen::I
             ret.range = static_cast<float>(r);
             ret.time = static_cast<float>(tc + k * Vlp16::kLaserInterval);
             ret.primitive = hit->primitive;
+            ret.face = static_cast<std::int8_t>(hit->face);
             const double incidence = std::abs(hit->normal.dot(dw));
             const double refl = geometry_.reflectivity(*hit) * (0.35 + 0.65 * incidence) + in;
             ret.intensity = static_cast<float>(std::clamp(std::round(refl), 1.0, 255.0));

@@ -195,6 +195,7 @@ SimulateResult simulate(const Scene& scene, const SimulateOptions& opt, const co
                         json e = {{"id", geometry.structures()[v.structure].id},
                                   {"type", std::string(typeName(v.type))},
                                   {"cells", v.cells}};
+                        if (v.type == StructureType::RectColumn) e["faces"] = v.faces;
                         if (v.piece >= 0) {
                             e["piece"] = v.piece;
                             e["segments"] = json::array({v.first_part, v.last_part});

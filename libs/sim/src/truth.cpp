@@ -20,8 +20,8 @@ std::vector<VisibleStructure> visibleStructures(const LidarTurn& turn, const Sce
     const double yaw = std::atan2(R(1, 0), R(0, 0));
     const double c = std::cos(yaw), s = std::sin(yaw);
     const Eigen::Vector2d o = T_world_sensor.translation().head<2>();
-    // (primitive, cell x, cell y) of every counted hit.
-    std::vector<std::tuple<int, int, int>> keys;
+    // (primitive, face, cell x, cell y) of every counted hit.
+    std::vector<std::tuple<int, int, int, int>> keys;
     keys.reserve(turn.returns.size() / 2);
     for (const auto& r : turn.returns) {
         if (r.primitive < 0) continue;
@@ -30,13 +30,27 @@ std::vector<VisibleStructure> visibleStructures(const LidarTurn& turn, const Sce
         const Eigen::Vector2d d = r.world.head<2>().cast<double>() - o;
         const double lx = c * d.x() + s * d.y(), ly = -s * d.x() + c * d.y();
         if (std::abs(lx) > p.window_half_size || std::abs(ly) > p.window_half_size) continue;
-        keys.emplace_back(r.primitive, static_cast<int>(std::floor(r.world.x() / p.cell_size)),
+        keys.emplace_back(r.primitive, r.face, static_cast<int>(std::floor(r.world.x() / p.cell_size)),
                           static_cast<int>(std::floor(r.world.y() / p.cell_size)));
     }
     std::sort(keys.begin(), keys.end());
     keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+    // A cell on the edge between two faces counts for both: count cells once per primitive.
     std::map<int, int> cells_of_prim;
-    for (const auto& k : keys) ++cells_of_prim[std::get<0>(k)];
+    std::map<std::pair<int, int>, int> cells_of_face;
+    {
+        std::vector<std::tuple<int, int, int>> cells;
+        for (const auto& [prim, face, cx, cy] : keys) {
+            cells.emplace_back(prim, cx, cy);
+            if (face >= 0 && face < 4) ++cells_of_face[{prim, face}];
+        }
+        std::sort(cells.begin(), cells.end());
+        cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+        for (const auto& c : cells) ++cells_of_prim[std::get<0>(c)];
+    }
+    std::map<int, int> faces_of_structure;
+    for (const auto& [key, n] : cells_of_face)
+        if (n >= 2) ++faces_of_structure[g.primitives()[key.first].structure];
 
     // Cells per structure (non-walls) and per wall (piece, part).
     std::map<int, int> cells_of_structure;
@@ -54,7 +68,8 @@ std::vector<VisibleStructure> visibleStructures(const LidarTurn& turn, const Sce
     std::vector<VisibleStructure> out;
     for (const auto& [si, n] : cells_of_structure) {
         if (n < p.min_cells) continue;
-        out.push_back({si, g.structures()[si].type, -1, -1, -1, n});
+        out.push_back({si, g.structures()[si].type, -1, -1, -1, n,
+                       g.structures()[si].type == StructureType::RectColumn ? faces_of_structure[si] : 0});
     }
     for (const auto& [key, parts] : wall_parts) {
         const auto [si, piece] = key;
@@ -72,7 +87,7 @@ std::vector<VisibleStructure> visibleStructures(const LidarTurn& turn, const Sce
             return a >= p.corner_angle_min && a <= p.corner_angle_max;
         };
         const auto emit = [&](int first, int last, int feet) {
-            VisibleStructure v{si, StructureType::WallLine, piece, first, last, 0};
+            VisibleStructure v{si, StructureType::WallLine, piece, first, last, 0, 0};
             for (int i = first; i <= last; ++i) v.cells += cells[((i % nparts) + nparts) % nparts];
             v.type = feet == 0 ? StructureType::WallLine : feet == 1 ? StructureType::Corner : StructureType::MultiCorner;
             out.push_back(v);

@@ -115,6 +115,31 @@ TEST(VisibleStructures, ClosedRoomSeenWholeCountsEveryCorner) {
     EXPECT_EQ(v[0].last_part, 1);
 }
 
+int facesSeenFrom(const Eigen::Vector2d& at) {
+    const Scene s = parseScene(R"({"rect_columns": [{"id": "col", "center": [5, 0], "size": [1, 1]}],
+      "robots": [{"waypoints": [[0, 0], [1, 0]]}]})", "col.json");
+    const SceneGeometry g(s);
+    LidarModelParams lp;
+    lp.range_noise = 0;
+    lp.dropout = 0;
+    const Vlp16Simulator sim(g, lp);
+    RobotRoute route{.name = "r"};
+    route.waypoints = {at, at + Eigen::Vector2d(1, 0)};
+    const RobotMotion m(route, MotionParams{.bump_roll = 0, .bump_pitch = 0}, 0.0, 1);
+    Eigen::Isometry3d T_rs = Eigen::Isometry3d::Identity();
+    T_rs.translation().z() = 0.85;
+    std::mt19937_64 rng(1);
+    const auto vis = visibleStructures(sim.simulateTurn(m, T_rs, 0.0, 0.0, rng), g, m.isoWorldRobot(0) * T_rs,
+                                       TruthParams{});
+    EXPECT_EQ(vis.size(), 1u);
+    return vis.empty() ? -1 : vis[0].faces;
+}
+
+TEST(VisibleStructures, RectangularColumnsReportTheFacesSeen) {
+    EXPECT_EQ(facesSeenFrom({0, 0}), 1);   // square on: one face, a short line to the fitting
+    EXPECT_EQ(facesSeenFrom({1, -4}), 2);  // from the side: two faces, the paper's r_c
+}
+
 TEST(OverlapPairs, PairsCloserThanTheDistance) {
     const std::vector<Eigen::Vector2d> a = {{0, 0}, {1, 0}, {2, 0}}, b = {{5, 5}, {1.5, 0.5}, {2.2, 0}};
     const auto pairs = overlapPairs(a, b, 1.0);

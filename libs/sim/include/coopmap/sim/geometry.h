@@ -46,6 +46,7 @@ struct RayHit {
     double range = 0;        ///< [m] along the unit direction
     int primitive = -1;      ///< index into SceneGeometry::primitives; -1: floor, -2: ceiling
     Eigen::Vector3d normal{0, 0, 1};
+    int face = -1;           ///< Box: which face (0/1: -x/+x, 2/3: -y/+y in its frame, 4/5: bottom/top)
 };
 
 /// Index of the floor / ceiling in RayHit::primitive.

@@ -38,6 +38,7 @@ struct LidarReturn {
     float intensity = 0;       ///< 0..255
     float time = 0;            ///< [s] since the turn's first firing
     int primitive = -1;        ///< SceneGeometry primitive (kFloorHit, kCeilingHit)
+    std::int8_t face = -1;     ///< box face hit (RayHit::face), -1 otherwise
     Eigen::Vector3f point{0, 0, 0};  ///< [m] measured point in the sensor frame at firing time
     Eigen::Vector3f world{0, 0, 0};  ///< [m] true hit point in the world
 };

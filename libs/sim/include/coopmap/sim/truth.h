@@ -21,6 +21,8 @@ struct VisibleStructure {
     int piece = -1;         ///< walls: the piece (between openings) and its segments [first, last]
     int first_part = -1, last_part = -1;
     int cells = 0;          ///< 2D cells of hits (TruthParams::cell_size) on it
+    int faces = 0;          ///< rectangular columns: vertical faces seen (>= 2 cells each); one
+                            ///< face alone looks like a short line to the fitting
 };
 
 /// The structures a turn sees: hits between z_min and z_max above the floor and within the x/y
