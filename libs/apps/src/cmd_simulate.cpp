@@ -21,7 +21,7 @@ int cmdSimulate(int argc, char** argv) {
                                        "built-in scene (lab, teaching, parking, parking3, parking4, "
                                        "lab_disjoint) or a scene .json file",
                                        false, "lab", "NAME|FILE", cmd);
-    TCLAP::ValueArg<std::string> out("o", "out", "output folder", true, "", "DIR", cmd);
+    TCLAP::ValueArg<std::string> out("o", "out", "output folder (required)", false, "", "DIR", cmd);
     TCLAP::ValueArg<std::uint64_t> seed("", "seed", "random seed (same seed, same output)", false, 1, "N", cmd);
     TCLAP::ValueArg<int> robots("r", "robots", "number of the scene's robots to simulate (default: the scene's)",
                                 false, 0, "K", cmd);
@@ -34,15 +34,15 @@ int cmdSimulate(int argc, char** argv) {
     ConfigArg config(cmd);
     TCLAP::SwitchArg help("h", "help", "this help", cmd);
     cmd.setExceptionHandling(false);
-    // TCLAP checks required arguments while parsing: let --help through without --out.
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        if (a == "-h" || a == "--help") {
-            TCLAP::StdOutput().usage(cmd);
-            return 0;
-        }
-    }
     cmd.parse(argc, argv);
+    if (help.getValue()) {
+        TCLAP::StdOutput().usage(cmd);
+        return 0;
+    }
+    if (out.getValue().empty()) {
+        std::cerr << argv[0] << ": give the output folder with --out DIR (--help for more)\n";
+        return 2;
+    }
 
     const AllParams params = config.load();
     sim::SimulateOptions opt;
