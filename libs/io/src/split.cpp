@@ -80,6 +80,7 @@ struct Frame {
     double t = 0;
     std::uint64_t hash = 0;
     std::optional<CPose3D> truth;  // T_world_robot
+    CPose3D T_robot_sensor;        // the primary sensor's pose on the robot
 };
 
 }  // namespace
@@ -153,7 +154,9 @@ SplitReport splitRecording(const std::filesystem::path& in,
             if (rep.primary_label.empty() && (options.label.empty() || o->sensorLabel == options.label))
                 rep.primary_label = o->sensorLabel;
             if (o->sensorLabel != rep.primary_label) continue;
-            frames.push_back({mrpt::Clock::toDouble(o->timestamp), scanHash(*o), {}});
+            CPose3D T_robot_sensor;
+            o->getSensorPose(T_robot_sensor);
+            frames.push_back({mrpt::Clock::toDouble(o->timestamp), scanHash(*o), {}, T_robot_sensor});
         }
     }
     if (frames.empty())
@@ -303,15 +306,19 @@ SplitReport splitRecording(const std::filesystem::path& in,
                             {"duration", robot.t_end - robot.t_start}};
         if (robot.T_world_robot) {
             core::Trajectory gt;
+            // Sensor poses from the robot's first sensor pose, the origin of its local map (as
+            // trajectory.tum): T_map_sensor = (T_world_robot0 (+) T_rs)^-1 (+) T_world_robot (+) T_rs.
+            const CPose3D T_world_map = *robot.T_world_robot + frames[robot.first_frame].T_robot_sensor;
             for (std::size_t i = robot.first_frame; i < robot.end_frame; ++i)
-                if (frames[i].truth)  // T_first_robot = T_world_first^-1 (+) T_world_robot
-                    gt.push_back(frames[i].t, *frames[i].truth - *robot.T_world_robot);
+                if (frames[i].truth)
+                    gt.push_back(frames[i].t, (*frames[i].truth + frames[i].T_robot_sensor) - T_world_map);
             robot.truth_poses = gt.size();
             robot.distance = gt.pathLength();
             saveTum(robot.gt_tum, gt);
             j["gt_tum"] = robot.gt_tum.filename().string();
             j["T_world_robot"] = poseJson(*robot.T_world_robot);
             j["T_world_robot_start"] = poseJson(*robot.T_world_robot);
+            j["T_world_map"] = poseJson(T_world_map);
             j["truth_poses"] = robot.truth_poses;
             j["distance"] = robot.distance;
         } else {

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // One recording -> several "robots" (the logic of `coopmap split`), each with only its own sensor
-// data, its ground truth re-expressed from its own first pose, and truth.json with the true
+// data, its ground truth (sensor poses, as trajectory.tum) re-expressed from its own first sensor pose, and truth.json with the true
 // T_world_robot of each robot's first pose.
 #pragma once
 
