@@ -5,11 +5,29 @@
 set -euo pipefail
 bin=${1:-build/bin}
 out=${2:-out/demo}
+shared=${COOPMAP_SHARED_DATA:-$(cd "$(dirname "$0")/.." && pwd)/../shared/data}
 mkdir -p "$out"
 "$bin/coopmap" --version
 "$bin/coopmap" params --dump -o "$out/params.ini"
-# Two robots in the simulated lab building (VLP-16 packets + IMU, ground truth in truth.json).
+
+# 1. Two robots in the simulated lab building (VLP-16 packets + IMU, ground truth in truth.json).
 "$bin/coopmap" simulate --scene lab --out "$out/lab" --seed 1
+
+# 2. Real data: the Intel Research Lab log split into two robots that share no scan, each robot's
+#    local map from its own scans and wheel odometry, scored against the corrected poses.
+intel="$shared/real2d/intel.clf.bz2"
+if [ -f "$intel" ]; then
+  "$bin/coopmap" split "$intel" --ranges 0:6815,6815:13631 \
+    --truth "$shared/real2d/intel-corrected.log.gz" -o "$out/intel"
+  for k in 1 2; do
+    "$bin/coopmap" localmap "$out/intel/robot_$k.rawlog" -o "$out/intel/robot_$k.localmap"
+    "$bin/coopmap" eval "$out/intel/robot_$k.localmap/trajectory.tum" \
+      --truth "$out/intel/robot_$k.gt.tum" -o "$out/intel/robot_$k.localmap/metrics.json"
+  done
+else
+  echo "demo: $intel not found; skipping the real-data part"
+fi
+
 echo
 echo "demo: results in $out/"
 ls -l "$out"
