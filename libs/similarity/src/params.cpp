@@ -13,10 +13,6 @@ void AttributeParams::validate() const {
 }
 
 void TopologyParams::validate() const {
-    require(parallel_tolerance > 0 && parallel_tolerance < M_PI / 4, "parallel_tolerance",
-            parallel_tolerance * 180 / M_PI, "must be in (0, 45) deg");
-    require(perpendicular_tolerance > 0 && perpendicular_tolerance < M_PI / 4,
-            "perpendicular_tolerance", perpendicular_tolerance * 180 / M_PI, "must be in (0, 45) deg");
     for (auto [k, w] : {std::pair{"alpha", alpha}, {"beta", beta}, {"gamma", gamma}, {"delta", delta}})
         require(w >= 0, k, w, "must be >= 0");
     require(std::abs(alpha + beta + gamma + delta - 1.0) < 1e-9, "delta", delta,
@@ -26,12 +22,13 @@ void TopologyParams::validate() const {
 
 void IcpEvalParams::validate() const {
     require(max_iterations >= 1, "max_iterations", max_iterations, "must be >= 1");
-    require(threshold_dist > 0, "threshold_dist", threshold_dist, "must be > 0");
-    require(threshold_ang >= 0, "threshold_ang", threshold_ang * 180 / M_PI, "must be >= 0");
-    require(alfa > 0 && alfa < 1, "alfa", alfa, "must be in (0, 1)");
-    require(smallest_threshold_dist > 0 && smallest_threshold_dist <= threshold_dist,
-            "smallest_threshold_dist", smallest_threshold_dist, "must be in (0, threshold_dist]");
+    require(max_distance_end > 0, "max_distance_end", max_distance_end, "must be > 0");
+    require(max_distance_start >= max_distance_end, "max_distance_start", max_distance_start,
+            "must be >= max_distance_end");
+    require(huber > 0, "huber", huber, "must be > 0");
     require(score_match_distance > 0, "score_match_distance", score_match_distance, "must be > 0");
+    require(min_matched_fraction >= 0 && min_matched_fraction <= 1, "min_matched_fraction",
+            min_matched_fraction, "must be in [0, 1]");
     require(accept_score > 0, "accept_score", accept_score, "must be > 0");
 }
 

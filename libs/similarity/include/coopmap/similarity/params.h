@@ -22,50 +22,56 @@ struct AttributeParams {
     COOPMAP_PARAMS_IO()
 };
 
-/// Topology similarity: direction filter and 5x5 distribution matrices (eq. 17-21).
+/// Topology similarity: direction filter and 5x5 distribution matrices (eq. 17-21). The direction
+/// relations themselves are classified by features.fitting's direction_tolerance.
 struct TopologyParams {
-    double parallel_tolerance = 10 * M_PI / 180;       ///< [rad] |angle| below: parallel (ours)
-    double perpendicular_tolerance = 10 * M_PI / 180;  ///< [rad] |angle - 90| below: perpendicular
     double alpha = 0.4;  ///< weight of the 5x5 score (eq. 21)
     double beta = 0.2;   ///< weight of the 4x5 score
     double gamma = 0.2;  ///< weight of the 5x4 score
     double delta = 0.2;  ///< weight of the 4x4 score
     int keep_best = 10;  ///< pairs kept after the distribution stage (Table 10)
+    bool count_empty_cells = true;  ///< two empty cells match (METHOD_NOTES C.2: "same value")
+    bool align_main_feature = true;  ///< shift one matrix so the largest features' cells coincide
 
     template <class V>
     void visit(V& v) {
-        v.angle("parallel_tolerance", parallel_tolerance, "[deg] line pairs closer: parallel");
-        v.angle("perpendicular_tolerance", perpendicular_tolerance,
-                "[deg] line pairs this close to 90 deg: perpendicular");
         v.field("alpha", alpha, "weight of the 5x5 distribution score (eq. 21)");
         v.field("beta", beta, "weight of the 4x5 sub-matrix score");
         v.field("gamma", gamma, "weight of the 5x4 sub-matrix score");
         v.field("delta", delta, "weight of the 4x4 sub-matrix score");
         v.field("keep_best", keep_best, "pairs kept by P_dv for the ICP stage");
+        v.field("count_empty_cells", count_empty_cells, "cells empty in both matrices count as a match");
+        v.field("align_main_feature", align_main_feature,
+                "shift the matrices so that the cells of the largest features coincide");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()
 };
 
-/// ICP evaluation of the surviving pairs (METHOD_NOTES C.3; tuned CICP, see MRPT_NOTES).
+/// ICP evaluation of the surviving pairs on the keyframes' 2D structure points (METHOD_NOTES C.3),
+/// with registration::alignPointToLine started from each candidate's canonical-frame hypothesis.
 struct IcpEvalParams {
-    int max_iterations = 200;
-    double threshold_dist = 2.0;             ///< [m] initial matching distance
-    double threshold_ang = 1 * M_PI / 180;   ///< [rad] CICP thresholdAng
-    double alfa = 0.7;                       ///< CICP ALFA (threshold shrink factor)
-    double smallest_threshold_dist = 0.05;   ///< [m] CICP smallestThresholdDist
+    int max_iterations = 30;                 ///< point-to-line ICP iteration cap
+    double max_distance_start = 1.0;         ///< [m] correspondence gate, first iteration
+    double max_distance_end = 0.3;           ///< [m] correspondence gate after 5 iterations
+    double huber = 0.05;                     ///< [m] Huber threshold of the residuals
     double score_match_distance = 1.0;       ///< [m] correspondences counted in the score
+    double min_matched_fraction = 0.3;       ///< fewer B points matched: the pair is rejected (ours)
     double accept_score = 0.5;               ///< [m^2] overlap accepted below (Sec. IV-E)
+    bool try_all_rotations = true;           ///< ICP from all four 90 deg hypotheses, keep the best
 
     template <class V>
     void visit(V& v) {
         v.field("max_iterations", max_iterations, "ICP iteration cap");
-        v.field("threshold_dist", threshold_dist, "[m] initial correspondence distance");
-        v.angle("threshold_ang", threshold_ang, "[deg] CICP thresholdAng");
-        v.field("alfa", alfa, "CICP ALFA: threshold shrink factor on convergence");
-        v.field("smallest_threshold_dist", smallest_threshold_dist, "[m] final correspondence distance");
-        v.field("score_match_distance", score_match_distance, "[m] max residual counted in the score");
-        v.field("accept_score", accept_score, "[m^2] mean squared residual accepted as overlap");
+        v.field("max_distance_start", max_distance_start, "[m] first correspondence gate");
+        v.field("max_distance_end", max_distance_end, "[m] final correspondence gate");
+        v.field("huber", huber, "[m] Huber threshold of point-to-line residuals");
+        v.field("score_match_distance", score_match_distance, "[m] max distance counted in the score");
+        v.field("min_matched_fraction", min_matched_fraction,
+                "share of B's points matched below which the alignment is rejected");
+        v.field("accept_score", accept_score, "[m^2] mean squared distance accepted as overlap");
+        v.field("try_all_rotations", try_all_rotations,
+                "start ICP from all four 90 deg orientations of the distribution match");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()

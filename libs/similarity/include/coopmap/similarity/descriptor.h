@@ -1,0 +1,54 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// What the similarity stage needs of one keyframe, computed once (paper Sec. III-C).
+#pragma once
+
+#include <coopmap/features/keyframe_features.h>
+#include <mrpt/poses/CPose2D.h>
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace coopmap::similarity {
+
+inline constexpr int kGridSize = 5;  ///< the distribution matrix is 5 x 5 (Fig. 8)
+inline constexpr int kGridCells = kGridSize * kGridSize;
+inline constexpr int kGridValues = features::kNumFeatureTypes + 1;  ///< 0 = empty, 1 + type
+
+/// The 5x5 distribution matrix E_d as one 25-bit mask per cell value: bit (row * 5 + col) of
+/// masks[v] is set when that cell holds v (0 empty, 1 + FeatureType). Row = canonical y, col = x.
+struct DistributionGrid {
+    std::array<std::uint32_t, kGridValues> masks{};
+    int main_cell = -1;  ///< cell where the frame's largest feature has most of its points
+
+    /// The value of cell (row, col).
+    [[nodiscard]] int at(int row, int col) const;
+    /// The grid rotated by `quarter_turns` x 90 deg counter-clockwise about the canonical centre.
+    [[nodiscard]] DistributionGrid rotated(int quarter_turns) const;
+};
+
+/// One keyframe as the similarity stage sees it.
+struct KeyframeDescriptor {
+    int keyframe = 0;                           ///< index in the robot's keyframe sequence
+    std::array<int, features::kNumFeatureTypes> G{};  ///< attribute vector (eq. 13)
+    unsigned relation_kinds = 0;                ///< bit k: a Direction(k) relation exists
+    DistributionGrid grid;                      ///< E_d in the canonical frame
+    mrpt::poses::CPose2D T_canon_sensor;        ///< the canonical frame (posture adjustment)
+    double canonical_size = 10.0;               ///< [m] side of the canonical square
+    std::vector<Eigen::Vector2d> points;        ///< 2D structure points (sensor frame) for ICP
+};
+
+/// Builds the distribution grid: each cell holds the type of the feature with most points in it,
+/// estimated by sampling every feature's canonical geometry (its points spread evenly along it).
+[[nodiscard]] DistributionGrid distributionGrid(std::span<const features::Feature> features,
+                                                double canonical_size);
+
+/// The descriptor of a keyframe from its features and the clusters they were fitted to (all the
+/// kept clusters' points become the ICP cloud).
+[[nodiscard]] KeyframeDescriptor describeKeyframe(int keyframe,
+                                                  const features::KeyframeFeatures& kf,
+                                                  std::span<const features::Cluster> clusters,
+                                                  double canonical_size);
+
+}  // namespace coopmap::similarity
