@@ -65,6 +65,7 @@ struct Voxel3 {
 struct Voxel2 {
     double sx = 0, sy = 0;
     int n = 0;
+    int raw = 0;  ///< raw returns behind the voxel
     double max_h = -std::numeric_limits<double>::infinity();
 };
 
@@ -75,6 +76,7 @@ std::int64_t cellOf(double v, double origin, double size) {
 /// Eq. 8 on points already inside the window, then clustering and the two cluster filters.
 void voxel2dAndCluster(const std::vector<Eigen::Vector2d>& pts,
                        const std::vector<double>& heights,  // empty for 2D input
+                       const std::vector<int>& raw_counts,  // empty: one return per point
                        const ExtractionParams& p,
                        ExtractionResult& out) {
     const double W = p.window_half_size;
@@ -94,8 +96,15 @@ void voxel2dAndCluster(const std::vector<Eigen::Vector2d>& pts,
         v.sx += pts[i].x();
         v.sy += pts[i].y();
         ++v.n;
+        v.raw += raw_counts.empty() ? 1 : raw_counts[i];
         if (!heights.empty()) v.max_h = std::max(v.max_h, heights[i]);
     }
+    // Beyond the paper (3D frames): a voxel made by a few stray returns (the noise tail of a
+    // wall spilling into the next cell) weighs in the fits as much as one made by a hundred;
+    // dropping them keeps error_l near the wall's true scatter (doc/features.md). A planar scan
+    // has only a few returns per voxel, so 2D input keeps every voxel.
+    const int min_raw = raw_counts.empty() ? 1 : p.min_voxel_returns;
+    std::erase_if(vox, [&](const Voxel2& v) { return v.raw < min_raw; });
     out.counts.voxels_2d = static_cast<int>(vox.size());
     std::vector<Eigen::Vector2d> c(vox.size());
     for (std::size_t i = 0; i < vox.size(); ++i) c[i] = {vox[i].sx / vox[i].n, vox[i].sy / vox[i].n};
@@ -293,11 +302,13 @@ ExtractionResult extractClusters(std::span<const core::LidarPoint> points,
     // Eq. 6 centroids projected to the XY plane (eq. 7), each carrying its tallest raw point.
     std::vector<Eigen::Vector2d> pts(vox.size());
     std::vector<double> heights(vox.size());
+    std::vector<int> raw(vox.size());
     for (std::size_t i = 0; i < vox.size(); ++i) {
         pts[i] = {vox[i].sx / vox[i].n, vox[i].sy / vox[i].n};
         heights[i] = vox[i].max_h;
+        raw[i] = vox[i].n;
     }
-    voxel2dAndCluster(pts, heights, p, out);
+    voxel2dAndCluster(pts, heights, raw, p, out);
     return out;
 }
 
@@ -312,7 +323,7 @@ ExtractionResult extractClusters2D(std::span<const Eigen::Vector2d> points,
     for (const auto& q : points)
         if (std::abs(q.x()) <= W && std::abs(q.y()) <= W) pts.push_back(q);  // eq. 7 (drops NaN)
     out.counts.height_kept = out.counts.window_kept = static_cast<int>(pts.size());
-    voxel2dAndCluster(pts, {}, p, out);
+    voxel2dAndCluster(pts, {}, {}, p, out);
     return out;
 }
 

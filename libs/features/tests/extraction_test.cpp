@@ -195,7 +195,7 @@ TEST(ExtractClusters, HeightFilterAndWindow_ExactCounts) {
     add(5.0f, 0.0f, 2.6f);                                                   // above z_max
     add(5.0f, 0.0f, 0.05f);                                                  // below z_min
     add(10.5f, 0.0f, 1.2f);                                                  // outside window
-    const auto r = extractClusters(pts, ExtractionParams{});
+    const auto r = extractClusters(pts, ExtractionParams{.min_voxel_returns = 1});
     ASSERT_EQ(r.ground_status, GroundStatus::Fitted);
     EXPECT_NEAR(r.ground.d, 0.85, 1e-5);
     EXPECT_EQ(r.counts.height_kept, 21);
@@ -205,6 +205,27 @@ TEST(ExtractClusters, HeightFilterAndWindow_ExactCounts) {
     // 20 points 0.1 m apart, y in [0, 1.9]: cells floor((y + 10) / 0.15) = 66..79.
     EXPECT_EQ(r.clusters[0].points.size(), 14u);
     for (const auto& q : r.clusters[0].points) EXPECT_NEAR(q.x(), 5.0, 1e-5);
+}
+
+TEST(ExtractClusters, DropsVoxelsOfFewReturns) {
+    // A wall of 200 returns per 0.15 m cell, plus 3 stray returns in a cell beside it.
+    std::vector<LidarPoint> pts;
+    auto add = [&](float x, float y) {
+        LidarPoint q;
+        q.x = x;
+        q.y = y;
+        q.z = 0.5f;
+        q.ring = 8;
+        pts.push_back(q);
+    };
+    for (int i = 0; i < 2000; ++i) add(5.05f, static_cast<float>(0.00075 * i));  // 10 cells
+    for (int k = 0; k < 3; ++k) add(5.17f, 0.7f);
+    const ExtractionParams paper{.min_voxel_returns = 1};
+    EXPECT_EQ(extractClusters(pts, paper).counts.voxels_2d, 12);  // 1.5 m: 10-11 cells + stray
+    const auto r = extractClusters(pts, ExtractionParams{});
+    EXPECT_EQ(r.counts.voxels_2d, 11);
+    for (const auto& c : r.clusters)
+        for (const auto& q : c.points) EXPECT_NEAR(q.x(), 5.05, 1e-5);
 }
 
 TEST(ExtractClusters, EmptyInput) {

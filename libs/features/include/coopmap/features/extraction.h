@@ -44,7 +44,7 @@ struct ExtractionCounts {
     int height_kept = 0;      ///< after eq. 5
     int window_kept = 0;      ///< after eq. 7 (counted on raw points)
     int voxels_3d = 0;        ///< after eq. 6
-    int voxels_2d = 0;        ///< after eq. 8
+    int voxels_2d = 0;        ///< after eq. 8 (and min_voxel_returns)
     int clusters_found = 0;   ///< before the two cluster filters
     int clusters_small = 0;   ///< dropped: fewer than min_cluster_points
     int clusters_low = 0;     ///< dropped: lower than h_min
@@ -69,7 +69,8 @@ struct ExtractionResult {
 /// Rotation that takes the unit vector `up` to (0,0,1) (the smallest such rotation).
 [[nodiscard]] Eigen::Matrix3d levelingRotation(const Eigen::Vector3d& up);
 
-/// The whole extraction of a 3D frame (eq. 4-8, clustering, the two cluster filters).
+/// The whole extraction of a 3D frame (eq. 4-8, 2D voxels of fewer than min_voxel_returns raw
+/// returns dropped, clustering, the two cluster filters).
 /// `gravity_up`: the sensor-frame up direction from an IMU, used when the ground is too sparse.
 [[nodiscard]] ExtractionResult extractClusters(
     std::span<const core::LidarPoint> points,

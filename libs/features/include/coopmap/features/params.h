@@ -21,6 +21,7 @@ struct ExtractionParams {
     double voxel_3d = 0.15;                ///< [m] eq. 6
     double window_half_size = 10.0;        ///< [m] eq. 7: 20 m x 20 m window
     double voxel_2d = 0.15;                ///< [m] eq. 8
+    int min_voxel_returns = 5;  ///< 3D frames: 2D voxels of fewer raw returns dropped (ours)
     double cluster_tolerance = 0.3;        ///< [m] Euclidean clustering (METHOD_NOTES B.4)
     int min_cluster_points = 5;            ///< Sec. III-B.1
     double h_min = 1.0;                    ///< [m] tallest point of a kept cluster (Table 2)
@@ -41,6 +42,8 @@ struct ExtractionParams {
         v.field("voxel_3d", voxel_3d, "[m] 3D voxel grid (eq. 6)");
         v.field("window_half_size", window_half_size, "[m] half side of the XY window (eq. 7)");
         v.field("voxel_2d", voxel_2d, "[m] 2D voxel grid (eq. 8)");
+        v.field("min_voxel_returns", min_voxel_returns,
+                "3D frames: 2D voxels made of fewer raw returns are dropped (1: the paper)");
         v.field("cluster_tolerance", cluster_tolerance, "[m] Euclidean clustering distance");
         v.field("min_cluster_points", min_cluster_points, "clusters with fewer points are dropped");
         v.field("h_min", h_min, "[m] clusters lower than this are dropped (H_min)");
