@@ -138,15 +138,30 @@ void voxel2dAndCluster(const std::vector<Eigen::Vector2d>& pts,
 
 /// Least-squares plane through `pts`: unit normal with n.z > 0 and offset d (n.p + d = 0).
 std::pair<Eigen::Vector3d, double> planeLsq(const std::vector<Eigen::Vector3d>& pts) {
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (const auto& q : pts) mean += q;
-    mean /= static_cast<double>(pts.size());
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    for (const auto& q : pts) cov += (q - mean) * (q - mean).transpose();
+    // One pass of raw moments (six independent sums; double precision is ample for indoor
+    // coordinates), then the covariance's smallest eigenvector.
+    double sx = 0, sy = 0, sz = 0, sxx = 0, sxy = 0, sxz = 0, syy = 0, syz = 0, szz = 0;
+    for (const auto& q : pts) {
+        const double x = q.x(), y = q.y(), z = q.z();
+        sx += x;
+        sy += y;
+        sz += z;
+        sxx += x * x;
+        sxy += x * y;
+        sxz += x * z;
+        syy += y * y;
+        syz += y * z;
+        szz += z * z;
+    }
+    const double n = static_cast<double>(pts.size());
+    const Eigen::Vector3d mean(sx / n, sy / n, sz / n);
+    Eigen::Matrix3d cov;
+    cov << sxx / n, sxy / n, sxz / n, sxy / n, syy / n, syz / n, sxz / n, syz / n, szz / n;
+    cov -= mean * mean.transpose();
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
-    Eigen::Vector3d n = es.eigenvectors().col(0);  // smallest eigenvalue first
-    if (n.z() < 0) n = -n;
-    return {n, -n.dot(mean)};
+    Eigen::Vector3d n_vec = es.eigenvectors().col(0);  // smallest eigenvalue first
+    if (n_vec.z() < 0) n_vec = -n_vec;
+    return {n_vec, -n_vec.dot(mean)};
 }
 
 bool hasRings(std::span<const core::LidarPoint> points) {
@@ -184,8 +199,8 @@ std::optional<GroundPlane> fitGroundPlane(std::span<const core::LidarPoint> poin
         if (isGroundCandidate(q, has_rings, p)) cand.emplace_back(q.x, q.y, q.z);
     if (static_cast<int>(cand.size()) < p.ground_min_inliers) return std::nullopt;
 
-    // Score hypotheses on at most ~600 candidates (speed); collect inliers on all of them.
-    const std::size_t stride = std::max<std::size_t>(1, cand.size() / 600);
+    // Score hypotheses on at most ~300 candidates (speed); collect inliers on all of them.
+    const std::size_t stride = std::max<std::size_t>(1, cand.size() / 300);
     const double cos_tilt = std::cos(p.ground_max_tilt);
     std::mt19937 rng(20240601u);  // fixed: the same frame always gives the same plane
     std::uniform_int_distribution<std::size_t> pick(0, cand.size() - 1);
