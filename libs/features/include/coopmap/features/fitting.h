@@ -39,6 +39,8 @@ struct CircleFit {
     int num_points = 0;
 };
 
+/// Circle through `pts` minimising the geometric distance (METHOD_NOTES B, Step 2: preferred to
+/// eq. 10's absolute algebraic cost). ok = false for fewer than 3 or (near-)collinear points.
 [[nodiscard]] CircleFit fitCircle(std::span<const Eigen::Vector2d> pts);
 
 /// Eq. 12: the angle at `b` of the triangle (a, b, c), in [0, pi] (pi = straight).

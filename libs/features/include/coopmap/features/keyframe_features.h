@@ -55,6 +55,7 @@ struct Feature {
 
 /// Direction relation of two line-like elements (paper Sec. III-C.2).
 enum class Direction { Parallel = 0, Perpendicular = 1, Oblique = 2 };
+/// "parallel", "perpendicular", "oblique".
 [[nodiscard]] const char* toString(Direction d);
 
 /// A relation between line element `seg_a` of feature `a` and `seg_b` of feature `b` (a < b).
@@ -78,7 +79,9 @@ struct KeyframeFeatures {
     int main_feature = -1;
     int main_segment = 0;
     /// Canonical frame (Step 3): rotation about the sensor that makes the main line parallel to
-    /// the x axis, then a translation that centres the features in the canonical square.
+    /// the x axis (none without a main line), then a translation that centres the bounding box
+    /// of the features' points in the canonical square [0, canonical_size]^2 (no feature: the
+    /// sensor goes to the square's centre). p_canon = T_canon_sensor (+) p_sensor.
     mrpt::poses::CPose2D T_canon_sensor;
 
     std::vector<DirectionRelation> relations;
