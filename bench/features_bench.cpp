@@ -14,8 +14,8 @@ using namespace coopmap::features;
 /// returns, a VLP-16 turn at 10 Hz), 1 cm range noise, slightly tilted.
 coopmap::core::LidarFrame officeFrame(int columns) {
     std::mt19937 rng(1);
-    return test::scan3D(test::officeScene(), {0.3, 0.2}, 0.4, 0.01, rng, 0.85, 0.02, -0.03,
-                        columns);
+    return test::scan3D(
+        test::officeScene(), {0.3, 0.2}, 0.4, 0.01, rng, 0.85, 0.02, -0.03, columns);
 }
 
 void BM_ExtractAndFit(benchmark::State& state) {

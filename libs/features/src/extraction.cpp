@@ -107,7 +107,8 @@ void voxel2dAndCluster(const std::vector<Eigen::Vector2d>& pts,
     std::erase_if(vox, [&](const Voxel2& v) { return v.raw < min_raw; });
     out.counts.voxels_2d = static_cast<int>(vox.size());
     std::vector<Eigen::Vector2d> c(vox.size());
-    for (std::size_t i = 0; i < vox.size(); ++i) c[i] = {vox[i].sx / vox[i].n, vox[i].sy / vox[i].n};
+    for (std::size_t i = 0; i < vox.size(); ++i)
+        c[i] = {vox[i].sx / vox[i].n, vox[i].sy / vox[i].n};
 
     const auto groups = euclideanClusters(c, p.cluster_tolerance);
     out.counts.clusters_found = static_cast<int>(groups.size());
@@ -177,10 +178,14 @@ bool isGroundCandidate(const core::LidarPoint& q, bool has_rings, const Extracti
 
 const char* toString(GroundStatus s) {
     switch (s) {
-        case GroundStatus::Fitted: return "fitted";
-        case GroundStatus::GravityFallback: return "gravity";
-        case GroundStatus::NoCorrection: return "none";
-        case GroundStatus::NotApplicable: return "2d";
+        case GroundStatus::Fitted:
+            return "fitted";
+        case GroundStatus::GravityFallback:
+            return "gravity";
+        case GroundStatus::NoCorrection:
+            return "none";
+        case GroundStatus::NotApplicable:
+            return "2d";
     }
     return "?";
 }

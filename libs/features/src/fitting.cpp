@@ -150,7 +150,8 @@ std::vector<Eigen::Vector2d> orderByBearing(std::span<const Eigen::Vector2d> pts
     }
     std::sort(b.begin(), b.end(), [&](const auto& x, const auto& y) {
         if (x.first != y.first) return x.first < y.first;
-        return (pts[x.second] - viewpoint).squaredNorm() < (pts[y.second] - viewpoint).squaredNorm();
+        return (pts[x.second] - viewpoint).squaredNorm() <
+               (pts[y.second] - viewpoint).squaredNorm();
     });
     std::size_t first = 0;
     if (n > 1) {
@@ -186,7 +187,8 @@ PolylineFit fitPolyline(std::span<const Eigen::Vector2d> ordered, const FittingP
     for (int i = 1; i < n; ++i)
         s[static_cast<std::size_t>(i)] =
             s[static_cast<std::size_t>(i - 1)] +
-            (ordered[static_cast<std::size_t>(i)] - ordered[static_cast<std::size_t>(i - 1)]).norm();
+            (ordered[static_cast<std::size_t>(i)] - ordered[static_cast<std::size_t>(i - 1)])
+                .norm();
     auto at = [&](int i) -> const Eigen::Vector2d& { return ordered[static_cast<std::size_t>(i)]; };
     auto S = [&](int i) { return s[static_cast<std::size_t>(i)]; };
 
@@ -216,7 +218,8 @@ PolylineFit fitPolyline(std::span<const Eigen::Vector2d> ordered, const FittingP
     breaks.push_back(n - 1);
 
     auto segment = [&](int a, int b) {
-        return fitLine(ordered.subspan(static_cast<std::size_t>(a), static_cast<std::size_t>(b - a + 1)));
+        return fitLine(
+            ordered.subspan(static_cast<std::size_t>(a), static_cast<std::size_t>(b - a + 1)));
     };
     // Merge at breaks that make a too short segment or whose segments do not meet at theta_c;
     // the worst joint goes first, then refit.
@@ -310,7 +313,8 @@ PolylineFit fitPolyline(std::span<const Eigen::Vector2d> ordered, const FittingP
     }
     mergeBadJoints();
     refineBreaks();
-    for (std::size_t k = 0; k + 1 < breaks.size(); ++k) out.segments.push_back(segment(breaks[k], breaks[k + 1]));
+    for (std::size_t k = 0; k + 1 < breaks.size(); ++k)
+        out.segments.push_back(segment(breaks[k], breaks[k + 1]));
     double E = 0;
     int cnt = 0;
     bool segs_ok = true;

@@ -84,9 +84,12 @@ const char* toString(FeatureType t) {
 
 const char* toString(Direction d) {
     switch (d) {
-        case Direction::Parallel: return "parallel";
-        case Direction::Perpendicular: return "perpendicular";
-        case Direction::Oblique: return "oblique";
+        case Direction::Parallel:
+            return "parallel";
+        case Direction::Perpendicular:
+            return "perpendicular";
+        case Direction::Oblique:
+            return "oblique";
     }
     return "?";
 }
@@ -143,8 +146,8 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
         const CircleFit c = fitCircle(pc.ordered);
         const bool circle_ok = c.ok && c.error < p.circle_error &&
                                c.error < p.circle_relative_error * c.radius &&
-                               c.radius >= p.column_radius_min &&
-                               c.radius <= p.column_radius_max && c.span >= p.column_min_span;
+                               c.radius >= p.column_radius_min && c.radius <= p.column_radius_max &&
+                               c.span >= p.column_min_span;
         const ColumnLegsFit legs = fitColumnLegs(pc.ordered, p);
         if (circle_ok && (!legs.ok || c.error <= legs.error)) {
             add(makeArc(FeatureType::a_c, c), pc.cluster, {});
@@ -162,9 +165,8 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
         const CircleFit c = fitCircle(pc.ordered);
         const bool arc_ok = c.ok && c.error < p.circle_error &&
                             c.error < p.circle_relative_error * c.radius &&
-                            c.radius >= p.arc_radius_min &&
-                            c.radius <= p.arc_radius_max && c.span >= p.arc_min_span &&
-                            c.sagitta >= p.arc_min_sagitta;
+                            c.radius >= p.arc_radius_min && c.radius <= p.arc_radius_max &&
+                            c.span >= p.arc_min_span && c.sagitta >= p.arc_min_sagitta;
         const PolylineFit pl = fitPolyline(pc.ordered, p);
         if (arc_ok && (!pl.ok || c.error <= pl.error)) {
             add(makeArc(FeatureType::a_w, c), pc.cluster, {});
@@ -187,7 +189,8 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
             if (found[i].f.type != want) continue;
             for (std::size_t k = 0; k < found[i].elements.size(); ++k) {
                 const auto& e = found[i].elements[k];
-                if (e.num_points > best_pts || (e.num_points == best_pts && e.length() > best_len)) {
+                if (e.num_points > best_pts ||
+                    (e.num_points == best_pts && e.length() > best_len)) {
                     best_pts = e.num_points;
                     best_len = e.length();
                     out.main_feature = static_cast<int>(i);
@@ -236,8 +239,9 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
                     r.seg_b = static_cast<int>(b);
                     r.angle = std::acos(std::min(1.0, c));
                     r.kind = r.angle <= p.direction_tolerance ? Direction::Parallel
-                             : r.angle >= M_PI / 2 - p.direction_tolerance ? Direction::Perpendicular
-                                                                           : Direction::Oblique;
+                             : r.angle >= M_PI / 2 - p.direction_tolerance
+                                 ? Direction::Perpendicular
+                                 : Direction::Oblique;
                     out.relation_kinds |= 1u << static_cast<unsigned>(r.kind);
                     out.relations.push_back(r);
                 }

@@ -68,8 +68,8 @@ TEST_P(GroundFitNoise, RecoversTiltAndHeight_RandomPoses) {
     const auto scene = syn::officeScene();
     for (int trial = 0; trial < 8; ++trial) {
         const double roll = 0.05 * U(rng), pitch = 0.05 * U(rng), h = 0.85 + 0.2 * U(rng);
-        const auto f = syn::scan3D(scene, {U(rng), U(rng)}, M_PI * U(rng), sigma, rng, h, roll,
-                                   pitch, 900);
+        const auto f =
+            syn::scan3D(scene, {U(rng), U(rng)}, M_PI * U(rng), sigma, rng, h, roll, pitch, 900);
         const auto g = fitGroundPlane(f.points, ExtractionParams{});
         ASSERT_TRUE(g) << "trial " << trial;
         // The floor's normal in the sensor frame is R^T * z.
@@ -96,8 +96,17 @@ TEST(FitGroundPlane, NoFloorReturns_NulloptOrTheTruePlane) {
     // so a plane may still be found, but it must be the true one.
     std::mt19937 rng(2);
     for (int trial = 0; trial < 4; ++trial) {
-        const auto f = syn::scan3D(syn::officeScene(), {0.3 * trial, 0}, trial, 0.01, rng, 0.85,
-                                   0, 0, 900, 50, /*floor_returns=*/false);
+        const auto f = syn::scan3D(syn::officeScene(),
+                                   {0.3 * trial, 0},
+                                   trial,
+                                   0.01,
+                                   rng,
+                                   0.85,
+                                   0,
+                                   0,
+                                   900,
+                                   50,
+                                   /*floor_returns=*/false);
         // Measured: the plane then runs through the wall bases, 6-7 cm above the floor (the
         // inlier band); harmless for eq. 5 (z_min = 0.1 m) and the tilt is right.
         if (const auto g = fitGroundPlane(f.points, ExtractionParams{})) {
@@ -192,9 +201,9 @@ TEST(ExtractClusters, HeightFilterAndWindow_ExactCounts) {
         pts.push_back(q);
     };
     for (int k = 0; k < 20; ++k) add(5.0f, static_cast<float>(0.1 * k), 1.2f);  // kept
-    add(5.0f, 0.0f, 2.6f);                                                   // above z_max
-    add(5.0f, 0.0f, 0.05f);                                                  // below z_min
-    add(10.5f, 0.0f, 1.2f);                                                  // outside window
+    add(5.0f, 0.0f, 2.6f);                                                      // above z_max
+    add(5.0f, 0.0f, 0.05f);                                                     // below z_min
+    add(10.5f, 0.0f, 1.2f);                                                     // outside window
     const auto r = extractClusters(pts, ExtractionParams{.min_voxel_returns = 1});
     ASSERT_EQ(r.ground_status, GroundStatus::Fitted);
     EXPECT_NEAR(r.ground.d, 0.85, 1e-5);

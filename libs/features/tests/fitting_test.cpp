@@ -132,8 +132,8 @@ TEST(Sharpness, Eq12Angles) {
     // Law-of-cosines form of eq. 12.
     const V2 a(0.3, 1.2), b(1, 1), c(2.2, 0.1);
     const double Lm = (a - b).norm(), Lp = (c - b).norm(), Ls = (a - c).norm();
-    EXPECT_NEAR(sharpness(a, b, c), std::acos((Lm * Lm + Lp * Lp - Ls * Ls) / (2 * Lm * Lp)),
-                1e-12);
+    EXPECT_NEAR(
+        sharpness(a, b, c), std::acos((Lm * Lm + Lp * Lp - Ls * Ls) / (2 * Lm * Lp)), 1e-12);
 }
 
 TEST(OrderByBearing, KeepsClusterAcrossPiInOnePiece) {
@@ -166,7 +166,10 @@ TEST(FitPolyline, SeveralFeet_Exact) {
     const auto pl = fitPolyline(polylinePoints(c, 0.15), defaults());
     ASSERT_TRUE(pl.ok);
     ASSERT_EQ(pl.feet.size(), 4u);
-    for (int k = 0; k < 4; ++k) EXPECT_LT((pl.feet[static_cast<std::size_t>(k)] - c[static_cast<std::size_t>(k + 1)]).norm(), 1e-9);
+    for (int k = 0; k < 4; ++k)
+        EXPECT_LT(
+            (pl.feet[static_cast<std::size_t>(k)] - c[static_cast<std::size_t>(k + 1)]).norm(),
+            1e-9);
 }
 
 TEST(FitPolyline, CornerNearClusterEndAndStrayEndPoint) {
@@ -186,8 +189,8 @@ TEST(FitPolyline, CornerNearClusterEndAndStrayEndPoint) {
 TEST(FitPolyline, NoFootOnStraightOrObtuse) {
     EXPECT_FALSE(fitPolyline(segmentPoints(V2(0, 0), V2(4, 0), 0.15), defaults()).ok);
     // 150 deg turn: sharpness is outside 60..120, no foot.
-    const auto obtuse =
-        polylinePoints({V2(0, 0), V2(2, 0), V2(2 + 2 * std::cos(M_PI / 6), 2 * std::sin(M_PI / 6))}, 0.15);
+    const auto obtuse = polylinePoints(
+        {V2(0, 0), V2(2, 0), V2(2 + 2 * std::cos(M_PI / 6), 2 * std::sin(M_PI / 6))}, 0.15);
     EXPECT_FALSE(fitPolyline(obtuse, defaults()).ok);
     EXPECT_FALSE(fitPolyline({}, defaults()).ok);
 }

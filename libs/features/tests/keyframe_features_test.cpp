@@ -27,8 +27,12 @@ int dominantType(const KeyframeFeatures& kf) {
 
 /// Fraction of `trials` random instances of `type` whose dominant feature has that type.
 /// `confusion[k]`: how often the dominant type was k (index 6: no feature).
-double classificationRate(int type, double sigma, const FittingParams& fp, int trials,
-                          unsigned seed, std::array<int, 7>* confusion = nullptr) {
+double classificationRate(int type,
+                          double sigma,
+                          const FittingParams& fp,
+                          int trials,
+                          unsigned seed,
+                          std::array<int, 7>* confusion = nullptr) {
     std::mt19937 rng(seed + static_cast<unsigned>(type));
     int ok = 0;
     for (int i = 0; i < trials; ++i) {
@@ -63,11 +67,11 @@ std::vector<ShapeNoise> shapeCases() {
         for (int t = 0; t < kNumFeatureTypes; ++t) v.push_back({t, s});
     return v;
 }
-INSTANTIATE_TEST_SUITE_P(TypesAndSigmas, ClassifyShape, testing::ValuesIn(shapeCases()),
-                         [](const auto& info) {
-                             return std::string(toString(static_cast<FeatureType>(info.param.type))) +
-                                    "_sigma" + std::to_string(static_cast<int>(info.param.sigma * 1000)) + "mm";
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    TypesAndSigmas, ClassifyShape, testing::ValuesIn(shapeCases()), [](const auto& info) {
+        return std::string(toString(static_cast<FeatureType>(info.param.type))) + "_sigma" +
+               std::to_string(static_cast<int>(info.param.sigma * 1000)) + "mm";
+    });
 
 class ClassifyShape3D : public testing::TestWithParam<double> {};
 // The same shapes seen by the VLP-16 model (16 rings x 1800 columns, sensor 0.85 m high), through
@@ -140,8 +144,8 @@ TEST(FitFeatures, CanonicalFrameAlignsMainLineAndCentresFeatures) {
         syn::Scene s;
         const double a = U(rng);
         const V2 d(std::cos(a), std::sin(a)), n(-d.y(), d.x());
-        s.walls.push_back({3 * n - 3 * d, 3 * n + 3 * d, 3});            // long wall: main line
-        s.walls.push_back({-3 * n - 1 * d, -3 * n + 1 * d, 3});          // short parallel wall
+        s.walls.push_back({3 * n - 3 * d, 3 * n + 3 * d, 3});    // long wall: main line
+        s.walls.push_back({-3 * n - 1 * d, -3 * n + 1 * d, 3});  // short parallel wall
         s.columns.push_back({2 * d, 0.4, 3});
         const auto pts = syn::scan2D(s, V2::Zero(), 0, 0.005, rng);
         const auto kf = computeFeatures2D(pts, ExtractionParams{}, FittingParams{});
@@ -173,8 +177,8 @@ TEST(FitFeatures, DirectionRelationsOfSeparateWalls) {
     const V2 o(-5, 0), d(std::cos(1.0), std::sin(1.0));  // 3: oblique (57 deg)
     s.walls.push_back({o - 1.2 * d, o + 1.2 * d, 3});
     std::mt19937 rng(4);
-    const auto kf = computeFeatures2D(syn::scan2D(s, V2::Zero(), 0.3, 0.0, rng), ExtractionParams{},
-                                      FittingParams{});
+    const auto kf = computeFeatures2D(
+        syn::scan2D(s, V2::Zero(), 0.3, 0.0, rng), ExtractionParams{}, FittingParams{});
     ASSERT_EQ(kf.G[0], 4);
     EXPECT_EQ(kf.relations.size(), 6u);
     int count[3] = {0, 0, 0};
@@ -203,8 +207,8 @@ TEST(FitFeatures, SmallIrregularBlobIsNotAColumn) {
     }
     EXPECT_LE(columns, 10);  // of 200
     EXPECT_GT(paper_columns, 5 * std::max(columns, 1));
-    std::cout << "blobs taken for a_c: " << columns << " of 200 (paper's error_c alone: "
-              << paper_columns << ")\n";
+    std::cout << "blobs taken for a_c: " << columns
+              << " of 200 (paper's error_c alone: " << paper_columns << ")\n";
 }
 
 TEST(ComputeFeatures, ScanFrameAndKeyframeEntryPoints_SameAsPoints) {
@@ -276,8 +280,8 @@ TEST(ComputeFeatures, ClutterUnderHminIsDropped) {
 }
 
 /// The office scene through the whole 3D pipeline.
-KeyframeFeatures officeFeatures(const V2& pos, double yaw, double sigma, std::mt19937& rng,
-                                double frame_rotation = 0) {
+KeyframeFeatures officeFeatures(
+    const V2& pos, double yaw, double sigma, std::mt19937& rng, double frame_rotation = 0) {
     auto f = syn::scan3D(syn::officeScene(), pos, yaw, sigma, rng, 0.85, 0.02, -0.03);
     const float c = static_cast<float>(std::cos(frame_rotation)),
                 s = static_cast<float>(std::sin(frame_rotation));

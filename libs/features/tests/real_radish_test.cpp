@@ -17,7 +17,8 @@
 namespace {
 using namespace coopmap::features;
 
-std::vector<coopmap::core::ScanFrame> readFlaser(const std::filesystem::path& gz, double no_return) {
+std::vector<coopmap::core::ScanFrame> readFlaser(const std::filesystem::path& gz,
+                                                 double no_return) {
     std::vector<coopmap::core::ScanFrame> scans;
     const std::string cmd = "gzip -dc '" + gz.string() + "'";
     std::unique_ptr<FILE, int (*)(FILE*)> p(popen(cmd.c_str(), "r"), pclose);
@@ -75,7 +76,8 @@ TEST_P(RealRadish, FeaturesFoundOnMostKeyframes) {
     EXPECT_GE(with_features, (8 * keyframes) / 10);
     EXPECT_GT(total[0], keyframes / 2);  // walls
 }
-INSTANTIATE_TEST_SUITE_P(Logs, RealRadish,
+INSTANTIATE_TEST_SUITE_P(Logs,
+                         RealRadish,
                          testing::Values(Log{"intel-corrected.log.gz", 81.83},
                                          Log{"aces-corrected.log.gz", 50.0},
                                          Log{"freiburg-079-corrected.log.gz", 81.91}),

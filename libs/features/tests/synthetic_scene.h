@@ -37,8 +37,10 @@ struct Scene {
     void addBox(const Eigen::Vector2d& c, double sx, double sy, double yaw, double h = 3.0) {
         const Eigen::Rotation2Dd R(yaw);
         std::vector<Eigen::Vector2d> v;
-        for (const auto& o : {Eigen::Vector2d(-sx, -sy), Eigen::Vector2d(sx, -sy),
-                              Eigen::Vector2d(sx, sy), Eigen::Vector2d(-sx, sy),
+        for (const auto& o : {Eigen::Vector2d(-sx, -sy),
+                              Eigen::Vector2d(sx, -sy),
+                              Eigen::Vector2d(sx, sy),
+                              Eigen::Vector2d(-sx, sy),
                               Eigen::Vector2d(-sx, -sy)})
             v.push_back(c + R * (0.5 * o));
         addPolyline(v, h);
@@ -120,8 +122,8 @@ inline core::LidarFrame scan3D(const Scene& s,
         const double az = 2 * M_PI * c / columns;
         for (int ring = 0; ring < 16; ++ring) {
             const double el = vlp16Elevation(ring) * M_PI / 180;
-            const Eigen::Vector3d ds(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az),
-                                     std::sin(el));
+            const Eigen::Vector3d ds(
+                std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
             const Eigen::Vector3d dw = R * ds;
             const double hor = std::hypot(dw.x(), dw.y());
             double best = std::numeric_limits<double>::infinity();
@@ -242,7 +244,8 @@ inline ShapeCase randomShape(int type, std::mt19937& rng) {
             c.scene.addBox(d * dir, side, side, yaw);
             break;
         }
-        default: break;
+        default:
+            break;
     }
     return c;
 }

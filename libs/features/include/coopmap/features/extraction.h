@@ -26,9 +26,9 @@ enum class GroundStatus {
 /// Ground plane n.p + d = 0 in the sensor frame, n pointing up (n.z > 0), d = sensor height.
 struct GroundPlane {
     Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
-    double d = 0;      ///< [m] height of the sensor above the plane
-    int inliers = 0;   ///< ground points that support the plane
-    double rms = 0;    ///< [m] RMS distance of the inliers to the plane
+    double d = 0;     ///< [m] height of the sensor above the plane
+    int inliers = 0;  ///< ground points that support the plane
+    double rms = 0;   ///< [m] RMS distance of the inliers to the plane
 };
 
 /// One Euclidean cluster of 2D voxel centroids (z-corrected sensor frame, projected).
@@ -39,15 +39,15 @@ struct Cluster {
 
 /// Point counts after each stage (for reports and tests).
 struct ExtractionCounts {
-    int input = 0;            ///< points given
+    int input = 0;  ///< points given
     int ground_candidates = 0;
-    int height_kept = 0;      ///< after eq. 5
-    int window_kept = 0;      ///< after eq. 7 (counted on raw points)
-    int voxels_3d = 0;        ///< after eq. 6
-    int voxels_2d = 0;        ///< after eq. 8 (and min_voxel_returns)
-    int clusters_found = 0;   ///< before the two cluster filters
-    int clusters_small = 0;   ///< dropped: fewer than min_cluster_points
-    int clusters_low = 0;     ///< dropped: lower than h_min
+    int height_kept = 0;     ///< after eq. 5
+    int window_kept = 0;     ///< after eq. 7 (counted on raw points)
+    int voxels_3d = 0;       ///< after eq. 6
+    int voxels_2d = 0;       ///< after eq. 8 (and min_voxel_returns)
+    int clusters_found = 0;  ///< before the two cluster filters
+    int clusters_small = 0;  ///< dropped: fewer than min_cluster_points
+    int clusters_low = 0;    ///< dropped: lower than h_min
 };
 
 /// Extraction result of one keyframe.
@@ -55,7 +55,7 @@ struct ExtractionResult {
     GroundStatus ground_status = GroundStatus::NoCorrection;
     GroundPlane ground;  ///< valid when ground_status == Fitted; else the assumed plane
     Eigen::Matrix3d R_calib = Eigen::Matrix3d::Identity();  ///< eq. 4: levels the sensor frame
-    std::vector<Cluster> clusters;  ///< kept clusters, largest first
+    std::vector<Cluster> clusters;                          ///< kept clusters, largest first
     ExtractionCounts counts;
 };
 

@@ -14,8 +14,8 @@ namespace coopmap::features {
 struct LineFit {
     Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
     Eigen::Vector2d direction = Eigen::Vector2d::UnitX();  ///< unit; from `start` towards `end`
-    Eigen::Vector2d start = Eigen::Vector2d::Zero();  ///< first point projected on the line
-    Eigen::Vector2d end = Eigen::Vector2d::Zero();    ///< last point projected on the line
+    Eigen::Vector2d start = Eigen::Vector2d::Zero();       ///< first point projected on the line
+    Eigen::Vector2d end = Eigen::Vector2d::Zero();         ///< last point projected on the line
     double error = 0;  ///< [m] error_l = sqrt(E / (n - 1)), E = sum of squared orthogonal distances
     int num_points = 0;
 
@@ -31,10 +31,10 @@ struct LineFit {
 struct CircleFit {
     bool ok = false;  ///< false: fewer than 3 points or (near-)collinear
     Eigen::Vector2d centre = Eigen::Vector2d::Zero();
-    double radius = 0;   ///< [m]
-    double error = 0;    ///< [m] error_c = sqrt(sum (|p - c| - R)^2 / (n - 1))
-    double span = 0;     ///< [rad] angular extent of the points seen from the centre
-    double sagitta = 0;  ///< [m] bulge of the arc off its chord: R (1 - cos(span / 2))
+    double radius = 0;       ///< [m]
+    double error = 0;        ///< [m] error_c = sqrt(sum (|p - c| - R)^2 / (n - 1))
+    double span = 0;         ///< [rad] angular extent of the points seen from the centre
+    double sagitta = 0;      ///< [m] bulge of the arc off its chord: R (1 - cos(span / 2))
     double start_angle = 0;  ///< [rad] the arc runs counter-clockwise from here over `span`
     int num_points = 0;
 };
@@ -51,16 +51,17 @@ struct CircleFit {
 /// The points ordered by bearing about `viewpoint` (the sensor sees a surface in that order),
 /// starting after the widest angular gap so that a cluster across +-180 deg stays in one piece.
 [[nodiscard]] std::vector<Eigen::Vector2d> orderByBearing(
-    std::span<const Eigen::Vector2d> pts, const Eigen::Vector2d& viewpoint = Eigen::Vector2d::Zero());
+    std::span<const Eigen::Vector2d> pts,
+    const Eigen::Vector2d& viewpoint = Eigen::Vector2d::Zero());
 
 /// Polyline of ordered points: segments joined at confirmed foot points (eq. 12 and theta_c).
 struct PolylineFit {
-    bool ok = false;                       ///< >= 1 foot and every segment within segment_error
-    std::vector<LineFit> segments;         ///< in order along the points
-    std::vector<Eigen::Vector2d> feet;     ///< intersections of adjacent segments
-    std::vector<Eigen::Vector2d> vertices; ///< start, feet..., end
-    std::vector<double> foot_angles;       ///< [rad] interior angle at each foot
-    double error = 0;                      ///< [m] RMS over all segments
+    bool ok = false;                        ///< >= 1 foot and every segment within segment_error
+    std::vector<LineFit> segments;          ///< in order along the points
+    std::vector<Eigen::Vector2d> feet;      ///< intersections of adjacent segments
+    std::vector<Eigen::Vector2d> vertices;  ///< start, feet..., end
+    std::vector<double> foot_angles;        ///< [rad] interior angle at each foot
+    double error = 0;                       ///< [m] RMS over all segments
 };
 
 /// Sharpness candidates (neighbours `sharpness_span` away along the points, s_i in s_thr), one
@@ -73,9 +74,9 @@ struct PolylineFit {
 struct ColumnLegsFit {
     bool ok = false;  ///< legs meet at theta_thr and each leg is within column_leg_error
     Eigen::Vector2d foot = Eigen::Vector2d::Zero();  ///< intersection of the two legs
-    LineFit leg1, leg2;  ///< leg1 ends at the foot, leg2 starts there
-    double angle = 0;    ///< [rad] interior angle between the legs
-    double error = 0;    ///< [m] RMS over both legs
+    LineFit leg1, leg2;                              ///< leg1 ends at the foot, leg2 starts there
+    double angle = 0;                                ///< [rad] interior angle between the legs
+    double error = 0;                                ///< [m] RMS over both legs
 };
 
 /// Foot = the point farthest from the chord of the ordered points (for a column seen by the

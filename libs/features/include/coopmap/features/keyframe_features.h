@@ -6,10 +6,10 @@
 #include <coopmap/core/scan_frame.h>
 #include <coopmap/features/extraction.h>
 #include <coopmap/features/params.h>
+#include <mrpt/poses/CPose2D.h>
 
 #include <Eigen/Core>
 #include <array>
-#include <mrpt/poses/CPose2D.h>
 #include <optional>
 #include <span>
 #include <vector>
@@ -34,7 +34,7 @@ inline constexpr int kNumFeatureTypes = 6;
 struct FeatureGeometry {
     /// l_w: {start, end}; p_f, p_F, r_c: start, feet..., end; a_w, a_c: {arc start, arc end}.
     std::vector<Eigen::Vector2d> vertices;
-    std::vector<Eigen::Vector2d> feet;  ///< foot points (p_f, p_F, r_c)
+    std::vector<Eigen::Vector2d> feet;                 ///< foot points (p_f, p_F, r_c)
     Eigen::Vector2d centre = Eigen::Vector2d::Zero();  ///< a_w, a_c
     double radius = 0;                                 ///< [m] a_w, a_c
     double span = 0;  ///< [rad] a_w, a_c: counter-clockwise from vertices[0] to vertices[1]
@@ -43,10 +43,10 @@ struct FeatureGeometry {
 /// One fitted feature.
 struct Feature {
     FeatureType type = FeatureType::l_w;
-    int cluster = -1;      ///< index into the extraction's clusters
-    int num_points = 0;    ///< 2D voxel points of the cluster
-    double fit_error = 0;  ///< [m] error_l, error_c, or the polyline / legs RMS
-    double max_height = 0; ///< [m] tallest original point above ground (NaN for 2D input)
+    int cluster = -1;           ///< index into the extraction's clusters
+    int num_points = 0;         ///< 2D voxel points of the cluster
+    double fit_error = 0;       ///< [m] error_l, error_c, or the polyline / legs RMS
+    double max_height = 0;      ///< [m] tallest original point above ground (NaN for 2D input)
     FeatureGeometry sensor;     ///< in the z-corrected sensor frame
     FeatureGeometry canonical;  ///< in the canonical frame (Step 3)
     /// [m] length: of the line, of the polyline, of the arc.
