@@ -169,6 +169,41 @@ std::vector<Eigen::Vector2d> orderByBearing(std::span<const Eigen::Vector2d> pts
     return out;
 }
 
+double twoSegmentError(std::span<const Eigen::Vector2d> ordered, int min_points) {
+    const int n = static_cast<int>(ordered.size());
+    const int m = std::max(min_points, 2);
+    if (n < 2 * m - 1) return kInf;
+    // Prefix moments: the TLS error of any run is the smaller eigenvalue of its scatter matrix.
+    struct M {
+        double n = 0, x = 0, y = 0, xx = 0, xy = 0, yy = 0;
+    };
+    const Eigen::Vector2d o = ordered.front();  // centred for precision
+    std::vector<M> pre(static_cast<std::size_t>(n) + 1);
+    for (int i = 0; i < n; ++i) {
+        const Eigen::Vector2d q = ordered[static_cast<std::size_t>(i)] - o;
+        M a = pre[static_cast<std::size_t>(i)];
+        a.n += 1;
+        a.x += q.x();
+        a.y += q.y();
+        a.xx += q.x() * q.x();
+        a.xy += q.x() * q.y();
+        a.yy += q.y() * q.y();
+        pre[static_cast<std::size_t>(i) + 1] = a;
+    }
+    auto sse = [&](int a, int b) {  // points a..b inclusive
+        const M& u = pre[static_cast<std::size_t>(b) + 1];
+        const M& l = pre[static_cast<std::size_t>(a)];
+        const double k = u.n - l.n, mx = (u.x - l.x) / k, my = (u.y - l.y) / k;
+        const double sxx = (u.xx - l.xx) - k * mx * mx, syy = (u.yy - l.yy) - k * my * my;
+        const double sxy = (u.xy - l.xy) - k * mx * my;
+        const double tr = sxx + syy, det = sxx * syy - sxy * sxy;
+        return std::max(0.0, tr / 2 - std::sqrt(std::max(0.0, tr * tr / 4 - det)));
+    };
+    double best = kInf;
+    for (int j = m - 1; j <= n - m; ++j) best = std::min(best, sse(0, j) + sse(j, n - 1));
+    return std::sqrt(best / static_cast<double>(n - 1));
+}
+
 Eigen::Vector2d intersectLines(const LineFit& a, const LineFit& b) {
     // a.centroid + s a.dir = b.centroid + t b.dir
     const double den = a.direction.x() * b.direction.y() - a.direction.y() * b.direction.x();

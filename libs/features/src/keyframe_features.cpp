@@ -144,10 +144,11 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
             continue;
         }
         const CircleFit c = fitCircle(pc.ordered);
-        const bool circle_ok = c.ok && c.error < p.circle_error &&
-                               c.error < p.circle_relative_error * c.radius &&
-                               c.radius >= p.column_radius_min && c.radius <= p.column_radius_max &&
-                               c.span >= p.column_min_span;
+        const bool circle_ok =
+            c.ok && c.error < p.circle_error && c.error < p.circle_relative_error * c.radius &&
+            c.radius >= p.column_radius_min && c.radius <= p.column_radius_max &&
+            c.span >= p.column_min_span &&
+            (!p.arc_beats_two_segments || c.error < twoSegmentError(pc.ordered, 3));
         const ColumnLegsFit legs = fitColumnLegs(pc.ordered, p);
         if (circle_ok && (!legs.ok || c.error <= legs.error)) {
             add(makeArc(FeatureType::a_c, c), pc.cluster, {});
@@ -166,7 +167,9 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
         const bool arc_ok = c.ok && c.error < p.circle_error &&
                             c.error < p.circle_relative_error * c.radius &&
                             c.radius >= p.arc_radius_min && c.radius <= p.arc_radius_max &&
-                            c.span >= p.arc_min_span && c.sagitta >= p.arc_min_sagitta;
+                            c.span >= p.arc_min_span && c.sagitta >= p.arc_min_sagitta &&
+                            (!p.arc_beats_two_segments ||
+                             c.error < twoSegmentError(pc.ordered, p.min_segment_points));
         const PolylineFit pl = fitPolyline(pc.ordered, p);
         if (arc_ok && (!pl.ok || c.error <= pl.error)) {
             add(makeArc(FeatureType::a_w, c), pc.cluster, {});

@@ -217,6 +217,18 @@ TEST_P(FitPolylineNoise, CornerFootWithinFewCm) {
 }
 INSTANTIATE_TEST_SUITE_P(Sigmas, FitPolylineNoise, testing::Values(0.0, 0.005, 0.01));
 
+TEST(TwoSegmentError, ZeroOnACornerPositiveOnAnArc) {
+    const auto corner = polylinePoints({V2(0, 2), V2(0, 0), V2(3, 0)}, 0.15);
+    EXPECT_NEAR(twoSegmentError(corner, 4), 0, 1e-9);
+    const auto arc = arcPoints(V2(0, 0), 3, 0, M_PI / 3, 25);
+    const double e = twoSegmentError(arc, 4);
+    // Each 30 deg chord's sagitta is 3 (1 - cos 15 deg) = 0.10 m; the RMS is a fraction of it.
+    EXPECT_GT(e, 0.02);
+    EXPECT_LT(e, 0.1);
+    EXPECT_NEAR(fitCircle(arc).error, 0, 1e-9);
+    EXPECT_TRUE(std::isinf(twoSegmentError(segmentPoints(V2(0, 0), V2(0.3, 0), 0.15), 4)));
+}
+
 TEST(FitColumnLegs, RightAngleLegs_Exact) {
     const auto pts = polylinePoints({V2(0, 0.5), V2(0, 0), V2(0.5, 0)}, 0.1);
     const auto l = fitColumnLegs(pts, defaults());

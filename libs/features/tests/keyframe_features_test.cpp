@@ -192,12 +192,14 @@ TEST(FitFeatures, DirectionRelationsOfSeparateWalls) {
 
 TEST(FitFeatures, SmallIrregularBlobIsNotAColumn) {
     // Clutter (a chair, legs): a few scattered voxels that a circle fits within the paper's lax
-    // error_c = 0.1 m, but not as a meaningful arc (error / radius, angular span).
+    // error_c = 0.1 m, but not as a meaningful arc (error / radius, angular span, better than
+    // two segments).
     std::mt19937 rng(13);
     std::uniform_real_distribution<double> U(-0.25, 0.25);
     FittingParams paper_only;  // only the paper's error_c and our radius range
     paper_only.column_min_span = 0;
     paper_only.circle_relative_error = 1e9;
+    paper_only.arc_beats_two_segments = false;
     int columns = 0, paper_columns = 0;
     for (int trial = 0; trial < 200; ++trial) {
         std::vector<Cluster> cl(1);

@@ -53,7 +53,7 @@ struct Log {
 };
 class RealRadish : public testing::TestWithParam<Log> {};
 
-// Measured: features on 91-98 % of the keyframes (counts per type in doc/features.md).
+// Measured: features on 85-97 % of the keyframes (counts per type in doc/features.md).
 TEST_P(RealRadish, FeaturesFoundOnMostKeyframes) {
     const auto [name, no_return] = GetParam();
     const auto file = coopmap::test::sharedDataDir() / "real2d" / name;

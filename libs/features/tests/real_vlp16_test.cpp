@@ -70,9 +70,9 @@ std::vector<std::vector<LidarPoint>> readVlp16Turns(const std::filesystem::path&
 
 // Measured on the 12 full turns (see doc/features.md): the floor is nearly invisible (lasers
 // -15 and -13 deg return nothing), so the z-correction falls back in every turn; the 3 m wall
-// 2.25 m from the sensor is l_w in all 12 turns; consecutive G differ by at most one feature in
-// 9 of 11 pairs and by 2 at most. (With min_voxel_returns = 1, the paper's plain voxel grid:
-// the wall is l_w in 11 of 12 turns, 7 of 11 pairs within one feature, 3 at most.)
+// 2.25 m from the sensor is l_w in all 12 turns; G = [1 0 0 0 0 0] in 11 turns (turn 8 adds an
+// a_c), so consecutive G differ by at most one feature. (With min_voxel_returns = 1, the paper's
+// plain voxel grid: the wall is l_w in 11 of 12 turns, 7 of 11 pairs within one feature.)
 TEST(RealVlp16, WallsAreLinesAndGIsStableTurnToTurn) {
     const auto file = coopmap::test::sharedDataDir() / "vlp16" / "einride_indoor_static.pcap";
     if (!std::filesystem::exists(file)) GTEST_SKIP() << file << " missing";
@@ -102,12 +102,11 @@ TEST(RealVlp16, WallsAreLinesAndGIsStableTurnToTurn) {
     for (std::size_t t = 1; t < Gs.size(); ++t) {
         int l1 = 0;
         for (std::size_t k = 0; k < kNumFeatureTypes; ++k) l1 += std::abs(Gs[t][k] - Gs[t - 1][k]);
-        EXPECT_LE(l1, 2) << "turns " << t - 1 << " and " << t;
+        EXPECT_LE(l1, 1) << "turns " << t - 1 << " and " << t;
         stable += l1 <= 1;
     }
     std::cout << "consecutive turns with G within one feature: " << stable << " of "
               << Gs.size() - 1 << "\n";
-    EXPECT_GE(stable, static_cast<int>(Gs.size()) - 3);
 }
 
 }  // namespace

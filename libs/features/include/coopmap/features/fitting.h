@@ -84,6 +84,11 @@ struct ColumnLegsFit {
 [[nodiscard]] ColumnLegsFit fitColumnLegs(std::span<const Eigen::Vector2d> ordered,
                                           const FittingParams& p);
 
+/// [m] RMS of the best fit of the ordered points by two TLS segments that share a split point
+/// (each >= min_points points), over all split points; +inf if there are too few points. A
+/// meaningful arc must fit better than this (a bent wall or a blunt corner does not).
+[[nodiscard]] double twoSegmentError(std::span<const Eigen::Vector2d> ordered, int min_points);
+
 /// Intersection of two lines (point + direction); the midpoint of the points if parallel.
 [[nodiscard]] Eigen::Vector2d intersectLines(const LineFit& a, const LineFit& b);
 

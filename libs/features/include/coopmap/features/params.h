@@ -69,6 +69,7 @@ struct FittingParams {
     double column_leg_error = 0.03;       ///< [m] RMS of each r_c leg line (ours)
     double column_min_span = 90 * M_PI / 180;  ///< [rad] a_c arc seen from its centre (ours)
     double circle_relative_error = 0.1;   ///< a_c, a_w: error_c / R must be below this (ours)
+    bool arc_beats_two_segments = true;   ///< a_c, a_w: circle fits better than 2 segments (ours)
     double arc_radius_min = 0.5;          ///< [m] a_w radius range (ours)
     double arc_radius_max = 20.0;         ///< [m] (ours)
     double arc_min_span = 20 * M_PI / 180;  ///< [rad] a_w angular span seen from the centre (ours)
@@ -96,6 +97,8 @@ struct FittingParams {
         v.angle("column_min_span", column_min_span, "[deg] smallest a_c angular span");
         v.field("circle_relative_error", circle_relative_error,
                 "max error_c / radius for a_c and a_w");
+        v.field("arc_beats_two_segments", arc_beats_two_segments,
+                "a_c and a_w only if the circle fits better than the best two segments");
         v.field("arc_radius_min", arc_radius_min, "[m] smallest a_w radius");
         v.field("arc_radius_max", arc_radius_max, "[m] largest a_w radius");
         v.angle("arc_min_span", arc_min_span, "[deg] smallest a_w angular span");
