@@ -65,6 +65,7 @@ struct Voxel3 {
 struct Voxel2 {
     double sx = 0, sy = 0;
     int n = 0;
+    int raw = 0;  ///< raw returns behind the voxel
     double max_h = -std::numeric_limits<double>::infinity();
 };
 
@@ -75,6 +76,7 @@ std::int64_t cellOf(double v, double origin, double size) {
 /// Eq. 8 on points already inside the window, then clustering and the two cluster filters.
 void voxel2dAndCluster(const std::vector<Eigen::Vector2d>& pts,
                        const std::vector<double>& heights,  // empty for 2D input
+                       const std::vector<int>& raw_counts,  // empty: one return per point
                        const ExtractionParams& p,
                        ExtractionResult& out) {
     const double W = p.window_half_size;
@@ -94,11 +96,19 @@ void voxel2dAndCluster(const std::vector<Eigen::Vector2d>& pts,
         v.sx += pts[i].x();
         v.sy += pts[i].y();
         ++v.n;
+        v.raw += raw_counts.empty() ? 1 : raw_counts[i];
         if (!heights.empty()) v.max_h = std::max(v.max_h, heights[i]);
     }
+    // Beyond the paper (3D frames): a voxel made by a few stray returns (the noise tail of a
+    // wall spilling into the next cell) weighs in the fits as much as one made by a hundred;
+    // dropping them keeps error_l near the wall's true scatter (doc/features.md). A planar scan
+    // has only a few returns per voxel, so 2D input keeps every voxel.
+    const int min_raw = raw_counts.empty() ? 1 : p.min_voxel_returns;
+    std::erase_if(vox, [&](const Voxel2& v) { return v.raw < min_raw; });
     out.counts.voxels_2d = static_cast<int>(vox.size());
     std::vector<Eigen::Vector2d> c(vox.size());
-    for (std::size_t i = 0; i < vox.size(); ++i) c[i] = {vox[i].sx / vox[i].n, vox[i].sy / vox[i].n};
+    for (std::size_t i = 0; i < vox.size(); ++i)
+        c[i] = {vox[i].sx / vox[i].n, vox[i].sy / vox[i].n};
 
     const auto groups = euclideanClusters(c, p.cluster_tolerance);
     out.counts.clusters_found = static_cast<int>(groups.size());
@@ -129,15 +139,30 @@ void voxel2dAndCluster(const std::vector<Eigen::Vector2d>& pts,
 
 /// Least-squares plane through `pts`: unit normal with n.z > 0 and offset d (n.p + d = 0).
 std::pair<Eigen::Vector3d, double> planeLsq(const std::vector<Eigen::Vector3d>& pts) {
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (const auto& q : pts) mean += q;
-    mean /= static_cast<double>(pts.size());
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    for (const auto& q : pts) cov += (q - mean) * (q - mean).transpose();
+    // One pass of raw moments (six independent sums; double precision is ample for indoor
+    // coordinates), then the covariance's smallest eigenvector.
+    double sx = 0, sy = 0, sz = 0, sxx = 0, sxy = 0, sxz = 0, syy = 0, syz = 0, szz = 0;
+    for (const auto& q : pts) {
+        const double x = q.x(), y = q.y(), z = q.z();
+        sx += x;
+        sy += y;
+        sz += z;
+        sxx += x * x;
+        sxy += x * y;
+        sxz += x * z;
+        syy += y * y;
+        syz += y * z;
+        szz += z * z;
+    }
+    const double n = static_cast<double>(pts.size());
+    const Eigen::Vector3d mean(sx / n, sy / n, sz / n);
+    Eigen::Matrix3d cov;
+    cov << sxx / n, sxy / n, sxz / n, sxy / n, syy / n, syz / n, sxz / n, syz / n, szz / n;
+    cov -= mean * mean.transpose();
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
-    Eigen::Vector3d n = es.eigenvectors().col(0);  // smallest eigenvalue first
-    if (n.z() < 0) n = -n;
-    return {n, -n.dot(mean)};
+    Eigen::Vector3d n_vec = es.eigenvectors().col(0);  // smallest eigenvalue first
+    if (n_vec.z() < 0) n_vec = -n_vec;
+    return {n_vec, -n_vec.dot(mean)};
 }
 
 bool hasRings(std::span<const core::LidarPoint> points) {
@@ -153,10 +178,14 @@ bool isGroundCandidate(const core::LidarPoint& q, bool has_rings, const Extracti
 
 const char* toString(GroundStatus s) {
     switch (s) {
-        case GroundStatus::Fitted: return "fitted";
-        case GroundStatus::GravityFallback: return "gravity";
-        case GroundStatus::NoCorrection: return "none";
-        case GroundStatus::NotApplicable: return "2d";
+        case GroundStatus::Fitted:
+            return "fitted";
+        case GroundStatus::GravityFallback:
+            return "gravity";
+        case GroundStatus::NoCorrection:
+            return "none";
+        case GroundStatus::NotApplicable:
+            return "2d";
     }
     return "?";
 }
@@ -175,8 +204,8 @@ std::optional<GroundPlane> fitGroundPlane(std::span<const core::LidarPoint> poin
         if (isGroundCandidate(q, has_rings, p)) cand.emplace_back(q.x, q.y, q.z);
     if (static_cast<int>(cand.size()) < p.ground_min_inliers) return std::nullopt;
 
-    // Score hypotheses on at most ~600 candidates (speed); collect inliers on all of them.
-    const std::size_t stride = std::max<std::size_t>(1, cand.size() / 600);
+    // Score hypotheses on at most ~300 candidates (speed); collect inliers on all of them.
+    const std::size_t stride = std::max<std::size_t>(1, cand.size() / 300);
     const double cos_tilt = std::cos(p.ground_max_tilt);
     std::mt19937 rng(20240601u);  // fixed: the same frame always gives the same plane
     std::uniform_int_distribution<std::size_t> pick(0, cand.size() - 1);
@@ -293,11 +322,13 @@ ExtractionResult extractClusters(std::span<const core::LidarPoint> points,
     // Eq. 6 centroids projected to the XY plane (eq. 7), each carrying its tallest raw point.
     std::vector<Eigen::Vector2d> pts(vox.size());
     std::vector<double> heights(vox.size());
+    std::vector<int> raw(vox.size());
     for (std::size_t i = 0; i < vox.size(); ++i) {
         pts[i] = {vox[i].sx / vox[i].n, vox[i].sy / vox[i].n};
         heights[i] = vox[i].max_h;
+        raw[i] = vox[i].n;
     }
-    voxel2dAndCluster(pts, heights, p, out);
+    voxel2dAndCluster(pts, heights, raw, p, out);
     return out;
 }
 
@@ -312,7 +343,7 @@ ExtractionResult extractClusters2D(std::span<const Eigen::Vector2d> points,
     for (const auto& q : points)
         if (std::abs(q.x()) <= W && std::abs(q.y()) <= W) pts.push_back(q);  // eq. 7 (drops NaN)
     out.counts.height_kept = out.counts.window_kept = static_cast<int>(pts.size());
-    voxel2dAndCluster(pts, {}, p, out);
+    voxel2dAndCluster(pts, {}, {}, p, out);
     return out;
 }
 

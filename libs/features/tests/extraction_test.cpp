@@ -68,8 +68,8 @@ TEST_P(GroundFitNoise, RecoversTiltAndHeight_RandomPoses) {
     const auto scene = syn::officeScene();
     for (int trial = 0; trial < 8; ++trial) {
         const double roll = 0.05 * U(rng), pitch = 0.05 * U(rng), h = 0.85 + 0.2 * U(rng);
-        const auto f = syn::scan3D(scene, {U(rng), U(rng)}, M_PI * U(rng), sigma, rng, h, roll,
-                                   pitch, 900);
+        const auto f =
+            syn::scan3D(scene, {U(rng), U(rng)}, M_PI * U(rng), sigma, rng, h, roll, pitch, 900);
         const auto g = fitGroundPlane(f.points, ExtractionParams{});
         ASSERT_TRUE(g) << "trial " << trial;
         // The floor's normal in the sensor frame is R^T * z.
@@ -96,8 +96,17 @@ TEST(FitGroundPlane, NoFloorReturns_NulloptOrTheTruePlane) {
     // so a plane may still be found, but it must be the true one.
     std::mt19937 rng(2);
     for (int trial = 0; trial < 4; ++trial) {
-        const auto f = syn::scan3D(syn::officeScene(), {0.3 * trial, 0}, trial, 0.01, rng, 0.85,
-                                   0, 0, 900, 50, /*floor_returns=*/false);
+        const auto f = syn::scan3D(syn::officeScene(),
+                                   {0.3 * trial, 0},
+                                   trial,
+                                   0.01,
+                                   rng,
+                                   0.85,
+                                   0,
+                                   0,
+                                   900,
+                                   50,
+                                   /*floor_returns=*/false);
         // Measured: the plane then runs through the wall bases, 6-7 cm above the floor (the
         // inlier band); harmless for eq. 5 (z_min = 0.1 m) and the tilt is right.
         if (const auto g = fitGroundPlane(f.points, ExtractionParams{})) {
@@ -192,10 +201,10 @@ TEST(ExtractClusters, HeightFilterAndWindow_ExactCounts) {
         pts.push_back(q);
     };
     for (int k = 0; k < 20; ++k) add(5.0f, static_cast<float>(0.1 * k), 1.2f);  // kept
-    add(5.0f, 0.0f, 2.6f);                                                   // above z_max
-    add(5.0f, 0.0f, 0.05f);                                                  // below z_min
-    add(10.5f, 0.0f, 1.2f);                                                  // outside window
-    const auto r = extractClusters(pts, ExtractionParams{});
+    add(5.0f, 0.0f, 2.6f);                                                      // above z_max
+    add(5.0f, 0.0f, 0.05f);                                                     // below z_min
+    add(10.5f, 0.0f, 1.2f);                                                     // outside window
+    const auto r = extractClusters(pts, ExtractionParams{.min_voxel_returns = 1});
     ASSERT_EQ(r.ground_status, GroundStatus::Fitted);
     EXPECT_NEAR(r.ground.d, 0.85, 1e-5);
     EXPECT_EQ(r.counts.height_kept, 21);
@@ -205,6 +214,27 @@ TEST(ExtractClusters, HeightFilterAndWindow_ExactCounts) {
     // 20 points 0.1 m apart, y in [0, 1.9]: cells floor((y + 10) / 0.15) = 66..79.
     EXPECT_EQ(r.clusters[0].points.size(), 14u);
     for (const auto& q : r.clusters[0].points) EXPECT_NEAR(q.x(), 5.0, 1e-5);
+}
+
+TEST(ExtractClusters, DropsVoxelsOfFewReturns) {
+    // A wall of 200 returns per 0.15 m cell, plus 3 stray returns in a cell beside it.
+    std::vector<LidarPoint> pts;
+    auto add = [&](float x, float y) {
+        LidarPoint q;
+        q.x = x;
+        q.y = y;
+        q.z = 0.5f;
+        q.ring = 8;
+        pts.push_back(q);
+    };
+    for (int i = 0; i < 2000; ++i) add(5.05f, static_cast<float>(0.00075 * i));  // 10 cells
+    for (int k = 0; k < 3; ++k) add(5.17f, 0.7f);
+    const ExtractionParams paper{.min_voxel_returns = 1};
+    EXPECT_EQ(extractClusters(pts, paper).counts.voxels_2d, 12);  // 1.5 m: 10-11 cells + stray
+    const auto r = extractClusters(pts, ExtractionParams{});
+    EXPECT_EQ(r.counts.voxels_2d, 11);
+    for (const auto& c : r.clusters)
+        for (const auto& q : c.points) EXPECT_NEAR(q.x(), 5.05, 1e-5);
 }
 
 TEST(ExtractClusters, EmptyInput) {

@@ -132,8 +132,8 @@ TEST(Sharpness, Eq12Angles) {
     // Law-of-cosines form of eq. 12.
     const V2 a(0.3, 1.2), b(1, 1), c(2.2, 0.1);
     const double Lm = (a - b).norm(), Lp = (c - b).norm(), Ls = (a - c).norm();
-    EXPECT_NEAR(sharpness(a, b, c), std::acos((Lm * Lm + Lp * Lp - Ls * Ls) / (2 * Lm * Lp)),
-                1e-12);
+    EXPECT_NEAR(
+        sharpness(a, b, c), std::acos((Lm * Lm + Lp * Lp - Ls * Ls) / (2 * Lm * Lp)), 1e-12);
 }
 
 TEST(OrderByBearing, KeepsClusterAcrossPiInOnePiece) {
@@ -166,7 +166,10 @@ TEST(FitPolyline, SeveralFeet_Exact) {
     const auto pl = fitPolyline(polylinePoints(c, 0.15), defaults());
     ASSERT_TRUE(pl.ok);
     ASSERT_EQ(pl.feet.size(), 4u);
-    for (int k = 0; k < 4; ++k) EXPECT_LT((pl.feet[static_cast<std::size_t>(k)] - c[static_cast<std::size_t>(k + 1)]).norm(), 1e-9);
+    for (int k = 0; k < 4; ++k)
+        EXPECT_LT(
+            (pl.feet[static_cast<std::size_t>(k)] - c[static_cast<std::size_t>(k + 1)]).norm(),
+            1e-9);
 }
 
 TEST(FitPolyline, CornerNearClusterEndAndStrayEndPoint) {
@@ -186,8 +189,8 @@ TEST(FitPolyline, CornerNearClusterEndAndStrayEndPoint) {
 TEST(FitPolyline, NoFootOnStraightOrObtuse) {
     EXPECT_FALSE(fitPolyline(segmentPoints(V2(0, 0), V2(4, 0), 0.15), defaults()).ok);
     // 150 deg turn: sharpness is outside 60..120, no foot.
-    const auto obtuse =
-        polylinePoints({V2(0, 0), V2(2, 0), V2(2 + 2 * std::cos(M_PI / 6), 2 * std::sin(M_PI / 6))}, 0.15);
+    const auto obtuse = polylinePoints(
+        {V2(0, 0), V2(2, 0), V2(2 + 2 * std::cos(M_PI / 6), 2 * std::sin(M_PI / 6))}, 0.15);
     EXPECT_FALSE(fitPolyline(obtuse, defaults()).ok);
     EXPECT_FALSE(fitPolyline({}, defaults()).ok);
 }
@@ -213,6 +216,18 @@ TEST_P(FitPolylineNoise, CornerFootWithinFewCm) {
     }
 }
 INSTANTIATE_TEST_SUITE_P(Sigmas, FitPolylineNoise, testing::Values(0.0, 0.005, 0.01));
+
+TEST(TwoSegmentError, ZeroOnACornerPositiveOnAnArc) {
+    const auto corner = polylinePoints({V2(0, 2), V2(0, 0), V2(3, 0)}, 0.15);
+    EXPECT_NEAR(twoSegmentError(corner, 4), 0, 1e-9);
+    const auto arc = arcPoints(V2(0, 0), 3, 0, M_PI / 3, 25);
+    const double e = twoSegmentError(arc, 4);
+    // Each 30 deg chord's sagitta is 3 (1 - cos 15 deg) = 0.10 m; the RMS is a fraction of it.
+    EXPECT_GT(e, 0.02);
+    EXPECT_LT(e, 0.1);
+    EXPECT_NEAR(fitCircle(arc).error, 0, 1e-9);
+    EXPECT_TRUE(std::isinf(twoSegmentError(segmentPoints(V2(0, 0), V2(0.3, 0), 0.15), 4)));
+}
 
 TEST(FitColumnLegs, RightAngleLegs_Exact) {
     const auto pts = polylinePoints({V2(0, 0.5), V2(0, 0), V2(0.5, 0)}, 0.1);

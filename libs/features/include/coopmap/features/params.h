@@ -21,6 +21,7 @@ struct ExtractionParams {
     double voxel_3d = 0.15;                ///< [m] eq. 6
     double window_half_size = 10.0;        ///< [m] eq. 7: 20 m x 20 m window
     double voxel_2d = 0.15;                ///< [m] eq. 8
+    int min_voxel_returns = 5;  ///< 3D frames: 2D voxels of fewer raw returns dropped (ours)
     double cluster_tolerance = 0.3;        ///< [m] Euclidean clustering (METHOD_NOTES B.4)
     int min_cluster_points = 5;            ///< Sec. III-B.1
     double h_min = 1.0;                    ///< [m] tallest point of a kept cluster (Table 2)
@@ -41,6 +42,8 @@ struct ExtractionParams {
         v.field("voxel_3d", voxel_3d, "[m] 3D voxel grid (eq. 6)");
         v.field("window_half_size", window_half_size, "[m] half side of the XY window (eq. 7)");
         v.field("voxel_2d", voxel_2d, "[m] 2D voxel grid (eq. 8)");
+        v.field("min_voxel_returns", min_voxel_returns,
+                "3D frames: 2D voxels made of fewer raw returns are dropped (1: the paper)");
         v.field("cluster_tolerance", cluster_tolerance, "[m] Euclidean clustering distance");
         v.field("min_cluster_points", min_cluster_points, "clusters with fewer points are dropped");
         v.field("h_min", h_min, "[m] clusters lower than this are dropped (H_min)");
@@ -66,6 +69,7 @@ struct FittingParams {
     double column_leg_error = 0.03;       ///< [m] RMS of each r_c leg line (ours)
     double column_min_span = 90 * M_PI / 180;  ///< [rad] a_c arc seen from its centre (ours)
     double circle_relative_error = 0.1;   ///< a_c, a_w: error_c / R must be below this (ours)
+    bool arc_beats_two_segments = true;   ///< a_c, a_w: circle fits better than 2 segments (ours)
     double arc_radius_min = 0.5;          ///< [m] a_w radius range (ours)
     double arc_radius_max = 20.0;         ///< [m] (ours)
     double arc_min_span = 20 * M_PI / 180;  ///< [rad] a_w angular span seen from the centre (ours)
@@ -93,6 +97,8 @@ struct FittingParams {
         v.angle("column_min_span", column_min_span, "[deg] smallest a_c angular span");
         v.field("circle_relative_error", circle_relative_error,
                 "max error_c / radius for a_c and a_w");
+        v.field("arc_beats_two_segments", arc_beats_two_segments,
+                "a_c and a_w only if the circle fits better than the best two segments");
         v.field("arc_radius_min", arc_radius_min, "[m] smallest a_w radius");
         v.field("arc_radius_max", arc_radius_max, "[m] largest a_w radius");
         v.angle("arc_min_span", arc_min_span, "[deg] smallest a_w angular span");
