@@ -27,8 +27,8 @@ unsigned existenceMask(const AttributeVector& x) {
     return m;
 }
 
-float sigmaOf(unsigned ma, unsigned mb) {
-    return static_cast<float>(std::popcount(~(ma ^ mb) & ((1u << kN) - 1))) / kN;
+double sigmaOf(unsigned ma, unsigned mb) {
+    return std::popcount(~(ma ^ mb) & ((1u << kN) - 1)) / static_cast<double>(kN);
 }
 }  // namespace
 
@@ -73,7 +73,7 @@ Eigen::MatrixXf attributeMatrix(std::span<const KeyframeDescriptor> a,
         const auto js = static_cast<std::size_t>(j);
         for (Eigen::Index i = 0; i < na; ++i) {
             const auto is = static_cast<std::size_t>(i);
-            P(i, j) += mu * sigmaOf(ma[is], mb[js]);
+            P(i, j) += mu * static_cast<float>(sigmaOf(ma[is], mb[js]));
             if (ca[is] && cb[js] && a[is].G == b[js].G) P(i, j) += lambda;
         }
     }
