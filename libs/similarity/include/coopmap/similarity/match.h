@@ -1,0 +1,69 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The three-stage funnel of paper Sec. III-C: attribute, topology (direction + distribution), ICP.
+#pragma once
+
+#include <coopmap/similarity/attribute.h>
+#include <coopmap/similarity/topology.h>
+
+#include <Eigen/Core>
+#include <optional>
+
+namespace coopmap::similarity {
+
+/// All parameters of the funnel.
+struct MatchParams {
+    AttributeParams attribute;
+    TopologyParams topology;
+    IcpEvalParams icp;
+};
+
+/// A frame pair that reached the ICP stage.
+struct Candidate {
+    int a = 0, b = 0;        ///< positions in the A and B descriptor sequences
+    double p_av = 0;         ///< attribute similarity
+    DistributionScore distribution;
+    double icp_score = 0;    ///< [m^2] mean squared distance of matched points (lower is better)
+    double matched_fraction = 0;  ///< share of B's points matched within score_match_distance
+    int icp_quarter_turns = 0;    ///< the orientation hypothesis the best ICP started from
+    bool accepted = false;   ///< score < accept_score and enough points matched
+    mrpt::poses::CPose2D T_a_b;  ///< B's (levelled) sensor frame in A's, after ICP
+};
+
+/// Pairs left after each stage (Table 10).
+struct Funnel {
+    std::size_t pairs = 0, attribute = 0, direction = 0, distribution = 0, icp = 0;
+};
+
+/// Seconds spent in each stage.
+struct StageTiming {
+    double attribute = 0, topology = 0, icp = 0;
+};
+
+/// Outcome of matchKeyframes. No accepted pair (no overlap) is an expected outcome: best is empty.
+struct MatchResult {
+    Funnel funnel;
+    StageTiming timing;
+    Eigen::MatrixXf P_av;  ///< rows A, columns B
+    /// P_dv of every pair when asked for (full_distribution), else of the direction survivors
+    /// only (NaN elsewhere).
+    Eigen::MatrixXf P_dv;
+    std::vector<Candidate> candidates;  ///< the ICP stage's pairs, best (lowest score) first
+    std::optional<Candidate> best;
+};
+
+/// Runs the funnel over all A x B keyframe pairs.
+[[nodiscard]] MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
+                                         std::span<const KeyframeDescriptor> b,
+                                         const MatchParams& params,
+                                         bool full_distribution = false);
+
+/// The initial guess of T_a_b implied by a distribution match: B's canonical frame rotated by
+/// `quarter_turns` x 90 deg about the square's centre and shifted by (shift_row, shift_col)
+/// cells lands on A's canonical frame.
+[[nodiscard]] mrpt::poses::CPose2D hypothesis(const KeyframeDescriptor& a,
+                                              const KeyframeDescriptor& b,
+                                              int quarter_turns,
+                                              int shift_row,
+                                              int shift_col);
+
+}  // namespace coopmap::similarity

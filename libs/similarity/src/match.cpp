@@ -1,0 +1,154 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "coopmap/similarity/match.h"
+
+#include <coopmap/registration/icp_2d.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <memory>
+
+namespace coopmap::similarity {
+using mrpt::poses::CPose2D;
+
+namespace {
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+CPose2D hypothesis(const KeyframeDescriptor& a,
+                   const KeyframeDescriptor& b,
+                   int quarter_turns,
+                   int shift_row,
+                   int shift_col) {
+    const double half = 0.5 * a.canonical_size, cell = a.canonical_size / kGridSize;
+    const double phi = quarter_turns * M_PI / 2;
+    const double c = std::cos(phi), s = std::sin(phi);
+    // p' = R (p - centre) + centre + shift
+    const CPose2D G(half - (c * half - s * half) + shift_col * cell,
+                    half - (s * half + c * half) + shift_row * cell,
+                    phi);
+    return (-a.T_canon_sensor) + G + b.T_canon_sensor;
+}
+
+MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
+                           std::span<const KeyframeDescriptor> b,
+                           const MatchParams& params,
+                           bool full_distribution) {
+    MatchResult out;
+    const auto na = static_cast<Eigen::Index>(a.size()), nb = static_cast<Eigen::Index>(b.size());
+    out.funnel.pairs = a.size() * b.size();
+    out.P_dv = Eigen::MatrixXf::Constant(na, nb, std::numeric_limits<float>::quiet_NaN());
+    if (a.empty() || b.empty()) {
+        out.P_av.resize(na, nb);
+        return out;
+    }
+
+    // Stage 1: attribute similarity of every pair; keep the top keep_fraction.
+    auto t0 = std::chrono::steady_clock::now();
+    out.P_av = attributeMatrix(a, b, params.attribute);
+    const std::size_t n = out.funnel.pairs;
+    const auto keep = std::max<std::size_t>(
+        1, static_cast<std::size_t>(std::ceil(params.attribute.keep_fraction * static_cast<double>(n))));
+    std::vector<std::uint32_t> order(n);
+    for (std::size_t k = 0; k < n; ++k) order[k] = static_cast<std::uint32_t>(k);
+    const float* pav = out.P_av.data();  // column-major: k = i + j * na
+    const auto by_pav = [pav](std::uint32_t x, std::uint32_t y) {
+        return pav[x] > pav[y] || (pav[x] == pav[y] && x < y);
+    };
+    if (keep < n) std::nth_element(order.begin(), order.begin() + static_cast<long>(keep), order.end(), by_pav);
+    order.resize(std::min(keep, n));
+    out.funnel.attribute = order.size();
+    out.timing.attribute = secondsSince(t0);
+
+    // Stage 2: direction filter, then the distribution similarity; keep the keep_best best.
+    t0 = std::chrono::steady_clock::now();
+    std::vector<RotatedGrids> rot_b(b.size());
+    for (std::size_t j = 0; j < b.size(); ++j) rot_b[j] = rotations(b[j].grid);
+    struct Scored {
+        std::uint32_t k;
+        DistributionScore d;
+    };
+    std::vector<Scored> survivors;
+    survivors.reserve(order.size());
+    for (const auto k : order) {
+        const auto i = k % static_cast<std::uint32_t>(na), j = k / static_cast<std::uint32_t>(na);
+        if (!directionCompatible(a[i].relation_kinds, b[j].relation_kinds)) continue;
+        survivors.push_back({k, distributionSimilarity(a[i].grid, rot_b[j], params.topology)});
+        out.P_dv(i, j) = static_cast<float>(survivors.back().d.p_dv);
+    }
+    out.funnel.direction = survivors.size();
+    const auto best_n = std::min<std::size_t>(survivors.size(), static_cast<std::size_t>(params.topology.keep_best));
+    std::partial_sort(survivors.begin(), survivors.begin() + static_cast<long>(best_n), survivors.end(),
+                      [pav](const Scored& x, const Scored& y) {
+                          if (x.d.p_dv != y.d.p_dv) return x.d.p_dv > y.d.p_dv;
+                          return pav[x.k] > pav[y.k] || (pav[x.k] == pav[y.k] && x.k < y.k);
+                      });
+    survivors.resize(best_n);
+    out.funnel.distribution = survivors.size();
+    out.timing.topology = secondsSince(t0);
+
+    // Stage 3: ICP of the survivors from their canonical-frame hypotheses.
+    t0 = std::chrono::steady_clock::now();
+    registration::Icp2DSettings icp;
+    icp.max_iterations = params.icp.max_iterations;
+    icp.max_distance_start = params.icp.max_distance_start;
+    icp.max_distance_end = params.icp.max_distance_end;
+    icp.huber = params.icp.huber;
+    std::map<std::size_t, std::unique_ptr<registration::LineMap2D>> maps;  // per A keyframe
+    for (const auto& s : survivors) {
+        const auto i = s.k % static_cast<std::uint32_t>(na), j = s.k / static_cast<std::uint32_t>(na);
+        Candidate c;
+        c.a = static_cast<int>(i);
+        c.b = static_cast<int>(j);
+        c.p_av = pav[s.k];
+        c.distribution = s.d;
+        c.icp_score = std::numeric_limits<double>::infinity();
+        auto& map = maps[i];
+        if (!map) map = std::make_unique<registration::LineMap2D>(a[i].points);
+        for (int q = 0; q < 4; ++q) {
+            if (!params.icp.try_all_rotations && q != s.d.quarter_turns) continue;
+            int sr = 0, sc = 0;
+            const auto& bq = rot_b[j][static_cast<std::size_t>(q)];
+            if (params.topology.align_main_feature && a[i].grid.main_cell >= 0 && bq.main_cell >= 0) {
+                sr = a[i].grid.main_cell / kGridSize - bq.main_cell / kGridSize;
+                sc = a[i].grid.main_cell % kGridSize - bq.main_cell % kGridSize;
+            }
+            const CPose2D init = hypothesis(a[i], b[j], q, sr, sc);
+            const auto r = registration::alignPointToLine(*map, b[j].points, init, icp);
+            const auto sc_ = registration::scoreAlignment(*map, b[j].points, r.pose,
+                                                          params.icp.score_match_distance);
+            const bool enough = sc_.matched_fraction >= params.icp.min_matched_fraction;
+            const double score = enough ? sc_.mean_squared : std::numeric_limits<double>::infinity();
+            if (score < c.icp_score || (std::isinf(c.icp_score) && sc_.matched_fraction > c.matched_fraction)) {
+                c.icp_score = score;
+                c.matched_fraction = sc_.matched_fraction;
+                c.icp_quarter_turns = q;
+                c.T_a_b = r.pose;
+            }
+        }
+        c.accepted = std::isfinite(c.icp_score) && c.icp_score < params.icp.accept_score;
+        out.funnel.icp += c.accepted;
+        out.candidates.push_back(c);
+    }
+    std::stable_sort(out.candidates.begin(), out.candidates.end(),
+                     [](const Candidate& x, const Candidate& y) { return x.icp_score < y.icp_score; });
+    if (!out.candidates.empty() && out.candidates.front().accepted) out.best = out.candidates.front();
+    out.timing.icp = secondsSince(t0);
+
+    if (full_distribution) {
+        for (Eigen::Index j = 0; j < nb; ++j)
+            for (Eigen::Index i = 0; i < na; ++i)
+                if (std::isnan(out.P_dv(i, j)))
+                    out.P_dv(i, j) = static_cast<float>(
+                        distributionSimilarity(a[static_cast<std::size_t>(i)].grid,
+                                               rot_b[static_cast<std::size_t>(j)], params.topology)
+                            .p_dv);
+    }
+    return out;
+}
+
+}  // namespace coopmap::similarity

@@ -1,0 +1,77 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include <coopmap/features/extraction.h>
+#include <coopmap/features/keyframe_features.h>
+#include <coopmap/similarity/match.h>
+#include <coopmap/test/room2d.h>
+#include <gtest/gtest.h>
+#include <mrpt/math/wrap2pi.h>
+
+namespace {
+using namespace coopmap::similarity;
+using mrpt::poses::CPose2D;
+
+KeyframeDescriptor describe(int index, const CPose2D& T_world_sensor, std::mt19937& rng) {
+    const auto scan = coopmap::test::castScan2d(coopmap::test::room2d(), T_world_sensor, 0.01, rng);
+    const coopmap::features::ExtractionParams ep;
+    const coopmap::features::FittingParams fp;
+    const auto pts = scan.points();
+    const auto ex = coopmap::features::extractClusters2D(pts, ep);
+    const auto kf = coopmap::features::fitFeatures(ex.clusters, fp);
+    return describeKeyframe(index, kf, ex.clusters, fp.canonical_size);
+}
+
+struct TwoRobots {
+    std::vector<CPose2D> pa, pb;
+    std::vector<KeyframeDescriptor> a, b;
+};
+
+/// Robot A drives along y = 0 from x = 0 to 8; robot B along y = 0.4 from x = 3 to 9.5, a little
+/// turned. Keyframes every 0.5 m.
+TwoRobots twoRobots() {
+    std::mt19937 rng(21);
+    TwoRobots t;
+    for (double x = 0; x <= 8.0; x += 0.5) t.pa.emplace_back(x, 0.0, 0.05);
+    for (double x = 3; x <= 9.5; x += 0.5) t.pb.emplace_back(x, 0.4, -0.15);
+    for (std::size_t i = 0; i < t.pa.size(); ++i) t.a.push_back(describe(static_cast<int>(i), t.pa[i], rng));
+    for (std::size_t j = 0; j < t.pb.size(); ++j) t.b.push_back(describe(static_cast<int>(j), t.pb[j], rng));
+    return t;
+}
+
+TEST(MatchKeyframes, BestPairIsATrueOverlapWithTheRightTransform) {
+    const auto t = twoRobots();
+    MatchParams p;
+    p.attribute.keep_fraction = 0.5;  // a tiny sequence: keep more than the paper's 15 %
+    const auto r = matchKeyframes(t.a, t.b, p, /*full_distribution=*/true);
+    EXPECT_EQ(r.funnel.pairs, t.a.size() * t.b.size());
+    EXPECT_LE(r.funnel.attribute, r.funnel.pairs);
+    EXPECT_LE(r.funnel.direction, r.funnel.attribute);
+    EXPECT_LE(r.funnel.distribution, 10u);
+    EXPECT_LE(r.funnel.icp, r.funnel.distribution);
+    ASSERT_TRUE(r.best.has_value()) << "no accepted pair";
+    const auto& best = *r.best;
+    const CPose2D truth = t.pb[static_cast<std::size_t>(best.b)] - t.pa[static_cast<std::size_t>(best.a)];
+    EXPECT_LT(t.pa[static_cast<std::size_t>(best.a)].distanceTo(t.pb[static_cast<std::size_t>(best.b)]), 1.0)
+        << "best pair " << best.a << "," << best.b << " is not an overlap";
+    EXPECT_LT(best.T_a_b.distanceTo(truth), 0.05);
+    EXPECT_LT(std::abs(mrpt::math::wrapToPi(best.T_a_b.phi() - truth.phi())), 0.02);
+    EXPECT_LT(best.icp_score, 0.01);
+    // Every matrix entry is filled when the full distribution matrix is asked for.
+    EXPECT_FALSE(r.P_dv.hasNaN());
+    EXPECT_EQ(r.P_av.rows(), static_cast<Eigen::Index>(t.a.size()));
+}
+
+TEST(MatchKeyframes, HypothesisOfIdenticalFramesIsTheIdentity) {
+    std::mt19937 rng(1);
+    const auto d = describe(0, CPose2D(2, 0.5, 0.3), rng);
+    const auto h = hypothesis(d, d, 0, 0, 0);
+    EXPECT_LT(h.norm(), 1e-12);
+    EXPECT_LT(std::abs(h.phi()), 1e-12);
+}
+
+TEST(MatchKeyframes, EmptySequencesGiveNoPairs) {
+    const auto r = matchKeyframes({}, {}, MatchParams{});
+    EXPECT_EQ(r.funnel.pairs, 0u);
+    EXPECT_FALSE(r.best.has_value());
+}
+
+}  // namespace
