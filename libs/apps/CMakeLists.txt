@@ -3,5 +3,5 @@
 coopmap_add_library(apps
   PUBLIC_DEPS coopmap::core coopmap::io coopmap::sim coopmap::localmap coopmap::features
     coopmap::similarity coopmap::merge coopmap::eval
-  PRIVATE_DEPS coopmap::io_rosbag nlohmann_json::nlohmann_json Threads::Threads)
+  PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs coopmap::io_rosbag nlohmann_json::nlohmann_json Threads::Threads)
 target_include_directories(coopmap_apps SYSTEM PRIVATE ${TCLAP_INCLUDE_DIR})

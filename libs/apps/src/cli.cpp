@@ -18,7 +18,7 @@ const std::vector<Command>& commands() {
         {"split", "split a rawlog into robots (ranges of frames), with ground truth", 4, cmdSplit},
         {"localmap", "build a robot's local map (LiDAR-inertial or 2D ICP odometry)", 5, cmdLocalmap},
         {"features", "fit the six geometric feature types of every keyframe", 6, nullptr},
-        {"match", "find the most similar keyframe pair of two local maps", 7, nullptr},
+        {"match", "find the most similar keyframe pair of two local maps", 7, cmdMatch},
         {"merge", "merge local maps into one global map", 8, nullptr},
         {"run", "rawlogs to a merged global map: localmap, features, match, merge", 8, nullptr},
         {"eval", "score trajectories, matches and merges against ground truth", 5, cmdEval},

@@ -14,6 +14,7 @@ namespace coopmap::apps {
 int cmdParams(int argc, char** argv);
 int cmdEval(int argc, char** argv);
 int cmdLocalmap(int argc, char** argv);
+int cmdMatch(int argc, char** argv);
 int cmdConvert(int argc, char** argv);
 int cmdInfo(int argc, char** argv);
 int cmdSplit(int argc, char** argv);

@@ -50,17 +50,33 @@ MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
     // Stage 1: attribute similarity of every pair; keep the top keep_fraction.
     auto t0 = std::chrono::steady_clock::now();
     out.P_av = attributeMatrix(a, b, params.attribute);
+    // Keyframes with too few features take no part: featureless frames all look alike (equal,
+    // constant G) and would crowd out real matches. Their rows/columns of P_av become NaN.
+    const auto featureCount = [](const KeyframeDescriptor& d) {
+        int n = 0;
+        for (int g : d.G) n += g;
+        return n;
+    };
+    for (Eigen::Index i = 0; i < na; ++i)
+        if (featureCount(a[static_cast<std::size_t>(i)]) < params.attribute.min_features)
+            out.P_av.row(i).setConstant(std::numeric_limits<float>::quiet_NaN());
+    for (Eigen::Index j = 0; j < nb; ++j)
+        if (featureCount(b[static_cast<std::size_t>(j)]) < params.attribute.min_features)
+            out.P_av.col(j).setConstant(std::numeric_limits<float>::quiet_NaN());
     const std::size_t n = out.funnel.pairs;
-    const auto keep = std::max<std::size_t>(
-        1, static_cast<std::size_t>(std::ceil(params.attribute.keep_fraction * static_cast<double>(n))));
-    std::vector<std::uint32_t> order(n);
-    for (std::size_t k = 0; k < n; ++k) order[k] = static_cast<std::uint32_t>(k);
+    std::vector<std::uint32_t> order;
+    order.reserve(n);
     const float* pav = out.P_av.data();  // column-major: k = i + j * na
+    for (std::size_t k = 0; k < n; ++k)
+        if (!std::isnan(pav[k])) order.push_back(static_cast<std::uint32_t>(k));
+    const auto keep = std::min(order.size(), std::max<std::size_t>(
+        1, static_cast<std::size_t>(std::ceil(params.attribute.keep_fraction * static_cast<double>(n)))));
     const auto by_pav = [pav](std::uint32_t x, std::uint32_t y) {
         return pav[x] > pav[y] || (pav[x] == pav[y] && x < y);
     };
-    if (keep < n) std::nth_element(order.begin(), order.begin() + static_cast<long>(keep), order.end(), by_pav);
-    order.resize(std::min(keep, n));
+    if (keep < order.size())
+        std::nth_element(order.begin(), order.begin() + static_cast<long>(keep), order.end(), by_pav);
+    order.resize(keep);
     out.funnel.attribute = order.size();
     out.timing.attribute = secondsSince(t0);
 
@@ -98,7 +114,7 @@ MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
     icp.max_distance_start = params.icp.max_distance_start;
     icp.max_distance_end = params.icp.max_distance_end;
     icp.huber = params.icp.huber;
-    std::map<std::size_t, std::unique_ptr<registration::LineMap2D>> maps;  // per A keyframe
+    std::map<std::size_t, std::unique_ptr<registration::LineMap2D>> maps, maps_b;  // per keyframe
     for (const auto& s : survivors) {
         const auto i = s.k % static_cast<std::uint32_t>(na), j = s.k / static_cast<std::uint32_t>(na);
         Candidate c;
@@ -119,17 +135,29 @@ MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
             }
             const CPose2D init = hypothesis(a[i], b[j], q, sr, sc);
             const auto r = registration::alignPointToLine(*map, b[j].points, init, icp);
-            const auto sc_ = registration::scoreAlignment(*map, b[j].points, r.pose,
-                                                          params.icp.score_match_distance);
-            const bool enough = sc_.matched_fraction >= params.icp.min_matched_fraction;
-            const double score = enough ? sc_.mean_squared : std::numeric_limits<double>::infinity();
-            if (score < c.icp_score || (std::isinf(c.icp_score) && sc_.matched_fraction > c.matched_fraction)) {
+            // Both directions: B's points against A's map and A's points against B's; points
+            // without a partner within the gate count at the gate (see IcpEvalParams).
+            auto& map_b = maps_b[j];
+            if (!map_b) map_b = std::make_unique<registration::LineMap2D>(b[j].points);
+            const double D = params.icp.score_match_distance;
+            const auto ab = registration::scoreAlignment(*map, b[j].points, r.pose, D);
+            const auto ba = registration::scoreAlignment(*map_b, a[i].points, -r.pose, D);
+            const double n_ab = static_cast<double>(b[j].points.size());
+            const double n_ba = static_cast<double>(a[i].points.size());
+            const double unmatched = (n_ab - static_cast<double>(ab.matched)) + (n_ba - static_cast<double>(ba.matched));
+            const double score = (ab.mean_squared * static_cast<double>(ab.matched) +
+                                  ba.mean_squared * static_cast<double>(ba.matched) + unmatched * D * D) /
+                                 std::max(1.0, n_ab + n_ba);
+            const double fraction = std::min(ab.matched_fraction, ba.matched_fraction);
+            if (score < c.icp_score) {
                 c.icp_score = score;
-                c.matched_fraction = sc_.matched_fraction;
+                c.matched_fraction = fraction;
                 c.icp_quarter_turns = q;
                 c.T_a_b = r.pose;
             }
         }
+        if (c.matched_fraction < params.icp.min_matched_fraction)
+            c.icp_score = std::numeric_limits<double>::infinity();
         c.accepted = std::isfinite(c.icp_score) && c.icp_score < params.icp.accept_score;
         out.funnel.icp += c.accepted;
         out.candidates.push_back(c);

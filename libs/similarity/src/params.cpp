@@ -10,6 +10,7 @@ void AttributeParams::validate() const {
     require(lambda >= 0 && mu >= 0, "lambda", lambda, "lambda and mu must be >= 0");
     require(std::abs(lambda + mu - 1.0) < 1e-9, "mu", mu, "lambda + mu must be 1");
     require(keep_fraction > 0 && keep_fraction <= 1, "keep_fraction", keep_fraction, "must be in (0, 1]");
+    require(min_features >= 0, "min_features", min_features, "must be >= 0");
 }
 
 void TopologyParams::validate() const {

@@ -54,7 +54,7 @@ TEST(MatchKeyframes, BestPairIsATrueOverlapWithTheRightTransform) {
         << "best pair " << best.a << "," << best.b << " is not an overlap";
     EXPECT_LT(best.T_a_b.distanceTo(truth), 0.05);
     EXPECT_LT(std::abs(mrpt::math::wrapToPi(best.T_a_b.phi() - truth.phi())), 0.02);
-    EXPECT_LT(best.icp_score, 0.01);
+    EXPECT_LT(best.icp_score, 0.1);  // two-way, unmatched points count at the 1 m gate
     // Every matrix entry is filled when the full distribution matrix is asked for.
     EXPECT_FALSE(r.P_dv.hasNaN());
     EXPECT_EQ(r.P_av.rows(), static_cast<Eigen::Index>(t.a.size()));

@@ -22,8 +22,8 @@ struct Candidate {
     int a = 0, b = 0;        ///< positions in the A and B descriptor sequences
     double p_av = 0;         ///< attribute similarity
     DistributionScore distribution;
-    double icp_score = 0;    ///< [m^2] mean squared distance of matched points (lower is better)
-    double matched_fraction = 0;  ///< share of B's points matched within score_match_distance
+    double icp_score = 0;    ///< [m^2] two-way truncated mean squared distance (IcpEvalParams)
+    double matched_fraction = 0;  ///< the smaller share of either cloud matched within the gate
     int icp_quarter_turns = 0;    ///< the orientation hypothesis the best ICP started from
     bool accepted = false;   ///< score < accept_score and enough points matched
     mrpt::poses::CPose2D T_a_b;  ///< B's (levelled) sensor frame in A's, after ICP

@@ -11,12 +11,15 @@ struct AttributeParams {
     double lambda = 0.5;         ///< weight of Pearson's rho (Table 2)
     double mu = 0.5;             ///< weight of the existence agreement sigma (Table 2)
     double keep_fraction = 0.15; ///< share of pairs kept (deletion 80-85 %, Table 2)
+    int min_features = 3;        ///< keyframes with fewer features take no part (ours)
 
     template <class V>
     void visit(V& v) {
         v.field("lambda", lambda, "weight of Pearson's correlation rho (eq. 16)");
         v.field("mu", mu, "weight of the existence agreement sigma (eq. 16)");
         v.field("keep_fraction", keep_fraction, "share of all pairs kept by P_av");
+        v.field("min_features", min_features,
+                "keyframes with fewer fitted features are left out (featureless frames all look alike)");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()
@@ -50,13 +53,18 @@ struct TopologyParams {
 
 /// ICP evaluation of the surviving pairs on the keyframes' 2D structure points (METHOD_NOTES C.3),
 /// with registration::alignPointToLine started from each candidate's canonical-frame hypothesis.
+/// The score is the mean squared nearest-neighbour distance after alignment, taken in both
+/// directions (B's points to A's and A's to B's), with points that have no partner within
+/// score_match_distance counted at that distance. Beyond the paper: the matched points alone
+/// score a partial overlap (one robot seeing a subset of the other's view from metres away) as
+/// well as a full one; counting the unmatched makes the best pair the one that shares most.
 struct IcpEvalParams {
     int max_iterations = 30;                 ///< point-to-line ICP iteration cap
     double max_distance_start = 1.0;         ///< [m] correspondence gate, first iteration
     double max_distance_end = 0.3;           ///< [m] correspondence gate after 5 iterations
     double huber = 0.05;                     ///< [m] Huber threshold of the residuals
-    double score_match_distance = 1.0;       ///< [m] correspondences counted in the score
-    double min_matched_fraction = 0.3;       ///< fewer B points matched: the pair is rejected (ours)
+    double score_match_distance = 1.0;       ///< [m] gate of the score; unmatched count at it
+    double min_matched_fraction = 0.3;       ///< fewer points matched (either way): rejected (ours)
     double accept_score = 0.5;               ///< [m^2] overlap accepted below (Sec. IV-E)
     bool try_all_rotations = true;           ///< ICP from all four 90 deg hypotheses, keep the best
 
@@ -68,7 +76,7 @@ struct IcpEvalParams {
         v.field("huber", huber, "[m] Huber threshold of point-to-line residuals");
         v.field("score_match_distance", score_match_distance, "[m] max distance counted in the score");
         v.field("min_matched_fraction", min_matched_fraction,
-                "share of B's points matched below which the alignment is rejected");
+                "share of either cloud matched below which the alignment is rejected");
         v.field("accept_score", accept_score, "[m^2] mean squared distance accepted as overlap");
         v.field("try_all_rotations", try_all_rotations,
                 "start ICP from all four 90 deg orientations of the distribution match");

@@ -1,0 +1,42 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// `coopmap match A.localmap B.localmap -o DIR`: the most similar keyframe pair of two robots.
+#pragma once
+
+#include <coopmap/apps/all_params.h>
+#include <coopmap/core/progress.h>
+#include <coopmap/similarity/match.h>
+
+#include <filesystem>
+#include <vector>
+
+namespace coopmap::apps {
+
+/// The similarity descriptors of every keyframe of a local-map folder (features computed from
+/// keyframes.simplemap). Throws std::runtime_error naming the folder or file on bad input.
+[[nodiscard]] std::vector<similarity::KeyframeDescriptor> loadKeyframeDescriptors(
+    const std::filesystem::path& localmap_dir, const AllParams& params);
+
+/// What runMatch did.
+struct MatchReport {
+    similarity::MatchResult result;
+    std::size_t keyframes_a = 0, keyframes_b = 0;
+    double features_time = 0;  ///< [s] feature extraction and fitting of both robots
+};
+
+/// Matches two local maps and writes match.json, P_av.csv, P_dv.csv, P_av.png and P_dv.png
+/// (heatmaps: rows robot A, columns robot B, colour bar, the best pair marked) into out_dir.
+MatchReport runMatch(const std::filesystem::path& localmap_a,
+                     const std::filesystem::path& localmap_b,
+                     const std::filesystem::path& out_dir,
+                     const AllParams& params);
+
+/// Writes a matrix as a heatmap PNG (NaN cells grey), with a colour bar from `lo` to `hi`, an
+/// optional marked cell, and the title; atomically.
+void saveHeatmap(const std::filesystem::path& png,
+                 const Eigen::MatrixXf& m,
+                 float lo,
+                 float hi,
+                 const std::string& title,
+                 std::optional<std::pair<int, int>> mark = std::nullopt);
+
+}  // namespace coopmap::apps

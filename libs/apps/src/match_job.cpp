@@ -1,0 +1,157 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "coopmap/apps/match_job.h"
+
+#include <coopmap/core/atomic_file.h>
+#include <coopmap/features/extraction.h>
+#include <coopmap/features/keyframe_features.h>
+#include <coopmap/io/rawlog.h>
+#include <mrpt/maps/CSimpleMap.h>
+#include <mrpt/obs/CSensoryFrame.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace coopmap::apps {
+namespace fs = std::filesystem;
+
+std::vector<similarity::KeyframeDescriptor> loadKeyframeDescriptors(const fs::path& dir,
+                                                                    const AllParams& params) {
+    const fs::path file = dir / "keyframes.simplemap";
+    if (!fs::is_directory(dir)) throw std::runtime_error(dir.string() + ": not a local-map folder");
+    if (!fs::exists(file))
+        throw std::runtime_error(file.string() + ": missing (run `coopmap localmap` first)");
+    io::registerMrptClasses();
+    mrpt::maps::CSimpleMap sm;
+    bool ok = false;
+    try {
+        ok = sm.loadFromFile(file.string());
+    } catch (const std::exception&) {
+        ok = false;
+    }
+    if (!ok) throw std::runtime_error(file.string() + ": cannot read (truncated or not a simplemap)");
+    std::vector<similarity::KeyframeDescriptor> out;
+    out.reserve(sm.size());
+    for (std::size_t k = 0; k < sm.size(); ++k) {
+        const auto& [pose, sf] = sm.get(k);
+        std::optional<io::SampleData> data;
+        for (const auto& obs : *sf) {
+            if (!obs) continue;
+            data = io::toSample(*obs);
+            if (data && (std::holds_alternative<core::ScanFrame>(*data) ||
+                         std::holds_alternative<core::LidarFrame>(*data)))
+                break;
+            data.reset();
+        }
+        if (!data)
+            throw std::runtime_error(file.string() + ": keyframe " + std::to_string(k) +
+                                     " holds no laser scan or LiDAR frame");
+        features::ExtractionResult ex;
+        if (const auto* scan = std::get_if<core::ScanFrame>(&*data)) {
+            const auto pts = scan->points();
+            ex = features::extractClusters2D(pts, params.extraction);
+        } else {
+            const auto& lf = std::get<core::LidarFrame>(*data);
+            ex = features::extractClusters(lf.points, params.extraction);
+        }
+        const auto kf = features::fitFeatures(ex.clusters, params.fitting);
+        out.push_back(similarity::describeKeyframe(static_cast<int>(k), kf, ex.clusters,
+                                                   params.fitting.canonical_size));
+    }
+    if (out.empty()) throw std::runtime_error(file.string() + ": no keyframes");
+    return out;
+}
+
+namespace {
+std::string matrixCsv(const Eigen::MatrixXf& m) {
+    std::ostringstream os;
+    os.precision(6);
+    for (Eigen::Index r = 0; r < m.rows(); ++r) {
+        for (Eigen::Index c = 0; c < m.cols(); ++c) {
+            if (c) os << ',';
+            if (!std::isnan(m(r, c))) os << m(r, c);
+        }
+        os << '\n';
+    }
+    return os.str();
+}
+
+nlohmann::ordered_json poseJson(const mrpt::poses::CPose2D& p) {
+    return {{"x", p.x()}, {"y", p.y()}, {"yaw_deg", p.phi() * 180 / M_PI}};
+}
+
+nlohmann::ordered_json candidateJson(const similarity::Candidate& c,
+                                     const std::vector<similarity::KeyframeDescriptor>& a,
+                                     const std::vector<similarity::KeyframeDescriptor>& b) {
+    nlohmann::ordered_json j;
+    j["a"] = a[static_cast<std::size_t>(c.a)].keyframe;
+    j["b"] = b[static_cast<std::size_t>(c.b)].keyframe;
+    j["p_av"] = c.p_av;
+    j["p_dv"] = c.distribution.p_dv;
+    j["p_dv_terms"] = {{"5x5", c.distribution.s5x5},
+                       {"4x5", c.distribution.s4x5},
+                       {"5x4", c.distribution.s5x4},
+                       {"4x4", c.distribution.s4x4}};
+    j["quarter_turns"] = c.distribution.quarter_turns;
+    j["score"] = std::isfinite(c.icp_score) ? nlohmann::ordered_json(c.icp_score) : nullptr;
+    j["matched_fraction"] = c.matched_fraction;
+    j["accepted"] = c.accepted;
+    j["T_a_b"] = poseJson(c.T_a_b);
+    return j;
+}
+}  // namespace
+
+MatchReport runMatch(const fs::path& localmap_a,
+                     const fs::path& localmap_b,
+                     const fs::path& out_dir,
+                     const AllParams& params) {
+    MatchReport rep;
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto a = loadKeyframeDescriptors(localmap_a, params);
+    const auto b = loadKeyframeDescriptors(localmap_b, params);
+    rep.features_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    rep.keyframes_a = a.size();
+    rep.keyframes_b = b.size();
+    const similarity::MatchParams mp{params.attribute, params.topology, params.icp};
+    rep.result = similarity::matchKeyframes(a, b, mp, /*full_distribution=*/true);
+    const auto& r = rep.result;
+
+    nlohmann::ordered_json j;
+    j["a"] = fs::absolute(localmap_a).string();
+    j["b"] = fs::absolute(localmap_b).string();
+    j["keyframes"] = {{"a", a.size()}, {"b", b.size()}};
+    j["funnel"] = {{"pairs", r.funnel.pairs},
+                   {"attribute", r.funnel.attribute},
+                   {"direction", r.funnel.direction},
+                   {"distribution", r.funnel.distribution},
+                   {"icp", r.funnel.icp}};
+    j["timing_s"] = {{"features", rep.features_time},
+                     {"attribute", r.timing.attribute},
+                     {"topology", r.timing.topology},
+                     {"icp", r.timing.icp}};
+    if (r.best) {
+        const auto c = candidateJson(*r.best, a, b);
+        j["best"] = {{"a", c["a"]}, {"b", c["b"]}, {"score", c["score"]}, {"T_a_b", c["T_a_b"]}};
+    } else {
+        j["best"] = nullptr;
+        j["no_overlap_reason"] = r.candidates.empty()
+                                     ? "no pair survived the attribute and topology stages"
+                                     : "no surviving pair aligned with an ICP score under accept_score";
+    }
+    auto& cands = j["candidates"] = nlohmann::ordered_json::array();
+    for (const auto& c : r.candidates) cands.push_back(candidateJson(c, a, b));
+
+    fs::create_directories(out_dir);
+    core::writeTextFileAtomically(out_dir / "P_av.csv", matrixCsv(r.P_av));
+    core::writeTextFileAtomically(out_dir / "P_dv.csv", matrixCsv(r.P_dv));
+    std::optional<std::pair<int, int>> mark;
+    if (r.best) mark = std::pair{r.best->a, r.best->b};
+    saveHeatmap(out_dir / "P_av.png", r.P_av, -1.f, 1.f, "attribute similarity P_av", mark);
+    saveHeatmap(out_dir / "P_dv.png", r.P_dv, 0.f, 1.f, "distribution similarity P_dv", mark);
+    core::writeTextFileAtomically(out_dir / "match.json", j.dump(2) + "\n");
+    return rep;
+}
+
+}  // namespace coopmap::apps
