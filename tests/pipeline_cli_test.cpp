@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// coopmap localmap on a synthetic 2D rawlog with known truth, and on bad input.
+// coopmap localmap and coopmap match on synthetic 2D rawlogs with known truth, and on bad input.
 #include <coopmap/eval/trajectory_metrics.h>
 #include <coopmap/io/ply.h>
 #include <coopmap/io/rawlog.h>
@@ -19,12 +19,17 @@ namespace fs = std::filesystem;
 using coopmap::test::runCoopmap;
 using mrpt::poses::CPose2D;
 
-/// Writes the loop through the synthetic room as a rawlog (scans + biased wheel odometry) and its
+}  // namespace
+
+namespace coopmap::test {
+/// Writes a drive through the synthetic room as a rawlog (scans + biased wheel odometry) and its
 /// ground truth (sensor poses, the first at the origin).
-void writeRoomRawlog(const fs::path& rawlog, const fs::path& gt_tum) {
-    std::mt19937 rng(3);
+void writeRoomRawlog(const fs::path& rawlog,
+                     const fs::path& gt_tum,
+                     const std::vector<CPose2D>& path = coopmap::test::loopPath2d(),
+                     unsigned seed = 3) {
+    std::mt19937 rng(seed);
     const auto world = coopmap::test::room2d();
-    const auto path = coopmap::test::loopPath2d();
     coopmap::io::RawlogWriter w(rawlog);
     coopmap::core::Trajectory gt;
     CPose2D odom;
@@ -48,6 +53,10 @@ void writeRoomRawlog(const fs::path& rawlog, const fs::path& gt_tum) {
     w.commit();
     coopmap::io::saveTum(gt_tum, gt);
 }
+}  // namespace coopmap::test
+
+namespace {
+using coopmap::test::writeRoomRawlog;
 
 TEST(CoopmapLocalmap, ScansAndOdometryGiveAnAccurateLocalMap) {
     const auto dir = coopmap::test::scratchDir("localmap_cli");
@@ -96,6 +105,48 @@ TEST(CoopmapLocalmap, BadInputFailsNamingTheFileAndWritesNothing) {
     EXPECT_EQ(r.exit_code, 1);
     EXPECT_NE(r.err.find("no 2D laser scans"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(dir / "out" / "trajectory.tum"));
+}
+
+TEST(CoopmapMatch, TwoRobotsInTheRoomMatchAtATrueOverlap) {
+    const auto dir = coopmap::test::scratchDir("match_cli");
+    // Robot A drives along y = 0, robot B along y = 0.4 from x = 3, each in its own frame.
+    std::vector<CPose2D> pa, pb;
+    for (double x = 0; x <= 8.0; x += 0.1) pa.emplace_back(x, 0.0, 0.05);
+    for (double x = 3; x <= 9.5; x += 0.1) pb.emplace_back(x, 0.4, -0.15);
+    writeRoomRawlog(dir / "a.rawlog", dir / "a.gt.tum", pa, 5);
+    writeRoomRawlog(dir / "b.rawlog", dir / "b.gt.tum", pb, 6);
+    ASSERT_EQ(runCoopmap("localmap " + (dir / "a.rawlog").string() + " -o " + (dir / "a").string()).exit_code, 0);
+    ASSERT_EQ(runCoopmap("localmap " + (dir / "b.rawlog").string() + " -o " + (dir / "b").string()).exit_code, 0);
+    std::ofstream(dir / "small.ini") << "[similarity.attribute]\nkeep_fraction = 0.5\n";
+    const auto r = runCoopmap("match " + (dir / "a").string() + " " + (dir / "b").string() + " -o " +
+                              (dir / "m").string() + " --config " + (dir / "small.ini").string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    for (const char* f : {"match.json", "P_av.csv", "P_dv.csv", "P_av.png", "P_dv.png"})
+        EXPECT_TRUE(fs::exists(dir / "m" / f)) << f;
+    std::ifstream mf(dir / "m" / "match.json");
+    const auto j = nlohmann::json::parse(mf);
+    for (const char* k : {"pairs", "attribute", "direction", "distribution", "icp"})
+        EXPECT_TRUE(j["funnel"].contains(k)) << k;
+    for (const char* k : {"attribute", "topology", "icp"}) EXPECT_TRUE(j["timing_s"].contains(k)) << k;
+    ASSERT_FALSE(j["best"].is_null());
+    const int a = j["best"]["a"], b = j["best"]["b"];
+    // Keyframes are every 10th scan: A's keyframe a sits at x = a, B's keyframe b at x = 3 + b.
+    const CPose2D wa = pa[static_cast<std::size_t>(10 * a)], wb = pb[static_cast<std::size_t>(10 * b)];
+    EXPECT_LT(wa.distanceTo(wb), 1.0) << "best pair " << a << "," << b;
+    const CPose2D truth = wb - wa;
+    const CPose2D est(j["best"]["T_a_b"]["x"].get<double>(), j["best"]["T_a_b"]["y"].get<double>(),
+                      j["best"]["T_a_b"]["yaw_deg"].get<double>() * M_PI / 180);
+    EXPECT_LT(est.distanceTo(truth), 0.05);
+    EXPECT_FALSE(j["candidates"].empty());
+}
+
+TEST(CoopmapMatch, MissingLocalMapFailsNamingIt) {
+    const auto dir = coopmap::test::scratchDir("match_cli_bad");
+    const auto r = runCoopmap("match " + (dir / "nope").string() + " " + (dir / "nope2").string() +
+                              " -o " + (dir / "m").string());
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_NE(r.err.find("nope"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "m" / "match.json"));
 }
 
 }  // namespace
