@@ -14,14 +14,13 @@
 namespace coopmap::apps {
 
 int cmdConvert(int argc, char** argv) {
-    TCLAP::CmdLine cmd(
+    SubcommandLine cmd(
         "Convert a recording to an MRPT rawlog: a ROS 1 bag (PointCloud2 with ring/time/intensity, "
         "Imu, /tf_static sensor poses), a KITTI-style folder (.bin frames + times.txt, "
         "optional --imu CSV), a VLP-16 pcap (one CObservationVelodyneScan per "
         "turn, raw packets kept, capture times) or a CARMEN log (.clf/.log, .gz/.bz2: "
         "CObservation2DRangeScan + CObservationOdometry; the corrected poses of a *-corrected "
-        "log go to OUT.gt.tum, never into the rawlog).",
-        ' ', "", false);
+        "log go to OUT.gt.tum, never into the rawlog).");
     TCLAP::UnlabeledValueArg<std::string> input("input", "recording to convert", false, "", "IN",
                                                 cmd);
     TCLAP::ValueArg<std::string> out("o", "output", "rawlog to write", false, "", "OUT.rawlog",
@@ -42,13 +41,7 @@ int cmdConvert(int argc, char** argv) {
                                             false, "base_link", "FRAME", cmd);
     TCLAP::SwitchArg verbose("v", "verbose", "print per-frame figures", cmd);
     ConfigArg config(cmd);
-    TCLAP::SwitchArg help("h", "help", "this help", cmd);
-    cmd.setExceptionHandling(false);
     cmd.parse(argc, argv);
-    if (help.getValue()) {
-        TCLAP::StdOutput().usage(cmd);
-        return 0;
-    }
     if (input.getValue().empty() || out.getValue().empty()) {
         std::cerr << argv[0] << ": give IN and -o OUT.rawlog (--help for more)\n";
         return 2;

@@ -13,20 +13,13 @@
 namespace coopmap::apps {
 
 int cmdInfo(int argc, char** argv) {
-    TCLAP::CmdLine cmd(
+    SubcommandLine cmd(
         "Summarise a recording (rawlog, VLP-16 pcap, CARMEN .clf/.log[.gz|.bz2]): per sensor "
         "label the class, count, rate, duration and points per frame (valid returns, decoded as "
-        "coopmap decodes them), and the IMU rate.",
-        ' ', "", false);
+        "coopmap decodes them), and the IMU rate.");
     TCLAP::UnlabeledMultiArg<std::string> files("files", "recordings", false, "FILE", cmd);
     ConfigArg config(cmd);
-    TCLAP::SwitchArg help("h", "help", "this help", cmd);
-    cmd.setExceptionHandling(false);
     cmd.parse(argc, argv);
-    if (help.getValue()) {
-        TCLAP::StdOutput().usage(cmd);
-        return 0;
-    }
     if (files.getValue().empty()) {
         std::cerr << argv[0] << ": give a FILE (--help for more)\n";
         return 2;

@@ -13,10 +13,9 @@
 namespace coopmap::apps {
 
 int cmdSimulate(int argc, char** argv) {
-    TCLAP::CmdLine cmd(
+    SubcommandLine cmd(
         "Simulate robots driving through an indoor scene with a VLP-16 and an IMU. Writes "
-        "robot_<k>.rawlog, robot_<k>.gt.tum, truth.json and top_view.png into --out.",
-        ' ', "", false);
+        "robot_<k>.rawlog, robot_<k>.gt.tum, truth.json and top_view.png into --out.");
     TCLAP::ValueArg<std::string> scene("s", "scene",
                                        "built-in scene (lab, teaching, parking, parking3, parking4, "
                                        "lab_disjoint) or a scene .json file",
@@ -32,13 +31,7 @@ int cmdSimulate(int argc, char** argv) {
                                    0, "N", cmd);
     TCLAP::SwitchArg no_png("", "no-top-view", "do not write top_view.png", cmd);
     ConfigArg config(cmd);
-    TCLAP::SwitchArg help("h", "help", "this help", cmd);
-    cmd.setExceptionHandling(false);
     cmd.parse(argc, argv);
-    if (help.getValue()) {
-        TCLAP::StdOutput().usage(cmd);
-        return 0;
-    }
     if (out.getValue().empty()) {
         std::cerr << argv[0] << ": give the output folder with --out DIR (--help for more)\n";
         return 2;

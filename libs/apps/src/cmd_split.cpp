@@ -10,14 +10,13 @@
 namespace coopmap::apps {
 
 int cmdSplit(int argc, char** argv) {
-    TCLAP::CmdLine cmd(
+    SubcommandLine cmd(
         "Cut one recording (rawlog or CARMEN log) into robots: DIR/robot_<k>.rawlog holds only "
         "robot k's frames, IMU and odometry (re-expressed from its own first reading), "
         "robot_<k>.gt.tum its true poses from its own first pose, and truth.json each robot's "
         "T_world_robot. Truth comes from --truth (TUM by time, or a corrected CARMEN log matched "
         "by identical readings) or from the input itself; each start snaps forward to a frame "
-        "with a true pose.",
-        ' ', "", false);
+        "with a true pose.");
     TCLAP::UnlabeledValueArg<std::string> input("input", "recording to split", false, "", "IN", cmd);
     TCLAP::ValueArg<std::string> ranges("r", "ranges",
                                         "frame index ranges A:B,C:D (half-open; 's' suffix = "
@@ -29,13 +28,7 @@ int cmdSplit(int argc, char** argv) {
                                        "LiDAR/scan label)", false, "", "LABEL", cmd);
     TCLAP::ValueArg<std::string> out("o", "output", "output folder", false, "", "DIR", cmd);
     ConfigArg config(cmd);
-    TCLAP::SwitchArg help("h", "help", "this help", cmd);
-    cmd.setExceptionHandling(false);
     cmd.parse(argc, argv);
-    if (help.getValue()) {
-        TCLAP::StdOutput().usage(cmd);
-        return 0;
-    }
     if (input.getValue().empty() || ranges.getValue().empty() || out.getValue().empty()) {
         std::cerr << argv[0] << ": give IN, --ranges and -o DIR (--help for more)\n";
         return 2;
