@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// A minimal VLP-16 packet encoder for the simulator (strongest-return mode): the io module owns
-// the project's packet encoder/decoder; this one exists so that the simulator can write packets
-// on its own, and is checked against MRPT's decoder.
+// A simulated turn as a CObservationVelodyneScan, through the project's packet encoder
+// (io::vlp16::encodePackets, strongest return), checked against MRPT's and our decoders.
 #pragma once
 
 #include <coopmap/sim/lidar.h>
