@@ -2,34 +2,126 @@
 // coopmap eval: score an estimate against ground truth. Today: a trajectory (TUM) against a TUM
 // ground truth; the merge issue adds `coopmap eval OUT_DIR --truth DIR`.
 #include <coopmap/core/atomic_file.h>
+#include <coopmap/eval/match_eval.h>
 #include <coopmap/eval/trajectory_metrics.h>
 #include <coopmap/io/tum.h>
 
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
 
 namespace coopmap::apps {
+namespace {
+namespace fs = std::filesystem;
+
+std::vector<double> keyframeTimes(const fs::path& localmap) {
+    std::vector<double> t;
+    for (const auto& p : io::loadTum(localmap / "keyframes.tum")) t.push_back(p.t);
+    return t;
+}
+
+Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic> loadStages(const fs::path& csv,
+                                                                        std::size_t rows,
+                                                                        std::size_t cols) {
+    std::ifstream f(csv);
+    if (!f) throw std::runtime_error(csv.string() + ": cannot open");
+    Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic> m(rows, cols);
+    std::string line;
+    for (std::size_t r = 0; r < rows; ++r) {
+        if (!std::getline(f, line)) throw std::runtime_error(csv.string() + ": fewer rows than keyframes");
+        std::istringstream is(line);
+        std::string cell;
+        for (std::size_t c = 0; c < cols; ++c) {
+            if (!std::getline(is, cell, ','))
+                throw std::runtime_error(csv.string() + ":" + std::to_string(r + 1) + ": too few columns");
+            m(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) =
+                static_cast<std::uint8_t>(std::stoi(cell));
+        }
+    }
+    return m;
+}
+
+int evalMatchDir(const fs::path& dir, const fs::path& truth_dir, const std::string& out,
+                 const eval::EvalParams& params) {
+    std::ifstream mf(dir / "match.json");
+    const auto mj = nlohmann::json::parse(mf);
+    const fs::path lm_a = mj["a"].get<std::string>(), lm_b = mj["b"].get<std::string>();
+    eval::MatchOutcome m;
+    m.times_a = keyframeTimes(lm_a);
+    m.times_b = keyframeTimes(lm_b);
+    m.est_a = io::loadTum(lm_a / "trajectory.tum");
+    m.est_b = io::loadTum(lm_b / "trajectory.tum");
+    m.stage = loadStages(dir / "stages.csv", m.times_a.size(), m.times_b.size());
+    if (!mj["best"].is_null()) {
+        m.best = std::pair{mj["best"]["a"].get<int>(), mj["best"]["b"].get<int>()};
+        const auto& t = mj["best"]["T_a_b"];
+        m.T_a_b = mrpt::poses::CPose3D(t["x"].get<double>(), t["y"].get<double>(), 0,
+                                       t["yaw_deg"].get<double>() * M_PI / 180, 0, 0);
+    }
+    std::ifstream sf(lm_a / "stats.json");
+    m.narrow_fov = sf && nlohmann::json::parse(sf).value("path", "") == "2d";
+    const auto truth = eval::loadGroundTruth(truth_dir);
+    if (truth.size() < 2) throw std::runtime_error(truth_dir.string() + ": fewer than two robots");
+    const auto e = eval::evaluateMatch(m, truth[0], truth[1], params);
+    nlohmann::ordered_json j;
+    j["match"] = dir.string();
+    j["truth"] = truth_dir.string();
+    const auto stage = [](const eval::StageAccuracy& s) {
+        return nlohmann::ordered_json{{"pairs", s.evaluated}, {"accuracy", s.accuracy}};
+    };
+    j["pairs_with_truth"] = e.pairs_with_truth;
+    j["true_overlaps"] = e.true_overlaps;
+    j["stage_accuracy"] = {{"attribute", stage(e.attribute)},
+                           {"direction", stage(e.direction)},
+                           {"distribution", stage(e.distribution)},
+                           {"icp", stage(e.icp)}};
+    j["best"] = {{"found", e.has_best},
+                 {"has_truth", e.best_has_truth},
+                 {"true_overlap", e.best_is_overlap},
+                 {"distance_m", e.best_distance},
+                 {"heading_diff_deg", e.best_heading_deg},
+                 {"translation_error_m", e.best_translation_error},
+                 {"rotation_error_deg", e.best_rotation_error_deg}};
+    if (!out.empty()) core::writeTextFileAtomically(out, j.dump(2) + "\n");
+    std::cout << "coopmap eval: " << e.true_overlaps << " true overlaps in " << e.pairs_with_truth
+              << " pairs with truth; stage accuracy attribute " << e.attribute.accuracy << ", direction "
+              << e.direction.accuracy << ", distribution " << e.distribution.accuracy << ", icp "
+              << e.icp.accuracy << "; best pair "
+              << (!e.has_best ? "none" : !e.best_has_truth ? "without truth"
+                                       : e.best_is_overlap ? "IS a true overlap" : "is NOT a true overlap")
+              << " (" << e.best_distance << " m, " << e.best_heading_deg << " deg apart; T_a_b error "
+              << e.best_translation_error << " m, " << e.best_rotation_error_deg << " deg)\n";
+    return 0;
+}
+}  // namespace
 
 int cmdEval(int argc, char** argv) {
     SubcommandLine cmd(
         "Score a trajectory against ground truth: ATE RMSE after rigid alignment, relative "
         "translation error over segments of [eval] segment_length metres, and the end-point "
-        "error over the path length with both trajectories started at their own origin.");
-    TCLAP::UnlabeledValueArg<std::string> est("estimate", "estimated trajectory (TUM file)", true,
-                                              "", "EST.tum", cmd);
-    TCLAP::ValueArg<std::string> truth("t", "truth", "ground-truth trajectory (TUM file)", true, "",
-                                       "GT.tum", cmd);
+        "error over the path length with both trajectories started at their own origin. Or score a "
+        "`coopmap match` folder against a simulate/split folder's truth (--truth DIR): each "
+        "stage's accuracy (Table 11) and whether the best pair is a true overlap.");
+    TCLAP::UnlabeledValueArg<std::string> est("estimate", "estimated trajectory (TUM file) or match folder",
+                                              true, "", "EST.tum|MATCH_DIR", cmd);
+    TCLAP::ValueArg<std::string> truth("t", "truth", "ground truth: TUM file, or simulate/split folder",
+                                       true, "", "GT.tum|DIR", cmd);
     TCLAP::ValueArg<std::string> out("o", "output", "write the metrics as JSON to this file",
                                      false, "", "metrics.json", cmd);
     ConfigArg config(cmd);
     cmd.parse(argc, argv);
     const auto params = config.load();
-    if (std::filesystem::is_directory(est.getValue()))
-        throw std::runtime_error(est.getValue() +
-                                 ": evaluating a merge output folder is not built yet (issue #8)");
+    if (std::filesystem::is_directory(est.getValue())) {
+        if (!std::filesystem::exists(std::filesystem::path(est.getValue()) / "match.json"))
+            throw std::runtime_error(est.getValue() +
+                                     ": no match.json (evaluating a merge output is not built yet, "
+                                     "issue #8)");
+        return evalMatchDir(est.getValue(), truth.getValue(), out.getValue(), params.eval);
+    }
     const auto est_tr = io::loadTum(est.getValue());
     const auto gt_tr = io::loadTum(truth.getValue());
     eval::TrajectoryMetrics m;

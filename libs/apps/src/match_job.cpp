@@ -122,6 +122,8 @@ MatchReport runMatch(const fs::path& localmap_a,
     j["a"] = fs::absolute(localmap_a).string();
     j["b"] = fs::absolute(localmap_b).string();
     j["keyframes"] = {{"a", a.size()}, {"b", b.size()}};
+    j["stages_csv"] = "stages.csv: per pair the stage reached: 0 excluded (too few features), "
+                      "1 dropped by P_av, 2 by direction, 3 by P_dv, 4 rejected by ICP, 5 accepted";
     j["funnel"] = {{"pairs", r.funnel.pairs},
                    {"attribute", r.funnel.attribute},
                    {"direction", r.funnel.direction},
@@ -146,6 +148,7 @@ MatchReport runMatch(const fs::path& localmap_a,
     fs::create_directories(out_dir);
     core::writeTextFileAtomically(out_dir / "P_av.csv", matrixCsv(r.P_av));
     core::writeTextFileAtomically(out_dir / "P_dv.csv", matrixCsv(r.P_dv));
+    core::writeTextFileAtomically(out_dir / "stages.csv", matrixCsv(r.stage.cast<float>()));
     std::optional<std::pair<int, int>> mark;
     if (r.best) mark = std::pair{r.best->a, r.best->b};
     saveHeatmap(out_dir / "P_av.png", r.P_av, -1.f, 1.f, "attribute similarity P_av", mark);

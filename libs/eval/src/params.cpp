@@ -9,6 +9,7 @@ void EvalParams::validate() const {
     require(overlap_max_heading > 0 && overlap_max_heading <= M_PI, "overlap_max_heading",
             overlap_max_heading * 180 / M_PI, "must be in (0, 180] deg");
     require(segment_length > 0, "segment_length", segment_length, "must be > 0");
+    require(truth_max_gap > 0, "truth_max_gap", truth_max_gap, "must be > 0");
     require(interpolation_max_gap > 0, "interpolation_max_gap", interpolation_max_gap, "must be > 0");
 }
 

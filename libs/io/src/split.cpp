@@ -316,6 +316,7 @@ SplitReport splitRecording(const std::filesystem::path& in,
             robot.distance = gt.pathLength();
             saveTum(robot.gt_tum, gt);
             j["gt_tum"] = robot.gt_tum.filename().string();
+            j["gt_frame"] = "map";  // gt.tum holds T_map_sensor; T_world_map places it
             j["T_world_robot"] = poseJson(*robot.T_world_robot);
             j["T_world_robot_start"] = poseJson(*robot.T_world_robot);
             j["T_world_map"] = poseJson(T_world_map);

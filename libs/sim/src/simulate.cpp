@@ -222,9 +222,12 @@ SimulateResult simulate(const Scene& scene, const SimulateOptions& opt, const co
                                {"name", run.name},
                                {"rawlog", run.rawlog.filename().string()},
                                {"gt_tum", run.gt_tum.filename().string()},
+                               {"gt_frame", "world"},  // gt.tum holds T_world_sensor
                                {"start_time", t0},
                                {"T_world_robot_start", poseJson(motion.T_world_robot(0))},
                                {"T_world_sensor_start", poseJson(motion.T_world_robot(0) + T_robot_sensor)},
+                               // The local map's frame is the first sensor pose.
+                               {"T_world_map", poseJson(motion.T_world_robot(0) + T_robot_sensor)},
                                {"T_robot_sensor", poseJson(T_robot_sensor)},
                                {"T_robot_imu", poseJson(T_robot_imu)},
                                {"turns", run.turns},

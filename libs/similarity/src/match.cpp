@@ -42,6 +42,11 @@ MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
     const auto na = static_cast<Eigen::Index>(a.size()), nb = static_cast<Eigen::Index>(b.size());
     out.funnel.pairs = a.size() * b.size();
     out.P_dv = Eigen::MatrixXf::Constant(na, nb, std::numeric_limits<float>::quiet_NaN());
+    out.stage.setConstant(na, nb, static_cast<std::uint8_t>(Stage::Excluded));
+    const auto mark = [&out, na](std::uint32_t k, Stage st) {
+        out.stage(static_cast<Eigen::Index>(k % static_cast<std::uint32_t>(na)),
+                  static_cast<Eigen::Index>(k / static_cast<std::uint32_t>(na))) = static_cast<std::uint8_t>(st);
+    };
     if (a.empty() || b.empty()) {
         out.P_av.resize(na, nb);
         return out;
@@ -67,10 +72,15 @@ MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
     std::vector<std::uint32_t> order;
     order.reserve(n);
     const float* pav = out.P_av.data();  // column-major: k = i + j * na
-    for (std::size_t k = 0; k < n; ++k)
-        if (!std::isnan(pav[k])) order.push_back(static_cast<std::uint32_t>(k));
+    for (std::size_t k = 0; k < n; ++k) {
+        if (std::isnan(pav[k])) continue;
+        order.push_back(static_cast<std::uint32_t>(k));
+        mark(static_cast<std::uint32_t>(k), Stage::DroppedAttribute);
+    }
+    // keep_fraction of the pairs that take part (the excluded ones are already dropped).
     const auto keep = std::min(order.size(), std::max<std::size_t>(
-        1, static_cast<std::size_t>(std::ceil(params.attribute.keep_fraction * static_cast<double>(n)))));
+        1, static_cast<std::size_t>(std::ceil(params.attribute.keep_fraction *
+                                              static_cast<double>(order.size())))));
     const auto by_pav = [pav](std::uint32_t x, std::uint32_t y) {
         return pav[x] > pav[y] || (pav[x] == pav[y] && x < y);
     };
@@ -92,7 +102,11 @@ MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
     survivors.reserve(order.size());
     for (const auto k : order) {
         const auto i = k % static_cast<std::uint32_t>(na), j = k / static_cast<std::uint32_t>(na);
-        if (!directionCompatible(a[i].relation_kinds, b[j].relation_kinds)) continue;
+        if (!directionCompatible(a[i].relation_kinds, b[j].relation_kinds)) {
+            mark(k, Stage::DroppedDirection);
+            continue;
+        }
+        mark(k, Stage::DroppedDistribution);
         survivors.push_back({k, distributionSimilarity(a[i].grid, rot_b[j], params.topology)});
         out.P_dv(i, j) = static_cast<float>(survivors.back().d.p_dv);
     }
@@ -159,6 +173,7 @@ MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
         if (c.matched_fraction < params.icp.min_matched_fraction)
             c.icp_score = std::numeric_limits<double>::infinity();
         c.accepted = std::isfinite(c.icp_score) && c.icp_score < params.icp.accept_score;
+        mark(s.k, c.accepted ? Stage::Accepted : Stage::RejectedIcp);
         out.funnel.icp += c.accepted;
         out.candidates.push_back(c);
     }

@@ -23,7 +23,8 @@ struct MatchReport {
     double features_time = 0;  ///< [s] feature extraction and fitting of both robots
 };
 
-/// Matches two local maps and writes match.json, P_av.csv, P_dv.csv, P_av.png and P_dv.png
+/// Matches two local maps and writes match.json, P_av.csv, P_dv.csv, stages.csv (the stage each
+/// pair reached, similarity::Stage), P_av.png and P_dv.png
 /// (heatmaps: rows robot A, columns robot B, colour bar, the best pair marked) into out_dir.
 MatchReport runMatch(const std::filesystem::path& localmap_a,
                      const std::filesystem::path& localmap_b,

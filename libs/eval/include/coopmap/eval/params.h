@@ -12,6 +12,7 @@ struct EvalParams {
     double overlap_max_heading = 30 * M_PI / 180;  ///< [rad] for scans narrower than 360 deg
     double segment_length = 10.0;               ///< [m] relative translation error segments
     double interpolation_max_gap = 0.25;        ///< [s] largest gap a pose is interpolated over
+    double truth_max_gap = 5.0;                 ///< [s] sparse truth carried by the odometry
 
     template <class V>
     void visit(V& v) {
@@ -21,6 +22,9 @@ struct EvalParams {
         v.field("segment_length", segment_length, "[m] segment length of the relative error");
         v.field("interpolation_max_gap", interpolation_max_gap,
                 "[s] largest time gap a pose is interpolated over when associating trajectories");
+        v.field("truth_max_gap", truth_max_gap,
+                "[s] a keyframe's true pose is the nearest true pose within this time, carried by the "
+                "robot's own relative motion");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()

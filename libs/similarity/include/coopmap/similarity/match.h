@@ -39,6 +39,16 @@ struct StageTiming {
     double attribute = 0, topology = 0, icp = 0;
 };
 
+/// How far a pair got through the funnel.
+enum class Stage : std::uint8_t {
+    Excluded = 0,          ///< a keyframe with too few features
+    DroppedAttribute = 1,  ///< not in the top keep_fraction by P_av
+    DroppedDirection = 2,  ///< different relation kinds
+    DroppedDistribution = 3,  ///< not among the keep_best by P_dv
+    RejectedIcp = 4,       ///< ICP score over accept_score, or too little matched
+    Accepted = 5,          ///< an accepted overlap candidate
+};
+
 /// Outcome of matchKeyframes. No accepted pair (no overlap) is an expected outcome: best is empty.
 struct MatchResult {
     Funnel funnel;
@@ -47,6 +57,8 @@ struct MatchResult {
     /// P_dv of every pair when asked for (full_distribution), else of the direction survivors
     /// only (NaN elsewhere).
     Eigen::MatrixXf P_dv;
+    /// The stage each pair reached (a Stage value), rows A, columns B.
+    Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic> stage;
     std::vector<Candidate> candidates;  ///< the ICP stage's pairs, best (lowest score) first
     std::optional<Candidate> best;
 };

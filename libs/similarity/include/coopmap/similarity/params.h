@@ -10,7 +10,7 @@ namespace coopmap::similarity {
 struct AttributeParams {
     double lambda = 0.5;         ///< weight of Pearson's rho (Table 2)
     double mu = 0.5;             ///< weight of the existence agreement sigma (Table 2)
-    double keep_fraction = 0.15; ///< share of pairs kept (deletion 80-85 %, Table 2)
+    double keep_fraction = 0.15; ///< share of the (non-excluded) pairs kept (deletion 80-85 %, Table 2)
     int min_features = 3;        ///< keyframes with fewer features take no part (ours)
 
     template <class V>
