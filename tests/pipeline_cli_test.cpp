@@ -117,7 +117,8 @@ TEST(CoopmapMatch, TwoRobotsInTheRoomMatchAtATrueOverlap) {
     writeRoomRawlog(dir / "b.rawlog", dir / "b.gt.tum", pb, 6);
     ASSERT_EQ(runCoopmap("localmap " + (dir / "a.rawlog").string() + " -o " + (dir / "a").string()).exit_code, 0);
     ASSERT_EQ(runCoopmap("localmap " + (dir / "b.rawlog").string() + " -o " + (dir / "b").string()).exit_code, 0);
-    std::ofstream(dir / "small.ini") << "[similarity.attribute]\nkeep_fraction = 0.5\n";
+    // Two dozen keyframes: every pair goes on to the topology stage.
+    std::ofstream(dir / "small.ini") << "[similarity.attribute]\nkeep_fraction = 1\n";
     const auto r = runCoopmap("match " + (dir / "a").string() + " " + (dir / "b").string() + " -o " +
                               (dir / "m").string() + " --config " + (dir / "small.ini").string());
     ASSERT_EQ(r.exit_code, 0) << r.err;
