@@ -59,6 +59,16 @@ std::vector<similarity::KeyframeDescriptor> loadKeyframeDescriptors(const fs::pa
         const auto kf = features::fitFeatures(ex.clusters, params.fitting);
         out.push_back(similarity::describeKeyframe(static_cast<int>(k), kf, ex.clusters,
                                                    params.fitting.canonical_size));
+        // The sensor pose in the local map (the simplemap holds the robot pose; the observation
+        // its sensor pose), projected to the plane.
+        mrpt::poses::CPose3D T_robot_sensor;
+        for (const auto& obs : *sf)
+            if (obs) {
+                obs->getSensorPose(T_robot_sensor);
+                break;
+            }
+        const mrpt::poses::CPose3D T_map_sensor = pose->getMeanVal() + T_robot_sensor;
+        out.back().T_map_sensor = mrpt::poses::CPose2D(T_map_sensor);
     }
     if (out.empty()) throw std::runtime_error(file.string() + ": no keyframes");
     return out;

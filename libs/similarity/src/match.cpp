@@ -17,6 +17,42 @@ namespace {
 double secondsSince(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
+
+/// Two-way truncated mean squared distance of clouds pa (A's frame) and pb (B's frame) with B
+/// placed at T_a_b (IcpEvalParams), and the smaller matched share.
+std::pair<double, double> twoWayScore(const registration::LineMap2D& map_a,
+                                      const registration::LineMap2D& map_b,
+                                      const CPose2D& T_a_b,
+                                      double gate) {
+    const auto ab = registration::scoreAlignment(map_a, map_b.points(), T_a_b, gate);
+    const auto ba = registration::scoreAlignment(map_b, map_a.points(), -T_a_b, gate);
+    const double n_ab = static_cast<double>(map_b.size()), n_ba = static_cast<double>(map_a.size());
+    const double unmatched = (n_ab - static_cast<double>(ab.matched)) + (n_ba - static_cast<double>(ba.matched));
+    const double score = (ab.mean_squared * static_cast<double>(ab.matched) +
+                          ba.mean_squared * static_cast<double>(ba.matched) + unmatched * gate * gate) /
+                         std::max(1.0, n_ab + n_ba);
+    return {score, std::min(ab.matched_fraction, ba.matched_fraction)};
+}
+
+/// The points of the keyframes within `radius` of `centre` (those with poses), in the frame of
+/// the centre keyframe's sensor.
+std::vector<Eigen::Vector2d> submapPoints(std::span<const KeyframeDescriptor> seq,
+                                          std::size_t centre,
+                                          int radius) {
+    std::vector<Eigen::Vector2d> out;
+    const auto& c = seq[centre];
+    const auto lo = centre >= static_cast<std::size_t>(radius) ? centre - static_cast<std::size_t>(radius) : 0;
+    const auto hi = std::min(seq.size() - 1, centre + static_cast<std::size_t>(radius));
+    for (std::size_t k = lo; k <= hi; ++k) {
+        if (!seq[k].T_map_sensor) continue;
+        const CPose2D T_c_k = *seq[k].T_map_sensor - *c.T_map_sensor;
+        for (const auto& p : seq[k].points) {
+            const auto q = T_c_k.composePoint(mrpt::math::TPoint2D(p.x(), p.y()));
+            out.emplace_back(q.x, q.y);
+        }
+    }
+    return out;
+}
 }  // namespace
 
 CPose2D hypothesis(const KeyframeDescriptor& a,
@@ -149,26 +185,28 @@ MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
             }
             const CPose2D init = hypothesis(a[i], b[j], q, sr, sc);
             const auto r = registration::alignPointToLine(*map, b[j].points, init, icp);
-            // Both directions: B's points against A's map and A's points against B's; points
-            // without a partner within the gate count at the gate (see IcpEvalParams).
+            // Both directions, unmatched points counted at the gate (IcpEvalParams).
             auto& map_b = maps_b[j];
             if (!map_b) map_b = std::make_unique<registration::LineMap2D>(b[j].points);
-            const double D = params.icp.score_match_distance;
-            const auto ab = registration::scoreAlignment(*map, b[j].points, r.pose, D);
-            const auto ba = registration::scoreAlignment(*map_b, a[i].points, -r.pose, D);
-            const double n_ab = static_cast<double>(b[j].points.size());
-            const double n_ba = static_cast<double>(a[i].points.size());
-            const double unmatched = (n_ab - static_cast<double>(ab.matched)) + (n_ba - static_cast<double>(ba.matched));
-            const double score = (ab.mean_squared * static_cast<double>(ab.matched) +
-                                  ba.mean_squared * static_cast<double>(ba.matched) + unmatched * D * D) /
-                                 std::max(1.0, n_ab + n_ba);
-            const double fraction = std::min(ab.matched_fraction, ba.matched_fraction);
+            const auto [score, fraction] =
+                twoWayScore(*map, *map_b, r.pose, params.icp.score_match_distance);
             if (score < c.icp_score) {
                 c.icp_score = score;
                 c.matched_fraction = fraction;
                 c.icp_quarter_turns = q;
                 c.T_a_b = r.pose;
             }
+        }
+        // The submap check: the same transform must join the maps around both keyframes.
+        if (params.icp.submap_radius > 0 && a[i].T_map_sensor && b[j].T_map_sensor &&
+            std::isfinite(c.icp_score)) {
+            const registration::LineMap2D sa(submapPoints(a, i, params.icp.submap_radius));
+            const registration::LineMap2D sb(submapPoints(b, j, params.icp.submap_radius));
+            const auto r = registration::alignPointToLine(sa, sb.points(), c.T_a_b, icp);
+            const auto [score, fraction] = twoWayScore(sa, sb, r.pose, params.icp.score_match_distance);
+            c.icp_score = score;
+            c.matched_fraction = fraction;
+            c.T_a_b = r.pose;
         }
         if (c.matched_fraction < params.icp.min_matched_fraction)
             c.icp_score = std::numeric_limits<double>::infinity();

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -37,6 +38,9 @@ struct KeyframeDescriptor {
     mrpt::poses::CPose2D T_canon_sensor;        ///< the canonical frame (posture adjustment)
     double canonical_size = 10.0;               ///< [m] side of the canonical square
     std::vector<Eigen::Vector2d> points;        ///< 2D structure points (sensor frame) for ICP
+    /// The keyframe's (levelled) sensor pose in its robot's local map, if known: enables the
+    /// submap check of the ICP stage.
+    std::optional<mrpt::poses::CPose2D> T_map_sensor;
 };
 
 /// Builds the distribution grid: each cell holds the type of the feature with most points in it,

@@ -58,6 +58,9 @@ struct TopologyParams {
 /// score_match_distance counted at that distance. Beyond the paper: the matched points alone
 /// score a partial overlap (one robot seeing a subset of the other's view from metres away) as
 /// well as a full one; counting the unmatched makes the best pair the one that shares most.
+/// With keyframe poses, the score is taken on the submap pair (the keyframes within
+/// submap_radius of each, in their local maps, joined by the candidate's transform): a single
+/// frame of a repetitive corridor can fit a wrong place, ten metres of map around it rarely do.
 struct IcpEvalParams {
     int max_iterations = 30;                 ///< point-to-line ICP iteration cap
     double max_distance_start = 1.0;         ///< [m] correspondence gate, first iteration
@@ -67,6 +70,7 @@ struct IcpEvalParams {
     double min_matched_fraction = 0.3;       ///< fewer points matched (either way): rejected (ours)
     double accept_score = 0.5;               ///< [m^2] overlap accepted below (Sec. IV-E)
     bool try_all_rotations = true;           ///< ICP from all four 90 deg hypotheses, keep the best
+    int submap_radius = 5;                   ///< [keyframes] submap check around each pair; 0 = off
 
     template <class V>
     void visit(V& v) {
@@ -80,6 +84,9 @@ struct IcpEvalParams {
         v.field("accept_score", accept_score, "[m^2] mean squared distance accepted as overlap");
         v.field("try_all_rotations", try_all_rotations,
                 "start ICP from all four 90 deg orientations of the distribution match");
+        v.field("submap_radius", submap_radius,
+                "[keyframes] score each candidate on the submaps of this many keyframes on either "
+                "side (needs keyframe poses); 0 scores the two keyframes alone");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()
