@@ -107,6 +107,7 @@ nlohmann::ordered_json candidateJson(const similarity::Candidate& c,
     j["quarter_turns"] = c.distribution.quarter_turns;
     j["score"] = std::isfinite(c.icp_score) ? nlohmann::ordered_json(c.icp_score) : nullptr;
     j["matched_fraction"] = c.matched_fraction;
+    j["submap_score"] = std::isfinite(c.submap_score) ? nlohmann::ordered_json(c.submap_score) : nullptr;
     j["accepted"] = c.accepted;
     j["T_a_b"] = poseJson(c.T_a_b);
     return j;

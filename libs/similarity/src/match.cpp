@@ -204,13 +204,15 @@ MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
             const registration::LineMap2D sb(submapPoints(b, j, params.icp.submap_radius));
             const auto r = registration::alignPointToLine(sa, sb.points(), c.T_a_b, icp);
             const auto [score, fraction] = twoWayScore(sa, sb, r.pose, params.icp.score_match_distance);
-            c.icp_score = score;
-            c.matched_fraction = fraction;
-            c.T_a_b = r.pose;
+            c.submap_score = fraction >= params.icp.min_matched_fraction
+                                 ? score
+                                 : std::numeric_limits<double>::infinity();
+            c.T_a_b = r.pose;  // the submaps constrain the transform better than two frames
         }
         if (c.matched_fraction < params.icp.min_matched_fraction)
             c.icp_score = std::numeric_limits<double>::infinity();
-        c.accepted = std::isfinite(c.icp_score) && c.icp_score < params.icp.accept_score;
+        c.accepted = std::isfinite(c.icp_score) && c.icp_score < params.icp.accept_score &&
+                     !(c.submap_score >= params.icp.accept_score);
         mark(s.k, c.accepted ? Stage::Accepted : Stage::RejectedIcp);
         out.funnel.icp += c.accepted;
         out.candidates.push_back(c);

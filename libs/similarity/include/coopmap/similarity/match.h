@@ -6,6 +6,7 @@
 #include <coopmap/similarity/topology.h>
 
 #include <Eigen/Core>
+#include <limits>
 #include <optional>
 
 namespace coopmap::similarity {
@@ -24,6 +25,9 @@ struct Candidate {
     DistributionScore distribution;
     double icp_score = 0;    ///< [m^2] two-way truncated mean squared distance (IcpEvalParams)
     double matched_fraction = 0;  ///< the smaller share of either cloud matched within the gate
+    /// [m^2] the same score on the submap pair (NaN: not checked). A candidate is accepted only
+    /// if this is under accept_score too; T_a_b is then the submap alignment.
+    double submap_score = std::numeric_limits<double>::quiet_NaN();
     int icp_quarter_turns = 0;    ///< the orientation hypothesis the best ICP started from
     bool accepted = false;   ///< score < accept_score and enough points matched
     mrpt::poses::CPose2D T_a_b;  ///< B's (levelled) sensor frame in A's, after ICP

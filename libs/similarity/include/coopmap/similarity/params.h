@@ -58,9 +58,10 @@ struct TopologyParams {
 /// score_match_distance counted at that distance. Beyond the paper: the matched points alone
 /// score a partial overlap (one robot seeing a subset of the other's view from metres away) as
 /// well as a full one; counting the unmatched makes the best pair the one that shares most.
-/// With keyframe poses, the score is taken on the submap pair (the keyframes within
-/// submap_radius of each, in their local maps, joined by the candidate's transform): a single
-/// frame of a repetitive corridor can fit a wrong place, ten metres of map around it rarely do.
+/// With keyframe poses, each candidate is also checked on its submap pair (the keyframes within
+/// submap_radius of each, in their local maps, joined by the candidate's transform, ICP-refined):
+/// it is accepted only if that score is under accept_score too. A single frame of a repetitive
+/// corridor can fit a wrong place; ten metres of map around it rarely do.
 struct IcpEvalParams {
     int max_iterations = 30;                 ///< point-to-line ICP iteration cap
     double max_distance_start = 1.0;         ///< [m] correspondence gate, first iteration
