@@ -7,7 +7,11 @@
 #include <coopmap/io/to_observation.h>
 #include <coopmap/io/tum.h>
 #include <coopmap/localmap/local_map_2d.h>
+#include <coopmap/localmap/local_map_3d.h>
+#include <mrpt/maps/CPointsMapXYZI.h>
 #include <mrpt/maps/CSimpleMap.h>
+#include <mrpt/obs/CObservationPointCloud.h>
+#include <mrpt/system/datetime.h>
 #include <mrpt/obs/CSensoryFrame.h>
 #include <mrpt/poses/CPose3DPDFGaussian.h>
 
@@ -18,17 +22,48 @@ namespace coopmap::apps {
 namespace fs = std::filesystem;
 
 namespace {
+/// A deskewed keyframe turn as MRPT's CObservationPointCloud (CPointsMapXYZI, sensor frame).
+mrpt::obs::CObservationPointCloud::Ptr toPointCloud(const core::LidarFrame& f) {
+    auto obs = mrpt::obs::CObservationPointCloud::Create();
+    auto pts = mrpt::maps::CPointsMapXYZI::Create();
+    pts->reserve(f.points.size());
+    for (const auto& p : f.points) {
+        const float i = p.intensity / 255.0f;
+        pts->insertPointRGB(p.x, p.y, p.z, i, i, i);
+    }
+    obs->pointcloud = pts;
+    obs->sensorPose = f.T_robot_sensor;
+    obs->sensorLabel = f.sensor_label;
+    obs->timestamp = mrpt::Clock::fromDouble(f.timestamp);
+    return obs;
+}
+
 void writeOutputs(const fs::path& out_dir,
-                  const localmap::LocalMapBuilder2D& b,
+                  const core::Trajectory& trajectory,
+                  const std::vector<core::Keyframe>& keyframes,
                   const AllParams& params,
                   const LocalMapReport& rep,
                   const fs::path& rawlog) {
-    io::saveTum(out_dir / "trajectory.tum", b.trajectory());
+    io::saveTum(out_dir / "trajectory.tum", trajectory);
     core::Trajectory keys;
     mrpt::maps::CSimpleMap sm;
     std::vector<io::ColoredPoint> cloud;
-    for (const auto& k : b.keyframes()) {
+    for (const auto& k : keyframes) {
         keys.push_back(k.timestamp, k.T_map_sensor);
+        if (const auto* turn = std::get_if<core::LidarFrame>(&k.data)) {
+            const mrpt::poses::CPose3D T_map_robot = k.T_map_sensor + (-turn->T_robot_sensor);
+            auto sf = mrpt::obs::CSensoryFrame::Create();
+            sf->insert(toPointCloud(*turn));
+            sm.insert(mrpt::poses::CPose3DPDFGaussian::Create(T_map_robot), sf);
+            for (const auto& p : turn->points) {
+                double x, y, z;
+                k.T_map_sensor.composePoint(p.x, p.y, p.z, x, y, z);
+                cloud.push_back({Eigen::Vector3f(static_cast<float>(x), static_cast<float>(y),
+                                                 static_cast<float>(z)),
+                                 {200, 200, 200}});
+            }
+            continue;
+        }
         const auto& scan = std::get<core::ScanFrame>(k.data);
         const mrpt::poses::CPose3D T_map_robot = k.T_map_sensor + (-scan.T_robot_sensor);
         auto sf = mrpt::obs::CSensoryFrame::Create();
@@ -74,10 +109,25 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
     io::RawlogReadOptions opts;
     io::RawlogReader reader(rawlog, opts);
     localmap::LocalMapBuilder2D builder(params.odometry_2d, params.mapping);
+    localmap::LocalMapBuilder3D builder3d(params.odometry, params.mapping);
     LocalMapReport rep;
     std::string sensor;  // the laser in use (first seen, or the one asked for)
+    bool is3d = false;
     while (auto s = reader.next()) {
-        if (auto* odo = std::get_if<core::OdometrySample>(&s->data)) {
+        if (auto* imu = std::get_if<core::ImuSample>(&s->data)) {
+            builder3d.addImu(*imu);
+        } else if (auto* turn = std::get_if<core::LidarFrame>(&s->data)) {
+            if (!labels.empty() &&
+                std::find(labels.begin(), labels.end(), s->sensor_label) == labels.end())
+                continue;
+            if (sensor.empty()) {
+                sensor = s->sensor_label;
+                is3d = true;
+            }
+            if (s->sensor_label != sensor || !is3d) continue;
+            builder3d.addFrame(*turn);
+            if (builder3d.frames() % 50 == 0) core::report(progress, builder3d.frames(), 0, "turns");
+        } else if (auto* odo = std::get_if<core::OdometrySample>(&s->data)) {
             builder.addOdometry(*odo);
             ++rep.odometry_samples;
         } else if (auto* scan = std::get_if<core::ScanFrame>(&s->data)) {
@@ -85,17 +135,27 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
                 std::find(labels.begin(), labels.end(), s->sensor_label) == labels.end())
                 continue;
             if (sensor.empty()) sensor = s->sensor_label;
-            if (s->sensor_label != sensor) continue;
+            if (s->sensor_label != sensor || is3d) continue;
             builder.addScan(*scan);
             if (builder.frames() % 200 == 0) core::report(progress, builder.frames(), 0, "scans");
-        } else if (std::holds_alternative<core::LidarFrame>(s->data)) {
-            throw std::runtime_error(rawlog.string() +
-                                     ": 3D LiDAR local maps are not built yet (issue #5); this "
-                                     "version handles 2D laser scans");
         }
     }
+    if (is3d) {
+        rep.path_kind = "3d";
+        rep.frames = builder3d.frames();
+        rep.keyframes = builder3d.keyframes().size();
+        rep.prior_only_frames = builder3d.priorOnlyFrames();
+        rep.path_length = builder3d.trajectory().pathLength();
+        rep.processing_time =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        rep.frames_per_second =
+            rep.processing_time > 0 ? static_cast<double>(rep.frames) / rep.processing_time : 0;
+        fs::create_directories(out_dir);
+        writeOutputs(out_dir, builder3d.trajectory(), builder3d.keyframes(), params, rep, rawlog);
+        return rep;
+    }
     if (builder.frames() == 0)
-        throw std::runtime_error(rawlog.string() + ": no 2D laser scans" +
+        throw std::runtime_error(rawlog.string() + ": no 2D laser scans or LiDAR turns" +
                                  (labels.empty() ? std::string() : " with the requested label") +
                                  " in this rawlog");
     rep.path_kind = "2d";
@@ -108,7 +168,7 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
     rep.frames_per_second =
         rep.processing_time > 0 ? static_cast<double>(rep.frames) / rep.processing_time : 0;
     fs::create_directories(out_dir);
-    writeOutputs(out_dir, builder, params, rep, rawlog);
+    writeOutputs(out_dir, builder.trajectory(), builder.keyframes(), params, rep, rawlog);
     return rep;
 }
 

@@ -18,6 +18,16 @@ void OdometryParams::validate() const {
             "sharp_edges_per_sector", sharp_edges_per_sector, "must be in [0, edges_per_sector]");
     require(flat_per_sector >= 0, "flat_per_sector", flat_per_sector, "must be >= 0");
     require(min_range >= 0, "min_range", min_range, "must be >= 0");
+    require(planar_voxel > 0, "planar_voxel", planar_voxel, "must be > 0");
+    require(lm_iterations >= 1, "lm_iterations", lm_iterations, "must be >= 1");
+    require(max_correspondence > 0, "max_correspondence", max_correspondence, "must be > 0");
+    require(measurement_sigma > 0, "measurement_sigma", measurement_sigma, "must be > 0");
+    require(prior_sigma_translation > 0, "prior_sigma_translation", prior_sigma_translation,
+            "must be > 0");
+    require(prior_sigma_rotation > 0, "prior_sigma_rotation", prior_sigma_rotation * 180 / M_PI,
+            "must be > 0");
+    require(prior_sigma_rotation_imu > 0, "prior_sigma_rotation_imu",
+            prior_sigma_rotation_imu * 180 / M_PI, "must be > 0");
 }
 
 void MappingParams::validate() const {
@@ -30,6 +40,15 @@ void MappingParams::validate() const {
     require(icp_alfa > 0 && icp_alfa < 1, "icp_alfa", icp_alfa, "must be in (0, 1)");
     require(icp_smallest_threshold_dist > 0, "icp_smallest_threshold_dist",
             icp_smallest_threshold_dist, "must be > 0");
+    require(map_edge_voxel > 0, "map_edge_voxel", map_edge_voxel, "must be > 0");
+    require(map_prior_sigma_translation > 0, "map_prior_sigma_translation",
+            map_prior_sigma_translation, "must be > 0");
+    require(map_prior_sigma_rotation > 0, "map_prior_sigma_rotation",
+            map_prior_sigma_rotation * 180 / M_PI, "must be > 0");
+    require(map_iterations >= 1, "map_iterations", map_iterations, "must be >= 1");
+    require(map_insert_distance >= 0, "map_insert_distance", map_insert_distance, "must be >= 0");
+    require(map_insert_rotation >= 0, "map_insert_rotation", map_insert_rotation * 180 / M_PI,
+            "must be >= 0");
 }
 
 void ScanOdometry2DParams::validate() const {

@@ -11,7 +11,10 @@ struct OdometryParams {
     int num_columns = 1800;                     ///< range image width (eq. 1)
     int ground_rings = 8;                       ///< lowest rings searched for ground (LeGO-LOAM)
     double ground_max_pitch = 10 * M_PI / 180;  ///< [rad] eq. 2
-    double segment_theta = 60 * M_PI / 180;     ///< [rad] range-image BFS angle (LeGO-LOAM)
+    /// [rad] range-image BFS angle. LeGO-LOAM's 60 deg assumes range noise well under the
+    /// 0.2 deg column spacing (1.7 cm at 5 m); with 3 cm noise (VLP-16 spec, our simulator) it
+    /// cuts every wall into slivers under 30 points and the features vanish: 10 deg measured.
+    double segment_theta = 10 * M_PI / 180;
     int min_segment_points = 30;                ///< smaller clusters are noise
     int num_sectors = 6;                        ///< 6 sub-images of 300 columns
     double edge_threshold = 0.1;                ///< smoothness C above: edge candidate
@@ -21,6 +24,14 @@ struct OdometryParams {
     int flat_per_sector = 4;                    ///< |F_p| per ring and sector
     double min_range = 0.4;                     ///< [m] closer returns are dropped
     bool use_imu = true;                        ///< IMU deskew and rotation prior
+    bool deskew = true;                         ///< remove the motion distortion of each point
+    double planar_voxel = 0.2;                  ///< [m] voxel of f_p (LeGO-LOAM downsampling)
+    int lm_iterations = 10;                     ///< iteration cap of each Levenberg-Marquardt step
+    double max_correspondence = 1.0;            ///< [m] farther feature matches are ignored
+    double measurement_sigma = 0.03;            ///< [m] point-to-feature residual sigma
+    double prior_sigma_translation = 0.05;      ///< [m] constant-velocity prior, per frame
+    double prior_sigma_rotation = 1 * M_PI / 180;        ///< [rad] rotation prior without IMU
+    double prior_sigma_rotation_imu = 0.05 * M_PI / 180; ///< [rad] IMU rotation prior, per frame
 
     template <class V>
     void visit(V& v) {
@@ -37,6 +48,16 @@ struct OdometryParams {
         v.field("flat_per_sector", flat_per_sector, "flattest ground points kept (F_p)");
         v.field("min_range", min_range, "[m] closer returns are dropped");
         v.field("use_imu", use_imu, "deskew with the IMU and use it as the rotation prior");
+        v.field("deskew", deskew, "deskew every point by its own time");
+        v.field("planar_voxel", planar_voxel, "[m] voxel of the planar set f_p");
+        v.field("lm_iterations", lm_iterations, "iteration cap of each Levenberg-Marquardt step");
+        v.field("max_correspondence", max_correspondence, "[m] farther feature matches are ignored");
+        v.field("measurement_sigma", measurement_sigma, "[m] point-to-feature residual sigma");
+        v.field("prior_sigma_translation", prior_sigma_translation,
+                "[m] constant-velocity translation prior sigma per frame");
+        v.angle("prior_sigma_rotation", prior_sigma_rotation, "[deg] rotation prior sigma without IMU");
+        v.angle("prior_sigma_rotation_imu", prior_sigma_rotation_imu,
+                "[deg] IMU rotation prior sigma per frame");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()
@@ -53,6 +74,12 @@ struct MappingParams {
     double icp_threshold_ang = 1 * M_PI / 180;  ///< [rad]
     double icp_alfa = 0.7;
     double icp_smallest_threshold_dist = 0.05;  ///< [m]
+    double map_edge_voxel = 0.1;       ///< [m] voxel of the edge map
+    int map_iterations = 10;           ///< scan-to-map Gauss-Newton iteration cap
+    double map_insert_distance = 0.1;  ///< [m] features join the map after this motion
+    double map_insert_rotation = 2 * M_PI / 180;  ///< [rad] ... or this rotation
+    double map_prior_sigma_translation = 0.1;     ///< [m] odometry prior of the refinement
+    double map_prior_sigma_rotation = 0.5 * M_PI / 180;  ///< [rad] odometry prior of the refinement
 
     template <class V>
     void visit(V& v) {
@@ -66,6 +93,14 @@ struct MappingParams {
         v.field("icp_alfa", icp_alfa, "CICP ALFA");
         v.field("icp_smallest_threshold_dist", icp_smallest_threshold_dist,
                 "[m] CICP smallestThresholdDist");
+        v.field("map_edge_voxel", map_edge_voxel, "[m] voxel of the edge map");
+        v.field("map_iterations", map_iterations, "scan-to-map iteration cap");
+        v.field("map_insert_distance", map_insert_distance, "[m] motion before features join the map");
+        v.angle("map_insert_rotation", map_insert_rotation, "[deg] rotation before features join the map");
+        v.field("map_prior_sigma_translation", map_prior_sigma_translation,
+                "[m] odometry translation prior sigma of the refinement");
+        v.angle("map_prior_sigma_rotation", map_prior_sigma_rotation,
+                "[deg] odometry rotation prior sigma of the refinement");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()

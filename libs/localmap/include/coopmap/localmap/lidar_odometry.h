@@ -1,0 +1,79 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// LeGO-LOAM motion estimation (paper Sec. III-A): two-step Levenberg-Marquardt between consecutive
+// turns, and scan-to-map refinement against the surrounding feature map.
+#pragma once
+
+#include <coopmap/localmap/lidar_features.h>
+#include <coopmap/localmap/params.h>
+
+#include <mrpt/poses/CPose3D.h>
+
+#include <memory>
+#include <unordered_map>
+
+namespace coopmap::localmap {
+
+namespace detail {
+class PointIndex;
+}
+
+/// Result of the frame-to-frame step.
+struct MotionEstimate {
+    mrpt::poses::CPose3D T_prev_cur;  ///< current sensor pose in the previous one
+    int plane_matches = 0;            ///< F_p points matched to ground plane blocks (step 1)
+    int edge_matches = 0;             ///< F_e points matched to edge lines (step 2)
+};
+
+/// Two-step LM: F_p of `cur` against ground plane blocks of f_p of `prev` gives [t_z, roll,
+/// pitch]; then F_e against edge lines of f_e gives [t_x, t_y, yaw] with the first three fixed.
+/// Both feature sets deskewed to their turn's start. `prior` starts the search and is a soft
+/// constraint (prior_sigma_*; the rotation sigma is the IMU one if `imu_prior`), which holds the
+/// directions the features leave free (a corridor's axis). A step without enough matches keeps
+/// the prior's values.
+[[nodiscard]] MotionEstimate estimateMotion(const FrameFeatures& prev,
+                                            const FrameFeatures& cur,
+                                            const mrpt::poses::CPose3D& prior,
+                                            const OdometryParams& params,
+                                            bool imu_prior = false);
+
+/// Result of one scan-to-map refinement.
+struct MapMatch {
+    mrpt::poses::CPose3D T_map_sensor;
+    int plane_matches = 0, edge_matches = 0;
+    int iterations = 0;
+    bool ok = false;  ///< enough matches and converged; otherwise T_map_sensor is the prior
+};
+
+/// The surrounding map Q: voxelised planar and edge features in the map frame.
+class FeatureMap {
+public:
+    explicit FeatureMap(const MappingParams& params);
+    ~FeatureMap();
+    FeatureMap(FeatureMap&&) noexcept;
+    FeatureMap& operator=(FeatureMap&&) noexcept;
+
+    /// Adds a deskewed frame's f_p and f_e at T_map_sensor (voxel centroids).
+    void insert(const FrameFeatures& f, const mrpt::poses::CPose3D& T_map_sensor);
+    /// Point-to-plane (f_p) and point-to-line (f_e) Gauss-Newton against the features within
+    /// map_radius of the prior's position; the prior is a soft constraint (map_prior_sigma_*).
+    [[nodiscard]] MapMatch refine(const FrameFeatures& f,
+                                  const mrpt::poses::CPose3D& prior,
+                                  const OdometryParams& odometry);
+    [[nodiscard]] std::size_t planarSize() const { return planar_.size(); }
+    [[nodiscard]] std::size_t edgeSize() const { return edges_.size(); }
+
+private:
+    struct Voxel {
+        Eigen::Vector3f sum{0, 0, 0};
+        int n = 0;
+    };
+    void rebuild(const Eigen::Vector3f& center);
+
+    MappingParams params_;
+    std::unordered_map<std::uint64_t, Voxel> planar_, edges_;
+    std::unique_ptr<detail::PointIndex> planar_index_, edge_index_;
+    bool dirty_ = true;
+    Eigen::Vector3f built_at_{0, 0, 0};
+};
+
+}  // namespace coopmap::localmap

@@ -1,0 +1,58 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// A robot's local map from VLP-16 turns and IMU samples (the 3D path of paper Sec. III-A).
+#pragma once
+
+#include <coopmap/core/imu_sample.h>
+#include <coopmap/core/keyframe.h>
+#include <coopmap/core/trajectory.h>
+#include <coopmap/localmap/lidar_features.h>
+#include <coopmap/localmap/lidar_odometry.h>
+#include <coopmap/localmap/params.h>
+
+#include <deque>
+#include <optional>
+#include <vector>
+
+namespace coopmap::localmap {
+
+/// What one frame did.
+struct LidarOdometryStep {
+    mrpt::poses::CPose3D T_map_sensor;
+    MotionEstimate motion;  ///< frame-to-frame result (identity for the first frame)
+    bool mapped = false;    ///< a scan-to-map refinement ran and was accepted
+};
+
+/// Feed IMU samples and LiDAR turns in time order. Keeps T_map_sensor of every frame (the map
+/// frame is the first sensor pose) and a deskewed keyframe every keyframe_every frames.
+class LocalMapBuilder3D {
+public:
+    LocalMapBuilder3D(const OdometryParams& odometry, const MappingParams& mapping);
+
+    void addImu(const core::ImuSample& s);
+    const LidarOdometryStep& addFrame(const core::LidarFrame& frame);
+
+    [[nodiscard]] const core::Trajectory& trajectory() const { return trajectory_; }
+    [[nodiscard]] const std::vector<core::Keyframe>& keyframes() const { return keyframes_; }
+    [[nodiscard]] std::size_t frames() const { return frames_; }
+    /// Mapping frames whose refinement was refused (the odometry pose was kept).
+    [[nodiscard]] std::size_t priorOnlyFrames() const { return prior_only_; }
+    [[nodiscard]] const FeatureMap& map() const { return map_; }
+
+private:
+    OdometryParams odometry_;
+    MappingParams mapping_;
+    std::deque<core::ImuSample> imu_;
+    std::vector<core::ImuSample> imu_scratch_;
+    FeatureMap map_;
+    std::optional<FrameFeatures> prev_;
+    double prev_time_ = 0;
+    mrpt::poses::CPose3D T_prev_cur_;  // last motion, the constant-velocity prior
+    mrpt::poses::CPose3D T_map_prev_;
+    std::optional<mrpt::poses::CPose3D> last_insert_;
+    core::Trajectory trajectory_;
+    std::vector<core::Keyframe> keyframes_;
+    LidarOdometryStep last_;
+    std::size_t frames_ = 0, prior_only_ = 0;
+};
+
+}  // namespace coopmap::localmap

@@ -1,0 +1,91 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "coopmap/localmap/deskew.h"
+
+#include <algorithm>
+
+namespace coopmap::localmap {
+namespace {
+constexpr double kTableStep = 0.5e-3;  // [s] rotation table step: < 0.3 mrad error at 60 deg/s
+
+Eigen::Quaterniond expRotation(const Eigen::Vector3d& w) {
+    const double a = w.norm();
+    if (a < 1e-12) return Eigen::Quaterniond::Identity();
+    return Eigen::Quaterniond(Eigen::AngleAxisd(a, w / a));
+}
+}  // namespace
+
+Eigen::Quaterniond integrateGyro(std::span<const core::ImuSample> imu,
+                                 const Eigen::Matrix3d& R_sensor_imu,
+                                 double ta,
+                                 double tb) {
+    Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+    if (imu.empty() || tb <= ta) return q;
+    // first sample whose interval [t_k, t_{k+1}) contains ta
+    auto it = std::upper_bound(imu.begin(), imu.end(), ta,
+                               [](double t, const core::ImuSample& s) { return t < s.timestamp; });
+    std::size_t k = it == imu.begin() ? 0 : static_cast<std::size_t>(it - imu.begin() - 1);
+    double t = ta;
+    while (t < tb) {
+        const double t_next =
+            k + 1 < imu.size() ? std::min(tb, std::max(t, imu[k + 1].timestamp)) : tb;
+        const Eigen::Vector3d w = R_sensor_imu * imu[k].gyro;
+        q = q * expRotation(w * (t_next - t));
+        t = t_next;
+        if (k + 1 < imu.size()) ++k;
+    }
+    return q.normalized();
+}
+
+SweepMotion::SweepMotion(std::span<const core::ImuSample> imu,
+                         const Eigen::Matrix3d& R_sensor_imu,
+                         double t0,
+                         double duration,
+                         const Eigen::Vector3d& t_start_end) {
+    const int n = std::max(2, static_cast<int>(std::ceil(duration / kTableStep)) + 1);
+    const double step = duration > 0 ? duration / (n - 1) : kTableStep;
+    inv_step_ = 1.0 / step;
+    rot_.reserve(static_cast<std::size_t>(n));
+    Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+    rot_.push_back(Eigen::Matrix3f::Identity());
+    for (int i = 1; i < n; ++i) {
+        q = q * integrateGyro(imu, R_sensor_imu, t0 + (i - 1) * step, t0 + i * step);
+        rot_.push_back(q.normalized().toRotationMatrix().cast<float>());
+    }
+    vel_ = duration > 0 ? Eigen::Vector3f((t_start_end / duration).cast<float>()) : Eigen::Vector3f::Zero();
+}
+
+SweepMotion::SweepMotion(const Eigen::Quaterniond& R_start_end,
+                         const Eigen::Vector3d& t_start_end,
+                         double duration) {
+    const int n = std::max(2, static_cast<int>(std::ceil(duration / kTableStep)) + 1);
+    const double step = duration > 0 ? duration / (n - 1) : kTableStep;
+    inv_step_ = 1.0 / step;
+    const Eigen::AngleAxisd aa(R_start_end);
+    for (int i = 0; i < n; ++i) {
+        const double f = static_cast<double>(i) / (n - 1);
+        rot_.push_back(Eigen::AngleAxisd(aa.angle() * f, aa.axis()).toRotationMatrix().cast<float>());
+    }
+    vel_ = duration > 0 ? Eigen::Vector3f((t_start_end / duration).cast<float>()) : Eigen::Vector3f::Zero();
+}
+
+FeatureCloud deskew(const FeatureCloud& cloud, const SweepMotion& motion) {
+    FeatureCloud out;
+    out.points.resize(cloud.size());
+    out.times.assign(cloud.size(), 0.0f);
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+        out.points[i] = motion.apply(cloud.points[i], cloud.times[i]);
+    return out;
+}
+
+core::LidarFrame deskew(const core::LidarFrame& frame, const SweepMotion& motion) {
+    core::LidarFrame out = frame;
+    for (auto& p : out.points) {
+        const Eigen::Vector3f q = motion.apply(Eigen::Vector3f(p.x, p.y, p.z), p.time);
+        p.x = q.x();
+        p.y = q.y();
+        p.z = q.z();
+    }
+    return out;
+}
+
+}  // namespace coopmap::localmap

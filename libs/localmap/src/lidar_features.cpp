@@ -1,0 +1,246 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "coopmap/localmap/lidar_features.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <unordered_set>
+
+namespace coopmap::localmap {
+namespace {
+constexpr int kNeighbours = 5;  // smoothness neighbours on each side (LeGO-LOAM)
+// VLP-16: 16 rings over 30 deg. The vertical step of the segmentation criterion assumes this field
+// of view for any ring count.
+constexpr double kVerticalFov = 30.0 * M_PI / 180.0;
+
+std::uint64_t voxelKey(const Eigen::Vector3f& p, float inv) {
+    const auto q = [inv](float v) {
+        return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v * inv)) + (1 << 20)) &
+               0x1FFFFF;
+    };
+    return (q(p.x()) << 42) | (q(p.y()) << 21) | q(p.z());
+}
+}  // namespace
+
+RangeImage projectToRangeImage(const core::LidarFrame& frame, const OdometryParams& params) {
+    RangeImage img;
+    img.rows = std::max(1, frame.num_rings);
+    img.cols = params.num_columns;
+    const std::size_t n = static_cast<std::size_t>(img.rows) * static_cast<std::size_t>(img.cols);
+    img.range.assign(n, 0.0f);
+    img.point.assign(n, -1);
+    img.label.assign(n, kEmptyCell);
+    const double bin = static_cast<double>(img.cols) / (2 * M_PI);
+    const auto min_r = static_cast<float>(params.min_range);
+    for (std::size_t i = 0; i < frame.points.size(); ++i) {
+        const auto& p = frame.points[i];
+        if (p.ring >= img.rows) continue;
+        const float r = std::sqrt(p.x * p.x + p.y * p.y + p.z * p.z);
+        if (!(r >= min_r) || !std::isfinite(r)) continue;
+        double az = -std::atan2(static_cast<double>(p.y), static_cast<double>(p.x));  // clockwise
+        if (az < 0) az += 2 * M_PI;
+        int col = static_cast<int>(az * bin);
+        if (col >= img.cols) col -= img.cols;
+        const std::size_t c = img.cell(p.ring, col);
+        if (img.point[c] >= 0 && img.range[c] <= r) continue;
+        img.range[c] = r;
+        img.point[c] = static_cast<std::int32_t>(i);
+        img.label[c] = kUnlabelled;
+    }
+    return img;
+}
+
+RangeImage labelGround(RangeImage img, const core::LidarFrame& frame, const OdometryParams& params) {
+    const int top = std::min(params.ground_rings, img.rows - 1);
+    const double tan_max = std::tan(params.ground_max_pitch);
+    for (int c = 0; c < img.cols; ++c) {
+        for (int r = 0; r < top; ++r) {
+            const std::size_t lo = img.cell(r, c), hi = img.cell(r + 1, c);
+            if (img.point[lo] < 0 || img.point[hi] < 0) continue;
+            const auto& a = frame.points[static_cast<std::size_t>(img.point[lo])];
+            const auto& b = frame.points[static_cast<std::size_t>(img.point[hi])];
+            const double dx = b.x - a.x, dy = b.y - a.y, dz = b.z - a.z;
+            // eq. 2: |atan2(dz, horizontal distance)| < ground_max_pitch
+            if (std::abs(dz) < tan_max * std::sqrt(dx * dx + dy * dy)) {
+                img.label[lo] = kGroundCell;
+                img.label[hi] = kGroundCell;
+            }
+        }
+    }
+    return img;
+}
+
+RangeImage segmentRangeImage(RangeImage img, const OdometryParams& params, int* num_segments) {
+    const double alpha_h = 2 * M_PI / img.cols;
+    const double alpha_v = img.rows > 1 ? kVerticalFov / (img.rows - 1) : alpha_h;
+    const double tan_theta = std::tan(params.segment_theta);
+    const double sin_h = std::sin(alpha_h), cos_h = std::cos(alpha_h);
+    const double sin_v = std::sin(alpha_v), cos_v = std::cos(alpha_v);
+    std::vector<std::pair<int, int>> queue;
+    std::vector<std::size_t> members;
+    queue.reserve(img.range.size());
+    int next_id = 1, kept = 0;
+    for (int r0 = 0; r0 < img.rows; ++r0) {
+        for (int c0 = 0; c0 < img.cols; ++c0) {
+            if (img.label[img.cell(r0, c0)] != kUnlabelled) continue;
+            const int id = next_id++;
+            queue.clear();
+            members.clear();
+            queue.emplace_back(r0, c0);
+            img.label[img.cell(r0, c0)] = id;
+            for (std::size_t q = 0; q < queue.size(); ++q) {
+                const auto [r, c] = queue[q];
+                const std::size_t cc = img.cell(r, c);
+                members.push_back(cc);
+                const double d0 = img.range[cc];
+                const int nb[4][2] = {{r - 1, c}, {r + 1, c}, {r, c - 1}, {r, c + 1}};
+                for (int k = 0; k < 4; ++k) {
+                    const int nr = nb[k][0];
+                    int nc = nb[k][1];
+                    if (nr < 0 || nr >= img.rows) continue;
+                    if (nc < 0) nc += img.cols;
+                    if (nc >= img.cols) nc -= img.cols;
+                    const std::size_t nn = img.cell(nr, nc);
+                    if (img.label[nn] != kUnlabelled) continue;
+                    const double d1 = std::max(d0, static_cast<double>(img.range[nn]));
+                    const double d2 = std::min(d0, static_cast<double>(img.range[nn]));
+                    const bool vertical = k < 2;
+                    const double s = vertical ? sin_v : sin_h, co = vertical ? cos_v : cos_h;
+                    // LeGO-LOAM: beta = atan2(d2 sin a, d1 - d2 cos a) > theta
+                    const double num = d2 * s, den = d1 - d2 * co;
+                    if (den <= 0 || num > tan_theta * den) {
+                        img.label[nn] = id;
+                        queue.emplace_back(nr, nc);
+                    }
+                }
+            }
+            if (static_cast<int>(members.size()) < params.min_segment_points) {
+                for (auto m : members) img.label[m] = kNoiseCell;
+            } else {
+                ++kept;
+            }
+        }
+    }
+    if (num_segments) *num_segments = kept;
+    return img;
+}
+
+std::vector<float> smoothness(const RangeImage& img) {
+    std::vector<float> c(img.range.size(), -1.0f);
+    std::vector<std::size_t> ring;
+    for (int r = 0; r < img.rows; ++r) {
+        ring.clear();
+        for (int col = 0; col < img.cols; ++col) {
+            const std::size_t k = img.cell(r, col);
+            if (img.label[k] == kGroundCell || img.label[k] > 0) ring.push_back(k);
+        }
+        const int n = static_cast<int>(ring.size());
+        for (int i = kNeighbours; i + kNeighbours < n; ++i) {
+            const float ri = img.range[ring[static_cast<std::size_t>(i)]];
+            float sum = 0;
+            for (int j = i - kNeighbours; j <= i + kNeighbours; ++j)
+                sum += std::abs(ri - img.range[ring[static_cast<std::size_t>(j)]]);
+            // eq. 3: C = sum_k |r_j - r_k| / (|S| r_j)
+            c[ring[static_cast<std::size_t>(i)]] = sum / (2.0f * kNeighbours * ri);
+        }
+    }
+    return c;
+}
+
+FrameFeatures extractFeatures(const core::LidarFrame& frame, const OdometryParams& params) {
+    FrameFeatures f;
+    RangeImage img = projectToRangeImage(frame, params);
+    img = labelGround(std::move(img), frame, params);
+    img = segmentRangeImage(std::move(img), params, &f.segments);
+    const std::vector<float> c = smoothness(img);
+    for (auto l : img.label) {
+        f.ground_points += l == kGroundCell;
+        f.segmented_points += l > 0;
+    }
+
+    // Points next to a depth jump on the far side, and on surfaces nearly parallel to the beam, are
+    // unreliable features (LOAM Sec. V-A).
+    std::vector<char> blocked(img.range.size(), 0);
+    for (int r = 0; r < img.rows; ++r) {
+        for (int col = 0; col + 1 < img.cols; ++col) {
+            const std::size_t a = img.cell(r, col), b = img.cell(r, col + 1);
+            if (img.point[a] < 0 || img.point[b] < 0) continue;
+            const float ra = img.range[a], rb = img.range[b];
+            if (std::abs(ra - rb) > 0.3f) {
+                const int far = ra > rb ? col : col + 1;
+                const int dir = ra > rb ? -1 : 1;
+                for (int k = 0; k < kNeighbours; ++k) {
+                    const int cc = far + dir * k;
+                    if (cc >= 0 && cc < img.cols) blocked[img.cell(r, cc)] = 1;
+                }
+            }
+        }
+    }
+
+    const int sector_cols = img.cols / params.num_sectors;
+    const float edge_thr = static_cast<float>(params.edge_threshold);
+    const float surf_thr = static_cast<float>(params.surf_threshold);
+    std::vector<std::size_t> cand;
+    FeatureCloud planar_all, planar_ground_all;
+    for (int r = 0; r < img.rows; ++r) {
+        for (int s = 0; s < params.num_sectors; ++s) {
+            cand.clear();
+            for (int col = s * sector_cols; col < (s + 1) * sector_cols; ++col) {
+                const std::size_t k = img.cell(r, col);
+                if (c[k] >= 0) cand.push_back(k);
+            }
+            std::sort(cand.begin(), cand.end(), [&](std::size_t a, std::size_t b) { return c[a] > c[b]; });
+            int n_edges = 0;
+            std::vector<char> picked_near(static_cast<std::size_t>(img.cols), 0);
+            for (auto k : cand) {
+                if (n_edges >= params.edges_per_sector || c[k] <= edge_thr) break;
+                if (img.label[k] == kGroundCell || blocked[k]) continue;
+                const int col = static_cast<int>(k % static_cast<std::size_t>(img.cols));
+                if (picked_near[static_cast<std::size_t>(col)]) continue;
+                const auto& p = frame.points[static_cast<std::size_t>(img.point[k])];
+                if (n_edges < params.sharp_edges_per_sector) f.sharp_edges.add(p);
+                f.edges.add(p);
+                ++n_edges;
+                for (int d = -kNeighbours; d <= kNeighbours; ++d)  // spread the features
+                    if (col + d >= 0 && col + d < img.cols) picked_near[static_cast<std::size_t>(col + d)] = 1;
+            }
+            int n_flat = 0;
+            std::fill(picked_near.begin(), picked_near.end(), 0);
+            for (auto it = cand.rbegin(); it != cand.rend() && n_flat < params.flat_per_sector; ++it) {
+                const std::size_t k = *it;
+                if (c[k] >= surf_thr) break;
+                if (img.label[k] != kGroundCell || blocked[k]) continue;
+                const int col = static_cast<int>(k % static_cast<std::size_t>(img.cols));
+                if (picked_near[static_cast<std::size_t>(col)]) continue;
+                f.flat_ground.add(frame.points[static_cast<std::size_t>(img.point[k])]);
+                ++n_flat;
+                for (int d = -kNeighbours; d <= kNeighbours; ++d)
+                    if (col + d >= 0 && col + d < img.cols) picked_near[static_cast<std::size_t>(col + d)] = 1;
+            }
+            for (auto k : cand) {
+                if (c[k] >= surf_thr || blocked[k]) continue;
+                const auto& p = frame.points[static_cast<std::size_t>(img.point[k])];
+                planar_all.add(p);
+                if (img.label[k] == kGroundCell) planar_ground_all.add(p);
+            }
+        }
+    }
+    // f_p is voxelised (LeGO-LOAM downsamples the less-flat set): one point per voxel.
+    const auto voxelise = [&](const FeatureCloud& in) {
+        FeatureCloud out;
+        const float inv = static_cast<float>(1.0 / params.planar_voxel);
+        std::unordered_set<std::uint64_t> seen;
+        seen.reserve(in.size());
+        for (std::size_t i = 0; i < in.size(); ++i) {
+            if (!seen.insert(voxelKey(in.points[i], inv)).second) continue;
+            out.points.push_back(in.points[i]);
+            out.times.push_back(in.times[i]);
+        }
+        return out;
+    };
+    f.planar = voxelise(planar_all);
+    f.planar_ground = std::move(planar_ground_all);  // dense: plane blocks need neighbouring rings
+    return f;
+}
+
+}  // namespace coopmap::localmap

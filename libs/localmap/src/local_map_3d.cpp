@@ -1,0 +1,124 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "coopmap/localmap/local_map_3d.h"
+
+#include "coopmap/localmap/deskew.h"
+
+#include <Eigen/Geometry>
+
+namespace coopmap::localmap {
+namespace {
+constexpr double kImuKeep = 1.0;  // [s] IMU history kept behind the latest frame
+
+Eigen::Vector3d translation(const mrpt::poses::CPose3D& T) { return {T.x(), T.y(), T.z()}; }
+
+mrpt::poses::CPose3D withRotation(const mrpt::poses::CPose3D& T, const Eigen::Quaterniond& q) {
+    mrpt::math::CMatrixDouble44 M;
+    M.asEigen().setIdentity();
+    M.asEigen().topLeftCorner<3, 3>() = q.normalized().toRotationMatrix();
+    M.asEigen().topRightCorner<3, 1>() = translation(T);
+    return mrpt::poses::CPose3D(M);
+}
+}  // namespace
+
+LocalMapBuilder3D::LocalMapBuilder3D(const OdometryParams& odometry, const MappingParams& mapping)
+    : odometry_(odometry), mapping_(mapping), map_(mapping) {
+    odometry_.validate();
+    mapping_.validate();
+}
+
+void LocalMapBuilder3D::addImu(const core::ImuSample& s) {
+    if (!imu_.empty() && s.timestamp <= imu_.back().timestamp) return;
+    imu_.push_back(s);
+}
+
+const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& frame) {
+    while (imu_.size() > 2 && imu_[1].timestamp < frame.timestamp - kImuKeep) imu_.pop_front();
+    imu_scratch_.assign(imu_.begin(), imu_.end());
+    const bool have_imu = odometry_.use_imu && imu_scratch_.size() >= 2;
+    Eigen::Matrix3d R_sensor_imu = Eigen::Matrix3d::Identity();
+    if (have_imu)
+        R_sensor_imu = ((-frame.T_robot_sensor) + imu_scratch_.back().T_robot_imu)
+                           .getRotationMatrix()
+                           .asEigen();
+
+    // Prior: the IMU rotation since the previous frame and the previous translation.
+    const double dt_frames = prev_ ? frame.timestamp - prev_time_ : 0.1;
+    mrpt::poses::CPose3D prior = T_prev_cur_;
+    if (prev_ && have_imu)
+        prior = withRotation(T_prev_cur_,
+                             integrateGyro(imu_scratch_, R_sensor_imu, prev_time_, frame.timestamp));
+
+    // Deskew to the turn's start: first with the prior, then (below) again with the estimated
+    // motion. Matching the prior-deskewed turn against a turn deskewed with its own estimate
+    // damps velocity errors (factor -1/2 a frame); deskewing both with their priors oscillates.
+    const double duration = frame.duration();
+    const auto sweepFor = [&](const mrpt::poses::CPose3D& T_motion) {
+        if (!odometry_.deskew || duration <= 0) return SweepMotion();
+        const double f = dt_frames > 0 ? duration / dt_frames : 1.0;
+        const Eigen::Vector3d t_sweep =
+            prev_ ? Eigen::Vector3d(f * translation(T_motion)) : Eigen::Vector3d::Zero();
+        if (have_imu) return SweepMotion(imu_scratch_, R_sensor_imu, frame.timestamp, duration, t_sweep);
+        const Eigen::Quaterniond q(T_motion.getRotationMatrix().asEigen());
+        return SweepMotion(Eigen::Quaterniond::Identity().slerp(f, q), t_sweep, duration);
+    };
+    const auto deskewAll = [](const FrameFeatures& raw, const SweepMotion& sweep) {
+        FrameFeatures f = raw;
+        f.sharp_edges = deskew(raw.sharp_edges, sweep);
+        f.edges = deskew(raw.edges, sweep);
+        f.flat_ground = deskew(raw.flat_ground, sweep);
+        f.planar = deskew(raw.planar, sweep);
+        f.planar_ground = deskew(raw.planar_ground, sweep);
+        return f;
+    };
+    const FrameFeatures raw = extractFeatures(frame, odometry_);
+    SweepMotion sweep = sweepFor(T_prev_cur_);
+    FrameFeatures f = deskewAll(raw, sweep);
+
+    last_ = LidarOdometryStep{};
+    mrpt::poses::CPose3D T_map_cur;
+    if (prev_) {
+        last_.motion = estimateMotion(*prev_, f, prior, odometry_, have_imu);
+        T_map_cur = T_map_prev_ + last_.motion.T_prev_cur;
+        if (odometry_.deskew) {
+            sweep = sweepFor(last_.motion.T_prev_cur);
+            f = deskewAll(raw, sweep);
+        }
+    }
+    if (frames_ > 0 && frames_ % static_cast<std::size_t>(mapping_.mapping_every) == 0) {
+        const MapMatch m = map_.refine(f, T_map_cur, odometry_);
+        if (m.ok) {
+            T_map_cur = m.T_map_sensor;
+            last_.mapped = true;
+        } else {
+            ++prior_only_;
+        }
+    }
+    if (frames_ == 0 || last_.mapped) {
+        const bool far = !last_insert_ ||
+                         (T_map_cur - *last_insert_).norm() > mapping_.map_insert_distance ||
+                         Eigen::AngleAxisd((T_map_cur - *last_insert_).getRotationMatrix().asEigen()).angle() > mapping_.map_insert_rotation;
+        if (far) {
+            map_.insert(f, T_map_cur);
+            last_insert_ = T_map_cur;
+        }
+    }
+    if (prev_) T_prev_cur_ = T_map_cur - T_map_prev_;  // refined motion: the next prior
+    last_.T_map_sensor = T_map_cur;
+    trajectory_.push_back(frame.timestamp, T_map_cur);
+    if (frames_ % static_cast<std::size_t>(mapping_.keyframe_every) == 0) {
+        core::Keyframe k;
+        k.index = static_cast<int>(keyframes_.size());
+        k.frame_index = static_cast<int>(frames_);
+        k.timestamp = frame.timestamp;
+        k.T_map_sensor = T_map_cur;
+        k.data = deskew(frame, sweep);
+        keyframes_.push_back(std::move(k));
+    }
+    prev_ = std::move(f);
+    prev_time_ = frame.timestamp;
+    T_map_prev_ = T_map_cur;
+    ++frames_;
+    return last_;
+}
+
+}  // namespace coopmap::localmap

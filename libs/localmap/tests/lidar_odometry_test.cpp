@@ -1,0 +1,42 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "coopmap/localmap/lidar_odometry.h"
+
+#include "lidar_room_impl.h"
+
+#include <gtest/gtest.h>
+
+namespace coopmap::localmap {
+namespace {
+using test::castTurn;
+using test::planarPose;
+
+core::LidarFrame staticTurn(double x, double y, double yaw, double sigma = 0.0) {
+    return castTurn([=](double) { return planarPose(0, x, y, yaw, 0, 0); }, 0.0, sigma);
+}
+
+TEST(EstimateMotion, IdentityOnTheSameFrame) {
+    const auto f = extractFeatures(staticTurn(0, 0, 0), OdometryParams{});
+    const auto m = estimateMotion(f, f, mrpt::poses::CPose3D(0.05, -0.03, 0.02, 0.02, 0.01, -0.01),
+                                  OdometryParams{});
+    EXPECT_GT(m.plane_matches, 50);
+    EXPECT_GT(m.edge_matches, 10);
+    EXPECT_NEAR(m.T_prev_cur.x(), 0, 0.01);
+    EXPECT_NEAR(m.T_prev_cur.y(), 0, 0.01);
+    EXPECT_NEAR(m.T_prev_cur.z(), 0, 0.005);
+    EXPECT_NEAR(m.T_prev_cur.yaw(), 0, 0.002);
+    EXPECT_NEAR(m.T_prev_cur.pitch(), 0, 0.002);
+    EXPECT_NEAR(m.T_prev_cur.roll(), 0, 0.002);
+}
+
+}  // namespace
+}  // namespace coopmap::localmap
+namespace coopmap::localmap {
+namespace {
+TEST(EstimateMotion, NoisyStaticPair) {
+    const auto a = extractFeatures(test::castTurn([](double) { return test::planarPose(0, 0, 0, 0, 0, 0); }, 0.0, 0.03, 1), OdometryParams{});
+    const auto b = extractFeatures(test::castTurn([](double) { return test::planarPose(0, 0, 0, 0, 0, 0); }, 0.0, 0.03, 2), OdometryParams{});
+    const auto m = estimateMotion(a, b, mrpt::poses::CPose3D(), OdometryParams{});
+    EXPECT_NEAR(m.T_prev_cur.norm(), 0, 0.03) << m.T_prev_cur << " pm " << m.plane_matches << " em " << m.edge_matches << " Fe " << b.sharp_edges.size() << " fe " << a.edges.size();
+}
+}  // namespace
+}  // namespace coopmap::localmap
