@@ -39,7 +39,8 @@ RangeImage projectToRangeImage(const core::LidarFrame& frame, const OdometryPara
         if (!(r >= min_r) || !std::isfinite(r)) continue;
         double az = -std::atan2(static_cast<double>(p.y), static_cast<double>(p.x));  // clockwise
         if (az < 0) az += 2 * M_PI;
-        int col = static_cast<int>(az * bin);
+        // nearest bin: firings sit on the 0.2 deg grid, truncation would split them at bin edges
+        int col = static_cast<int>(std::lround(az * bin));
         if (col >= img.cols) col -= img.cols;
         const std::size_t c = img.cell(p.ring, col);
         if (img.point[c] >= 0 && img.range[c] <= r) continue;

@@ -1,0 +1,130 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "coopmap/localmap/lidar_features.h"
+
+#include "lidar_room_impl.h"
+
+#include <gtest/gtest.h>
+
+namespace coopmap::localmap {
+namespace {
+
+core::LidarFrame roomTurn(double sigma = 0.0) {
+    return test::castTurn([](double) { return test::planarPose(0, 0.3, 0.2, 0.1, 0, 0); }, 0.0, sigma);
+}
+
+TEST(ProjectToRangeImage, OneCellPerReturn_RowIsRing) {
+    const auto f = roomTurn();
+    const auto img = projectToRangeImage(f, OdometryParams{});
+    ASSERT_EQ(img.rows, 16);
+    ASSERT_EQ(img.cols, 1800);
+    std::size_t filled = 0;
+    for (int r = 0; r < img.rows; ++r)
+        for (int c = 0; c < img.cols; ++c) {
+            const auto i = img.point[img.cell(r, c)];
+            if (i < 0) continue;
+            ++filled;
+            EXPECT_EQ(f.points[static_cast<std::size_t>(i)].ring, r);
+        }
+    EXPECT_GT(static_cast<double>(filled), 0.98 * static_cast<double>(f.points.size()));
+}
+
+TEST(ProjectToRangeImage, DropsCloseAndEmpty) {
+    core::LidarFrame f;
+    core::LidarPoint p;
+    p.x = 0.1f;  // under min_range
+    f.points.push_back(p);
+    const auto img = projectToRangeImage(f, OdometryParams{});
+    for (auto l : img.label) EXPECT_EQ(l, kEmptyCell);
+    EXPECT_TRUE(extractFeatures(core::LidarFrame{}, OdometryParams{}).planar.empty());
+}
+
+TEST(LabelGround, FloorIsGroundAndWallsAreNot) {
+    const auto f = roomTurn();
+    const OdometryParams params;
+    const auto img = labelGround(projectToRangeImage(f, params), f, params);
+    std::size_t ground = 0, floor = 0, ground_on_floor = 0;
+    for (std::size_t k = 0; k < img.label.size(); ++k) {
+        if (img.point[k] < 0) continue;
+        const float z = f.points[static_cast<std::size_t>(img.point[k])].z;
+        const bool on_floor = z < -0.84f;
+        const int ring = static_cast<int>(k / 1800);
+        if (img.label[k] == kGroundCell) {
+            ++ground;
+            // eq. 2 also accepts a floor point paired with a wall foot far behind it
+            ground_on_floor += z < -0.8f;
+        }
+        if (on_floor && ring < params.ground_rings - 1) {
+            ++floor;
+        }
+    }
+    EXPECT_GT(ground, 0.9 * static_cast<double>(floor));
+    EXPECT_GT(ground_on_floor, 0.9 * static_cast<double>(ground));
+}
+
+TEST(SegmentRangeImage, WallsFormLargeSegments_SmallOnesAreNoise) {
+    const auto f = roomTurn(0.02);
+    const OdometryParams params;
+    int n = 0;
+    const auto img = segmentRangeImage(labelGround(projectToRangeImage(f, params), f, params), params, &n);
+    EXPECT_GE(n, 1);
+    EXPECT_LT(n, 60);
+    std::size_t seg = 0;
+    for (auto l : img.label) seg += l > 0;
+    EXPECT_GT(seg, f.points.size() / 2);  // most non-ground returns are in kept segments
+    OdometryParams strict;
+    strict.min_segment_points = 1000000;
+    int none = -1;
+    const auto all_noise =
+        segmentRangeImage(labelGround(projectToRangeImage(f, strict), f, strict), strict, &none);
+    EXPECT_EQ(none, 0);
+    for (auto l : all_noise.label) EXPECT_LE(l, 0);
+}
+
+TEST(Smoothness, MatchesEquation3) {
+    RangeImage img;
+    img.rows = 1;
+    img.cols = 30;
+    img.range.assign(30, 5.0f);
+    img.point.assign(30, 0);
+    img.label.assign(30, 1);
+    img.range[10] = 6.0f;
+    const auto c = smoothness(img);
+    EXPECT_NEAR(c[10], 10 * 1.0 / (10 * 6.0), 1e-6);  // sum |r_j - r_k| / (|S| r_j)
+    EXPECT_NEAR(c[9], 1.0 / (10 * 5.0), 1e-6);
+    EXPECT_NEAR(c[20], 0.0, 1e-6);
+    EXPECT_EQ(c[25], -1.0f);  // no 5 neighbours on the right
+    EXPECT_EQ(c[4], -1.0f);   // no 5 neighbours on the left
+    EXPECT_GE(c[5], 0.0f);
+}
+
+TEST(ExtractFeatures, SetsAreNestedAndEdgesOffTheFloor) {
+    const OdometryParams params;
+    const auto f = roomTurn(0.01);
+    const auto feats = extractFeatures(f, params);
+    EXPECT_GT(feats.sharp_edges.size(), 10u);
+    EXPECT_LE(feats.sharp_edges.size(), feats.edges.size());
+    EXPECT_LE(feats.sharp_edges.size(), static_cast<std::size_t>(16 * 6 * params.sharp_edges_per_sector));
+    EXPECT_LE(feats.flat_ground.size(), static_cast<std::size_t>(16 * 6 * params.flat_per_sector));
+    EXPECT_GT(feats.flat_ground.size(), 50u);
+    for (const auto& p : feats.flat_ground.points) EXPECT_LT(p.z(), -0.75f);
+    for (const auto& p : feats.edges.points) EXPECT_GT(p.z(), -0.8f);
+    for (const auto& p : feats.sharp_edges.points) {  // F_e is a subset of f_e
+        bool found = false;
+        for (const auto& q : feats.edges.points) found = found || (p - q).norm() < 1e-6f;
+        EXPECT_TRUE(found);
+    }
+    // Edges are the columns' vertical edges: near x,y of a column corner (sensor at 0.3, 0.2).
+    int near_corner = 0;
+    for (const auto& p : feats.sharp_edges.points) {
+        const Eigen::Vector2d w = Eigen::Rotation2Dd(0.1) * Eigen::Vector2d(p.x(), p.y()) + Eigen::Vector2d(0.3, 0.2);
+        for (const auto& b : test::kColumns)
+            for (double cx : {b.lo.x(), b.hi.x()})
+                for (double cy : {b.lo.y(), b.hi.y()})
+                    if ((w - Eigen::Vector2d(cx, cy)).norm() < 0.1) ++near_corner;
+    }
+    EXPECT_GT(near_corner, static_cast<int>(feats.sharp_edges.size()) / 2);
+    EXPECT_GT(feats.planar.size(), 200u);
+}
+
+}  // namespace
+}  // namespace coopmap::localmap
