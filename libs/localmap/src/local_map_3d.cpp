@@ -56,7 +56,8 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
         if (!odometry_.deskew || duration <= 0) return SweepMotion();
         const double f = dt_frames > 0 ? duration / dt_frames : 1.0;
         const Eigen::Vector3d t_sweep =
-            prev_ ? Eigen::Vector3d(f * translation(T_motion)) : Eigen::Vector3d::Zero();
+            prev_ && odometry_.deskew_translation ? Eigen::Vector3d(f * translation(T_motion))
+                                                  : Eigen::Vector3d::Zero();
         if (have_imu) return SweepMotion(imu_scratch_, R_sensor_imu, frame.timestamp, duration, t_sweep);
         const Eigen::Quaterniond q(T_motion.getRotationMatrix().asEigen());
         return SweepMotion(Eigen::Quaterniond::Identity().slerp(f, q), t_sweep, duration);

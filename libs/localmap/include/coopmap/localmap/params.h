@@ -25,6 +25,7 @@ struct OdometryParams {
     double min_range = 0.4;                     ///< [m] closer returns are dropped
     bool use_imu = true;                        ///< IMU deskew and rotation prior
     bool deskew = true;                         ///< remove the motion distortion of each point
+    bool deskew_translation = false;  ///< deskew the translation too (unstable on long featureless corridors, doc/localmap.md)
     double planar_voxel = 0.2;                  ///< [m] voxel of f_p (LeGO-LOAM downsampling)
     int lm_iterations = 10;                     ///< iteration cap of each Levenberg-Marquardt step
     double max_correspondence = 1.0;            ///< [m] farther feature matches are ignored
@@ -49,6 +50,8 @@ struct OdometryParams {
         v.field("min_range", min_range, "[m] closer returns are dropped");
         v.field("use_imu", use_imu, "deskew with the IMU and use it as the rotation prior");
         v.field("deskew", deskew, "deskew every point by its own time");
+        v.field("deskew_translation", deskew_translation,
+                "deskew the translation too (constant velocity from the previous motion)");
         v.field("planar_voxel", planar_voxel, "[m] voxel of the planar set f_p");
         v.field("lm_iterations", lm_iterations, "iteration cap of each Levenberg-Marquardt step");
         v.field("max_correspondence", max_correspondence, "[m] farther feature matches are ignored");

@@ -1,0 +1,66 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// 3D local map: feature extraction and a whole odometry + mapping step on simulated lab turns.
+#include <benchmark/benchmark.h>
+#include <coopmap/io/rawlog.h>
+#include <coopmap/localmap/lidar_features.h>
+#include <coopmap/localmap/local_map_3d.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <variant>
+
+namespace {
+using namespace coopmap;
+
+/// The first `n` turns and the IMU of robot 1 in the lab (simulated once into a temporary folder).
+struct Lab {
+    std::vector<core::LidarFrame> frames;
+    std::vector<std::vector<core::ImuSample>> imu;  // samples before each frame
+};
+
+const Lab& lab() {
+    static const Lab data = [] {
+        Lab d;
+        const auto dir = std::filesystem::temp_directory_path() / "coopmap_localmap_bench";
+        const auto rawlog = dir / "robot_1.rawlog";
+        if (!std::filesystem::exists(rawlog)) {
+            const std::string cmd = std::string(COOPMAP_BENCH_COOPMAP_EXE) + " simulate --scene lab --max-turns 120 --no-top-view --out " + dir.string() + " > /dev/null";
+            if (std::system(cmd.c_str()) != 0) throw std::runtime_error("bench: cannot simulate");
+        }
+        io::RawlogReader reader(rawlog, io::RawlogReadOptions{});
+        std::vector<core::ImuSample> pending;
+        while (auto s = reader.next()) {
+            if (auto* i = std::get_if<core::ImuSample>(&s->data)) pending.push_back(*i);
+            if (auto* f = std::get_if<core::LidarFrame>(&s->data)) {
+                d.frames.push_back(*f);
+                d.imu.push_back(std::move(pending));
+                pending.clear();
+            }
+        }
+        return d;
+    }();
+    return data;
+}
+
+void BM_ExtractFeatures(benchmark::State& state) {
+    const auto& f = lab().frames.at(50);
+    for (auto _ : state) benchmark::DoNotOptimize(localmap::extractFeatures(f, localmap::OdometryParams{}));
+}
+BENCHMARK(BM_ExtractFeatures)->Unit(benchmark::kMillisecond);
+
+/// Frames/s of the whole 3D path (features, deskew, two-step LM, mapping every 3rd frame).
+void BM_LocalMap3D(benchmark::State& state) {
+    const auto& d = lab();
+    const auto n = static_cast<std::size_t>(state.range(0));
+    for (auto _ : state) {
+        localmap::LocalMapBuilder3D b(localmap::OdometryParams{}, localmap::MappingParams{});
+        for (std::size_t i = 0; i < n && i < d.frames.size(); ++i) {
+            for (const auto& s : d.imu[i]) b.addImu(s);
+            benchmark::DoNotOptimize(b.addFrame(d.frames[i]));
+        }
+    }
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * state.range(0));
+}
+BENCHMARK(BM_LocalMap3D)->Arg(100)->Unit(benchmark::kMillisecond);
+
+}  // namespace
