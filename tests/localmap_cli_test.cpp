@@ -98,4 +98,30 @@ TEST(CoopmapLocalmap, BadInputFailsNamingTheFileAndWritesNothing) {
     EXPECT_FALSE(fs::exists(dir / "out" / "trajectory.tum"));
 }
 
+TEST(CoopmapLocalmap, SimulatedVlp16GivesAnAccurateLocalMap) {
+    const auto dir = coopmap::test::scratchDir("localmap_cli_3d");
+    auto r = runCoopmap("simulate --scene lab --max-turns 60 --no-top-view --out " + (dir / "sim").string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    r = runCoopmap("localmap " + (dir / "sim" / "robot_1.rawlog").string() + " -o " + (dir / "lm").string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    for (const char* f : {"trajectory.tum", "keyframes.tum", "keyframes.simplemap", "map.ply", "stats.json"})
+        EXPECT_TRUE(fs::exists(dir / "lm" / f)) << f;
+    const auto est = coopmap::io::loadTum(dir / "lm" / "trajectory.tum");
+    const auto gt = coopmap::io::loadTum(dir / "sim" / "robot_1.gt.tum");
+    ASSERT_EQ(est.size(), 60u);
+    EXPECT_TRUE(est[0].pose == mrpt::poses::CPose3D()) << "the map frame is the first sensor pose";
+    const auto m = coopmap::eval::evaluateTrajectory(est, gt, coopmap::eval::EvalParams{});
+    EXPECT_LT(m.ate_rmse, 0.1);         // broken odometry is off by metres
+    EXPECT_LT(m.endpoint_error, 0.3);
+    std::ifstream sf(dir / "lm" / "stats.json");
+    const auto stats = nlohmann::json::parse(sf);
+    EXPECT_EQ(stats["path"], "3d");
+    EXPECT_EQ(stats["keyframes"], 6);
+    EXPECT_GT(stats["frames_per_s"].get<double>(), 0.0);
+    mrpt::maps::CSimpleMap sm;
+    ASSERT_TRUE(sm.loadFromFile((dir / "lm" / "keyframes.simplemap").string()));
+    EXPECT_EQ(sm.size(), 6u);
+    EXPECT_GT(coopmap::io::loadPly(dir / "lm" / "map.ply").size(), 1000u);
+}
+
 }  // namespace
