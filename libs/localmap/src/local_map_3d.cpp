@@ -77,15 +77,21 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
 
     last_ = LidarOdometryStep{};
     mrpt::poses::CPose3D T_map_cur;
+    bool suspicious = false;
     if (prev_) {
         last_.motion = estimateMotion(*prev_, f, prior, odometry_, have_imu);
+        // A ground robot does not change its velocity by metres per second within a frame: such
+        // a result is a weak match (a featureless view); the map decides at once.
+        suspicious = (translation(last_.motion.T_prev_cur) - translation(prior)).norm() >
+                     odometry_.max_motion_change;
         T_map_cur = T_map_prev_ + last_.motion.T_prev_cur;
         if (odometry_.deskew) {
             sweep = sweepFor(last_.motion.T_prev_cur);
             f = deskewAll(raw, sweep);
         }
     }
-    if (frames_ > 0 && frames_ % static_cast<std::size_t>(mapping_.mapping_every) == 0) {
+    if (frames_ > 0 &&
+        (suspicious || frames_ % static_cast<std::size_t>(mapping_.mapping_every) == 0)) {
         const MapMatch m = map_.refine(f, T_map_cur, odometry_);
         if (m.ok) {
             T_map_cur = m.T_map_sensor;

@@ -21,6 +21,7 @@ void OdometryParams::validate() const {
     require(planar_voxel > 0, "planar_voxel", planar_voxel, "must be > 0");
     require(lm_iterations >= 1, "lm_iterations", lm_iterations, "must be >= 1");
     require(max_correspondence > 0, "max_correspondence", max_correspondence, "must be > 0");
+    require(max_motion_change > 0, "max_motion_change", max_motion_change, "must be > 0");
     require(measurement_sigma > 0, "measurement_sigma", measurement_sigma, "must be > 0");
     require(prior_sigma_translation > 0, "prior_sigma_translation", prior_sigma_translation,
             "must be > 0");

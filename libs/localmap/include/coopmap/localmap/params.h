@@ -30,6 +30,7 @@ struct OdometryParams {
     int lm_iterations = 10;                     ///< iteration cap of each Levenberg-Marquardt step
     double max_correspondence = 1.0;            ///< [m] farther feature matches are ignored
     double measurement_sigma = 0.03;            ///< [m] point-to-feature residual sigma
+    double max_motion_change = 0.05;            ///< [m] per frame off the prior: refine on the map now
     double prior_sigma_translation = 0.05;      ///< [m] constant-velocity prior, per frame
     double prior_sigma_rotation = 1 * M_PI / 180;        ///< [rad] rotation prior without IMU
     double prior_sigma_rotation_imu = 0.05 * M_PI / 180; ///< [rad] IMU rotation prior, per frame
@@ -56,6 +57,8 @@ struct OdometryParams {
         v.field("lm_iterations", lm_iterations, "iteration cap of each Levenberg-Marquardt step");
         v.field("max_correspondence", max_correspondence, "[m] farther feature matches are ignored");
         v.field("measurement_sigma", measurement_sigma, "[m] point-to-feature residual sigma");
+        v.field("max_motion_change", max_motion_change,
+                "[m] a frame-to-frame result this far from the prior is refined on the map at once");
         v.field("prior_sigma_translation", prior_sigma_translation,
                 "[m] constant-velocity translation prior sigma per frame");
         v.angle("prior_sigma_rotation", prior_sigma_rotation, "[deg] rotation prior sigma without IMU");
