@@ -17,7 +17,7 @@ const std::vector<Command>& commands() {
         {"convert", "convert pcap, ROS bag, KITTI or CARMEN recordings to an MRPT rawlog", 4, cmdConvert},
         {"split", "split a rawlog into robots (ranges of frames), with ground truth", 4, cmdSplit},
         {"localmap", "build a robot's local map (LiDAR-inertial or 2D ICP odometry)", 5, cmdLocalmap},
-        {"features", "fit the six geometric feature types of every keyframe", 6, nullptr},
+        {"features", "fit the six geometric feature types of every keyframe", 6, cmdFeatures},
         {"match", "find the most similar keyframe pair of two local maps", 7, cmdMatch},
         {"merge", "merge local maps into one global map", 8, nullptr},
         {"run", "rawlogs to a merged global map: localmap, features, match, merge", 8, nullptr},

@@ -15,6 +15,7 @@ int cmdParams(int argc, char** argv);
 int cmdEval(int argc, char** argv);
 int cmdLocalmap(int argc, char** argv);
 int cmdMatch(int argc, char** argv);
+int cmdFeatures(int argc, char** argv);
 int cmdConvert(int argc, char** argv);
 int cmdInfo(int argc, char** argv);
 int cmdSplit(int argc, char** argv);

@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "coopmap/apps/match_job.h"
 
+#include "coopmap/apps/keyframe_source.h"
+
 #include <coopmap/core/atomic_file.h>
 #include <coopmap/features/extraction.h>
 #include <coopmap/features/keyframe_features.h>
 #include <coopmap/io/rawlog.h>
-#include <mrpt/maps/CSimpleMap.h>
-#include <mrpt/obs/CSensoryFrame.h>
 
 #include <chrono>
 #include <cmath>
@@ -19,48 +19,21 @@ namespace fs = std::filesystem;
 
 std::vector<similarity::KeyframeDescriptor> loadKeyframeDescriptors(const fs::path& dir,
                                                                     const AllParams& params) {
-    const fs::path file = dir / "keyframes.simplemap";
     if (!fs::is_directory(dir)) throw std::runtime_error(dir.string() + ": not a local-map folder");
-    if (!fs::exists(file))
-        throw std::runtime_error(file.string() + ": missing (run `coopmap localmap` first)");
-    io::registerMrptClasses();
-    mrpt::maps::CSimpleMap sm;
-    bool ok = false;
-    try {
-        ok = sm.loadFromFile(file.string());
-    } catch (const std::exception&) {
-        ok = false;
-    }
-    if (!ok) throw std::runtime_error(file.string() + ": cannot read (truncated or not a simplemap)");
     std::vector<similarity::KeyframeDescriptor> out;
-    out.reserve(sm.size());
-    for (std::size_t k = 0; k < sm.size(); ++k) {
-        const auto& [pose, sf] = sm.get(k);
-        std::optional<io::SampleData> data;
-        for (const auto& obs : *sf) {
-            if (!obs) continue;
-            data = io::toSample(*obs);
-            if (data && (std::holds_alternative<core::ScanFrame>(*data) ||
-                         std::holds_alternative<core::LidarFrame>(*data)))
-                break;
-            data.reset();
-        }
-        if (!data)
-            throw std::runtime_error(file.string() + ": keyframe " + std::to_string(k) +
-                                     " holds no laser scan or LiDAR frame");
+    forEachKeyframe(dir, params.mapping.keyframe_every, [&](core::Keyframe&& kf) {
         features::ExtractionResult ex;
-        if (const auto* scan = std::get_if<core::ScanFrame>(&*data)) {
+        if (const auto* scan = std::get_if<core::ScanFrame>(&kf.data)) {
             const auto pts = scan->points();
             ex = features::extractClusters2D(pts, params.extraction);
         } else {
-            const auto& lf = std::get<core::LidarFrame>(*data);
-            ex = features::extractClusters(lf.points, params.extraction);
+            ex = features::extractClusters(std::get<core::LidarFrame>(kf.data).points,
+                                           params.extraction);
         }
-        const auto kf = features::fitFeatures(ex.clusters, params.fitting);
-        out.push_back(similarity::describeKeyframe(static_cast<int>(k), kf, ex.clusters,
+        const auto f = features::fitFeatures(ex.clusters, params.fitting);
+        out.push_back(similarity::describeKeyframe(kf.index, f, ex.clusters,
                                                    params.fitting.canonical_size));
-    }
-    if (out.empty()) throw std::runtime_error(file.string() + ": no keyframes");
+    });
     return out;
 }
 

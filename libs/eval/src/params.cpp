@@ -12,4 +12,12 @@ void EvalParams::validate() const {
     require(interpolation_max_gap > 0, "interpolation_max_gap", interpolation_max_gap, "must be > 0");
 }
 
+void FittingEvalParams::validate() const {
+    require(point_tolerance > 0, "point_tolerance", point_tolerance, "must be > 0");
+    require(min_point_share > 0 && min_point_share <= 1, "min_point_share", min_point_share,
+            "must be in (0, 1]");
+    require(rect_min_faces >= 0 && rect_min_faces <= 4, "rect_min_faces", rect_min_faces,
+            "must be in 0..4");
+}
+
 }  // namespace coopmap::eval

@@ -33,6 +33,7 @@ struct AllParams {
     similarity::IcpEvalParams icp;
     merge::MergeParams merge;
     eval::EvalParams eval;
+    eval::FittingEvalParams eval_features;
 
     /// Calls `v(section_name, params)` for every stage, in INI order.
     template <class V>
@@ -53,6 +54,7 @@ struct AllParams {
         v("similarity.icp", icp);
         v("merge", merge);
         v("eval", eval);
+        v("eval.features", eval_features);
     }
 
     /// Overrides the values given in the INI text; throws core::ParamError on an unknown section,

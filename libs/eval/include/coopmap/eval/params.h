@@ -26,4 +26,23 @@ struct EvalParams {
     COOPMAP_PARAMS_IO()
 };
 
+/// How fitted features are associated with true structures (coopmap features --truth).
+struct FittingEvalParams {
+    double point_tolerance = 0.15;  ///< [m] a point lies on a structure within this 2D distance
+    double min_point_share = 0.5;   ///< a feature belongs to the structure holding this share of its points
+    int rect_min_faces = 2;  ///< r_c seen with fewer vertical faces are not scored (one face is a line)
+
+    template <class V>
+    void visit(V& v) {
+        v.field("point_tolerance", point_tolerance,
+                "[m] a feature point lies on a true structure within this 2D distance");
+        v.field("min_point_share", min_point_share,
+                "a feature belongs to the structure that holds at least this share of its points");
+        v.field("rect_min_faces", rect_min_faces,
+                "rectangular columns seen with fewer vertical faces are left out of the score");
+    }
+    void validate() const;
+    COOPMAP_PARAMS_IO()
+};
+
 }  // namespace coopmap::eval

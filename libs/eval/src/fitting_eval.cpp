@@ -1,0 +1,199 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "coopmap/eval/fitting_eval.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+namespace coopmap::eval {
+const char* toString(MissReason r) {
+    switch (r) {
+        case MissReason::None: return "none";
+        case MissReason::NotExtracted: return "not_extracted";
+        case MissReason::Noise: return "noise";
+        case MissReason::OtherType: return "other_type";
+        case MissReason::NotScored: return "not_scored";
+    }
+    return "?";
+}
+
+double distanceToPrimitive(const sim::Primitive& pr, const Eigen::Vector2d& p) {
+    using Kind = sim::Primitive::Kind;
+    switch (pr.kind) {
+        case Kind::Segment: {
+            const Eigen::Vector2d d = pr.b - pr.a;
+            const double L2 = d.squaredNorm();
+            const double t = L2 > 0 ? std::clamp((p - pr.a).dot(d) / L2, 0.0, 1.0) : 0.0;
+            return (pr.a + t * d - p).norm();
+        }
+        case Kind::Arc: {
+            const Eigen::Vector2d q = p - pr.a;
+            double ang = std::atan2(q.y(), q.x()) - pr.angle_from;
+            ang = std::fmod(ang, 2 * M_PI);
+            if (ang < 0) ang += 2 * M_PI;
+            if (ang <= pr.angle_span) return std::abs(q.norm() - pr.radius);
+            const auto end = [&](double a) {
+                return (pr.a + pr.radius * Eigen::Vector2d(std::cos(a), std::sin(a)) - p).norm();
+            };
+            return std::min(end(pr.angle_from), end(pr.angle_from + pr.angle_span));
+        }
+        case Kind::Cylinder: return std::abs((p - pr.a).norm() - pr.radius);
+        case Kind::Box: {
+            const Eigen::Vector2d d = p - pr.a;
+            const Eigen::Vector2d q(pr.cos_yaw * d.x() + pr.sin_yaw * d.y(),
+                                    -pr.sin_yaw * d.x() + pr.cos_yaw * d.y());
+            const Eigen::Vector2d e = q.cwiseAbs() - pr.b;
+            if (e.x() > 0 || e.y() > 0) return e.cwiseMax(0.0).norm();
+            return -std::max(e.x(), e.y());
+        }
+    }
+    return std::numeric_limits<double>::infinity();
+}
+
+namespace {
+bool partInRun(int part, const TruthItem& it) {
+    if (it.first_part <= it.last_part) return part >= it.first_part && part <= it.last_part;
+    return part >= it.first_part || part <= it.last_part;  // a closed wall's run wraps
+}
+}  // namespace
+
+KeyframeFitScore scoreKeyframe(const features::KeyframeFeatures& kf,
+                               const std::vector<std::vector<Eigen::Vector2d>>& clusters,
+                               const sim::SceneGeometry& g,
+                               std::span<const TruthItem> items,
+                               const FittingEvalParams& p) {
+    const double band_lo = g.floorZ() + 0.1, band_hi = g.floorZ() + 2.5;  // eq. 5
+    // Primitives near the clusters and within the height band.
+    Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+    Eigen::Vector2d hi = -lo;
+    for (const auto& c : clusters)
+        for (const auto& q : c) {
+            lo = lo.cwiseMin(q);
+            hi = hi.cwiseMax(q);
+        }
+    std::vector<int> prims;
+    if (lo.x() <= hi.x()) {
+        const Eigen::Vector2d mid = (lo + hi) / 2;
+        const double reach = (hi - lo).norm() / 2 + p.point_tolerance;
+        for (std::size_t i = 0; i < g.primitives().size(); ++i) {
+            const auto& pr = g.primitives()[i];
+            if (pr.z_max < band_lo || pr.z_min > band_hi) continue;
+            if (distanceToPrimitive(pr, mid) <= reach) prims.push_back(static_cast<int>(i));
+        }
+    }
+    // Primitive -> truth item.
+    const auto itemOf = [&](int prim) {
+        const auto& pr = g.primitives()[static_cast<std::size_t>(prim)];
+        for (std::size_t k = 0; k < items.size(); ++k) {
+            const auto& it = items[k];
+            if (it.structure != pr.structure) continue;
+            if (pr.kind != sim::Primitive::Kind::Segment) return static_cast<int>(k);
+            if (pr.part >= 0 && it.piece == pr.piece && partInRun(pr.part, it))
+                return static_cast<int>(k);
+        }
+        return -1;
+    };
+    std::map<int, int> item_of_prim;
+    const auto clusterItem = [&](const std::vector<Eigen::Vector2d>& pts) -> std::pair<int, int> {
+        std::map<int, int> votes;
+        for (const auto& q : pts) {
+            int best = -1;
+            double bd = p.point_tolerance;
+            for (int i : prims) {
+                const double d = distanceToPrimitive(g.primitives()[static_cast<std::size_t>(i)], q);
+                if (d <= bd) {
+                    bd = d;
+                    best = i;
+                }
+            }
+            if (best < 0) continue;
+            auto it = item_of_prim.find(best);
+            if (it == item_of_prim.end()) it = item_of_prim.emplace(best, itemOf(best)).first;
+            if (it->second >= 0) ++votes[it->second];
+        }
+        int item = -1, n = 0;
+        for (const auto& [k, v] : votes)
+            if (v > n) {
+                item = k;
+                n = v;
+            }
+        if (item >= 0 && static_cast<double>(n) < p.min_point_share * static_cast<double>(pts.size()))
+            return {-1, 0};
+        return {item, n};
+    };
+
+    KeyframeFitScore s;
+    s.cluster_item.assign(clusters.size(), -1);
+    std::vector<int> cluster_votes(clusters.size(), 0);
+    for (std::size_t c = 0; c < clusters.size(); ++c) {
+        const auto [item, n] = clusterItem(clusters[c]);
+        s.cluster_item[c] = item;
+        cluster_votes[c] = n;
+    }
+    const auto nf = kf.features.size();
+    s.feature_item.assign(nf, -1);
+    s.feature_correct.assign(nf, false);
+    s.item_feature.assign(items.size(), -1);
+    s.item_miss.assign(items.size(), MissReason::NotExtracted);
+    std::vector<bool> scored(items.size(), true);
+    for (std::size_t k = 0; k < items.size(); ++k)
+        if (items[k].type == sim::StructureType::RectColumn && items[k].faces < p.rect_min_faces) {
+            scored[k] = false;
+            s.item_miss[k] = MissReason::NotScored;
+        }
+    for (std::size_t f = 0; f < nf; ++f) {
+        const int c = kf.features[f].cluster;
+        if (c < 0 || static_cast<std::size_t>(c) >= clusters.size()) continue;
+        s.feature_item[f] = s.cluster_item[static_cast<std::size_t>(c)];
+    }
+    // The right-typed feature with most points on each item is its correct fit.
+    for (std::size_t f = 0; f < nf; ++f) {
+        const int k = s.feature_item[f];
+        if (k < 0 || !scored[static_cast<std::size_t>(k)]) continue;
+        if (static_cast<int>(kf.features[f].type) != static_cast<int>(items[static_cast<std::size_t>(k)].type))
+            continue;
+        int& best = s.item_feature[static_cast<std::size_t>(k)];
+        const auto votes = [&](std::size_t ff) {
+            return cluster_votes[static_cast<std::size_t>(kf.features[ff].cluster)];
+        };
+        if (best < 0 || votes(f) > votes(static_cast<std::size_t>(best))) best = static_cast<int>(f);
+    }
+    for (std::size_t k = 0; k < items.size(); ++k)
+        if (s.item_feature[k] >= 0) s.feature_correct[static_cast<std::size_t>(s.item_feature[k])] = true;
+    // Why the others were missed: a cluster on them fitted another type, or no type.
+    std::vector<bool> is_feature_cluster(clusters.size(), false);
+    for (const auto& f : kf.features)
+        if (f.cluster >= 0 && static_cast<std::size_t>(f.cluster) < clusters.size())
+            is_feature_cluster[static_cast<std::size_t>(f.cluster)] = true;
+    for (std::size_t k = 0; k < items.size(); ++k) {
+        if (!scored[k]) continue;
+        if (s.item_feature[k] >= 0) {
+            s.item_miss[k] = MissReason::None;
+            continue;
+        }
+        for (std::size_t c = 0; c < clusters.size(); ++c) {
+            if (s.cluster_item[c] != static_cast<int>(k)) continue;
+            if (is_feature_cluster[c]) {
+                s.item_miss[k] = MissReason::OtherType;
+                break;
+            }
+            s.item_miss[k] = MissReason::Noise;
+        }
+    }
+    for (std::size_t k = 0; k < items.size(); ++k) {
+        if (!scored[k] || !sim::isFeatureType(items[k].type)) continue;
+        const auto t = static_cast<std::size_t>(items[k].type);
+        ++s.truth[t];
+        if (s.item_feature[k] >= 0) ++s.correct[t];
+    }
+    for (std::size_t f = 0; f < nf; ++f) {
+        if (s.feature_correct[f]) continue;
+        const int k = s.feature_item[f];
+        if (k >= 0 && !scored[static_cast<std::size_t>(k)]) continue;  // on an unscored column
+        ++s.wrong[static_cast<std::size_t>(kf.features[f].type)];
+    }
+    return s;
+}
+
+}  // namespace coopmap::eval
