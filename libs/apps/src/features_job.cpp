@@ -31,6 +31,12 @@ double FittingTally::accuracy(int t) const {
     return truth[i] > 0 ? static_cast<double>(correct[i]) / truth[i] : std::nan("");
 }
 
+double FittingTally::fittingAccuracy(int t) const {
+    const auto i = static_cast<std::size_t>(t);
+    const int n = truth[i] - not_extracted[i];
+    return n > 0 ? static_cast<double>(correct[i]) / n : std::nan("");
+}
+
 double FittingTally::overallAccuracy() const {
     int n = 0, c = 0;
     for (std::size_t i = 0; i < 6; ++i) {
@@ -529,6 +535,12 @@ FeaturesReport runFeatures(const fs::path& input,
             acc[kTypeNames[t]] = std::isnan(a) ? ordered_json(nullptr) : ordered_json(a);
         }
         e["per_type_accuracy"] = acc;
+        ordered_json fit_acc;
+        for (int t = 0; t < 6; ++t) {
+            const double a = tally.fittingAccuracy(t);
+            fit_acc[kTypeNames[t]] = std::isnan(a) ? ordered_json(nullptr) : ordered_json(a);
+        }
+        e["per_type_fitting_accuracy"] = fit_acc;
         const double oa = tally.overallAccuracy();
         e["overall_accuracy"] = std::isnan(oa) ? ordered_json(nullptr) : ordered_json(oa);
         e["truth"] = perTypeJson(tally.truth);

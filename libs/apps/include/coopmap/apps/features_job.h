@@ -30,6 +30,9 @@ struct FittingTally {
     std::array<int, 6> not_extracted{}, noise{}, other_type{};  ///< misses by reason, per true type
     /// correct / truth of type t (NaN when the type does not occur).
     [[nodiscard]] double accuracy(int t) const;
+    /// correct / (truth - not_extracted): the fitting alone, on the structures that gave a
+    /// cluster of their own (NaN when none did).
+    [[nodiscard]] double fittingAccuracy(int t) const;
     /// Sum of correct over sum of truth (NaN when there is no truth).
     [[nodiscard]] double overallAccuracy() const;
 };
