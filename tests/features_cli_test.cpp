@@ -26,19 +26,18 @@ nlohmann::json readJson(const fs::path& p) {
     return nlohmann::json::parse(in);
 }
 
-/// One tiny simulation shared by the tests (30 turns of the lab: keyframes 0, 10, 20).
-const fs::path& tinyLab() {
-    static const fs::path dir = [] {
-        const auto d = coopmap::test::scratchDir("features_sim_lab");
-        const auto r = runCoopmap("simulate --scene lab --out " + d.string() + " --max-turns 30 --no-top-view");
-        EXPECT_EQ(r.exit_code, 0) << r.err;
-        return d;
-    }();
-    return dir;
+/// A tiny simulation (30 turns of the lab's robot 1: keyframes 0, 10, 20), one per test: ctest
+/// runs the tests in parallel processes.
+fs::path tinyLab(const std::string& test) {
+    const auto d = coopmap::test::scratchDir("features_sim_" + test);
+    const auto r = runCoopmap("simulate --scene lab --out " + d.string() +
+                              " --robots 1 --max-turns 30 --no-top-view");
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return d;
 }
 
 TEST(CoopmapFeatures, RawlogKeyframesAreEveryTenthFrameAndMatchTheSimulatorsNumbering) {
-    const auto& sim = tinyLab();
+    const auto sim = tinyLab("raw");
     const auto out = coopmap::test::scratchDir("features_raw") / "out";
     const auto r = runCoopmap("features " + (sim / "robot_1.rawlog").string() + " -o " + out.string() +
                               " --truth " + sim.string() + " --png");
@@ -101,9 +100,9 @@ TEST(CoopmapFeatures, RawlogKeyframesAreEveryTenthFrameAndMatchTheSimulatorsNumb
 }
 
 TEST(CoopmapFeatures, KeyframeEveryOptionChangesTheSelection) {
-    const auto& sim = tinyLab();
+    const auto sim = tinyLab("every");
     const auto out = coopmap::test::scratchDir("features_every") / "out";
-    const auto r = runCoopmap("features " + (sim / "robot_2.rawlog").string() + " -o " + out.string() +
+    const auto r = runCoopmap("features " + (sim / "robot_1.rawlog").string() + " -o " + out.string() +
                               " --keyframe-every 7");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const auto j = readJson(out / "features.json");
@@ -149,7 +148,7 @@ TEST(CoopmapFeatures, BadInputFailsNamingTheFileAndWritesNothing) {
     EXPECT_EQ(r.exit_code, 1);
     EXPECT_NE(r.err.find("keyframes.simplemap"), std::string::npos) << r.err;
 
-    const auto& sim = tinyLab();
+    const auto sim = tinyLab("bad");
     r = runCoopmap("features " + (sim / "robot_1.rawlog").string() + " -o " + (dir / "o4").string() +
                    " --truth " + (dir / "nosim").string());
     EXPECT_EQ(r.exit_code, 1);

@@ -480,6 +480,7 @@ FeaturesReport runFeatures(const fs::path& input,
                     const auto t = static_cast<std::size_t>(it.type);
                     switch (s.item_miss[i]) {
                         case eval::MissReason::NotExtracted: ++tally.not_extracted[t]; break;
+                        case eval::MissReason::Merged: ++tally.merged[t]; break;
                         case eval::MissReason::Noise: ++tally.noise[t]; break;
                         case eval::MissReason::OtherType: ++tally.other_type[t]; break;
                         case eval::MissReason::NotScored: ++tally.not_scored; break;
@@ -547,6 +548,7 @@ FeaturesReport runFeatures(const fs::path& input,
         e["correct"] = perTypeJson(tally.correct);
         e["wrong"] = perTypeJson(tally.wrong);
         e["missed"] = {{"not_extracted", perTypeJson(tally.not_extracted)},
+                       {"merged", perTypeJson(tally.merged)},
                        {"noise", perTypeJson(tally.noise)},
                        {"other_type", perTypeJson(tally.other_type)}};
         e["not_scored"] = tally.not_scored;

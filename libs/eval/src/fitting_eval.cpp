@@ -11,6 +11,7 @@ const char* toString(MissReason r) {
     switch (r) {
         case MissReason::None: return "none";
         case MissReason::NotExtracted: return "not_extracted";
+        case MissReason::Merged: return "merged";
         case MissReason::Noise: return "noise";
         case MissReason::OtherType: return "other_type";
         case MissReason::NotScored: return "not_scored";
@@ -52,6 +53,8 @@ double distanceToPrimitive(const sim::Primitive& pr, const Eigen::Vector2d& p) {
 }
 
 namespace {
+constexpr int kMergedMinPoints = 5;  // the extraction's smallest cluster
+
 bool partInRun(int part, const TruthItem& it) {
     if (it.first_part <= it.last_part) return part >= it.first_part && part <= it.last_part;
     return part >= it.first_part || part <= it.last_part;  // a closed wall's run wraps
@@ -95,6 +98,7 @@ KeyframeFitScore scoreKeyframe(const features::KeyframeFeatures& kf,
         return -1;
     };
     std::map<int, int> item_of_prim;
+    std::vector<int> item_points(items.size(), 0);  // most points of one cluster on each item
     const auto clusterItem = [&](const std::vector<Eigen::Vector2d>& pts) -> std::pair<int, int> {
         std::map<int, int> votes;
         for (const auto& q : pts) {
@@ -113,6 +117,10 @@ KeyframeFitScore scoreKeyframe(const features::KeyframeFeatures& kf,
             if (it->second >= 0) ++votes[it->second];
         }
         int item = -1, n = 0;
+        for (const auto& [k, v] : votes) {
+            auto& m = item_points[static_cast<std::size_t>(k)];
+            m = std::max(m, v);
+        }
         for (const auto& [k, v] : votes)
             if (v > n) {
                 item = k;
@@ -172,6 +180,7 @@ KeyframeFitScore scoreKeyframe(const features::KeyframeFeatures& kf,
             s.item_miss[k] = MissReason::None;
             continue;
         }
+        if (item_points[k] >= kMergedMinPoints) s.item_miss[k] = MissReason::Merged;
         for (std::size_t c = 0; c < clusters.size(); ++c) {
             if (s.cluster_item[c] != static_cast<int>(k)) continue;
             if (is_feature_cluster[c]) {

@@ -179,6 +179,7 @@ TEST(ScoreKeyframe, MixedClusterBelongsToTheMajorityOnlyAboveTheShare) {
     for (const auto& q : onSegment({0.2, 1}, {3.5, 1}, 7)) pts.push_back(q);  // 7 of 13 on nothing
     auto s = eval::scoreKeyframe(kf, {pts}, fx.g, items, {});
     EXPECT_EQ(s.feature_item[0], -1);
+    EXPECT_EQ(s.item_miss[0], eval::MissReason::Merged);  // 6 of its points in another's cluster
     s = eval::scoreKeyframe(kf, {pts}, fx.g, items, {.min_point_share = 0.4});
     EXPECT_EQ(s.feature_item[0], 0);
 }

@@ -27,7 +27,7 @@ struct FittingTally {
     std::array<int, 6> truth{}, correct{}, wrong{};
     std::size_t keyframes_scored = 0;
     std::size_t not_scored = 0;  ///< truth items left out (r_c seen with too few faces)
-    std::array<int, 6> not_extracted{}, noise{}, other_type{};  ///< misses by reason, per true type
+    std::array<int, 6> not_extracted{}, merged{}, noise{}, other_type{};  ///< misses by reason, per true type
     /// correct / truth of type t (NaN when the type does not occur).
     [[nodiscard]] double accuracy(int t) const;
     /// correct / (truth - not_extracted): the fitting alone, on the structures that gave a

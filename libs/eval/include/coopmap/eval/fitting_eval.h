@@ -28,12 +28,13 @@ struct TruthItem {
 /// Why a true structure was not fitted with its type.
 enum class MissReason {
     None,         ///< fitted right
-    NotExtracted, ///< no cluster has most of its points on it
+    NotExtracted, ///< no cluster has 5 or more points on it (too few returns, too far)
+    Merged,       ///< points of a cluster are on it, but its cluster is mostly on something else
     Noise,        ///< its cluster fitted no type
     OtherType,    ///< its cluster fitted another type
     NotScored,    ///< left out (r_c with fewer than rect_min_faces faces)
 };
-/// "none", "not_extracted", "noise", "other_type", "not_scored".
+/// "none", "not_extracted", "merged", "noise", "other_type", "not_scored".
 [[nodiscard]] const char* toString(MissReason r);
 
 /// The score of one keyframe.
