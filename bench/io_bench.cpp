@@ -36,8 +36,8 @@ void BM_DecodeTurn_Ours(benchmark::State& state) {
     const auto cal = p.calibration();
     const auto opt = p.decodeOptions();
     for (auto _ : state) benchmark::DoNotOptimize(io::vlp16::decodePackets(packets, cal, opt));
-    state.counters["turns/s"] = benchmark::Counter(static_cast<double>(state.iterations()),
-                                                   benchmark::Counter::kIsRate);
+    state.counters["turns/s"] =
+        benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_DecodeTurn_Ours);
 
@@ -50,8 +50,8 @@ void BM_DecodeTurn_Mrpt(benchmark::State& state) {
         obs->generatePointCloud(gp);
         benchmark::DoNotOptimize(obs->point_cloud.x.data());
     }
-    state.counters["turns/s"] = benchmark::Counter(static_cast<double>(state.iterations()),
-                                                   benchmark::Counter::kIsRate);
+    state.counters["turns/s"] =
+        benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_DecodeTurn_Mrpt);
 
@@ -61,11 +61,13 @@ void BM_PcapPath(benchmark::State& state) {
     for (auto _ : state) {
         io::Vlp16TurnReader r(pcapPath());
         while (auto t = r.next()) {
-            benchmark::DoNotOptimize(io::vlp16::decodePackets(t->packets, p.calibration(), p.decodeOptions()));
+            benchmark::DoNotOptimize(
+                io::vlp16::decodePackets(t->packets, p.calibration(), p.decodeOptions()));
             ++turns;
         }
     }
-    state.counters["turns/s"] = benchmark::Counter(static_cast<double>(turns), benchmark::Counter::kIsRate);
+    state.counters["turns/s"] =
+        benchmark::Counter(static_cast<double>(turns), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_PcapPath)->Unit(benchmark::kMillisecond);
 
@@ -81,7 +83,8 @@ void BM_RawlogPath(benchmark::State& state) {
         }
     }
     fs::remove(rawlog);
-    state.counters["turns/s"] = benchmark::Counter(static_cast<double>(turns), benchmark::Counter::kIsRate);
+    state.counters["turns/s"] =
+        benchmark::Counter(static_cast<double>(turns), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_RawlogPath)->Unit(benchmark::kMillisecond);
 

@@ -24,7 +24,9 @@ const Lab& lab() {
         const auto dir = std::filesystem::temp_directory_path() / "coopmap_localmap_bench";
         const auto rawlog = dir / "robot_1.rawlog";
         if (!std::filesystem::exists(rawlog)) {
-            const std::string cmd = std::string(COOPMAP_BENCH_COOPMAP_EXE) + " simulate --scene lab --max-turns 120 --no-top-view --out " + dir.string() + " > /dev/null";
+            const std::string cmd = std::string(COOPMAP_BENCH_COOPMAP_EXE) +
+                                    " simulate --scene lab --max-turns 120 --no-top-view --out " +
+                                    dir.string() + " > /dev/null";
             if (std::system(cmd.c_str()) != 0) throw std::runtime_error("bench: cannot simulate");
         }
         io::RawlogReader reader(rawlog, io::RawlogReadOptions{});
@@ -44,7 +46,8 @@ const Lab& lab() {
 
 void BM_ExtractFeatures(benchmark::State& state) {
     const auto& f = lab().frames.at(50);
-    for (auto _ : state) benchmark::DoNotOptimize(localmap::extractFeatures(f, localmap::OdometryParams{}));
+    for (auto _ : state)
+        benchmark::DoNotOptimize(localmap::extractFeatures(f, localmap::OdometryParams{}));
 }
 BENCHMARK(BM_ExtractFeatures)->Unit(benchmark::kMillisecond);
 

@@ -53,10 +53,12 @@ void BM_SimulateAndEncodeTurn(benchmark::State& state) {
     for (auto _ : state) {
         const double t = (i % turns) * 0.1;
         auto turn = l.lidar.simulateTurn(l.motion, l.T_rs, t, 0.0, rng);
-        auto obs = encodeVlp16Turn(turn, "VLP16", mrpt::poses::CPose3D(0, 0, 0.85, 0, 0, 0), 10.0, 0.4, 100);
+        auto obs = encodeVlp16Turn(
+            turn, "VLP16", mrpt::poses::CPose3D(0, 0, 0.85, 0, 0, 0), 10.0, 0.4, 100);
         benchmark::DoNotOptimize(obs);
         if (i % 10 == 0) {
-            auto vis = visibleStructures(turn, l.geometry, l.motion.isoWorldRobot(t) * l.T_rs, TruthParams{});
+            auto vis = visibleStructures(
+                turn, l.geometry, l.motion.isoWorldRobot(t) * l.T_rs, TruthParams{});
             benchmark::DoNotOptimize(vis);
         }
         ++i;
@@ -72,7 +74,10 @@ void BM_CastRay(benchmark::State& state) {
     int i = 0;
     for (auto _ : state) {
         const double a = (i % 3600) * M_PI / 1800, e = ((i / 3600) % 16 - 7.5) * 2 * M_PI / 180;
-        auto h = l.geometry.castRay(o, Eigen::Vector3d(std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), std::sin(e)), 100);
+        auto h = l.geometry.castRay(
+            o,
+            Eigen::Vector3d(std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), std::sin(e)),
+            100);
         benchmark::DoNotOptimize(h);
         ++i;
     }
@@ -85,7 +90,8 @@ void BM_SimulateImuRun(benchmark::State& state) {
     Lab& l = lab();
     for (auto _ : state) {
         std::mt19937_64 rng(1);
-        auto imu = simulateImu(l.motion, mrpt::poses::CPose3D(0, 0, 0.85, 0, 0, 0), ImuModelParams{}, 0.0, rng);
+        auto imu = simulateImu(
+            l.motion, mrpt::poses::CPose3D(0, 0, 0.85, 0, 0, 0), ImuModelParams{}, 0.0, rng);
         benchmark::DoNotOptimize(imu);
     }
 }

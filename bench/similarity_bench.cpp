@@ -31,7 +31,8 @@ std::vector<KeyframeDescriptor> keyframes(int n, unsigned seed) {
         for (int w = 0; w < 6; ++w) {
             const Eigen::Vector2d a(u(rng), u(rng)), b(u(rng), u(rng));
             const int m = static_cast<int>((b - a).norm() / 0.15);
-            for (int i = 0; i <= m; ++i) d.points.push_back(a + (b - a) * (i / std::max(1.0, double(m))));
+            for (int i = 0; i <= m; ++i)
+                d.points.push_back(a + (b - a) * (i / std::max(1.0, double(m))));
         }
         d.T_canon_sensor = mrpt::poses::CPose2D(5, 5, 0);
     }

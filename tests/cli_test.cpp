@@ -22,8 +22,17 @@ std::string readFile(const std::filesystem::path& p) {
 TEST(CoopmapCli, HelpListsEverySubcommand) {
     const auto r = runCoopmap("--help");
     EXPECT_EQ(r.exit_code, 0);
-    for (const char* name : {"simulate", "info", "convert", "split", "localmap", "features",
-                             "match", "merge", "run", "eval", "params"}) {
+    for (const char* name : {"simulate",
+                             "info",
+                             "convert",
+                             "split",
+                             "localmap",
+                             "features",
+                             "match",
+                             "merge",
+                             "run",
+                             "eval",
+                             "params"}) {
         EXPECT_NE(r.out.find(std::string("  ") + name + " "), std::string::npos) << name;
     }
 }
@@ -75,8 +84,8 @@ TEST(ParamsDump, RoundTripsThroughConfig) {
     const auto set = [&](const std::string& key, const std::string& value) {
         const std::regex line("\\n" + key + "( *= *)[^ ]+");
         ASSERT_TRUE(std::regex_search(edited, line)) << key;
-        edited = std::regex_replace(edited, line, "\n" + key + "$01" + value,
-                                    std::regex_constants::format_first_only);
+        edited = std::regex_replace(
+            edited, line, "\n" + key + "$01" + value, std::regex_constants::format_first_only);
     };
     set("h_min", "1.25");
     set("num_thr", "12");
@@ -110,17 +119,19 @@ TEST(ParamsDump, RoundTripsThroughConfig) {
 
 TEST(ParamsConfig, BadFilesFailNamingFileSectionAndKey) {
     const auto dir = coopmap::test::scratchDir("params_bad");
-    const auto check = [&](const std::string& name, const std::string& ini,
-                           std::vector<std::string> expect) {
-        std::ofstream(dir / name) << ini;
-        const auto r = runCoopmap("params --config " + (dir / name).string());
-        EXPECT_EQ(r.exit_code, 1) << name;
-        expect.push_back(name);
-        for (const auto& e : expect) EXPECT_NE(r.err.find(e), std::string::npos) << r.err;
-    };
+    const auto check =
+        [&](const std::string& name, const std::string& ini, std::vector<std::string> expect) {
+            std::ofstream(dir / name) << ini;
+            const auto r = runCoopmap("params --config " + (dir / name).string());
+            EXPECT_EQ(r.exit_code, 1) << name;
+            expect.push_back(name);
+            for (const auto& e : expect) EXPECT_NE(r.err.find(e), std::string::npos) << r.err;
+        };
     check("section.ini", "[featurs.fitting]\nnum_thr = 3\n", {"featurs.fitting"});
     check("key.ini", "[features.fitting]\nnum_th = 3\n", {"[features.fitting]", "num_th"});
-    check("value.ini", "[features.extraction]\nh_min = tall\n", {"[features.extraction]", "h_min", "tall"});
+    check("value.ini",
+          "[features.extraction]\nh_min = tall\n",
+          {"[features.extraction]", "h_min", "tall"});
     check("range.ini", "[features.extraction]\nz_min = 3\n", {"[features.extraction]", "z_min"});
     const auto missing = runCoopmap("params --config " + (dir / "nope.ini").string());
     EXPECT_EQ(missing.exit_code, 1);

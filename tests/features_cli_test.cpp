@@ -39,8 +39,8 @@ fs::path tinyLab(const std::string& test) {
 TEST(CoopmapFeatures, RawlogKeyframesAreEveryTenthFrameAndMatchTheSimulatorsNumbering) {
     const auto sim = tinyLab("raw");
     const auto out = coopmap::test::scratchDir("features_raw") / "out";
-    const auto r = runCoopmap("features " + (sim / "robot_1.rawlog").string() + " -o " + out.string() +
-                              " --truth " + sim.string() + " --png");
+    const auto r = runCoopmap("features " + (sim / "robot_1.rawlog").string() + " -o " +
+                              out.string() + " --truth " + sim.string() + " --png");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.out.find("3 keyframes (rawlog)"), std::string::npos) << r.out;
     const auto j = readJson(out / "features.json");
@@ -59,7 +59,9 @@ TEST(CoopmapFeatures, RawlogKeyframesAreEveryTenthFrameAndMatchTheSimulatorsNumb
         int n = 0;
         for (const auto& f : kf["features"]) {
             const std::string t = f["type"];
-            EXPECT_TRUE(t == "l_w" || t == "a_w" || t == "p_f" || t == "p_F" || t == "a_c" || t == "r_c") << t;
+            EXPECT_TRUE(t == "l_w" || t == "a_w" || t == "p_f" || t == "p_F" || t == "a_c" ||
+                        t == "r_c")
+                << t;
             EXPECT_GT(f["num_points"].get<int>(), 0);
             EXPECT_TRUE(f["sensor"].contains("vertices") && f["canonical"].contains("vertices"));
             ++n;
@@ -67,7 +69,8 @@ TEST(CoopmapFeatures, RawlogKeyframesAreEveryTenthFrameAndMatchTheSimulatorsNumb
         int g = 0;
         for (const auto& v : kf["G"]) g += v.get<int>();
         EXPECT_EQ(g, n);
-        for (const char* key : {"G", "main_line", "T_canon_sensor", "relations", "relation_kinds", "counts"})
+        for (const char* key :
+             {"G", "main_line", "T_canon_sensor", "relations", "relation_kinds", "counts"})
             EXPECT_TRUE(kf.contains(key)) << key;
         char png[32];
         std::snprintf(png, sizeof png, "keyframe_%04zu.png", k);
@@ -102,8 +105,8 @@ TEST(CoopmapFeatures, RawlogKeyframesAreEveryTenthFrameAndMatchTheSimulatorsNumb
 TEST(CoopmapFeatures, KeyframeEveryOptionChangesTheSelection) {
     const auto sim = tinyLab("every");
     const auto out = coopmap::test::scratchDir("features_every") / "out";
-    const auto r = runCoopmap("features " + (sim / "robot_1.rawlog").string() + " -o " + out.string() +
-                              " --keyframe-every 7");
+    const auto r = runCoopmap("features " + (sim / "robot_1.rawlog").string() + " -o " +
+                              out.string() + " --keyframe-every 7");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const auto j = readJson(out / "features.json");
     ASSERT_EQ(j["keyframes"].size(), 5u);  // frames 0, 7, 14, 21, 28
@@ -115,8 +118,12 @@ TEST(CoopmapFeatures, KeyframeEveryOptionChangesTheSelection) {
 
 TEST(CoopmapFeatures, LocalMapFolderGivesOneEntryPerKeyframe) {
     const auto dir = coopmap::test::scratchDir("features_localmap");
-    coopmap::test::writeRoomRawlog(dir / "room.rawlog", dir / "gt.tum", coopmap::test::loopPath2d(), 3);
-    ASSERT_EQ(runCoopmap("localmap " + (dir / "room.rawlog").string() + " -o " + (dir / "lm").string()).exit_code, 0);
+    coopmap::test::writeRoomRawlog(
+        dir / "room.rawlog", dir / "gt.tum", coopmap::test::loopPath2d(), 3);
+    ASSERT_EQ(
+        runCoopmap("localmap " + (dir / "room.rawlog").string() + " -o " + (dir / "lm").string())
+            .exit_code,
+        0);
     const auto r = runCoopmap("features " + (dir / "lm").string() + " -o " + (dir / "f").string());
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const auto stats = readJson(dir / "lm" / "stats.json");
@@ -132,7 +139,8 @@ TEST(CoopmapFeatures, LocalMapFolderGivesOneEntryPerKeyframe) {
 
 TEST(CoopmapFeatures, BadInputFailsNamingTheFileAndWritesNothing) {
     const auto dir = coopmap::test::scratchDir("features_bad");
-    auto r = runCoopmap("features " + (dir / "missing.rawlog").string() + " -o " + (dir / "o1").string());
+    auto r = runCoopmap("features " + (dir / "missing.rawlog").string() + " -o " +
+                        (dir / "o1").string());
     EXPECT_EQ(r.exit_code, 1);
     EXPECT_NE(r.err.find("missing.rawlog"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(dir / "o1" / "features.json"));
@@ -144,26 +152,27 @@ TEST(CoopmapFeatures, BadInputFailsNamingTheFileAndWritesNothing) {
     EXPECT_FALSE(fs::exists(dir / "o2" / "features.json"));
 
     fs::create_directories(dir / "empty.localmap");
-    r = runCoopmap("features " + (dir / "empty.localmap").string() + " -o " + (dir / "o3").string());
+    r = runCoopmap("features " + (dir / "empty.localmap").string() + " -o " +
+                   (dir / "o3").string());
     EXPECT_EQ(r.exit_code, 1);
     EXPECT_NE(r.err.find("keyframes.simplemap"), std::string::npos) << r.err;
 
     const auto sim = tinyLab("bad");
-    r = runCoopmap("features " + (sim / "robot_1.rawlog").string() + " -o " + (dir / "o4").string() +
-                   " --truth " + (dir / "nosim").string());
+    r = runCoopmap("features " + (sim / "robot_1.rawlog").string() + " -o " +
+                   (dir / "o4").string() + " --truth " + (dir / "nosim").string());
     EXPECT_EQ(r.exit_code, 1);
     EXPECT_NE(r.err.find("truth.json"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(dir / "o4" / "features.json"));
 
     fs::create_directories(dir / "badsim");
     { std::ofstream(dir / "badsim" / "truth.json") << "{\"scene\": \"lab\", \"structures\": ["; }
-    r = runCoopmap("features " + (sim / "robot_1.rawlog").string() + " -o " + (dir / "o5").string() +
-                   " --truth " + (dir / "badsim").string());
+    r = runCoopmap("features " + (sim / "robot_1.rawlog").string() + " -o " +
+                   (dir / "o5").string() + " --truth " + (dir / "badsim").string());
     EXPECT_EQ(r.exit_code, 1);
     EXPECT_NE(r.err.find("truth.json"), std::string::npos) << r.err;
 
-    r = runCoopmap("features " + (sim / "robot_1.rawlog").string() + " -o " + (dir / "o6").string() +
-                   " --keyframe-every 0");
+    r = runCoopmap("features " + (sim / "robot_1.rawlog").string() + " -o " +
+                   (dir / "o6").string() + " --keyframe-every 0");
     EXPECT_NE(r.exit_code, 0);
     EXPECT_NE(r.err.find("keyframe-every"), std::string::npos) << r.err;
 

@@ -59,8 +59,8 @@ TEST(CoopmapInfo, Pcap_PerSensorFigures) {
 }
 
 TEST(CoopmapInfo, CorrectedCarmen_SaysGroundTruth) {
-    const auto r =
-        runCoopmap(args({"info", q(coopmap::test::sharedDataDir() / "real2d/aces-corrected.log.gz")}));
+    const auto r = runCoopmap(
+        args({"info", q(coopmap::test::sharedDataDir() / "real2d/aces-corrected.log.gz")}));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.out.find("CARMEN corrected"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("440"), std::string::npos) << r.out;
@@ -73,12 +73,18 @@ namespace {
 TEST(CoopmapSplit, RealAcesHalvesWithCorrectedTruth) {
     const auto dir = coopmap::test::scratchDir("cli_split_aces");
     const auto data = coopmap::test::sharedDataDir() / "real2d";
-    const auto r = runCoopmap(args({"split", q(data / "aces.clf.bz2"), "--ranges", "0:3687,3687:",
-                                    "--truth", q(data / "aces-corrected.log.gz"), "-o", q(dir)}));
+    const auto r = runCoopmap(args({"split",
+                                    q(data / "aces.clf.bz2"),
+                                    "--ranges",
+                                    "0:3687,3687:",
+                                    "--truth",
+                                    q(data / "aces-corrected.log.gz"),
+                                    "-o",
+                                    q(dir)}));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.out.find("7374 'LASER' frames, 440 with truth"), std::string::npos) << r.out;
-    for (const char* f : {"robot_1.rawlog", "robot_2.rawlog", "robot_1.gt.tum", "robot_2.gt.tum",
-                          "truth.json"})
+    for (const char* f :
+         {"robot_1.rawlog", "robot_2.rawlog", "robot_1.gt.tum", "robot_2.gt.tum", "truth.json"})
         EXPECT_TRUE(fs::exists(dir / f)) << f;
     const auto i = runCoopmap(args({"info", q(dir / "robot_2.rawlog")}));
     ASSERT_EQ(i.exit_code, 0) << i.err;
@@ -88,8 +94,13 @@ TEST(CoopmapSplit, RealAcesHalvesWithCorrectedTruth) {
 
 TEST(CoopmapSplit, BadRangeExitsNonZero) {
     const auto dir = coopmap::test::scratchDir("cli_split_bad");
-    const auto r = runCoopmap(args({"split", q(coopmap::test::sharedDataDir() / "vlp16/einride_indoor_static.pcap"),
-                                    "--ranges", "5:2", "-o", q(dir)}));
+    const auto r =
+        runCoopmap(args({"split",
+                         q(coopmap::test::sharedDataDir() / "vlp16/einride_indoor_static.pcap"),
+                         "--ranges",
+                         "5:2",
+                         "-o",
+                         q(dir)}));
     EXPECT_NE(r.exit_code, 0);
     EXPECT_FALSE(fs::exists(dir / "truth.json"));
 }

@@ -61,11 +61,11 @@ using coopmap::test::writeRoomRawlog;
 TEST(CoopmapLocalmap, ScansAndOdometryGiveAnAccurateLocalMap) {
     const auto dir = coopmap::test::scratchDir("localmap_cli");
     writeRoomRawlog(dir / "room.rawlog", dir / "gt.tum");
-    const auto r = runCoopmap("localmap " + (dir / "room.rawlog").string() + " -o " +
-                              (dir / "lm").string());
+    const auto r =
+        runCoopmap("localmap " + (dir / "room.rawlog").string() + " -o " + (dir / "lm").string());
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    for (const char* f : {"trajectory.tum", "keyframes.tum", "keyframes.simplemap", "map.ply",
-                          "stats.json"})
+    for (const char* f :
+         {"trajectory.tum", "keyframes.tum", "keyframes.simplemap", "map.ply", "stats.json"})
         EXPECT_TRUE(fs::exists(dir / "lm" / f)) << f;
 
     const auto est = coopmap::io::loadTum(dir / "lm" / "trajectory.tum");
@@ -115,12 +115,17 @@ TEST(CoopmapMatch, TwoRobotsInTheRoomMatchAtATrueOverlap) {
     for (double x = 3; x <= 9.5; x += 0.1) pb.emplace_back(x, 0.4, -0.15);
     writeRoomRawlog(dir / "a.rawlog", dir / "a.gt.tum", pa, 5);
     writeRoomRawlog(dir / "b.rawlog", dir / "b.gt.tum", pb, 6);
-    ASSERT_EQ(runCoopmap("localmap " + (dir / "a.rawlog").string() + " -o " + (dir / "a").string()).exit_code, 0);
-    ASSERT_EQ(runCoopmap("localmap " + (dir / "b.rawlog").string() + " -o " + (dir / "b").string()).exit_code, 0);
+    ASSERT_EQ(runCoopmap("localmap " + (dir / "a.rawlog").string() + " -o " + (dir / "a").string())
+                  .exit_code,
+              0);
+    ASSERT_EQ(runCoopmap("localmap " + (dir / "b.rawlog").string() + " -o " + (dir / "b").string())
+                  .exit_code,
+              0);
     // Two dozen keyframes: every pair goes on to the topology stage.
     std::ofstream(dir / "small.ini") << "[similarity.attribute]\nkeep_fraction = 1\n";
-    const auto r = runCoopmap("match " + (dir / "a").string() + " " + (dir / "b").string() + " -o " +
-                              (dir / "m").string() + " --config " + (dir / "small.ini").string());
+    const auto r =
+        runCoopmap("match " + (dir / "a").string() + " " + (dir / "b").string() + " -o " +
+                   (dir / "m").string() + " --config " + (dir / "small.ini").string());
     ASSERT_EQ(r.exit_code, 0) << r.err;
     for (const char* f : {"match.json", "P_av.csv", "P_dv.csv", "P_av.png", "P_dv.png"})
         EXPECT_TRUE(fs::exists(dir / "m" / f)) << f;
@@ -128,14 +133,17 @@ TEST(CoopmapMatch, TwoRobotsInTheRoomMatchAtATrueOverlap) {
     const auto j = nlohmann::json::parse(mf);
     for (const char* k : {"pairs", "attribute", "direction", "distribution", "icp"})
         EXPECT_TRUE(j["funnel"].contains(k)) << k;
-    for (const char* k : {"attribute", "topology", "icp"}) EXPECT_TRUE(j["timing_s"].contains(k)) << k;
+    for (const char* k : {"attribute", "topology", "icp"})
+        EXPECT_TRUE(j["timing_s"].contains(k)) << k;
     ASSERT_FALSE(j["best"].is_null());
     const int a = j["best"]["a"], b = j["best"]["b"];
     // Keyframes are every 10th scan: A's keyframe a sits at x = a, B's keyframe b at x = 3 + b.
-    const CPose2D wa = pa[static_cast<std::size_t>(10 * a)], wb = pb[static_cast<std::size_t>(10 * b)];
+    const CPose2D wa = pa[static_cast<std::size_t>(10 * a)],
+                  wb = pb[static_cast<std::size_t>(10 * b)];
     EXPECT_LT(wa.distanceTo(wb), 1.0) << "best pair " << a << "," << b;
     const CPose2D truth = wb - wa;
-    const CPose2D est(j["best"]["T_a_b"]["x"].get<double>(), j["best"]["T_a_b"]["y"].get<double>(),
+    const CPose2D est(j["best"]["T_a_b"]["x"].get<double>(),
+                      j["best"]["T_a_b"]["y"].get<double>(),
                       j["best"]["T_a_b"]["yaw_deg"].get<double>() * M_PI / 180);
     EXPECT_LT(est.distanceTo(truth), 0.05);
     EXPECT_FALSE(j["candidates"].empty());
@@ -152,18 +160,21 @@ TEST(CoopmapMatch, MissingLocalMapFailsNamingIt) {
 
 TEST(CoopmapLocalmap, SimulatedVlp16GivesAnAccurateLocalMap) {
     const auto dir = coopmap::test::scratchDir("localmap_cli_3d");
-    auto r = runCoopmap("simulate --scene lab --max-turns 60 --no-top-view --out " + (dir / "sim").string());
+    auto r = runCoopmap("simulate --scene lab --max-turns 60 --no-top-view --out " +
+                        (dir / "sim").string());
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    r = runCoopmap("localmap " + (dir / "sim" / "robot_1.rawlog").string() + " -o " + (dir / "lm").string());
+    r = runCoopmap("localmap " + (dir / "sim" / "robot_1.rawlog").string() + " -o " +
+                   (dir / "lm").string());
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    for (const char* f : {"trajectory.tum", "keyframes.tum", "keyframes.simplemap", "map.ply", "stats.json"})
+    for (const char* f :
+         {"trajectory.tum", "keyframes.tum", "keyframes.simplemap", "map.ply", "stats.json"})
         EXPECT_TRUE(fs::exists(dir / "lm" / f)) << f;
     const auto est = coopmap::io::loadTum(dir / "lm" / "trajectory.tum");
     const auto gt = coopmap::io::loadTum(dir / "sim" / "robot_1.gt.tum");
     ASSERT_EQ(est.size(), 60u);
     EXPECT_TRUE(est[0].pose == mrpt::poses::CPose3D()) << "the map frame is the first sensor pose";
     const auto m = coopmap::eval::evaluateTrajectory(est, gt, coopmap::eval::EvalParams{});
-    EXPECT_LT(m.ate_rmse, 0.1);         // broken odometry is off by metres
+    EXPECT_LT(m.ate_rmse, 0.1);  // broken odometry is off by metres
     EXPECT_LT(m.endpoint_error, 0.3);
     std::ifstream sf(dir / "lm" / "stats.json");
     const auto stats = nlohmann::json::parse(sf);

@@ -11,11 +11,11 @@
 #include <mrpt/obs/registerAllClasses.h>
 #include <mrpt/serialization/CArchive.h>
 #include <mrpt/system/datetime.h>
-#include <nlohmann/json.hpp>
 
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -87,10 +87,15 @@ RawlogCounts readRawlog(const fs::path& p) {
 
 TEST(CoopmapSimulate, WritesRawlogsGroundTruthAndTruthJson) {
     const auto dir = coopmap::test::scratchDir("simulate_lab");
-    const auto r = runCoopmap("simulate --scene lab --out " + dir.string() + " --seed 3 --max-turns 20");
+    const auto r =
+        runCoopmap("simulate --scene lab --out " + dir.string() + " --seed 3 --max-turns 20");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.out.find("robot1 20 turns"), std::string::npos) << r.out;
-    for (const char* f : {"robot_1.rawlog", "robot_2.rawlog", "robot_1.gt.tum", "robot_2.gt.tum", "truth.json",
+    for (const char* f : {"robot_1.rawlog",
+                          "robot_2.rawlog",
+                          "robot_1.gt.tum",
+                          "robot_2.gt.tum",
+                          "truth.json",
                           "top_view.png"})
         EXPECT_TRUE(fs::exists(dir / f)) << f;
     // Packets by default: 20 turns of 75 packets, IMU at 200 Hz over the same 2 s, in time order.
@@ -110,14 +115,17 @@ TEST(CoopmapSimulate, WritesRawlogsGroundTruthAndTruthJson) {
     // truth.json: structures with the paper's types, keyframes every 10th turn with what they see.
     const auto truth = nlohmann::json::parse(slurp(dir / "truth.json"));
     EXPECT_EQ(truth["scene"], "lab");
-    const std::set<std::string> types = {"l_w", "a_w", "p_f", "p_F", "a_c", "r_c", "beam", "clutter"};
+    const std::set<std::string> types = {
+        "l_w", "a_w", "p_f", "p_F", "a_c", "r_c", "beam", "clutter"};
     ASSERT_GT(truth["structures"].size(), 20u);
-    for (const auto& s : truth["structures"]) EXPECT_TRUE(types.count(s["type"].get<std::string>())) << s.dump();
+    for (const auto& s : truth["structures"])
+        EXPECT_TRUE(types.count(s["type"].get<std::string>())) << s.dump();
     ASSERT_EQ(truth["robots"].size(), 2u);
     const auto& r1 = truth["robots"][0];
     EXPECT_EQ(r1["rawlog"], "robot_1.rawlog");
     EXPECT_EQ(r1["T_world_robot_start"].size(), 7u);
-    EXPECT_NEAR(r1["T_world_robot_start"][0].get<double>(), 0.6, 1e-9);  // lab robot 1 starts at (0.6, 1.2)
+    EXPECT_NEAR(
+        r1["T_world_robot_start"][0].get<double>(), 0.6, 1e-9);  // lab robot 1 starts at (0.6, 1.2)
     ASSERT_EQ(r1["keyframes"].size(), 2u);
     EXPECT_EQ(r1["keyframes"][1]["frame"], 10);
     EXPECT_GT(r1["keyframes"][0]["visible"].size(), 0u);
@@ -127,12 +135,15 @@ TEST(CoopmapSimulate, WritesRawlogsGroundTruthAndTruthJson) {
 }
 
 TEST(CoopmapSimulate, RawlogEditReadsIt_Vlp16At10HzImuAt200Hz) {
-    if (shell("command -v rawlog-edit").empty()) GTEST_SKIP() << "rawlog-edit (mrpt-apps) not installed";
+    if (shell("command -v rawlog-edit").empty())
+        GTEST_SKIP() << "rawlog-edit (mrpt-apps) not installed";
     const auto dir = coopmap::test::scratchDir("simulate_info");
-    ASSERT_EQ(runCoopmap("simulate --scene lab --out " + dir.string() + " --max-turns 20 --robots 1 --no-top-view")
+    ASSERT_EQ(runCoopmap("simulate --scene lab --out " + dir.string() +
+                         " --max-turns 20 --robots 1 --no-top-view")
                   .exit_code,
               0);
-    const std::string info = shell("rawlog-edit --info -i " + (dir / "robot_1.rawlog").string() + " 2>&1");
+    const std::string info =
+        shell("rawlog-edit --info -i " + (dir / "robot_1.rawlog").string() + " 2>&1");
     // "Sensor (Label/Occurs/Rate/Durat.) :   VLP16 /     20 /10.000 /1.900"
     EXPECT_TRUE(std::regex_search(info, std::regex(R"(VLP16 +/ +20 +/10\.000 )"))) << info;
     EXPECT_TRUE(std::regex_search(info, std::regex(R"(IMU +/ +400 +/200\.000 )"))) << info;
@@ -151,7 +162,8 @@ TEST(CoopmapSimulate, PointCloudFormat) {
 }
 
 TEST(CoopmapSimulate, DeterministicForASeed) {
-    const auto a = coopmap::test::scratchDir("simulate_seed_a"), b = coopmap::test::scratchDir("simulate_seed_b"),
+    const auto a = coopmap::test::scratchDir("simulate_seed_a"),
+               b = coopmap::test::scratchDir("simulate_seed_b"),
                c = coopmap::test::scratchDir("simulate_seed_c");
     const std::string args = " --scene lab_disjoint --max-turns 4 --no-top-view --seed ";
     ASSERT_EQ(runCoopmap("simulate --out " + a.string() + args + "7").exit_code, 0);
@@ -166,12 +178,14 @@ TEST(CoopmapSimulate, DeterministicForASeed) {
 
 TEST(CoopmapSimulate, SingleRobotBaselineAndMoreRobots) {
     const auto dir = coopmap::test::scratchDir("simulate_single");
-    auto r = runCoopmap("simulate --scene lab --single --out " + dir.string() + " --max-turns 2 --no-top-view");
+    auto r = runCoopmap("simulate --scene lab --single --out " + dir.string() +
+                        " --max-turns 2 --no-top-view");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.out.find("single 2 turns"), std::string::npos) << r.out;
     EXPECT_FALSE(fs::exists(dir / "robot_2.rawlog"));
     const auto dir4 = coopmap::test::scratchDir("simulate_parking4");
-    r = runCoopmap("simulate --scene parking4 --out " + dir4.string() + " --max-turns 1 --no-top-view");
+    r = runCoopmap("simulate --scene parking4 --out " + dir4.string() +
+                   " --max-turns 1 --no-top-view");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_TRUE(fs::exists(dir4 / "robot_4.rawlog"));
     const auto truth = nlohmann::json::parse(slurp(dir4 / "truth.json"));
@@ -196,7 +210,8 @@ TEST(CoopmapSimulate, ErrorsNameTheProblem) {
     EXPECT_NE(r.err.find("at least 2 points"), std::string::npos) << r.err;
     std::ofstream(dir / "through_wall.json")
         << R"({"walls": [{"id": "w1", "points": [[5, -3], [5, 3]]}], "robots": [{"waypoints": [[0, 0], [10, 0]]}]})";
-    r = runCoopmap("simulate --scene " + (dir / "through_wall.json").string() + " --out " + dir.string());
+    r = runCoopmap("simulate --scene " + (dir / "through_wall.json").string() + " --out " +
+                   dir.string());
     EXPECT_EQ(r.exit_code, 1);
     EXPECT_NE(r.err.find("robot 'robot1' comes within 0.25 m of 'w1'"), std::string::npos) << r.err;
     r = runCoopmap("simulate --scene lab");

@@ -28,7 +28,8 @@ core::ScanFrame castScan2d(const std::vector<Segment2D>& world,
     const int n = 180;
     for (int i = 0; i < n; ++i) {
         const double a = T_world_sensor.phi() + scan.angle_start + scan.aperture * i / (n - 1);
-        const Eigen::Vector2d o(T_world_sensor.x(), T_world_sensor.y()), d(std::cos(a), std::sin(a));
+        const Eigen::Vector2d o(T_world_sensor.x(), T_world_sensor.y()),
+            d(std::cos(a), std::sin(a));
         double best = scan.max_range;
         for (const auto& seg : world) {
             const Eigen::Vector2d e = seg.b - seg.a;

@@ -12,11 +12,20 @@ namespace coopmap::apps {
 
 const std::vector<Command>& commands() {
     static const std::vector<Command> table = {
-        {"simulate", "simulate robots with VLP-16 and IMU in a built-in or given scene", 3, cmdSimulate},
+        {"simulate",
+         "simulate robots with VLP-16 and IMU in a built-in or given scene",
+         3,
+         cmdSimulate},
         {"info", "summarise a rawlog or recording: sensors, rates, duration", 4, cmdInfo},
-        {"convert", "convert pcap, ROS bag, KITTI or CARMEN recordings to an MRPT rawlog", 4, cmdConvert},
+        {"convert",
+         "convert pcap, ROS bag, KITTI or CARMEN recordings to an MRPT rawlog",
+         4,
+         cmdConvert},
         {"split", "split a rawlog into robots (ranges of frames), with ground truth", 4, cmdSplit},
-        {"localmap", "build a robot's local map (LiDAR-inertial or 2D ICP odometry)", 5, cmdLocalmap},
+        {"localmap",
+         "build a robot's local map (LiDAR-inertial or 2D ICP odometry)",
+         5,
+         cmdLocalmap},
         {"features", "fit the six geometric feature types of every keyframe", 6, cmdFeatures},
         {"match", "find the most similar keyframe pair of two local maps", 7, cmdMatch},
         {"merge", "merge local maps into one global map", 8, nullptr},
@@ -54,8 +63,8 @@ int runCoopmap(int argc, char** argv) {
     for (const auto& c : commands()) {
         if (std::strcmp(argv[1], c.name) != 0) continue;
         if (!c.run) {
-            std::cerr << "coopmap " << c.name << ": not implemented yet (issue #" << c.issue
-                      << ": " << c.summary << ")\n";
+            std::cerr << "coopmap " << c.name << ": not implemented yet (issue #" << c.issue << ": "
+                      << c.summary << ")\n";
             return 2;
         }
         std::string name = std::string("coopmap ") + c.name;

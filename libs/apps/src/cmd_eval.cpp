@@ -8,9 +8,9 @@
 
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "commands.h"
 
@@ -25,19 +25,21 @@ std::vector<double> keyframeTimes(const fs::path& localmap) {
 }
 
 Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic> loadStages(const fs::path& csv,
-                                                                        std::size_t rows,
-                                                                        std::size_t cols) {
+                                                                       std::size_t rows,
+                                                                       std::size_t cols) {
     std::ifstream f(csv);
     if (!f) throw std::runtime_error(csv.string() + ": cannot open");
     Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic> m(rows, cols);
     std::string line;
     for (std::size_t r = 0; r < rows; ++r) {
-        if (!std::getline(f, line)) throw std::runtime_error(csv.string() + ": fewer rows than keyframes");
+        if (!std::getline(f, line))
+            throw std::runtime_error(csv.string() + ": fewer rows than keyframes");
         std::istringstream is(line);
         std::string cell;
         for (std::size_t c = 0; c < cols; ++c) {
             if (!std::getline(is, cell, ','))
-                throw std::runtime_error(csv.string() + ":" + std::to_string(r + 1) + ": too few columns");
+                throw std::runtime_error(csv.string() + ":" + std::to_string(r + 1) +
+                                         ": too few columns");
             m(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) =
                 static_cast<std::uint8_t>(std::stoi(cell));
         }
@@ -45,7 +47,9 @@ Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic> loadStages(const fs:
     return m;
 }
 
-int evalMatchDir(const fs::path& dir, const fs::path& truth_dir, const std::string& out,
+int evalMatchDir(const fs::path& dir,
+                 const fs::path& truth_dir,
+                 const std::string& out,
                  const eval::EvalParams& params) {
     std::ifstream mf(dir / "match.json");
     const auto mj = nlohmann::json::parse(mf);
@@ -59,8 +63,12 @@ int evalMatchDir(const fs::path& dir, const fs::path& truth_dir, const std::stri
     if (!mj["best"].is_null()) {
         m.best = std::pair{mj["best"]["a"].get<int>(), mj["best"]["b"].get<int>()};
         const auto& t = mj["best"]["T_a_b"];
-        m.T_a_b = mrpt::poses::CPose3D(t["x"].get<double>(), t["y"].get<double>(), 0,
-                                       t["yaw_deg"].get<double>() * M_PI / 180, 0, 0);
+        m.T_a_b = mrpt::poses::CPose3D(t["x"].get<double>(),
+                                       t["y"].get<double>(),
+                                       0,
+                                       t["yaw_deg"].get<double>() * M_PI / 180,
+                                       0,
+                                       0);
     }
     std::ifstream sf(lm_a / "stats.json");
     m.narrow_fov = sf && nlohmann::json::parse(sf).value("path", "") == "2d";
@@ -88,13 +96,16 @@ int evalMatchDir(const fs::path& dir, const fs::path& truth_dir, const std::stri
                  {"rotation_error_deg", e.best_rotation_error_deg}};
     if (!out.empty()) core::writeTextFileAtomically(out, j.dump(2) + "\n");
     std::cout << "coopmap eval: " << e.true_overlaps << " true overlaps in " << e.pairs_with_truth
-              << " pairs with truth; stage accuracy attribute " << e.attribute.accuracy << ", direction "
-              << e.direction.accuracy << ", distribution " << e.distribution.accuracy << ", icp "
-              << e.icp.accuracy << "; best pair "
-              << (!e.has_best ? "none" : !e.best_has_truth ? "without truth"
-                                       : e.best_is_overlap ? "IS a true overlap" : "is NOT a true overlap")
-              << " (" << e.best_distance << " m, " << e.best_heading_deg << " deg apart; T_a_b error "
-              << e.best_translation_error << " m, " << e.best_rotation_error_deg << " deg)\n";
+              << " pairs with truth; stage accuracy attribute " << e.attribute.accuracy
+              << ", direction " << e.direction.accuracy << ", distribution "
+              << e.distribution.accuracy << ", icp " << e.icp.accuracy << "; best pair "
+              << (!e.has_best         ? "none"
+                  : !e.best_has_truth ? "without truth"
+                  : e.best_is_overlap ? "IS a true overlap"
+                                      : "is NOT a true overlap")
+              << " (" << e.best_distance << " m, " << e.best_heading_deg
+              << " deg apart; T_a_b error " << e.best_translation_error << " m, "
+              << e.best_rotation_error_deg << " deg)\n";
     return 0;
 }
 }  // namespace
@@ -106,12 +117,21 @@ int cmdEval(int argc, char** argv) {
         "error over the path length with both trajectories started at their own origin. Or score a "
         "`coopmap match` folder against a simulate/split folder's truth (--truth DIR): each "
         "stage's accuracy (Table 11) and whether the best pair is a true overlap.");
-    TCLAP::UnlabeledValueArg<std::string> est("estimate", "estimated trajectory (TUM file) or match folder",
-                                              true, "", "EST.tum|MATCH_DIR", cmd);
-    TCLAP::ValueArg<std::string> truth("t", "truth", "ground truth: TUM file, or simulate/split folder",
-                                       true, "", "GT.tum|DIR", cmd);
-    TCLAP::ValueArg<std::string> out("o", "output", "write the metrics as JSON to this file",
-                                     false, "", "metrics.json", cmd);
+    TCLAP::UnlabeledValueArg<std::string> est("estimate",
+                                              "estimated trajectory (TUM file) or match folder",
+                                              true,
+                                              "",
+                                              "EST.tum|MATCH_DIR",
+                                              cmd);
+    TCLAP::ValueArg<std::string> truth("t",
+                                       "truth",
+                                       "ground truth: TUM file, or simulate/split folder",
+                                       true,
+                                       "",
+                                       "GT.tum|DIR",
+                                       cmd);
+    TCLAP::ValueArg<std::string> out(
+        "o", "output", "write the metrics as JSON to this file", false, "", "metrics.json", cmd);
     ConfigArg config(cmd);
     cmd.parse(argc, argv);
     const auto params = config.load();
@@ -146,9 +166,8 @@ int cmdEval(int argc, char** argv) {
     if (!out.getValue().empty()) core::writeTextFileAtomically(out.getValue(), j.dump(2) + "\n");
     std::cout << "coopmap eval: " << m.matched << " poses, ATE " << m.ate_rmse << " m, RPE "
               << m.rpe_percent << " % per " << params.eval.segment_length << " m, end point "
-              << m.endpoint_error << " m = " << m.endpoint_percent << " % of "
-              << m.path_length << " m"
-              << (out.getValue().empty() ? "" : ", wrote " + out.getValue()) << '\n';
+              << m.endpoint_error << " m = " << m.endpoint_percent << " % of " << m.path_length
+              << " m" << (out.getValue().empty() ? "" : ", wrote " + out.getValue()) << '\n';
     return 0;
 }
 

@@ -14,15 +14,18 @@ int cmdLocalmap(int argc, char** argv) {
     SubcommandLine cmd(
         "Build one robot's local map from its rawlog (paper Sec. III-A). Writes trajectory.tum "
         "(every frame), keyframes.tum, keyframes.simplemap, map.ply and stats.json into DIR.");
-    TCLAP::UnlabeledValueArg<std::string> in("rawlog", "the robot's rawlog", true, "", "IN.rawlog",
-                                             cmd);
+    TCLAP::UnlabeledValueArg<std::string> in(
+        "rawlog", "the robot's rawlog", true, "", "IN.rawlog", cmd);
     TCLAP::ValueArg<std::string> out("o", "output", "output folder", true, "", "DIR", cmd);
-    TCLAP::MultiArg<std::string> label("l", "label", "sensor label to use (repeatable)", false,
-                                       "LABEL", cmd);
+    TCLAP::MultiArg<std::string> label(
+        "l", "label", "sensor label to use (repeatable)", false, "LABEL", cmd);
     ConfigArg config(cmd);
     cmd.parse(argc, argv);
     const auto params = config.load();
-    const auto rep = runLocalMap(in.getValue(), out.getValue(), params, label.getValue(),
+    const auto rep = runLocalMap(in.getValue(),
+                                 out.getValue(),
+                                 params,
+                                 label.getValue(),
                                  terminalProgress("coopmap localmap"));
     clearTerminalProgress();
     std::cout << "coopmap localmap: " << rep.frames << " frames (" << rep.path_kind << "), "

@@ -13,8 +13,10 @@ int cmdMatch(int argc, char** argv) {
         "Find the most similar keyframe pair of two robots' local maps (paper Sec. III-C): "
         "attribute similarity, direction filter, distribution similarity, ICP. Writes match.json, "
         "P_av.csv, P_dv.csv and their heatmaps P_av.png, P_dv.png into DIR.");
-    TCLAP::UnlabeledValueArg<std::string> a("A", "robot A's local-map folder", true, "", "A.localmap", cmd);
-    TCLAP::UnlabeledValueArg<std::string> b("B", "robot B's local-map folder", true, "", "B.localmap", cmd);
+    TCLAP::UnlabeledValueArg<std::string> a(
+        "A", "robot A's local-map folder", true, "", "A.localmap", cmd);
+    TCLAP::UnlabeledValueArg<std::string> b(
+        "B", "robot B's local-map folder", true, "", "B.localmap", cmd);
     TCLAP::ValueArg<std::string> out("o", "output", "output folder", true, "", "DIR", cmd);
     ConfigArg config(cmd);
     cmd.parse(argc, argv);

@@ -14,8 +14,8 @@ int cmdParams(int argc, char** argv) {
         "share/coopmap/default.ini is made); with --config, that file is checked (unknown "
         "sections or keys and bad values are errors) and the effective parameters printed.");
     TCLAP::SwitchArg dump("d", "dump", "print the full default INI", cmd);
-    TCLAP::ValueArg<std::string> out("o", "output", "write to this file instead of stdout", false,
-                                     "", "FILE.ini", cmd);
+    TCLAP::ValueArg<std::string> out(
+        "o", "output", "write to this file instead of stdout", false, "", "FILE.ini", cmd);
     ConfigArg config(cmd);
     cmd.parse(argc, argv);
     if (!dump.getValue() && config.arg.getValue().empty()) {

@@ -33,8 +33,12 @@ struct SubcommandLine : TCLAP::CmdLine {
 /// The `--config FILE.ini` option every subcommand accepts.
 struct ConfigArg {
     TCLAP::ValueArg<std::string> arg{
-        "c", "config", "INI file overriding the default parameters (see `coopmap params --dump`)",
-        false, "", "FILE.ini"};
+        "c",
+        "config",
+        "INI file overriding the default parameters (see `coopmap params --dump`)",
+        false,
+        "",
+        "FILE.ini"};
     explicit ConfigArg(TCLAP::CmdLine& cmd) { cmd.add(arg); }
     /// The defaults, overridden by the file if one was given.
     [[nodiscard]] AllParams load() const;

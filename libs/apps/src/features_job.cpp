@@ -23,8 +23,8 @@
 
 namespace coopmap::apps {
 namespace fs = std::filesystem;
-using nlohmann::ordered_json;
 using features::FeatureType;
+using nlohmann::ordered_json;
 
 double FittingTally::accuracy(int t) const {
     const auto i = static_cast<std::size_t>(t);
@@ -116,7 +116,8 @@ ordered_json keyframeJson(const core::Keyframe& k, const features::KeyframeFeatu
                        {"angle_deg", r.angle * kDeg}});
     auto& kinds = j["relation_kinds"] = ordered_json::array();
     for (int d = 0; d < 3; ++d)
-        if (f.relation_kinds & (1u << d)) kinds.push_back(features::toString(features::Direction(d)));
+        if (f.relation_kinds & (1u << d))
+            kinds.push_back(features::toString(features::Direction(d)));
     return j;
 }
 
@@ -139,13 +140,17 @@ void saveKeyframePng(const fs::path& png,
                      double canonical_size) {
     const int side = 800, margin = 40, legend_w = 170;
     const double s = side / (2 * window_half);
-    cv::Mat img(side + 2 * margin, side + 2 * margin + legend_w, CV_8UC3, cv::Scalar(255, 255, 255));
+    cv::Mat img(
+        side + 2 * margin, side + 2 * margin + legend_w, CV_8UC3, cv::Scalar(255, 255, 255));
     const auto px = [&](const Eigen::Vector2d& p) {
         return cv::Point(static_cast<int>(std::lround(margin + side / 2.0 + s * p.x())),
                          static_cast<int>(std::lround(margin + side / 2.0 - s * p.y())));
     };
-    cv::rectangle(img, px({-window_half, window_half}), px({window_half, -window_half}),
-                  cv::Scalar(220, 220, 220), 1);
+    cv::rectangle(img,
+                  px({-window_half, window_half}),
+                  px({window_half, -window_half}),
+                  cv::Scalar(220, 220, 220),
+                  1);
     // The canonical 5 x 5 grid, drawn in the sensor frame.
     const mrpt::poses::CPose2D T_sensor_canon = -f.T_canon_sensor;
     const auto fromCanon = [&](double x, double y) {
@@ -155,8 +160,18 @@ void saveKeyframePng(const fs::path& png,
     };
     for (int i = 0; i <= 5; ++i) {
         const double c = canonical_size * i / 5;
-        cv::line(img, fromCanon(c, 0), fromCanon(c, canonical_size), cv::Scalar(200, 230, 200), 1, cv::LINE_AA);
-        cv::line(img, fromCanon(0, c), fromCanon(canonical_size, c), cv::Scalar(200, 230, 200), 1, cv::LINE_AA);
+        cv::line(img,
+                 fromCanon(c, 0),
+                 fromCanon(c, canonical_size),
+                 cv::Scalar(200, 230, 200),
+                 1,
+                 cv::LINE_AA);
+        cv::line(img,
+                 fromCanon(0, c),
+                 fromCanon(canonical_size, c),
+                 cv::Scalar(200, 230, 200),
+                 1,
+                 cv::LINE_AA);
     }
     // Clusters in the colour of their feature type (grey: noise).
     std::vector<int> type_of(clusters.size(), -1);
@@ -165,7 +180,8 @@ void saveKeyframePng(const fs::path& png,
             type_of[static_cast<std::size_t>(ft.cluster)] = static_cast<int>(ft.type);
     for (std::size_t c = 0; c < clusters.size(); ++c) {
         const cv::Scalar col = type_of[c] < 0 ? kNoiseColour : kTypeColour[type_of[c]];
-        for (const auto& p : clusters[c].points) cv::circle(img, px(p), 2, col, cv::FILLED, cv::LINE_AA);
+        for (const auto& p : clusters[c].points)
+            cv::circle(img, px(p), 2, col, cv::FILLED, cv::LINE_AA);
     }
     // Fitted geometry; the main line thick and black.
     for (std::size_t i = 0; i < f.features.size(); ++i) {
@@ -192,12 +208,18 @@ void saveKeyframePng(const fs::path& png,
         if (static_cast<int>(i) == f.main_feature && g.vertices.size() >= 2) {
             const auto seg = static_cast<std::size_t>(std::max(0, f.main_segment));
             if (seg + 1 < g.vertices.size())
-                cv::line(img, px(g.vertices[seg]), px(g.vertices[seg + 1]), cv::Scalar(0, 0, 0), 4, cv::LINE_AA);
+                cv::line(img,
+                         px(g.vertices[seg]),
+                         px(g.vertices[seg + 1]),
+                         cv::Scalar(0, 0, 0),
+                         4,
+                         cv::LINE_AA);
         }
     }
     cv::drawMarker(img, px({0, 0}), cv::Scalar(0, 0, 0), cv::MARKER_TRIANGLE_UP, 12, 2);
     const auto text = [&](const std::string& t, cv::Point p, double scale = 0.5) {
-        cv::putText(img, t, p, cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+        cv::putText(
+            img, t, p, cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
     };
     std::ostringstream title;
     title << "keyframe " << k.index << " (frame " << k.frame_index << ")  G = [";
@@ -254,8 +276,10 @@ struct Truth {
     std::vector<TruthKeyframe> keyframes;  ///< by time
 
     [[nodiscard]] const TruthKeyframe* at(double t) const {
-        auto it = std::lower_bound(keyframes.begin(), keyframes.end(), t - 5e-3,
-                                   [](const TruthKeyframe& k, double v) { return k.t < v; });
+        auto it = std::lower_bound(
+            keyframes.begin(), keyframes.end(), t - 5e-3, [](const TruthKeyframe& k, double v) {
+                return k.t < v;
+            });
         if (it != keyframes.end() && std::abs(it->t - t) < 5e-3) return &*it;
         return nullptr;
     }
@@ -273,12 +297,16 @@ std::string inputRawlogName(const fs::path& input) {
     return {};
 }
 
-Truth loadTruth(const fs::path& dir, const fs::path& input, const AllParams& params, const FeaturesOptions& o) {
+Truth loadTruth(const fs::path& dir,
+                const fs::path& input,
+                const AllParams& params,
+                const FeaturesOptions& o) {
     Truth tr;
     tr.dir = dir;
     const fs::path file = dir / "truth.json";
     if (!fs::exists(file))
-        throw std::runtime_error(file.string() + ": missing (--truth wants a `coopmap simulate` output folder)");
+        throw std::runtime_error(file.string() +
+                                 ": missing (--truth wants a `coopmap simulate` output folder)");
     nlohmann::json j;
     try {
         std::ifstream in(file);
@@ -289,8 +317,8 @@ Truth loadTruth(const fs::path& dir, const fs::path& input, const AllParams& par
     try {
         tr.scene_name = j.at("scene").get<std::string>();
         const sim::Scene scene = o.scene ? sim::loadScene(*o.scene) : sim::findScene(tr.scene_name);
-        tr.geometry = std::make_unique<sim::SceneGeometry>(scene, params.sim_truth.corner_angle_min,
-                                                           params.sim_truth.corner_angle_max);
+        tr.geometry = std::make_unique<sim::SceneGeometry>(
+            scene, params.sim_truth.corner_angle_min, params.sim_truth.corner_angle_max);
         const auto& structs = j.at("structures");
         std::map<std::string, int> index_of;
         for (std::size_t i = 0; i < tr.geometry->structures().size(); ++i)
@@ -303,12 +331,14 @@ Truth loadTruth(const fs::path& dir, const fs::path& input, const AllParams& par
         const std::string name = inputRawlogName(input);
         for (const auto& r : robots) {
             const int idx = r.at("index").get<int>();
-            if (o.robot > 0 ? idx == o.robot : (r.at("rawlog").get<std::string>() == name)) robot = &r;
+            if (o.robot > 0 ? idx == o.robot : (r.at("rawlog").get<std::string>() == name))
+                robot = &r;
         }
         if (!robot && o.robot == 0 && robots.size() == 1) robot = &robots[0];
         if (!robot)
-            throw std::runtime_error(o.robot > 0 ? "no robot " + std::to_string(o.robot)
-                                                 : "no robot recorded '" + name + "' (pass --robot K)");
+            throw std::runtime_error(o.robot > 0
+                                         ? "no robot " + std::to_string(o.robot)
+                                         : "no robot recorded '" + name + "' (pass --robot K)");
         tr.robot = robot->at("index").get<int>();
         tr.gt = io::loadTum(dir / robot->at("gt_tum").get<std::string>());
         for (const auto& k : robot->at("keyframes")) {
@@ -320,7 +350,8 @@ Truth loadTruth(const fs::path& dir, const fs::path& input, const AllParams& par
                 eval::TruthItem it;
                 it.id = v.at("id").get<std::string>();
                 const auto f = index_of.find(it.id);
-                if (f == index_of.end()) throw std::runtime_error("unknown structure '" + it.id + "'");
+                if (f == index_of.end())
+                    throw std::runtime_error("unknown structure '" + it.id + "'");
                 it.structure = f->second;
                 const std::string type = v.at("type").get<std::string>();
                 int t = -1;
@@ -338,7 +369,8 @@ Truth loadTruth(const fs::path& dir, const fs::path& input, const AllParams& par
             }
             tr.keyframes.push_back(std::move(tk));
         }
-        std::sort(tr.keyframes.begin(), tr.keyframes.end(),
+        std::sort(tr.keyframes.begin(),
+                  tr.keyframes.end(),
                   [](const TruthKeyframe& a, const TruthKeyframe& b) { return a.t < b.t; });
     } catch (const nlohmann::json::exception& e) {
         throw std::runtime_error(file.string() + ": " + e.what());
@@ -393,9 +425,10 @@ private:
 /// The clusters' points in the world's XY plane: each point through the true sensor pose at the
 /// time it was measured (bearing -> time offset), so that a turn's motion distortion does not
 /// move it off its structure.
-std::vector<std::vector<Eigen::Vector2d>> clustersInWorld(const std::vector<features::Cluster>& clusters,
-                                                          const core::Keyframe& k,
-                                                          const core::Trajectory& gt) {
+std::vector<std::vector<Eigen::Vector2d>> clustersInWorld(
+    const std::vector<features::Cluster>& clusters,
+    const core::Keyframe& k,
+    const core::Trajectory& gt) {
     const BearingClock clock(k);
     std::map<long, mrpt::poses::CPose3D> pose_of;  // by time offset in 0.1 ms
     const auto poseAt = [&](double dt) -> const mrpt::poses::CPose3D& {
@@ -404,7 +437,8 @@ std::vector<std::vector<Eigen::Vector2d>> clustersInWorld(const std::vector<feat
         if (it != pose_of.end()) return it->second;
         auto p = gt.interpolate(k.timestamp + static_cast<double>(key) * 1e-4, 0.5);
         if (!p) p = gt.interpolate(k.timestamp, 0.5);
-        if (!p) throw std::runtime_error("no ground-truth pose at t = " + std::to_string(k.timestamp));
+        if (!p)
+            throw std::runtime_error("no ground-truth pose at t = " + std::to_string(k.timestamp));
         return pose_of.emplace(key, *p).first->second;
     };
     std::vector<std::vector<Eigen::Vector2d>> out(clusters.size());
@@ -444,7 +478,8 @@ FeaturesReport runFeatures(const fs::path& input,
             const auto pts = scan->points();
             ex = features::extractClusters2D(pts, params.extraction);
         } else {
-            ex = features::extractClusters(std::get<core::LidarFrame>(k.data).points, params.extraction);
+            ex = features::extractClusters(std::get<core::LidarFrame>(k.data).points,
+                                           params.extraction);
         }
         auto f = features::fitFeatures(ex.clusters, params.fitting);
         f.ground_status = ex.ground_status;
@@ -457,13 +492,18 @@ FeaturesReport runFeatures(const fs::path& input,
         if (o.png) {
             char name[32];
             std::snprintf(name, sizeof name, "keyframe_%04d.png", k.index);
-            saveKeyframePng(out_dir / name, k, f, ex.clusters, params.extraction.window_half_size,
+            saveKeyframePng(out_dir / name,
+                            k,
+                            f,
+                            ex.clusters,
+                            params.extraction.window_half_size,
                             params.fitting.canonical_size);
         }
         if (truth) {
             if (const TruthKeyframe* tk = truth->at(k.timestamp)) {
                 const auto world = clustersInWorld(ex.clusters, k, truth->gt);
-                const auto s = eval::scoreKeyframe(f, world, *truth->geometry, tk->items, params.eval_features);
+                const auto s = eval::scoreKeyframe(
+                    f, world, *truth->geometry, tk->items, params.eval_features);
                 ++tally.keyframes_scored;
                 for (std::size_t t = 0; t < 6; ++t) {
                     tally.truth[t] += s.truth[t];
@@ -479,25 +519,40 @@ FeaturesReport runFeatures(const fs::path& input,
                     const auto& it = tk->items[i];
                     const auto t = static_cast<std::size_t>(it.type);
                     switch (s.item_miss[i]) {
-                        case eval::MissReason::NotExtracted: ++tally.not_extracted[t]; break;
-                        case eval::MissReason::Merged: ++tally.merged[t]; break;
-                        case eval::MissReason::Noise: ++tally.noise[t]; break;
-                        case eval::MissReason::OtherType: ++tally.other_type[t]; break;
-                        case eval::MissReason::NotScored: ++tally.not_scored; break;
-                        case eval::MissReason::None: break;
+                        case eval::MissReason::NotExtracted:
+                            ++tally.not_extracted[t];
+                            break;
+                        case eval::MissReason::Merged:
+                            ++tally.merged[t];
+                            break;
+                        case eval::MissReason::Noise:
+                            ++tally.noise[t];
+                            break;
+                        case eval::MissReason::OtherType:
+                            ++tally.other_type[t];
+                            break;
+                        case eval::MissReason::NotScored:
+                            ++tally.not_scored;
+                            break;
+                        case eval::MissReason::None:
+                            break;
                     }
                     ordered_json ij = {{"id", it.id}, {"type", kTypeNames[t]}};
                     if (it.piece >= 0) ij["segments"] = {it.first_part, it.last_part};
-                    ij["feature"] = s.item_feature[i] >= 0 ? ordered_json(s.item_feature[i]) : nullptr;
+                    ij["feature"] =
+                        s.item_feature[i] >= 0 ? ordered_json(s.item_feature[i]) : nullptr;
                     ij["miss"] = eval::toString(s.item_miss[i]);
                     items.push_back(ij);
                 }
                 auto& fj = e["features"] = ordered_json::array();
                 for (std::size_t q = 0; q < f.features.size(); ++q) {
                     const int it = s.feature_item[q];
-                    fj.push_back({{"type", features::toString(f.features[q].type)},
-                                  {"on", it >= 0 ? ordered_json(tk->items[static_cast<std::size_t>(it)].id) : nullptr},
-                                  {"correct", static_cast<bool>(s.feature_correct[q])}});
+                    fj.push_back(
+                        {{"type", features::toString(f.features[q].type)},
+                         {"on",
+                          it >= 0 ? ordered_json(tk->items[static_cast<std::size_t>(it)].id)
+                                  : nullptr},
+                         {"correct", static_cast<bool>(s.feature_correct[q])}});
                 }
                 eval_kfs.push_back(e);
             }
@@ -506,7 +561,8 @@ FeaturesReport runFeatures(const fs::path& input,
     });
     rep.input_kind = info.kind;
     rep.keyframes = info.keyframes;
-    rep.seconds_per_keyframe = info.keyframes ? fit_seconds / static_cast<double>(info.keyframes) : 0;
+    rep.seconds_per_keyframe =
+        info.keyframes ? fit_seconds / static_cast<double>(info.keyframes) : 0;
 
     ordered_json j;
     j["input"] = fs::absolute(input).string();
@@ -515,7 +571,8 @@ FeaturesReport runFeatures(const fs::path& input,
     j["keyframe_every"] = info.keyframe_every;
     if (info.kind == "rawlog") j["frames"] = info.frames;
     j["feature_types"] = kTypeNames;
-    j["totals"] = {{"keyframes", info.keyframes}, {"G", rep.G}, {"noise_clusters", rep.noise_clusters}};
+    j["totals"] = {
+        {"keyframes", info.keyframes}, {"G", rep.G}, {"noise_clusters", rep.noise_clusters}};
     j["keyframes"] = std::move(kfs);
     fs::create_directories(out_dir);
     core::writeTextFileAtomically(out_dir / "features.json", j.dump(1) + "\n");

@@ -32,20 +32,25 @@ void saveHeatmap(const std::filesystem::path& png,
     };
     for (int r = 0; r < rows; ++r)
         for (int c = 0; c < cols; ++c)
-            cv::rectangle(img, cv::Rect(left + c * cell, top + r * cell, cell, cell),
-                          cv::Scalar(colour(m(r, c))), cv::FILLED);
+            cv::rectangle(img,
+                          cv::Rect(left + c * cell, top + r * cell, cell, cell),
+                          cv::Scalar(colour(m(r, c))),
+                          cv::FILLED);
     if (mark) {
-        const cv::Point centre(left + mark->second * cell + cell / 2, top + mark->first * cell + cell / 2);
+        const cv::Point centre(left + mark->second * cell + cell / 2,
+                               top + mark->first * cell + cell / 2);
         cv::circle(img, centre, std::max(6, cell), cv::Scalar(0, 0, 255), 2);
     }
     // Colour bar with its range.
     const int bx = left + W + 20;
     for (int y = 0; y < H; ++y) {
-        const float v = hi - (hi - lo) * static_cast<float>(y) / static_cast<float>(std::max(1, H - 1));
+        const float v =
+            hi - (hi - lo) * static_cast<float>(y) / static_cast<float>(std::max(1, H - 1));
         cv::line(img, {bx, top + y}, {bx + bar_w, top + y}, cv::Scalar(colour(v)));
     }
     const auto text = [&](const std::string& s, cv::Point p, double scale = 0.45) {
-        cv::putText(img, s, p, cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+        cv::putText(
+            img, s, p, cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
     };
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.2f", static_cast<double>(hi));

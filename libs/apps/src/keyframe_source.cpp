@@ -39,7 +39,8 @@ KeyframeSourceInfo fromLocalMap(const fs::path& dir,
     } catch (const std::exception&) {
         ok = false;
     }
-    if (!ok) throw std::runtime_error(file.string() + ": cannot read (truncated or not a simplemap)");
+    if (!ok)
+        throw std::runtime_error(file.string() + ": cannot read (truncated or not a simplemap)");
     if (sm.size() == 0) throw std::runtime_error(file.string() + ": no keyframes");
     for (std::size_t k = 0; k < sm.size(); ++k) {
         const auto& [pose, sf] = sm.get(k);
@@ -116,7 +117,8 @@ KeyframeSourceInfo forEachKeyframe(const fs::path& input,
                                    int keyframe_every,
                                    const std::function<void(core::Keyframe&&)>& fn) {
     if (keyframe_every < 1)
-        throw std::runtime_error("keyframe_every must be >= 1 (got " + std::to_string(keyframe_every) + ")");
+        throw std::runtime_error("keyframe_every must be >= 1 (got " +
+                                 std::to_string(keyframe_every) + ")");
     if (fs::is_directory(input)) return fromLocalMap(input, keyframe_every, fn);
     if (!fs::exists(input))
         throw std::runtime_error(input.string() + ": no such file or local-map folder");

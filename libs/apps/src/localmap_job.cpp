@@ -11,9 +11,9 @@
 #include <mrpt/maps/CPointsMapXYZI.h>
 #include <mrpt/maps/CSimpleMap.h>
 #include <mrpt/obs/CObservationPointCloud.h>
-#include <mrpt/system/datetime.h>
 #include <mrpt/obs/CSensoryFrame.h>
 #include <mrpt/poses/CPose3DPDFGaussian.h>
+#include <mrpt/system/datetime.h>
 
 #include <chrono>
 #include <nlohmann/json.hpp>
@@ -58,9 +58,10 @@ void writeOutputs(const fs::path& out_dir,
             for (const auto& p : turn->points) {
                 double x, y, z;
                 k.T_map_sensor.composePoint(p.x, p.y, p.z, x, y, z);
-                cloud.push_back({Eigen::Vector3f(static_cast<float>(x), static_cast<float>(y),
-                                                 static_cast<float>(z)),
-                                 {200, 200, 200}});
+                cloud.push_back(
+                    {Eigen::Vector3f(
+                         static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)),
+                     {200, 200, 200}});
             }
             continue;
         }
@@ -72,9 +73,10 @@ void writeOutputs(const fs::path& out_dir,
         for (const auto& p : scan.points()) {
             double x, y, z;
             k.T_map_sensor.composePoint(p.x(), p.y(), 0.0, x, y, z);
-            cloud.push_back({Eigen::Vector3f(static_cast<float>(x), static_cast<float>(y),
-                                             static_cast<float>(z)),
-                             {200, 200, 200}});
+            cloud.push_back(
+                {Eigen::Vector3f(
+                     static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)),
+                 {200, 200, 200}});
         }
     }
     io::saveTum(out_dir / "keyframes.tum", keys);
@@ -126,7 +128,8 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
             }
             if (s->sensor_label != sensor || !is3d) continue;
             builder3d.addFrame(*turn);
-            if (builder3d.frames() % 50 == 0) core::report(progress, builder3d.frames(), 0, "turns");
+            if (builder3d.frames() % 50 == 0)
+                core::report(progress, builder3d.frames(), 0, "turns");
         } else if (auto* odo = std::get_if<core::OdometrySample>(&s->data)) {
             builder.addOdometry(*odo);
             ++rep.odometry_samples;

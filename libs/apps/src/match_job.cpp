@@ -1,8 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "coopmap/apps/match_job.h"
 
-#include "coopmap/apps/keyframe_source.h"
-
 #include <coopmap/core/atomic_file.h>
 #include <coopmap/features/extraction.h>
 #include <coopmap/features/keyframe_features.h>
@@ -13,6 +11,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+
+#include "coopmap/apps/keyframe_source.h"
 
 namespace coopmap::apps {
 namespace fs = std::filesystem;
@@ -31,8 +31,8 @@ std::vector<similarity::KeyframeDescriptor> loadKeyframeDescriptors(const fs::pa
                                            params.extraction);
         }
         const auto f = features::fitFeatures(ex.clusters, params.fitting);
-        out.push_back(similarity::describeKeyframe(kf.index, f, ex.clusters,
-                                                   params.fitting.canonical_size));
+        out.push_back(
+            similarity::describeKeyframe(kf.index, f, ex.clusters, params.fitting.canonical_size));
         // The keyframe's sensor pose in its local map, projected to the plane (submap check).
         out.back().T_map_sensor = mrpt::poses::CPose2D(kf.T_map_sensor);
     });
@@ -72,7 +72,8 @@ nlohmann::ordered_json candidateJson(const similarity::Candidate& c,
     j["quarter_turns"] = c.distribution.quarter_turns;
     j["score"] = std::isfinite(c.icp_score) ? nlohmann::ordered_json(c.icp_score) : nullptr;
     j["matched_fraction"] = c.matched_fraction;
-    j["submap_score"] = std::isfinite(c.submap_score) ? nlohmann::ordered_json(c.submap_score) : nullptr;
+    j["submap_score"] =
+        std::isfinite(c.submap_score) ? nlohmann::ordered_json(c.submap_score) : nullptr;
     j["accepted"] = c.accepted;
     j["T_a_b"] = poseJson(c.T_a_b);
     return j;
@@ -87,7 +88,8 @@ MatchReport runMatch(const fs::path& localmap_a,
     const auto t0 = std::chrono::steady_clock::now();
     const auto a = loadKeyframeDescriptors(localmap_a, params);
     const auto b = loadKeyframeDescriptors(localmap_b, params);
-    rep.features_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    rep.features_time =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     rep.keyframes_a = a.size();
     rep.keyframes_b = b.size();
     const similarity::MatchParams mp{params.attribute, params.topology, params.icp};
@@ -98,8 +100,9 @@ MatchReport runMatch(const fs::path& localmap_a,
     j["a"] = fs::absolute(localmap_a).string();
     j["b"] = fs::absolute(localmap_b).string();
     j["keyframes"] = {{"a", a.size()}, {"b", b.size()}};
-    j["stages_csv"] = "stages.csv: per pair the stage reached: 0 excluded (too few features), "
-                      "1 dropped by P_av, 2 by direction, 3 by P_dv, 4 rejected by ICP, 5 accepted";
+    j["stages_csv"] =
+        "stages.csv: per pair the stage reached: 0 excluded (too few features), "
+        "1 dropped by P_av, 2 by direction, 3 by P_dv, 4 rejected by ICP, 5 accepted";
     j["funnel"] = {{"pairs", r.funnel.pairs},
                    {"attribute", r.funnel.attribute},
                    {"direction", r.funnel.direction},
@@ -114,9 +117,9 @@ MatchReport runMatch(const fs::path& localmap_a,
         j["best"] = {{"a", c["a"]}, {"b", c["b"]}, {"score", c["score"]}, {"T_a_b", c["T_a_b"]}};
     } else {
         j["best"] = nullptr;
-        j["no_overlap_reason"] = r.candidates.empty()
-                                     ? "no pair survived the attribute and topology stages"
-                                     : "no surviving pair aligned with an ICP score under accept_score";
+        j["no_overlap_reason"] =
+            r.candidates.empty() ? "no pair survived the attribute and topology stages"
+                                 : "no surviving pair aligned with an ICP score under accept_score";
     }
     auto& cands = j["candidates"] = nlohmann::ordered_json::array();
     for (const auto& c : r.candidates) cands.push_back(candidateJson(c, a, b));

@@ -3,9 +3,9 @@
 
 #include <unistd.h>
 
-#include <memory>
 #include <chrono>
 #include <cstdio>
+#include <memory>
 #include <mutex>
 
 namespace coopmap::apps {
@@ -24,12 +24,21 @@ core::ProgressFn terminalProgress(const std::string& prefix) {
         if (now - *last < std::chrono::milliseconds(100) && done != total) return;
         *last = now;
         if (total > 0) {
-            std::fprintf(stderr, "\r\033[K%s: %.*s %zu/%zu (%.0f%%)", prefix.c_str(),
-                         static_cast<int>(what.size()), what.data(), done, total,
+            std::fprintf(stderr,
+                         "\r\033[K%s: %.*s %zu/%zu (%.0f%%)",
+                         prefix.c_str(),
+                         static_cast<int>(what.size()),
+                         what.data(),
+                         done,
+                         total,
                          100.0 * static_cast<double>(done) / static_cast<double>(total));
         } else {
-            std::fprintf(stderr, "\r\033[K%s: %.*s %zu", prefix.c_str(),
-                         static_cast<int>(what.size()), what.data(), done);
+            std::fprintf(stderr,
+                         "\r\033[K%s: %.*s %zu",
+                         prefix.c_str(),
+                         static_cast<int>(what.size()),
+                         what.data(),
+                         done);
         }
         g_drawn = true;
     };

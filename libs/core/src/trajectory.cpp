@@ -10,9 +10,8 @@
 namespace coopmap::core {
 
 Trajectory::Trajectory(std::vector<StampedPose> poses) : poses_(std::move(poses)) {
-    std::stable_sort(poses_.begin(), poses_.end(), [](const auto& a, const auto& b) {
-        return a.t < b.t;
-    });
+    std::stable_sort(
+        poses_.begin(), poses_.end(), [](const auto& a, const auto& b) { return a.t < b.t; });
 }
 
 void Trajectory::push_back(double t, const mrpt::poses::CPose3D& pose) {
@@ -23,9 +22,8 @@ void Trajectory::push_back(double t, const mrpt::poses::CPose3D& pose) {
 
 std::optional<mrpt::poses::CPose3D> Trajectory::interpolate(double t, double max_gap) const {
     if (poses_.empty() || t < poses_.front().t || t > poses_.back().t) return std::nullopt;
-    auto it = std::lower_bound(poses_.begin(), poses_.end(), t, [](const auto& p, double tt) {
-        return p.t < tt;
-    });
+    auto it = std::lower_bound(
+        poses_.begin(), poses_.end(), t, [](const auto& p, double tt) { return p.t < tt; });
     if (it->t == t) return it->pose;
     const auto& b = *it;
     const auto& a = *(it - 1);

@@ -68,9 +68,12 @@ TEST(LoadParams, UnknownKeyThrowsNamingSectionAndKey) {
 
 TEST(LoadParams, UnparsableValuesThrowNamingKeyAndValue) {
     // MRPT's read_double("1.5xyz") gives 1.5 and read_int("2.7") gives 2: we refuse both.
-    for (const char* ini : {"[demo]\ngap = 1.5xyz\n", "[demo]\ngap = abc\n",
-                            "[demo]\ncount = 2.7\n", "[demo]\nflag = maybe\n",
-                            "[demo]\ngap = nan\n", "[demo]\ncount = 99999999999\n"}) {
+    for (const char* ini : {"[demo]\ngap = 1.5xyz\n",
+                            "[demo]\ngap = abc\n",
+                            "[demo]\ncount = 2.7\n",
+                            "[demo]\nflag = maybe\n",
+                            "[demo]\ngap = nan\n",
+                            "[demo]\ncount = 99999999999\n"}) {
         const auto msg = errorOf(ini);
         ASSERT_FALSE(msg.empty()) << ini;
         EXPECT_NE(msg.find("[demo]"), std::string::npos) << msg;

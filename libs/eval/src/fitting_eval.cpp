@@ -9,12 +9,18 @@
 namespace coopmap::eval {
 const char* toString(MissReason r) {
     switch (r) {
-        case MissReason::None: return "none";
-        case MissReason::NotExtracted: return "not_extracted";
-        case MissReason::Merged: return "merged";
-        case MissReason::Noise: return "noise";
-        case MissReason::OtherType: return "other_type";
-        case MissReason::NotScored: return "not_scored";
+        case MissReason::None:
+            return "none";
+        case MissReason::NotExtracted:
+            return "not_extracted";
+        case MissReason::Merged:
+            return "merged";
+        case MissReason::Noise:
+            return "noise";
+        case MissReason::OtherType:
+            return "other_type";
+        case MissReason::NotScored:
+            return "not_scored";
     }
     return "?";
 }
@@ -39,7 +45,8 @@ double distanceToPrimitive(const sim::Primitive& pr, const Eigen::Vector2d& p) {
             };
             return std::min(end(pr.angle_from), end(pr.angle_from + pr.angle_span));
         }
-        case Kind::Cylinder: return std::abs((p - pr.a).norm() - pr.radius);
+        case Kind::Cylinder:
+            return std::abs((p - pr.a).norm() - pr.radius);
         case Kind::Box: {
             const Eigen::Vector2d d = p - pr.a;
             const Eigen::Vector2d q(pr.cos_yaw * d.x() + pr.sin_yaw * d.y(),
@@ -105,7 +112,8 @@ KeyframeFitScore scoreKeyframe(const features::KeyframeFeatures& kf,
             int best = -1;
             double bd = p.point_tolerance;
             for (int i : prims) {
-                const double d = distanceToPrimitive(g.primitives()[static_cast<std::size_t>(i)], q);
+                const double d =
+                    distanceToPrimitive(g.primitives()[static_cast<std::size_t>(i)], q);
                 if (d <= bd) {
                     bd = d;
                     best = i;
@@ -126,7 +134,8 @@ KeyframeFitScore scoreKeyframe(const features::KeyframeFeatures& kf,
                 item = k;
                 n = v;
             }
-        if (item >= 0 && static_cast<double>(n) < p.min_point_share * static_cast<double>(pts.size()))
+        if (item >= 0 &&
+            static_cast<double>(n) < p.min_point_share * static_cast<double>(pts.size()))
             return {-1, 0};
         return {item, n};
     };
@@ -159,16 +168,19 @@ KeyframeFitScore scoreKeyframe(const features::KeyframeFeatures& kf,
     for (std::size_t f = 0; f < nf; ++f) {
         const int k = s.feature_item[f];
         if (k < 0 || !scored[static_cast<std::size_t>(k)]) continue;
-        if (static_cast<int>(kf.features[f].type) != static_cast<int>(items[static_cast<std::size_t>(k)].type))
+        if (static_cast<int>(kf.features[f].type) !=
+            static_cast<int>(items[static_cast<std::size_t>(k)].type))
             continue;
         int& best = s.item_feature[static_cast<std::size_t>(k)];
         const auto votes = [&](std::size_t ff) {
             return cluster_votes[static_cast<std::size_t>(kf.features[ff].cluster)];
         };
-        if (best < 0 || votes(f) > votes(static_cast<std::size_t>(best))) best = static_cast<int>(f);
+        if (best < 0 || votes(f) > votes(static_cast<std::size_t>(best)))
+            best = static_cast<int>(f);
     }
     for (std::size_t k = 0; k < items.size(); ++k)
-        if (s.item_feature[k] >= 0) s.feature_correct[static_cast<std::size_t>(s.item_feature[k])] = true;
+        if (s.item_feature[k] >= 0)
+            s.feature_correct[static_cast<std::size_t>(s.item_feature[k])] = true;
     // Why the others were missed: a cluster on them fitted another type, or no type.
     std::vector<bool> is_feature_cluster(clusters.size(), false);
     for (const auto& f : kf.features)

@@ -15,16 +15,18 @@ namespace {
 CPose3D poseFromJson(const nlohmann::json& j, const fs::path& file, const std::string& key) {
     if (!j.is_array() || j.size() != 7)
         throw std::runtime_error(file.string() + ": " + key + " is not [x y z qx qy qz qw]");
-    const mrpt::math::CQuaternionDouble q(j[6].get<double>(), j[3].get<double>(), j[4].get<double>(),
-                                          j[5].get<double>());
-    return CPose3D(mrpt::poses::CPose3DQuat(j[0].get<double>(), j[1].get<double>(), j[2].get<double>(), q));
+    const mrpt::math::CQuaternionDouble q(
+        j[6].get<double>(), j[3].get<double>(), j[4].get<double>(), j[5].get<double>());
+    return CPose3D(
+        mrpt::poses::CPose3DQuat(j[0].get<double>(), j[1].get<double>(), j[2].get<double>(), q));
 }
 }  // namespace
 
 std::vector<RobotTruth> loadGroundTruth(const fs::path& dir) {
     const fs::path file = dir / "truth.json";
     std::ifstream f(file);
-    if (!f) throw std::runtime_error(file.string() + ": cannot open (not a simulate or split output?)");
+    if (!f)
+        throw std::runtime_error(file.string() + ": cannot open (not a simulate or split output?)");
     nlohmann::json j;
     try {
         j = nlohmann::json::parse(f);
@@ -48,8 +50,8 @@ std::vector<RobotTruth> loadGroundTruth(const fs::path& dir) {
         } else if (frame == "map") {
             t.T_world_sensor = gt.transformed(t.T_world_map);
         } else {
-            throw std::runtime_error(file.string() + ": robot '" + t.name + "': unknown gt_frame '" +
-                                     frame + "'");
+            throw std::runtime_error(file.string() + ": robot '" + t.name +
+                                     "': unknown gt_frame '" + frame + "'");
         }
         out.push_back(std::move(t));
     }

@@ -15,7 +15,8 @@ std::optional<CPose3D> truePoseAt(const RobotTruth& truth,
     if (auto p = gt.interpolate(t, params.interpolation_max_gap)) return p;
     if (gt.empty() || est.empty()) return std::nullopt;
     const auto& v = gt.poses();
-    auto it = std::lower_bound(v.begin(), v.end(), t, [](const auto& p, double x) { return p.t < x; });
+    auto it =
+        std::lower_bound(v.begin(), v.end(), t, [](const auto& p, double x) { return p.t < x; });
     const core::StampedPose* nearest = nullptr;
     if (it != v.end()) nearest = &*it;
     if (it != v.begin() && (!nearest || t - (it - 1)->t < nearest->t - t)) nearest = &*(it - 1);
@@ -29,13 +30,13 @@ MatchEvaluation evaluateMatch(const MatchOutcome& m,
                               const RobotTruth& a,
                               const RobotTruth& b,
                               const EvalParams& params) {
-    const auto truthAt = [&](const RobotTruth& r, const core::Trajectory& est,
-                             const std::vector<double>& times) {
-        std::vector<std::optional<CPose3D>> out;
-        out.reserve(times.size());
-        for (double t : times) out.push_back(truePoseAt(r, est, t, params));
-        return out;
-    };
+    const auto truthAt =
+        [&](const RobotTruth& r, const core::Trajectory& est, const std::vector<double>& times) {
+            std::vector<std::optional<CPose3D>> out;
+            out.reserve(times.size());
+            for (double t : times) out.push_back(truePoseAt(r, est, t, params));
+            return out;
+        };
     const auto pa = truthAt(a, m.est_a, m.times_a), pb = truthAt(b, m.est_b, m.times_b);
     const auto overlap = [&](const CPose3D& x, const CPose3D& y) {
         if (x.translation().distanceTo(y.translation()) >= params.overlap_distance) return false;
@@ -64,7 +65,8 @@ MatchEvaluation evaluateMatch(const MatchOutcome& m,
     StageAccuracy* acc[4] = {&e.attribute, &e.direction, &e.distribution, &e.icp};
     for (std::size_t s = 0; s < 4; ++s) {
         acc[s]->evaluated = entered[s];
-        acc[s]->accuracy = entered[s] ? static_cast<double>(agreed[s]) / static_cast<double>(entered[s]) : 0.0;
+        acc[s]->accuracy =
+            entered[s] ? static_cast<double>(agreed[s]) / static_cast<double>(entered[s]) : 0.0;
     }
     if (m.best) {
         e.has_best = true;
@@ -74,13 +76,15 @@ MatchEvaluation evaluateMatch(const MatchOutcome& m,
             e.best_has_truth = true;
             e.best_is_overlap = overlap(*x, *y);
             e.best_distance = x->translation().distanceTo(y->translation());
-            e.best_heading_deg = std::abs(std::remainder(x->yaw() - y->yaw(), 2 * M_PI)) * 180 / M_PI;
+            e.best_heading_deg =
+                std::abs(std::remainder(x->yaw() - y->yaw(), 2 * M_PI)) * 180 / M_PI;
             if (m.T_a_b) {
                 const CPose3D truth = *y - *x;  // B's sensor pose in A's
                 const CPose3D err = truth - *m.T_a_b;
                 // Planar comparison: the 2D match estimates x, y, yaw between levelled frames.
                 e.best_translation_error = std::hypot(err.x(), err.y());
-                e.best_rotation_error_deg = std::abs(std::remainder(err.yaw(), 2 * M_PI)) * 180 / M_PI;
+                e.best_rotation_error_deg =
+                    std::abs(std::remainder(err.yaw(), 2 * M_PI)) * 180 / M_PI;
             }
         }
     }

@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "coopmap/eval/trajectory_metrics.h"
 
-#include <Eigen/Geometry>
 #include <mrpt/math/CMatrixFixed.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>

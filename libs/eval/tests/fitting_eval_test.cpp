@@ -35,7 +35,10 @@ int structureIndex(const sim::SceneGeometry& g, const std::string& id) {
     return -1;
 }
 
-std::vector<Eigen::Vector2d> onSegment(Eigen::Vector2d a, Eigen::Vector2d b, int n, double off = 0) {
+std::vector<Eigen::Vector2d> onSegment(Eigen::Vector2d a,
+                                       Eigen::Vector2d b,
+                                       int n,
+                                       double off = 0) {
     std::vector<Eigen::Vector2d> out;
     const Eigen::Vector2d d = (b - a).normalized(), nrm(-d.y(), d.x());
     for (int i = 0; i < n; ++i) out.push_back(a + (b - a) * (i + 0.5) / n + off * nrm);
@@ -63,7 +66,9 @@ struct Fixture {
     eval::TruthItem wallRun(StructureType t, int first, int last) const {
         return {"wall", structureIndex(g, "wall"), t, 0, first, last, 0};
     }
-    eval::TruthItem round() const { return {"round", structureIndex(g, "round"), StructureType::RoundColumn}; }
+    eval::TruthItem round() const {
+        return {"round", structureIndex(g, "round"), StructureType::RoundColumn};
+    }
     eval::TruthItem rect(int faces) const {
         return {"rect", structureIndex(g, "rect"), StructureType::RectColumn, -1, -1, -1, faces};
     }
@@ -111,16 +116,19 @@ TEST(DistanceToPrimitive, ExactOnEachKind) {
     arc.angle_from = 0;
     arc.angle_span = M_PI / 2;
     EXPECT_NEAR(eval::distanceToPrimitive(arc, {0, 2.5}), 0.5, 1e-12);
-    EXPECT_NEAR(eval::distanceToPrimitive(arc, {0, -2}), std::sqrt(8.0), 1e-12);  // nearest end (2, 0)
+    EXPECT_NEAR(
+        eval::distanceToPrimitive(arc, {0, -2}), std::sqrt(8.0), 1e-12);  // nearest end (2, 0)
 }
 
 TEST(ScoreKeyframe, RightTypesOnTheirStructuresAreAllCorrect) {
     Fixture fx;
     features::KeyframeFeatures kf;
-    kf.features = {feature(FeatureType::p_f, 0), feature(FeatureType::a_c, 1), feature(FeatureType::r_c, 2)};
+    kf.features = {
+        feature(FeatureType::p_f, 0), feature(FeatureType::a_c, 1), feature(FeatureType::r_c, 2)};
     const std::vector<std::vector<Eigen::Vector2d>> clusters = {
         Fixture::cornerPoints(), onCircle({2, 2}, 0.3, M_PI, 1.5 * M_PI, 8), Fixture::rectPoints()};
-    const std::vector<eval::TruthItem> items = {fx.wallRun(StructureType::Corner, 0, 1), fx.round(), fx.rect(2)};
+    const std::vector<eval::TruthItem> items = {
+        fx.wallRun(StructureType::Corner, 0, 1), fx.round(), fx.rect(2)};
     const auto s = eval::scoreKeyframe(kf, clusters, fx.g, items, {});
     EXPECT_EQ(s.feature_item, (std::vector<int>{0, 1, 2}));
     EXPECT_EQ(s.item_feature, (std::vector<int>{0, 1, 2}));
@@ -204,8 +212,8 @@ TEST(ScoreKeyframe, OneFacedColumnIsNotScoredAndNotWrong) {
     EXPECT_EQ(s.item_miss[0], eval::MissReason::NotScored);
     EXPECT_EQ(s.truth, (std::array<int, 6>{}));
     EXPECT_EQ(s.wrong, (std::array<int, 6>{}));
-    const auto s1 = eval::scoreKeyframe(kf, {onSegment({0.7, 2.3}, {0.7, 1.7}, 5)}, fx.g, items,
-                                        {.rect_min_faces = 1});
+    const auto s1 = eval::scoreKeyframe(
+        kf, {onSegment({0.7, 2.3}, {0.7, 1.7}, 5)}, fx.g, items, {.rect_min_faces = 1});
     EXPECT_EQ(s1.truth[5], 1);
     EXPECT_EQ(s1.wrong[0], 1);
 }

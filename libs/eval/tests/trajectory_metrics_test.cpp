@@ -56,7 +56,8 @@ TEST(EvaluateTrajectory, ScaleDriftGivesItsPercentage) {
     EXPECT_NEAR(m.endpoint_percent, 2.0, 1e-6);
     EXPECT_NEAR(m.rpe_percent, 2.0, 1e-6);
     EXPECT_NEAR(m.path_length, 30.0, 1e-9);
-    // Aligned, a 2 % stretch of a 30 m line leaves a residual of +-0.3 m at the ends: RMS 0.6/sqrt(12).
+    // Aligned, a 2 % stretch of a 30 m line leaves a residual of +-0.3 m at the ends: RMS
+    // 0.6/sqrt(12).
     EXPECT_NEAR(m.ate_rmse, 0.6 / std::sqrt(12.0), 0.01);
 }
 
@@ -69,8 +70,10 @@ TEST_P(AteNoise, TracksPositionNoise) {
     const auto gt = groundTruth(2000);
     Trajectory est;
     for (const auto& p : gt)
-        est.push_back(p.t, CPose3D(p.pose.x() + n(rng), p.pose.y() + n(rng), p.pose.z() + n(rng),
-                                   p.pose.yaw(), 0, 0));
+        est.push_back(
+            p.t,
+            CPose3D(
+                p.pose.x() + n(rng), p.pose.y() + n(rng), p.pose.z() + n(rng), p.pose.yaw(), 0, 0));
     const auto m = evaluateTrajectory(est, gt, EvalParams{});
     EXPECT_NEAR(m.ate_rmse, sigma * std::sqrt(3.0), 0.1 * sigma * std::sqrt(3.0));
 }
@@ -79,7 +82,8 @@ INSTANTIATE_TEST_SUITE_P(Sigmas, AteNoise, testing::Values(0.01, 0.05, 0.2));
 TEST(Associate, SparseTruthIsMetAtItsOwnTimes) {
     const auto dense = groundTruth(600);
     Trajectory sparse;
-    for (std::size_t i = 5; i < dense.size(); i += 10) sparse.push_back(dense[i].t + 0.03, dense[i].pose);
+    for (std::size_t i = 5; i < dense.size(); i += 10)
+        sparse.push_back(dense[i].t + 0.03, dense[i].pose);
     const auto pairs = coopmap::eval::associate(dense, sparse, 0.25);
     ASSERT_EQ(pairs.size(), sparse.size());
     EXPECT_DOUBLE_EQ(pairs[0].t, sparse[0].t);

@@ -5,14 +5,23 @@ namespace coopmap::features {
 using core::require;
 
 void ExtractionParams::validate() const {
-    require(ground_inlier_distance > 0, "ground_inlier_distance", ground_inlier_distance, "must be > 0");
+    require(ground_inlier_distance > 0,
+            "ground_inlier_distance",
+            ground_inlier_distance,
+            "must be > 0");
     require(ground_rings >= 0, "ground_rings", ground_rings, "must be >= 0");
-    require(ground_max_tilt > 0 && ground_max_tilt < M_PI / 2, "ground_max_tilt",
-            ground_max_tilt * 180 / M_PI, "must be in (0, 90) deg");
+    require(ground_max_tilt > 0 && ground_max_tilt < M_PI / 2,
+            "ground_max_tilt",
+            ground_max_tilt * 180 / M_PI,
+            "must be in (0, 90) deg");
     require(ground_min_inliers >= 3, "ground_min_inliers", ground_min_inliers, "must be >= 3");
-    require(ground_max_below >= 0 && ground_max_below <= 1, "ground_max_below", ground_max_below,
+    require(ground_max_below >= 0 && ground_max_below <= 1,
+            "ground_max_below",
+            ground_max_below,
             "must be in [0, 1]");
-    require(ground_ransac_iterations >= 1, "ground_ransac_iterations", ground_ransac_iterations,
+    require(ground_ransac_iterations >= 1,
+            "ground_ransac_iterations",
+            ground_ransac_iterations,
             "must be >= 1");
     require(sensor_height >= 0, "sensor_height", sensor_height, "must be >= 0");
     require(z_min < z_max, "z_min", z_min, "must be below z_max");
@@ -29,28 +38,40 @@ void FittingParams::validate() const {
     require(line_error > 0, "line_error", line_error, "must be > 0");
     require(num_thr >= 3, "num_thr", num_thr, "must be >= 3");
     require(circle_error > 0, "circle_error", circle_error, "must be > 0");
-    require(column_angle_min < column_angle_max, "column_angle_min", column_angle_min * 180 / M_PI,
+    require(column_angle_min < column_angle_max,
+            "column_angle_min",
+            column_angle_min * 180 / M_PI,
             "must be below column_angle_max");
-    require(sharpness_min < sharpness_max, "sharpness_min", sharpness_min * 180 / M_PI,
+    require(sharpness_min < sharpness_max,
+            "sharpness_min",
+            sharpness_min * 180 / M_PI,
             "must be below sharpness_max");
-    require(polyline_angle_min < polyline_angle_max, "polyline_angle_min",
-            polyline_angle_min * 180 / M_PI, "must be below polyline_angle_max");
+    require(polyline_angle_min < polyline_angle_max,
+            "polyline_angle_min",
+            polyline_angle_min * 180 / M_PI,
+            "must be below polyline_angle_max");
     require(canonical_size > 0, "canonical_size", canonical_size, "must be > 0");
-    require(column_radius_min > 0 && column_radius_min < column_radius_max, "column_radius_min",
-            column_radius_min, "must be in (0, column_radius_max)");
+    require(column_radius_min > 0 && column_radius_min < column_radius_max,
+            "column_radius_min",
+            column_radius_min,
+            "must be in (0, column_radius_max)");
     require(column_min_span >= 0, "column_min_span", column_min_span * 180 / M_PI, "must be >= 0");
-    require(circle_relative_error > 0, "circle_relative_error", circle_relative_error,
-            "must be > 0");
+    require(
+        circle_relative_error > 0, "circle_relative_error", circle_relative_error, "must be > 0");
     require(column_leg_error > 0, "column_leg_error", column_leg_error, "must be > 0");
-    require(arc_radius_min > 0 && arc_radius_min < arc_radius_max, "arc_radius_min",
-            arc_radius_min, "must be in (0, arc_radius_max)");
+    require(arc_radius_min > 0 && arc_radius_min < arc_radius_max,
+            "arc_radius_min",
+            arc_radius_min,
+            "must be in (0, arc_radius_max)");
     require(arc_min_span >= 0, "arc_min_span", arc_min_span * 180 / M_PI, "must be >= 0");
     require(arc_min_sagitta >= 0, "arc_min_sagitta", arc_min_sagitta, "must be >= 0");
     require(sharpness_span > 0, "sharpness_span", sharpness_span, "must be > 0");
     require(segment_error > 0, "segment_error", segment_error, "must be > 0");
     require(min_segment_points >= 2, "min_segment_points", min_segment_points, "must be >= 2");
-    require(direction_tolerance > 0 && direction_tolerance < M_PI / 4, "direction_tolerance",
-            direction_tolerance * 180 / M_PI, "must be in (0, 45) deg");
+    require(direction_tolerance > 0 && direction_tolerance < M_PI / 4,
+            "direction_tolerance",
+            direction_tolerance * 180 / M_PI,
+            "must be in (0, 45) deg");
 }
 
 }  // namespace coopmap::features

@@ -5,10 +5,10 @@
 
 #ifdef COOPMAP_HAVE_ROSBAG
 #include <mrpt/io/CFileGZOutputStream.h>
-#include <mrpt/serialization/CArchive.h>
 #include <mrpt/obs/CObservationIMU.h>
 #include <mrpt/obs/CObservationVelodyneScan.h>
 #include <mrpt/poses/CPose3DQuat.h>
+#include <mrpt/serialization/CArchive.h>
 #include <mrpt/system/datetime.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
@@ -28,8 +28,10 @@ namespace coopmap::io {
 
 #ifndef COOPMAP_HAVE_ROSBAG
 bool haveRosbag() { return false; }
-BagReport convertBag(const std::filesystem::path& in, const std::filesystem::path&,
-                     const BagOptions&, const core::ProgressFn&) {
+BagReport convertBag(const std::filesystem::path& in,
+                     const std::filesystem::path&,
+                     const BagOptions&,
+                     const core::ProgressFn&) {
     throw std::runtime_error(in.string() + ": this coopmap was built without ROS bag support");
 }
 std::vector<BagTopicSummary> summarizeBag(const std::filesystem::path& in) {
@@ -50,15 +52,45 @@ struct Field {
 double readField(const std::uint8_t* p, std::uint8_t type) {
     using sensor_msgs::PointField;
     switch (type) {
-        case PointField::INT8: { std::int8_t v; std::memcpy(&v, p, 1); return v; }
-        case PointField::UINT8: return *p;
-        case PointField::INT16: { std::int16_t v; std::memcpy(&v, p, 2); return v; }
-        case PointField::UINT16: { std::uint16_t v; std::memcpy(&v, p, 2); return v; }
-        case PointField::INT32: { std::int32_t v; std::memcpy(&v, p, 4); return v; }
-        case PointField::UINT32: { std::uint32_t v; std::memcpy(&v, p, 4); return v; }
-        case PointField::FLOAT32: { float v; std::memcpy(&v, p, 4); return v; }
-        case PointField::FLOAT64: { double v; std::memcpy(&v, p, 8); return v; }
-        default: return std::numeric_limits<double>::quiet_NaN();
+        case PointField::INT8: {
+            std::int8_t v;
+            std::memcpy(&v, p, 1);
+            return v;
+        }
+        case PointField::UINT8:
+            return *p;
+        case PointField::INT16: {
+            std::int16_t v;
+            std::memcpy(&v, p, 2);
+            return v;
+        }
+        case PointField::UINT16: {
+            std::uint16_t v;
+            std::memcpy(&v, p, 2);
+            return v;
+        }
+        case PointField::INT32: {
+            std::int32_t v;
+            std::memcpy(&v, p, 4);
+            return v;
+        }
+        case PointField::UINT32: {
+            std::uint32_t v;
+            std::memcpy(&v, p, 4);
+            return v;
+        }
+        case PointField::FLOAT32: {
+            float v;
+            std::memcpy(&v, p, 4);
+            return v;
+        }
+        case PointField::FLOAT64: {
+            double v;
+            std::memcpy(&v, p, 8);
+            return v;
+        }
+        default:
+            return std::numeric_limits<double>::quiet_NaN();
     }
 }
 
@@ -77,7 +109,8 @@ CPose3D toPose(const geometry_msgs::Transform& t) {
 
 /// T_base_frame through the static transforms (child -> parent chains).
 std::optional<CPose3D> lookup(const std::map<std::string, std::pair<std::string, CPose3D>>& tf,
-                              const std::string& base, std::string frame) {
+                              const std::string& base,
+                              std::string frame) {
     auto strip = [](std::string s) { return !s.empty() && s[0] == '/' ? s.substr(1) : s; };
     frame = strip(frame);
     const std::string b = strip(base);
@@ -92,8 +125,10 @@ std::optional<CPose3D> lookup(const std::map<std::string, std::pair<std::string,
     return std::nullopt;
 }
 
-std::string pick(const std::map<std::string, std::string>& topics, const std::string& type,
-                 const std::string& requested, std::initializer_list<const char*> defaults,
+std::string pick(const std::map<std::string, std::string>& topics,
+                 const std::string& type,
+                 const std::string& requested,
+                 std::initializer_list<const char*> defaults,
                  const std::filesystem::path& in) {
     if (!requested.empty()) {
         const auto it = topics.find(requested);
@@ -127,14 +162,24 @@ BagReport convertBag(const std::filesystem::path& in,
             rosbag::View all(bag);
             for (const auto* c : all.getConnections()) topics[c->topic] = c->datatype;
         }
-        rep.lidar_topic = pick(topics, "sensor_msgs/PointCloud2", options.lidar_topic,
-                               {"/velodyne_points", "/points_raw", "/os_cloud_node/points",
-                                "/ouster/points", "/rslidar_points", "/lidar/points"},
+        rep.lidar_topic = pick(topics,
+                               "sensor_msgs/PointCloud2",
+                               options.lidar_topic,
+                               {"/velodyne_points",
+                                "/points_raw",
+                                "/os_cloud_node/points",
+                                "/ouster/points",
+                                "/rslidar_points",
+                                "/lidar/points"},
                                in);
-        rep.imu_topic = pick(topics, "sensor_msgs/Imu", options.imu_topic,
-                             {"/imu/data", "/imu", "/imu_raw", "/imu/data_raw"}, in);
+        rep.imu_topic = pick(topics,
+                             "sensor_msgs/Imu",
+                             options.imu_topic,
+                             {"/imu/data", "/imu", "/imu_raw", "/imu/data_raw"},
+                             in);
         if (rep.lidar_topic.empty() && rep.imu_topic.empty())
-            throw std::runtime_error(in.string() + ": no sensor_msgs/PointCloud2 or sensor_msgs/Imu topic");
+            throw std::runtime_error(in.string() +
+                                     ": no sensor_msgs/PointCloud2 or sensor_msgs/Imu topic");
 
         std::map<std::string, std::pair<std::string, CPose3D>> tf;
         if (topics.count("/tf_static")) {
@@ -184,17 +229,21 @@ BagReport convertBag(const std::filesystem::path& in,
                 const auto pc = m.instantiate<sensor_msgs::PointCloud2>();
                 if (!pc) continue;
                 if (pc->is_bigendian)
-                    throw std::runtime_error(in.string() + ": big-endian PointCloud2 is not supported");
-                const Field fx = findField(*pc, {"x"}), fy = findField(*pc, {"y"}), fz = findField(*pc, {"z"});
+                    throw std::runtime_error(in.string() +
+                                             ": big-endian PointCloud2 is not supported");
+                const Field fx = findField(*pc, {"x"}), fy = findField(*pc, {"y"}),
+                            fz = findField(*pc, {"z"});
                 if (!fx.ok() || !fy.ok() || !fz.ok())
-                    throw std::runtime_error(in.string() + ": " + rep.lidar_topic + ": PointCloud2 without x, y, z");
+                    throw std::runtime_error(in.string() + ": " + rep.lidar_topic +
+                                             ": PointCloud2 without x, y, z");
                 const Field fi = findField(*pc, {"intensity", "reflectivity", "i"});
                 const Field fr = findField(*pc, {"ring", "channel", "laser_id"});
                 const Field ft = findField(*pc, {"time", "t", "offset_time", "timestamp"});
                 const double stamp = pc->header.stamp.toSec();
                 const std::size_t count = static_cast<std::size_t>(pc->width) * pc->height;
                 if (pc->data.size() < count * pc->point_step)
-                    throw std::runtime_error(in.string() + ": " + rep.lidar_topic + ": PointCloud2 data shorter than width x height");
+                    throw std::runtime_error(in.string() + ": " + rep.lidar_topic +
+                                             ": PointCloud2 data shorter than width x height");
                 auto obs = mrpt::obs::CObservationVelodyneScan::Create();
                 obs->sensorLabel = options.lidar_label;
                 bool found = false;
@@ -207,15 +256,19 @@ BagReport convertBag(const std::filesystem::path& in,
                 abs_t.reserve(count);
                 for (std::size_t i = 0; i < count; ++i) {
                     const std::uint8_t* p = pc->data.data() + i * pc->point_step;
-                    const double x = readField(p + fx.offset, fx.type), y = readField(p + fy.offset, fy.type),
+                    const double x = readField(p + fx.offset, fx.type),
+                                 y = readField(p + fy.offset, fy.type),
                                  z = readField(p + fz.offset, fz.type);
                     if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) continue;
                     cloud.x.push_back(static_cast<float>(x));
                     cloud.y.push_back(static_cast<float>(y));
                     cloud.z.push_back(static_cast<float>(z));
                     const double inten = fi.ok() ? readField(p + fi.offset, fi.type) : 0.0;
-                    cloud.intensity.push_back(static_cast<std::uint8_t>(std::clamp(std::lround(inten), 0L, 255L)));
-                    cloud.laser_id.push_back(fr.ok() ? static_cast<std::int16_t>(readField(p + fr.offset, fr.type)) : std::int16_t{-1});
+                    cloud.intensity.push_back(
+                        static_cast<std::uint8_t>(std::clamp(std::lround(inten), 0L, 255L)));
+                    cloud.laser_id.push_back(
+                        fr.ok() ? static_cast<std::int16_t>(readField(p + fr.offset, fr.type))
+                                : std::int16_t{-1});
                     double t = stamp;
                     if (ft.ok()) {
                         const double v = readField(p + ft.offset, ft.type);
@@ -264,9 +317,11 @@ BagReport convertBag(const std::filesystem::path& in,
             if (++n % 200 == 0) core::report(progress, n, v.size(), "bag messages");
         }
         if (!rep.lidar_topic.empty() && !rep.lidar_pose_from_tf)
-            rep.notes.push_back("no /tf_static path from " + options.base_frame + " to the LiDAR frame: identity sensor pose");
+            rep.notes.push_back("no /tf_static path from " + options.base_frame +
+                                " to the LiDAR frame: identity sensor pose");
         if (!rep.imu_topic.empty() && !rep.imu_pose_from_tf)
-            rep.notes.push_back("no /tf_static path from " + options.base_frame + " to the IMU frame: identity sensor pose");
+            rep.notes.push_back("no /tf_static path from " + options.base_frame +
+                                " to the IMU frame: identity sensor pose");
         gz.close();
         std::filesystem::rename(tmp, out);
         guard.keep = true;
@@ -275,7 +330,7 @@ BagReport convertBag(const std::filesystem::path& in,
     } catch (const ros::Exception& e) {
         throw std::runtime_error(in.string() + ": corrupt ROS 1 bag (" + e.what() + ")");
     } catch (const std::runtime_error&) {
-        throw;  // ours, naming the file
+        throw;                           // ours, naming the file
     } catch (const std::exception& e) {  // e.g. bad_alloc on a corrupt length field
         throw std::runtime_error(in.string() + ": corrupt ROS 1 bag (" + e.what() + ")");
     }

@@ -116,7 +116,9 @@ TEST(ConvertBag, RoundTripKeepsIntensityRingTimeAndTfPoses) {
                 EXPECT_FLOAT_EQ(pc.x[i], 1.0f + static_cast<float>(i));
                 EXPECT_EQ(pc.intensity[i], 10 * i);
                 EXPECT_EQ(pc.laser_id[i], static_cast<int>(i % 16));
-                EXPECT_NEAR(mrpt::Clock::toDouble(pc.timestamp[i]) - t0, 0.001 * static_cast<double>(i), 2e-6);
+                EXPECT_NEAR(mrpt::Clock::toDouble(pc.timestamp[i]) - t0,
+                            0.001 * static_cast<double>(i),
+                            2e-6);
             }
             EXPECT_NEAR(v->sensorPose.z(), 0.85, 1e-12);
             EXPECT_EQ(v->sensorLabel, "LIDAR");
@@ -141,11 +143,13 @@ TEST(ConvertBag, MissingTopicAndBadFileAreErrors_NoOutput) {
         (void)coopmap::io::convertBag(bag, dir / "b.rawlog", opt);
         FAIL();
     } catch (const std::runtime_error& e) {
-        EXPECT_NE(std::string(e.what()).find("/os_cloud_node/points"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("/os_cloud_node/points"), std::string::npos)
+            << e.what();
     }
     EXPECT_FALSE(fs::exists(dir / "b.rawlog"));
     std::ofstream(dir / "bad.bag") << "#ROSBAG V2.0\ngarbage";
-    EXPECT_THROW((void)coopmap::io::convertBag(dir / "bad.bag", dir / "c.rawlog"), std::runtime_error);
+    EXPECT_THROW((void)coopmap::io::convertBag(dir / "bad.bag", dir / "c.rawlog"),
+                 std::runtime_error);
     EXPECT_FALSE(fs::exists(dir / "c.rawlog"));
 }
 
@@ -176,7 +180,8 @@ TEST(ConvertBag, FuzzedBagsNeverCrash) {
             (void)coopmap::io::convertBag(p, dir / "o.rawlog");
         } catch (const std::runtime_error& e) {
             ++errors;
-            EXPECT_NE(std::string(e.what()).find(p.filename().string()), std::string::npos) << e.what();
+            EXPECT_NE(std::string(e.what()).find(p.filename().string()), std::string::npos)
+                << e.what();
         }
     }
     EXPECT_GT(errors, 5u);
@@ -189,9 +194,11 @@ TEST(CoopmapConvertBag, BlackBox_ConvertThenInfo) {
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.out.find("/velodyne_points"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("20 / 20 / 20"), std::string::npos) << r.out;
-    r = coopmap::test::runCoopmap("convert '" + bag.string() + "' -o '" + (dir / "x.rawlog").string() + "'");
+    r = coopmap::test::runCoopmap("convert '" + bag.string() + "' -o '" +
+                                  (dir / "x.rawlog").string() + "'");
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    EXPECT_NE(r.out.find("3 clouds from /velodyne_points (60 points), 3 IMU samples"), std::string::npos)
+    EXPECT_NE(r.out.find("3 clouds from /velodyne_points (60 points), 3 IMU samples"),
+              std::string::npos)
         << r.out;
     // Our rawlog reader gives the cloud back (20 points a frame, rings 0..15).
     r = coopmap::test::runCoopmap("info '" + (dir / "x.rawlog").string() + "'");

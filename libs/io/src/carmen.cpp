@@ -1,18 +1,19 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// CARMEN log lines (carmen/src/logger): 
-//   FLASER n r_1..r_n x y theta odom_x odom_y odom_theta ipc_timestamp ipc_hostname logger_timestamp
-//   ROBOTLASER1 type start_angle fov resolution max_range accuracy remission_mode n r_1..r_n
+// CARMEN log lines (carmen/src/logger):
+//   FLASER n r_1..r_n x y theta odom_x odom_y odom_theta ipc_timestamp ipc_hostname
+//   logger_timestamp ROBOTLASER1 type start_angle fov resolution max_range accuracy remission_mode
+//   n r_1..r_n
 //       m rem_1..rem_m laser_x laser_y laser_theta robot_x robot_y robot_theta tv rv fwd side
 //       turn_axis ipc_timestamp ipc_hostname logger_timestamp
 //   ODOM x y theta tv rv accel ipc_timestamp ipc_hostname logger_timestamp
 #include "coopmap/io/carmen.h"
 
+#include <bzlib.h>
 #include <coopmap/io/rawlog.h>
 #include <coopmap/io/tum.h>
 #include <mrpt/obs/CObservation2DRangeScan.h>
 #include <mrpt/obs/CObservationOdometry.h>
 #include <mrpt/system/datetime.h>
-#include <bzlib.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -98,7 +99,11 @@ bool LineReader::fill() {
             impl_->bz = nullptr;
             if (!rest.empty() || std::fgetc(impl_->file) != EOF) {
                 if (rest.empty()) std::fseek(impl_->file, -1, SEEK_CUR);
-                impl_->bz = BZ2_bzReadOpen(&e, impl_->file, 0, 0, rest.empty() ? nullptr : rest.data(),
+                impl_->bz = BZ2_bzReadOpen(&e,
+                                           impl_->file,
+                                           0,
+                                           0,
+                                           rest.empty() ? nullptr : rest.data(),
                                            static_cast<int>(rest.size()));
             }
             if (!impl_->bz) {
@@ -106,9 +111,9 @@ bool LineReader::fill() {
                 eof_ = n <= 0;
             }
         } else if (e != BZ_OK) {
-            throw std::runtime_error(path_.string() + ": line " + std::to_string(line_no_ + 1) +
-                                     (e == BZ_UNEXPECTED_EOF ? ": truncated bzip2 stream"
-                                                             : ": corrupt bzip2 stream"));
+            throw std::runtime_error(
+                path_.string() + ": line " + std::to_string(line_no_ + 1) +
+                (e == BZ_UNEXPECTED_EOF ? ": truncated bzip2 stream" : ": corrupt bzip2 stream"));
         }
         if (!impl_->bz && n <= 0) {
             eof_ = true;
@@ -356,7 +361,8 @@ CarmenReport convertCarmen(const std::filesystem::path& in,
             const double offset = r.frontLaserOffset().value_or(params.laser_x);
             const bool rear = s->kind == "RLASER";
             const double fov = s->fov > 0 ? s->fov : params.aperture_deg * M_PI / 180.0;
-            const double yaw = (s->fov > 0 ? s->start_angle + 0.5 * s->fov : 0.0) + (rear ? M_PI : 0.0);
+            const double yaw =
+                (s->fov > 0 ? s->start_angle + 0.5 * s->fov : 0.0) + (rear ? M_PI : 0.0);
             const mrpt::poses::CPose3D T_robot_laser(rear ? -offset : offset, 0, 0, yaw, 0, 0);
             auto obs = mrpt::obs::CObservation2DRangeScan::Create();
             obs->timestamp = mrpt::Clock::fromDouble(t);
@@ -377,8 +383,8 @@ CarmenReport convertCarmen(const std::filesystem::path& in,
             ++rep.scans_written;
             if (corrected && !rear) {
                 // The x y theta fields of a corrected log are the corrected laser poses.
-                const mrpt::poses::CPose3D T_world_laser(s->laser_pose.x(), s->laser_pose.y(), 0,
-                                                         s->laser_pose.phi(), 0, 0);
+                const mrpt::poses::CPose3D T_world_laser(
+                    s->laser_pose.x(), s->laser_pose.y(), 0, s->laser_pose.phi(), 0, 0);
                 truth.push_back(t, T_world_laser + (-T_robot_laser));
             }
             if (rep.scans_written % 500 == 0)

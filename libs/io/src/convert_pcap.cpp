@@ -27,7 +27,8 @@ InputFormat detectFormat(const std::filesystem::path& path) {
     if (ends(".bag")) return InputFormat::kBag;
     unsigned char m[4] = {0, 0, 0, 0};
     f.read(reinterpret_cast<char*>(m), 4);
-    const std::uint32_t magic = m[0] | (m[1] << 8) | (m[2] << 16) | (static_cast<std::uint32_t>(m[3]) << 24);
+    const std::uint32_t magic =
+        m[0] | (m[1] << 8) | (m[2] << 16) | (static_cast<std::uint32_t>(m[3]) << 24);
     if (magic == 0xa1b2c3d4 || magic == 0xd4c3b2a1 || magic == 0xa1b23c4d || magic == 0x4d3cb2a1)
         return InputFormat::kPcap;
     if (m[0] == '#' && m[1] == 'R' && m[2] == 'O' && m[3] == 'S') return InputFormat::kBag;

@@ -125,7 +125,8 @@ RecordingSummary summarizeRecording(const std::filesystem::path& path,
             while (auto m = r.next()) {
                 if (const auto* s = std::get_if<CarmenScan>(&*m)) {
                     std::size_t n = 0;
-                    const double lim = s->max_range > 0 ? std::min(s->max_range, no_return) : no_return;
+                    const double lim =
+                        s->max_range > 0 ? std::min(s->max_range, no_return) : no_return;
                     for (float v : s->ranges) n += (v > 0 && v < lim - 1e-3);
                     table.at(s->kind == "RLASER" ? "RLASER" : carmen.laser_label, s->kind)
                         .add(s->timestamp, n);
@@ -135,17 +136,22 @@ RecordingSummary summarizeRecording(const std::filesystem::path& path,
                 }
             }
             char buf[200];
-            std::snprintf(buf, sizeof buf,
+            std::snprintf(buf,
+                          sizeof buf,
                           "%zu-%zu beams a scan over %.0f deg; no return at >= %.2f m "
                           "(%zu readings); %zu scans stamped earlier than the one before",
-                          info.beams_min, info.beams_max, carmen.aperture_deg, no_return,
-                          info.max_readings, info.scan_time_steps_back);
+                          info.beams_min,
+                          info.beams_max,
+                          carmen.aperture_deg,
+                          no_return,
+                          info.max_readings,
+                          info.scan_time_steps_back);
             out.notes.push_back(buf);
             break;
         }
         default:
-            throw std::runtime_error(path.string() +
-                                     ": unknown format (expected .rawlog, .pcap, .clf/.log[.gz|.bz2])");
+            throw std::runtime_error(
+                path.string() + ": unknown format (expected .rawlog, .pcap, .clf/.log[.gz|.bz2])");
     }
     out.sensors = table.done();
     return out;
@@ -155,8 +161,15 @@ std::string formatSummary(const RecordingSummary& s) {
     std::ostringstream os;
     os << s.path.string() << ": " << s.format << '\n';
     char buf[400];
-    std::snprintf(buf, sizeof buf, "  %-12s %-28s %8s %9s %10s  %s\n", "label", "class", "count",
-                  "rate[Hz]", "duration[s]", "points/frame min/median/max");
+    std::snprintf(buf,
+                  sizeof buf,
+                  "  %-12s %-28s %8s %9s %10s  %s\n",
+                  "label",
+                  "class",
+                  "count",
+                  "rate[Hz]",
+                  "duration[s]",
+                  "points/frame min/median/max");
     os << buf;
     double imu_rate = -1;
     for (const auto& x : s.sensors) {
@@ -164,8 +177,15 @@ std::string formatSummary(const RecordingSummary& s) {
         if (x.has_points)
             pts = std::to_string(x.points_min) + " / " + std::to_string(x.points_median) + " / " +
                   std::to_string(x.points_max);
-        std::snprintf(buf, sizeof buf, "  %-12s %-28s %8zu %9.3f %10.3f  %s\n", x.label.c_str(),
-                      x.kind.c_str(), x.count, x.rate(), x.duration(), pts.c_str());
+        std::snprintf(buf,
+                      sizeof buf,
+                      "  %-12s %-28s %8zu %9.3f %10.3f  %s\n",
+                      x.label.c_str(),
+                      x.kind.c_str(),
+                      x.count,
+                      x.rate(),
+                      x.duration(),
+                      pts.c_str());
         os << buf;
         if (x.is_imu) imu_rate = std::max(imu_rate, x.rate());
     }

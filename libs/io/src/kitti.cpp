@@ -31,7 +31,8 @@ std::vector<fs::path> binFiles(const fs::path& d) {
 std::optional<double> parseDateTime(const std::string& s) {
     int Y, M, D, h, m;
     double sec;
-    if (std::sscanf(s.c_str(), "%d-%d-%d %d:%d:%lf", &Y, &M, &D, &h, &m, &sec) != 6) return std::nullopt;
+    if (std::sscanf(s.c_str(), "%d-%d-%d %d:%d:%lf", &Y, &M, &D, &h, &m, &sec) != 6)
+        return std::nullopt;
     std::tm tm{};
     tm.tm_year = Y - 1900;
     tm.tm_mon = M - 1;
@@ -126,8 +127,9 @@ KittiReport convertKitti(const fs::path& dir,
             }
             imu.push_back(o);
         }
-        std::stable_sort(imu.begin(), imu.end(),
-                         [](const auto& a, const auto& b) { return a->timestamp < b->timestamp; });
+        std::stable_sort(imu.begin(), imu.end(), [](const auto& a, const auto& b) {
+            return a->timestamp < b->timestamp;
+        });
     }
 
     RawlogWriter w(out);
@@ -146,7 +148,8 @@ KittiReport convertKitti(const fs::path& dir,
             throw std::runtime_error(rep.timestamps.string() + ":" + std::to_string(i + 1) +
                                      ": stamp " + std::to_string(t) +
                                      " is not a valid MRPT time (give a time offset)");
-        for (; next_imu < imu.size() && mrpt::Clock::toDouble(imu[next_imu]->timestamp) <= t; ++next_imu) {
+        for (; next_imu < imu.size() && mrpt::Clock::toDouble(imu[next_imu]->timestamp) <= t;
+             ++next_imu) {
             w.write(*imu[next_imu]);
             ++rep.imu;
         }

@@ -16,7 +16,8 @@ constexpr std::uint32_t kMaxRecord = 262144;
 std::uint16_t be16(const std::uint8_t* p) { return static_cast<std::uint16_t>((p[0] << 8) | p[1]); }
 }  // namespace
 
-PcapReader::PcapReader(const std::filesystem::path& path) : path_(path), in_(path, std::ios::binary) {
+PcapReader::PcapReader(const std::filesystem::path& path)
+    : path_(path), in_(path, std::ios::binary) {
     if (!in_) throw std::runtime_error(path.string() + ": cannot open");
     std::error_code ec;
     file_size_ = std::filesystem::file_size(path, ec);
@@ -90,7 +91,8 @@ std::optional<UdpDatagram> PcapReader::next() {
         const std::size_t ihl = static_cast<std::size_t>(iph[0] & 0x0F) * 4;
         if (iph[9] != 17 || ihl < 20 || incl < ip + ihl + 8) continue;  // not UDP
         const std::uint16_t frag = be16(iph + 6);
-        if ((frag & 0x1FFF) != 0 || (frag & 0x2000) != 0) continue;  // fragments are not reassembled
+        if ((frag & 0x1FFF) != 0 || (frag & 0x2000) != 0)
+            continue;  // fragments are not reassembled
         const std::uint8_t* udp = iph + ihl;
         UdpDatagram d;
         d.time = sec + frac * (nanoseconds_ ? 1e-9 : 1e-6);
@@ -158,8 +160,10 @@ std::optional<Vlp16Turn> Vlp16TurnReader::next() {
     }
     done_ = true;
     if (packets_ == 0)
-        throw std::runtime_error(pcap_.path().string() + ": no VLP-16 data packets (1206-byte UDP "
-                                 "payloads to port " + std::to_string(port_) + ")");
+        throw std::runtime_error(pcap_.path().string() +
+                                 ": no VLP-16 data packets (1206-byte UDP "
+                                 "payloads to port " +
+                                 std::to_string(port_) + ")");
     if (current_.packets.empty()) return std::nullopt;
     current_.complete = false;
     return std::move(current_);

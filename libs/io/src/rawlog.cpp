@@ -5,6 +5,7 @@
 #include "coopmap/io/rawlog.h"
 
 #include <coopmap/io/velodyne_obs.h>
+#include <mrpt/core/exceptions.h>
 #include <mrpt/io/CFileGZInputStream.h>
 #include <mrpt/io/CFileGZOutputStream.h>
 #include <mrpt/maps/CPointsMapXYZI.h>
@@ -20,7 +21,6 @@
 #include <mrpt/obs/CSensoryFrame.h>
 #include <mrpt/obs/registerAllClasses.h>
 #include <mrpt/serialization/CArchive.h>
-#include <mrpt/core/exceptions.h>
 #include <mrpt/system/datetime.h>
 
 #include <algorithm>
@@ -119,8 +119,8 @@ core::ImuSample toImu(const CObservationIMU& o) {
     s.gyro = {m[IMU_WX], m[IMU_WY], m[IMU_WZ]};
     s.accel = {m[IMU_X_ACC], m[IMU_Y_ACC], m[IMU_Z_ACC]};
     if (o.has(IMU_ORI_QUAT_W) && o.has(IMU_ORI_QUAT_X))
-        s.orientation = Eigen::Vector4d(m[IMU_ORI_QUAT_X], m[IMU_ORI_QUAT_Y], m[IMU_ORI_QUAT_Z],
-                                        m[IMU_ORI_QUAT_W]);
+        s.orientation = Eigen::Vector4d(
+            m[IMU_ORI_QUAT_X], m[IMU_ORI_QUAT_Y], m[IMU_ORI_QUAT_Z], m[IMU_ORI_QUAT_W]);
     return s;
 }
 
@@ -260,8 +260,9 @@ struct RawlogReader::Impl {
                     pending.push_back(o);
                 }
             } else {
-                fail(at, std::string("unexpected object of class ") +
-                             shortClassName(*obj) + " in a rawlog");
+                fail(at,
+                     std::string("unexpected object of class ") + shortClassName(*obj) +
+                         " in a rawlog");
             }
         }
     }
@@ -282,8 +283,7 @@ RawlogReader::RawlogReader(const std::filesystem::path& path, RawlogReadOptions 
     impl_->options = std::move(options);
     if (!std::filesystem::is_regular_file(path))
         throw std::runtime_error(path.string() + ": no such file");
-    if (!impl_->in.open(path.string()))
-        throw std::runtime_error(path.string() + ": cannot open");
+    if (!impl_->in.open(path.string())) throw std::runtime_error(path.string() + ": cannot open");
 }
 
 RawlogReader::~RawlogReader() = default;

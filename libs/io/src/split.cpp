@@ -16,12 +16,11 @@
 #include <mrpt/system/datetime.h>
 
 #include <Eigen/Geometry>
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <deque>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -90,7 +89,8 @@ std::vector<SplitRange> parseRanges(const std::string& text) {
     std::size_t p = 0;
     while (p <= text.size()) {
         const auto comma = text.find(',', p);
-        const std::string item = text.substr(p, comma == std::string::npos ? std::string::npos : comma - p);
+        const std::string item =
+            text.substr(p, comma == std::string::npos ? std::string::npos : comma - p);
         const auto colon = item.find(':');
         if (colon == std::string::npos)
             throw std::invalid_argument("range '" + item + "' is not A:B (in '" + text + "')");
@@ -102,8 +102,10 @@ std::vector<SplitRange> parseRanges(const std::string& text) {
         if (!b.empty() && ta != tb)
             throw std::invalid_argument("range '" + item + "' mixes frames and seconds");
         r.by_time = ta || tb;
-        if (!r.by_time && (r.a != std::floor(r.a) || (std::isfinite(r.b) && r.b != std::floor(r.b))))
-            throw std::invalid_argument("range '" + item + "': frame indices must be integers "
+        if (!r.by_time &&
+            (r.a != std::floor(r.a) || (std::isfinite(r.b) && r.b != std::floor(r.b))))
+            throw std::invalid_argument("range '" + item +
+                                        "': frame indices must be integers "
                                         "(add 's' for seconds)");
         if (!(r.b > r.a)) throw std::invalid_argument("range '" + item + "' is empty");
         out.push_back(r);
@@ -151,17 +153,20 @@ SplitReport splitRecording(const std::filesystem::path& in,
         RawlogReader r(rawlog);
         while (auto o = r.nextObservation()) {
             if (!isFrame(*o)) continue;
-            if (rep.primary_label.empty() && (options.label.empty() || o->sensorLabel == options.label))
+            if (rep.primary_label.empty() &&
+                (options.label.empty() || o->sensorLabel == options.label))
                 rep.primary_label = o->sensorLabel;
             if (o->sensorLabel != rep.primary_label) continue;
             CPose3D T_robot_sensor;
             o->getSensorPose(T_robot_sensor);
-            frames.push_back({mrpt::Clock::toDouble(o->timestamp), scanHash(*o), {}, T_robot_sensor});
+            frames.push_back(
+                {mrpt::Clock::toDouble(o->timestamp), scanHash(*o), {}, T_robot_sensor});
         }
     }
     if (frames.empty())
-        throw std::runtime_error(in.string() + ": no LiDAR frames or scans" +
-                                 (options.label.empty() ? "" : " labelled '" + options.label + "'"));
+        throw std::runtime_error(
+            in.string() + ": no LiDAR frames or scans" +
+            (options.label.empty() ? "" : " labelled '" + options.label + "'"));
     rep.frames_total = frames.size();
 
     // Ground truth per frame.
@@ -186,9 +191,9 @@ SplitReport splitRecording(const std::filesystem::path& in,
                 const std::size_t i = q.front();
                 q.pop_front();
                 const double off = cr.frontLaserOffset().value_or(options.carmen.laser_x);
-                frames[i].truth = CPose3D(s->laser_pose.x(), s->laser_pose.y(), 0,
-                                          s->laser_pose.phi(), 0, 0) +
-                                  CPose3D(-off, 0, 0, 0, 0, 0);
+                frames[i].truth =
+                    CPose3D(s->laser_pose.x(), s->laser_pose.y(), 0, s->laser_pose.phi(), 0, 0) +
+                    CPose3D(-off, 0, 0, 0, 0, 0);
                 last = i;
                 any = true;
             }
@@ -199,8 +204,10 @@ SplitReport splitRecording(const std::filesystem::path& in,
             const auto gt = loadTum(truth);
             for (auto& f : frames) {
                 // Exact stamps first (a converted corrected log), else interpolation.
-                const auto it = std::lower_bound(gt.begin(), gt.end(), f.t,
-                                                 [](const core::StampedPose& p, double t) { return p.t < t; });
+                const auto it = std::lower_bound(
+                    gt.begin(), gt.end(), f.t, [](const core::StampedPose& p, double t) {
+                        return p.t < t;
+                    });
                 if (it != gt.end() && std::abs(it->t - f.t) < 1e-6)
                     f.truth = it->pose;
                 else
@@ -223,7 +230,9 @@ SplitReport splitRecording(const std::filesystem::path& in,
         if (r.by_time) {
             auto idx = [&](double s) {
                 return static_cast<std::size_t>(
-                    std::lower_bound(frames.begin(), frames.end(), t0 + s,
+                    std::lower_bound(frames.begin(),
+                                     frames.end(),
+                                     t0 + s,
                                      [](const Frame& f, double t) { return f.t < t; }) -
                     frames.begin());
             };
@@ -256,7 +265,8 @@ SplitReport splitRecording(const std::filesystem::path& in,
     {
         std::vector<std::unique_ptr<RawlogWriter>> writers;
         std::vector<std::optional<mrpt::poses::CPose2D>> odom0(rep.robots.size());
-        for (const auto& robot : rep.robots) writers.push_back(std::make_unique<RawlogWriter>(robot.rawlog));
+        for (const auto& robot : rep.robots)
+            writers.push_back(std::make_unique<RawlogWriter>(robot.rawlog));
         RawlogReader r(rawlog);
         std::size_t frame_index = 0, n = 0;
         while (auto o = r.nextObservation()) {
@@ -307,11 +317,14 @@ SplitReport splitRecording(const std::filesystem::path& in,
         if (robot.T_world_robot) {
             core::Trajectory gt;
             // Sensor poses from the robot's first sensor pose, the origin of its local map (as
-            // trajectory.tum): T_map_sensor = (T_world_robot0 (+) T_rs)^-1 (+) T_world_robot (+) T_rs.
-            const CPose3D T_world_map = *robot.T_world_robot + frames[robot.first_frame].T_robot_sensor;
+            // trajectory.tum): T_map_sensor = (T_world_robot0 (+) T_rs)^-1 (+) T_world_robot (+)
+            // T_rs.
+            const CPose3D T_world_map =
+                *robot.T_world_robot + frames[robot.first_frame].T_robot_sensor;
             for (std::size_t i = robot.first_frame; i < robot.end_frame; ++i)
                 if (frames[i].truth)
-                    gt.push_back(frames[i].t, (*frames[i].truth + frames[i].T_robot_sensor) - T_world_map);
+                    gt.push_back(frames[i].t,
+                                 (*frames[i].truth + frames[i].T_robot_sensor) - T_world_map);
             robot.truth_poses = gt.size();
             robot.distance = gt.pathLength();
             saveTum(robot.gt_tum, gt);

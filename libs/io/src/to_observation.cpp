@@ -19,7 +19,8 @@ mrpt::obs::CObservation2DRangeScan::Ptr toObservation(const core::ScanFrame& sca
     obs->resizeScan(scan.ranges.size());
     for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
         obs->setScanRange(i, scan.ranges[i]);
-        obs->setScanRangeValidity(i, i < scan.valid.size() ? static_cast<bool>(scan.valid[i]) : true);
+        obs->setScanRangeValidity(i,
+                                  i < scan.valid.size() ? static_cast<bool>(scan.valid[i]) : true);
     }
     return obs;
 }

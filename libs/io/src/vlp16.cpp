@@ -30,7 +30,8 @@ void put16(Packet& p, std::size_t at, std::uint16_t v) {
     p[at + 1] = static_cast<std::uint8_t>(v >> 8);
 }
 void put32(Packet& p, std::size_t at, std::uint32_t v) {
-    for (int i = 0; i < 4; ++i) p[at + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(v >> (8 * i));
+    for (int i = 0; i < 4; ++i)
+        p[at + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(v >> (8 * i));
 }
 
 /// Channel c of the VLP-16 fires at elevation -15 + c (c even) or c (c odd) degrees.
@@ -47,9 +48,8 @@ Calibration Calibration::vlp16Nominal() {
 Calibration Calibration::vlp16() {
     Calibration c = vlp16Nominal();
     // VLP-16 user manual, table "Laser ID, vertical angle and vertical correction" [mm].
-    constexpr std::array<double, kChannels> kVerticalMm = {11.2, -0.7, 9.7, -2.2, 8.1, -3.7,
-                                                           6.6,  -5.1, 5.1, -6.6, 3.7, -8.1,
-                                                           2.2,  -9.7, 0.7, -11.2};
+    constexpr std::array<double, kChannels> kVerticalMm = {
+        11.2, -0.7, 9.7, -2.2, 8.1, -3.7, 6.6, -5.1, 5.1, -6.6, 3.7, -8.1, 2.2, -9.7, 0.7, -11.2};
     for (int i = 0; i < kChannels; ++i) c.vertical_offset[i] = kVerticalMm[i] * 1e-3;
     return c;
 }
@@ -57,8 +57,8 @@ Calibration Calibration::vlp16() {
 std::array<std::uint16_t, kChannels> Calibration::rings() const {
     std::array<int, kChannels> order{};
     std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(),
-                     [&](int a, int b) { return elevation[a] < elevation[b]; });
+    std::stable_sort(
+        order.begin(), order.end(), [&](int a, int b) { return elevation[a] < elevation[b]; });
     std::array<std::uint16_t, kChannels> ring{};
     for (int r = 0; r < kChannels; ++r) ring[order[r]] = static_cast<std::uint16_t>(r);
     return ring;
@@ -147,7 +147,8 @@ std::vector<core::LidarPoint> decodePackets(std::span<const Packet> packets,
             const int seq0 = dual ? (b / 2) * 2 : 2 * b;  // firing sequence index in the packet
             for (int f = 0; f < firings; ++f) {
                 for (int c = 0; c < kChannels; ++c) {
-                    const std::size_t r_at = at + 4 + static_cast<std::size_t>((f * kChannels + c) * 3);
+                    const std::size_t r_at =
+                        at + 4 + static_cast<std::size_t>((f * kChannels + c) * 3);
                     const std::uint16_t raw = u16(p, r_at);
                     ++st.returns;
                     if (raw == 0) continue;
@@ -198,8 +199,9 @@ std::vector<Packet> encodePackets(std::span<const Firing> firings, ReturnMode mo
             const std::size_t n = firings.size();
             double azimuth = firings[std::min(i0, n - 1)].azimuth;
             if (i0 >= n && n >= 2)
-                azimuth += static_cast<double>(i0 - (n - 1)) *
-                           std::remainder(firings[n - 1].azimuth - firings[n - 2].azimuth, 2 * M_PI);
+                azimuth +=
+                    static_cast<double>(i0 - (n - 1)) *
+                    std::remainder(firings[n - 1].azimuth - firings[n - 2].azimuth, 2 * M_PI);
             double deg = azimuth / kDeg;
             deg = std::fmod(deg, 360.0);
             if (deg < 0) deg += 360.0;
@@ -208,9 +210,11 @@ std::vector<Packet> encodePackets(std::span<const Firing> firings, ReturnMode mo
                 const std::size_t i = i0 + static_cast<std::size_t>(f);
                 if (i >= firings.size()) continue;
                 for (int c = 0; c < kChannels; ++c) {
-                    const std::size_t r_at = at + 4 + static_cast<std::size_t>((f * kChannels + c) * 3);
+                    const std::size_t r_at =
+                        at + 4 + static_cast<std::size_t>((f * kChannels + c) * 3);
                     const double r = firings[i].range[c];
-                    const long counts = std::isfinite(r) && r > 0 ? std::lround(r / kDistanceUnit) : 0;
+                    const long counts =
+                        std::isfinite(r) && r > 0 ? std::lround(r / kDistanceUnit) : 0;
                     put16(p, r_at, counts > 65535 ? 0 : static_cast<std::uint16_t>(counts));
                     p[r_at + 2] = firings[i].intensity[c];
                 }

@@ -4,10 +4,10 @@
 #include <coopmap/io/tum.h>
 #include <coopmap/test/helpers.h>
 #include <gtest/gtest.h>
+#include <zlib.h>
 
 #include <fstream>
 #include <random>
-#include <zlib.h>
 #include <sstream>
 
 namespace {
@@ -16,11 +16,19 @@ namespace fs = std::filesystem;
 
 fs::path real2d() { return test::sharedDataDir() / "real2d"; }
 
-std::string flaser(double t, double x, double y, double th, double ox, double oy, double oth,
-                   float first, float no_return) {
+std::string flaser(double t,
+                   double x,
+                   double y,
+                   double th,
+                   double ox,
+                   double oy,
+                   double oth,
+                   float first,
+                   float no_return) {
     std::ostringstream os;
     os << "FLASER 180";
-    for (int i = 0; i < 180; ++i) os << ' ' << (i == 0 ? first : i == 90 ? no_return : 2.0f + 0.01f * static_cast<float>(i));
+    for (int i = 0; i < 180; ++i)
+        os << ' ' << (i == 0 ? first : i == 90 ? no_return : 2.0f + 0.01f * static_cast<float>(i));
     os << ' ' << x << ' ' << y << ' ' << th << ' ' << ox << ' ' << oy << ' ' << oth << ' ';
     os.precision(16);
     os << t << " nohost " << t - 1000 << '\n';
@@ -51,8 +59,8 @@ TEST(CarmenReader, RealIntel_First300Messages) {
 TEST(RepairTimestamps, LateStampsSpreadBetweenNeighbours) {
     std::vector<double> t = {0.0, 0.2, 1.2, 0.6, 0.8, 2.0, 2.1, 1.0, 1.2};
     EXPECT_EQ(io::repairTimestamps(t), 3u);
-    const std::vector<double> want = {0.0, 0.2, 0.4, 0.6, 0.8, 0.86666666666666667,
-                                      0.93333333333333333, 1.0, 1.2};
+    const std::vector<double> want = {
+        0.0, 0.2, 0.4, 0.6, 0.8, 0.86666666666666667, 0.93333333333333333, 1.0, 1.2};
     ASSERT_EQ(t.size(), want.size());
     for (std::size_t i = 0; i < t.size(); ++i) EXPECT_NEAR(t[i], want[i], 1e-12) << i;
     std::vector<double> ok = {1, 2, 2, 3};
@@ -86,10 +94,10 @@ TEST(ConvertCarmen, RawLog_180DegreesNoReturnOdometryFileOrder) {
     const auto& sc = std::get<core::ScanFrame>(s[1].data);
     EXPECT_EQ(s[1].sensor_label, "LASER");
     ASSERT_EQ(sc.ranges.size(), 180u);
-    EXPECT_NEAR(sc.aperture, M_PI, 1e-6);          // 180 beams over 180 deg, not MRPT's 90
+    EXPECT_NEAR(sc.aperture, M_PI, 1e-6);  // 180 beams over 180 deg, not MRPT's 90
     EXPECT_NEAR(sc.angle_start, -M_PI / 2, 1e-6);
     EXPECT_TRUE(sc.valid[0]);
-    EXPECT_FALSE(sc.valid[90]);                     // the maximum reading is no return
+    EXPECT_FALSE(sc.valid[90]);  // the maximum reading is no return
     EXPECT_EQ(sc.points().size(), 179u);
     // The late scan keeps its place in file order (second scan), restamped between its neighbours.
     EXPECT_NEAR(std::get<core::ScanFrame>(s[3].data).ranges[0], 1.5f, 1e-6);
@@ -194,10 +202,12 @@ TEST(ConvertCarmen, FuzzedLogsNeverCrash) {
                     std::ifstream in(p, std::ios::binary);
                     z.assign(std::istreambuf_iterator<char>(in), {});
                 }
-                std::ofstream(p, std::ios::binary).write(z.data(), static_cast<std::streamsize>(z.size() / 2));
+                std::ofstream(p, std::ios::binary)
+                    .write(z.data(), static_cast<std::streamsize>(z.size() / 2));
             }
         } else {
-            std::ofstream(p, std::ios::binary).write(b.data(), static_cast<std::streamsize>(b.size()));
+            std::ofstream(p, std::ios::binary)
+                .write(b.data(), static_cast<std::streamsize>(b.size()));
         }
         auto out = dir / "o";
         out += std::to_string(trial);
@@ -205,7 +215,8 @@ TEST(ConvertCarmen, FuzzedLogsNeverCrash) {
         try {
             (void)coopmap::io::convertCarmen(p, out, coopmap::io::CarmenParams{});
         } catch (const std::exception& e) {
-            EXPECT_NE(std::string(e.what()).find(p.filename().string()), std::string::npos) << e.what();
+            EXPECT_NE(std::string(e.what()).find(p.filename().string()), std::string::npos)
+                << e.what();
             EXPECT_FALSE(fs::exists(out));
         }
     }
@@ -220,7 +231,8 @@ TEST(ConvertCarmen, TruncatedGzipIsAnError) {
     in.read(head.data(), static_cast<std::streamsize>(head.size()));
     std::ofstream(dir / "t.log.gz", std::ios::binary).write(head.data(), in.gcount());
     try {
-        (void)coopmap::io::convertCarmen(dir / "t.log.gz", dir / "t.rawlog", coopmap::io::CarmenParams{});
+        (void)coopmap::io::convertCarmen(
+            dir / "t.log.gz", dir / "t.rawlog", coopmap::io::CarmenParams{});
         FAIL();
     } catch (const std::runtime_error& e) {
         EXPECT_NE(std::string(e.what()).find("truncated gzip"), std::string::npos) << e.what();

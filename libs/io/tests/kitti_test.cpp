@@ -12,7 +12,8 @@ namespace fs = std::filesystem;
 
 void writeBin(const fs::path& p, const std::vector<float>& xyzi) {
     std::ofstream(p, std::ios::binary)
-        .write(reinterpret_cast<const char*>(xyzi.data()), static_cast<std::streamsize>(xyzi.size() * 4));
+        .write(reinterpret_cast<const char*>(xyzi.data()),
+               static_cast<std::streamsize>(xyzi.size() * 4));
 }
 
 TEST(ConvertKitti, FramesStampsAndImuInTimeOrder) {
@@ -21,7 +22,8 @@ TEST(ConvertKitti, FramesStampsAndImuInTimeOrder) {
     writeBin(dir / "seq/velodyne/000000.bin", {1, 2, 3, 0.5f, 4, 5, 6, 0.25f});
     writeBin(dir / "seq/velodyne/000001.bin", {7, 8, 9, 1.0f});
     std::ofstream(dir / "seq/times.txt") << "1000.0\n1000.1\n";
-    std::ofstream(dir / "imu.csv") << "t,wx,wy,wz,ax,ay,az\n1000.05,0,0,0.1,0,0,9.8\n999.95,0,0,0.2,0,0,9.8\n";
+    std::ofstream(dir / "imu.csv")
+        << "t,wx,wy,wz,ax,ay,az\n1000.05,0,0,0.1,0,0,9.8\n999.95,0,0,0.2,0,0,9.8\n";
     io::KittiOptions opt;
     opt.imu_csv = dir / "imu.csv";
     opt.T_robot_lidar = mrpt::poses::CPose3D(0, 0, 0.85, 0, 0, 0);

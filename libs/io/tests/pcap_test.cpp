@@ -69,9 +69,10 @@ TEST(ConvertPcap, RealCapture_OursTwiceMrpt) {
         if (n > 0 && n < 13) {
             v->generatePointCloud();  // MRPT 2.5.8 defaults (1 m minimum)
             mrpt_points += v->point_cloud.size();
-            our_points += io::toLidarFrame(*v, io::Vlp16Params{}.calibration(),
-                                           io::Vlp16Params{}.decodeOptions())
-                              .points.size();
+            our_points +=
+                io::toLidarFrame(
+                    *v, io::Vlp16Params{}.calibration(), io::Vlp16Params{}.decodeOptions())
+                    .points.size();
         }
         ++n;
     }
@@ -102,7 +103,8 @@ TEST(ConvertPcap, NoVlp16PacketsIsAnError) {
     // Change the UDP destination port of the first 3 records (Ethernet 14 + IP 20 + 2).
     bytes.resize(24 + 3 * 1264);
     for (int k = 0; k < 3; ++k) bytes[24 + k * 1264 + 16 + 36] = 0x01;
-    std::ofstream(dir / "n.pcap", std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    std::ofstream(dir / "n.pcap", std::ios::binary)
+        .write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
     EXPECT_THROW((void)io::convertPcap(dir / "n.pcap", dir / "n.rawlog", io::Vlp16Params{}),
                  std::runtime_error);
     EXPECT_FALSE(fs::exists(dir / "n.rawlog"));
@@ -147,7 +149,8 @@ TEST(Vlp16TurnReader, FuzzedCapturesNeverCrash) {
             }
         } catch (const std::runtime_error& e) {
             ++errors;
-            EXPECT_NE(std::string(e.what()).find(p.filename().string()), std::string::npos) << e.what();
+            EXPECT_NE(std::string(e.what()).find(p.filename().string()), std::string::npos)
+                << e.what();
         }
     }
     EXPECT_GT(errors, 10u);  // truncations are reported

@@ -33,7 +33,8 @@ TEST(Tum, MalformedLineNamesFileAndLine) {
     } catch (const std::runtime_error& e) {
         EXPECT_NE(std::string(e.what()).find("bad.tum:3"), std::string::npos) << e.what();
     }
-    EXPECT_THROW((void)coopmap::io::loadTum(path.parent_path() / "missing.tum"), std::runtime_error);
+    EXPECT_THROW((void)coopmap::io::loadTum(path.parent_path() / "missing.tum"),
+                 std::runtime_error);
 }
 
 }  // namespace

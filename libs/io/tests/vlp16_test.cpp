@@ -56,7 +56,8 @@ TEST(Vlp16Decode, ExactPoints_HandBuiltPacket) {
                 const double t_fire = c * 2.304e-6 + f * 55.296e-6;
                 const double az = ((35800 + 40 * b) + 40 * t_fire / 110.592e-6) * 0.01 * kDeg;
                 const auto& q = pts[i];
-                EXPECT_NEAR(q.x, r * std::cos(el) * std::cos(az), 1e-5) << b << ' ' << f << ' ' << c;
+                EXPECT_NEAR(q.x, r * std::cos(el) * std::cos(az), 1e-5)
+                    << b << ' ' << f << ' ' << c;
                 EXPECT_NEAR(q.y, -r * std::cos(el) * std::sin(az), 1e-5);
                 EXPECT_NEAR(q.z, r * std::sin(el), 1e-5);
                 EXPECT_EQ(q.intensity, 10 * b + c);
@@ -74,9 +75,9 @@ TEST(Vlp16Decode, VerticalOffsetsOfTheManualCalibration) {
     const auto nominal = decodePackets(std::span(&p, 1), Calibration::vlp16Nominal());
     const auto manual = decodePackets(std::span(&p, 1), Calibration::vlp16());
     ASSERT_EQ(nominal.size(), manual.size());
-    EXPECT_NEAR(manual[0].z - nominal[0].z, 0.0112, 1e-6);    // channel 0, -15 deg
-    EXPECT_NEAR(manual[15].z - nominal[15].z, -0.0112, 1e-6); // channel 15, +15 deg
-    EXPECT_NEAR(manual[1].z - nominal[1].z, -0.0007, 1e-6);   // channel 1, +1 deg
+    EXPECT_NEAR(manual[0].z - nominal[0].z, 0.0112, 1e-6);     // channel 0, -15 deg
+    EXPECT_NEAR(manual[15].z - nominal[15].z, -0.0112, 1e-6);  // channel 15, +15 deg
+    EXPECT_NEAR(manual[1].z - nominal[1].z, -0.0007, 1e-6);    // channel 1, +1 deg
     EXPECT_FLOAT_EQ(manual[3].x, nominal[3].x);
 }
 
@@ -112,7 +113,8 @@ TEST(Vlp16Decode, DualReturnModeSelectsBlocks) {
     // Make one return identical in both blocks: it must be kept once.
     for (int k = 0; k < 3; ++k) p[100 + 4 + k] = p[4 + k];
     const auto both = decodePackets(std::span(&p, 1), Calibration::vlp16());
-    const auto last = decodePackets(std::span(&p, 1), Calibration::vlp16(), {.keep_strongest = false});
+    const auto last =
+        decodePackets(std::span(&p, 1), Calibration::vlp16(), {.keep_strongest = false});
     const auto strong = decodePackets(std::span(&p, 1), Calibration::vlp16(), {.keep_last = false});
     EXPECT_EQ(last.size(), 192u);
     EXPECT_EQ(strong.size(), 192u);
@@ -134,7 +136,8 @@ TEST(Vlp16Decode, TimesAcrossPacketsAndHourWrap) {
 TEST(Vlp16Decode, CorruptPacketThrows) {
     Packet p = handBuiltPacket(0, 0);
     p[500] = 0x12;  // block 5 flag
-    EXPECT_THROW((void)decodePackets(std::span(&p, 1), Calibration::vlp16()), std::invalid_argument);
+    EXPECT_THROW((void)decodePackets(std::span(&p, 1), Calibration::vlp16()),
+                 std::invalid_argument);
     p = handBuiltPacket(0, 0);
     p[1205] = 0x21;  // HDL-32E
     EXPECT_THROW((void)packetInfo(p), std::invalid_argument);
@@ -164,13 +167,15 @@ TEST(Vlp16Decode, MrptDropsSecondFiring_RealPacket) {
     gp.minDistance = 0.0f;
     obs->generatePointCloud(gp);
     const auto& pc = obs->point_cloud;
-    const auto first = decodePackets(packets, fromMrpt(obs->calibration), {.first_firing_only = true});
+    const auto first =
+        decodePackets(packets, fromMrpt(obs->calibration), {.first_firing_only = true});
     const auto all = decodePackets(packets, fromMrpt(obs->calibration));
     ASSERT_EQ(first.size(), pc.size());
     ASSERT_GT(pc.size(), 300u);
     double worst = 0;
     for (std::size_t i = 0; i < pc.size(); ++i) {
-        const double d = std::hypot(first[i].x - pc.x[i], first[i].y - pc.y[i], first[i].z - pc.z[i]);
+        const double d =
+            std::hypot(first[i].x - pc.x[i], first[i].y - pc.y[i], first[i].z - pc.z[i]);
         worst = std::max(worst, d);
     }
     EXPECT_LT(worst, 1e-3);
@@ -205,16 +210,18 @@ TEST(Vlp16Encode, RoundTripWithin2mm) {
             const auto& q = pts[k++];
             const double a = firings[i].azimuth + az_step * c * kChannelTime / kFiringTime;
             const double xy = r * std::cos(cal.elevation[c]);
-            const double err = std::hypot(q.x - xy * std::cos(a), q.y + xy * std::sin(a),
-                                          q.z - r * std::sin(cal.elevation[c]) - cal.vertical_offset[c]);
+            const double err =
+                std::hypot(q.x - xy * std::cos(a),
+                           q.y + xy * std::sin(a),
+                           q.z - r * std::sin(cal.elevation[c]) - cal.vertical_offset[c]);
             EXPECT_LT(err, 2e-3) << i << ' ' << c;
             EXPECT_EQ(q.ring, rings[c]);
             EXPECT_EQ(q.intensity, firings[i].intensity[c]);
             EXPECT_NEAR(q.time, static_cast<double>(i) * kFiringTime + c * kChannelTime, 2e-6);
         }
     EXPECT_EQ(k, pts.size());
-    EXPECT_EQ(packetInfo(packets[0]).gps_us, static_cast<std::uint32_t>(std::lround(
-                                                  std::fmod(1700000000.0, 3600.0) * 1e6)));
+    EXPECT_EQ(packetInfo(packets[0]).gps_us,
+              static_cast<std::uint32_t>(std::lround(std::fmod(1700000000.0, 3600.0) * 1e6)));
 }
 
 }  // namespace

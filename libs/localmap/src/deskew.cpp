@@ -21,8 +21,9 @@ Eigen::Quaterniond integrateGyro(std::span<const core::ImuSample> imu,
     Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
     if (imu.empty() || tb <= ta) return q;
     // first sample whose interval [t_k, t_{k+1}) contains ta
-    auto it = std::upper_bound(imu.begin(), imu.end(), ta,
-                               [](double t, const core::ImuSample& s) { return t < s.timestamp; });
+    auto it = std::upper_bound(imu.begin(), imu.end(), ta, [](double t, const core::ImuSample& s) {
+        return t < s.timestamp;
+    });
     std::size_t k = it == imu.begin() ? 0 : static_cast<std::size_t>(it - imu.begin() - 1);
     double t = ta;
     while (t < tb) {
@@ -51,7 +52,8 @@ SweepMotion::SweepMotion(std::span<const core::ImuSample> imu,
         q = q * integrateGyro(imu, R_sensor_imu, t0 + (i - 1) * step, t0 + i * step);
         rot_.push_back(q.normalized().toRotationMatrix().cast<float>());
     }
-    vel_ = duration > 0 ? Eigen::Vector3f((t_start_end / duration).cast<float>()) : Eigen::Vector3f::Zero();
+    vel_ = duration > 0 ? Eigen::Vector3f((t_start_end / duration).cast<float>())
+                        : Eigen::Vector3f::Zero();
 }
 
 SweepMotion::SweepMotion(const Eigen::Quaterniond& R_start_end,
@@ -63,9 +65,11 @@ SweepMotion::SweepMotion(const Eigen::Quaterniond& R_start_end,
     const Eigen::AngleAxisd aa(R_start_end);
     for (int i = 0; i < n; ++i) {
         const double f = static_cast<double>(i) / (n - 1);
-        rot_.push_back(Eigen::AngleAxisd(aa.angle() * f, aa.axis()).toRotationMatrix().cast<float>());
+        rot_.push_back(
+            Eigen::AngleAxisd(aa.angle() * f, aa.axis()).toRotationMatrix().cast<float>());
     }
-    vel_ = duration > 0 ? Eigen::Vector3f((t_start_end / duration).cast<float>()) : Eigen::Vector3f::Zero();
+    vel_ = duration > 0 ? Eigen::Vector3f((t_start_end / duration).cast<float>())
+                        : Eigen::Vector3f::Zero();
 }
 
 FeatureCloud deskew(const FeatureCloud& cloud, const SweepMotion& motion) {

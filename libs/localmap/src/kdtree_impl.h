@@ -5,10 +5,9 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <nanoflann.hpp>
-
 #include <cstdint>
 #include <memory>
+#include <nanoflann.hpp>
 #include <vector>
 
 namespace coopmap::localmap::detail {

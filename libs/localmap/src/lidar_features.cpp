@@ -15,7 +15,8 @@ constexpr double kVerticalFov = 30.0 * M_PI / 180.0;
 
 std::uint64_t voxelKey(const Eigen::Vector3f& p, float inv) {
     const auto q = [inv](float v) {
-        return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v * inv)) + (1 << 20)) &
+        return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v * inv)) +
+                                          (1 << 20)) &
                0x1FFFFF;
     };
     return (q(p.x()) << 42) | (q(p.y()) << 21) | q(p.z());
@@ -51,7 +52,9 @@ RangeImage projectToRangeImage(const core::LidarFrame& frame, const OdometryPara
     return img;
 }
 
-RangeImage labelGround(RangeImage img, const core::LidarFrame& frame, const OdometryParams& params) {
+RangeImage labelGround(RangeImage img,
+                       const core::LidarFrame& frame,
+                       const OdometryParams& params) {
     const int top = std::min(params.ground_rings, img.rows - 1);
     const double tan_max = std::tan(params.ground_max_pitch);
     for (int c = 0; c < img.cols; ++c) {
@@ -190,7 +193,9 @@ FrameFeatures extractFeatures(const core::LidarFrame& frame, const OdometryParam
                 const std::size_t k = img.cell(r, col);
                 if (c[k] >= 0) cand.push_back(k);
             }
-            std::sort(cand.begin(), cand.end(), [&](std::size_t a, std::size_t b) { return c[a] > c[b]; });
+            std::sort(cand.begin(), cand.end(), [&](std::size_t a, std::size_t b) {
+                return c[a] > c[b];
+            });
             int n_edges = 0;
             std::vector<char> picked_near(static_cast<std::size_t>(img.cols), 0);
             for (auto k : cand) {
@@ -203,11 +208,13 @@ FrameFeatures extractFeatures(const core::LidarFrame& frame, const OdometryParam
                 f.edges.add(p);
                 ++n_edges;
                 for (int d = -kNeighbours; d <= kNeighbours; ++d)  // spread the features
-                    if (col + d >= 0 && col + d < img.cols) picked_near[static_cast<std::size_t>(col + d)] = 1;
+                    if (col + d >= 0 && col + d < img.cols)
+                        picked_near[static_cast<std::size_t>(col + d)] = 1;
             }
             int n_flat = 0;
             std::fill(picked_near.begin(), picked_near.end(), 0);
-            for (auto it = cand.rbegin(); it != cand.rend() && n_flat < params.flat_per_sector; ++it) {
+            for (auto it = cand.rbegin(); it != cand.rend() && n_flat < params.flat_per_sector;
+                 ++it) {
                 const std::size_t k = *it;
                 if (c[k] >= surf_thr) break;
                 if (img.label[k] != kGroundCell || blocked[k]) continue;
@@ -216,7 +223,8 @@ FrameFeatures extractFeatures(const core::LidarFrame& frame, const OdometryParam
                 f.flat_ground.add(frame.points[static_cast<std::size_t>(img.point[k])]);
                 ++n_flat;
                 for (int d = -kNeighbours; d <= kNeighbours; ++d)
-                    if (col + d >= 0 && col + d < img.cols) picked_near[static_cast<std::size_t>(col + d)] = 1;
+                    if (col + d >= 0 && col + d < img.cols)
+                        picked_near[static_cast<std::size_t>(col + d)] = 1;
             }
             for (auto k : cand) {
                 if (c[k] >= surf_thr || blocked[k]) continue;

@@ -1,15 +1,15 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "coopmap/localmap/lidar_odometry.h"
 
-#include "kdtree_impl.h"
+#include <mrpt/math/CMatrixFixed.h>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
-#include <mrpt/math/CMatrixFixed.h>
-
 #include <array>
 #include <cmath>
+
+#include "kdtree_impl.h"
 
 namespace coopmap::localmap {
 namespace {
@@ -18,8 +18,8 @@ constexpr std::size_t kNeighbours = 5;
 constexpr double kHuber = 0.1;              // [m] residuals above are down-weighted
 constexpr double kPlaneMaxDeviation = 0.1;  // [m] a plane block's points must lie this close
 constexpr double kPlaneSpread = 5.0;        // 2nd eigenvalue over the 1st of a plane block
-constexpr double kLineRatio = 3.0;          // line if the main eigenvalue is this many times the next
-constexpr int kMinMatches = 10;             // fewer: the step keeps the prior
+constexpr double kLineRatio = 3.0;  // line if the main eigenvalue is this many times the next
+constexpr int kMinMatches = 10;     // fewer: the step keeps the prior
 
 struct Plane {
     Eigen::Vector3d n;
@@ -116,8 +116,11 @@ mrpt::poses::CPose3D fromVector(const Eigen::Matrix<double, 6, 1>& x) {
 
 /// One LM step over three of the six parameters; returns the matches used in the last iteration.
 template <class Residuals>
-int lmSolve(Eigen::Matrix<double, 6, 1>& x, const std::array<int, 3>& active, int iterations,
-            const Eigen::Matrix<double, 6, 1>& prior_weight, Residuals&& residuals) {
+int lmSolve(Eigen::Matrix<double, 6, 1>& x,
+            const std::array<int, 3>& active,
+            int iterations,
+            const Eigen::Matrix<double, 6, 1>& prior_weight,
+            Residuals&& residuals) {
     const Eigen::Matrix<double, 6, 1> x0 = x;
     int matches = 0;
     double lambda = 1e-3;
@@ -134,7 +137,8 @@ int lmSolve(Eigen::Matrix<double, 6, 1>& x, const std::array<int, 3>& active, in
         for (int i = 0; i < 3; ++i) {
             b(i) = g(active[static_cast<std::size_t>(i)]);
             for (int j = 0; j < 3; ++j)
-                A(i, j) = H(active[static_cast<std::size_t>(i)], active[static_cast<std::size_t>(j)]);
+                A(i, j) =
+                    H(active[static_cast<std::size_t>(i)], active[static_cast<std::size_t>(j)]);
         }
         // Damping (LM) plus a tiny ridge: a direction the features do not constrain stays put.
         A.diagonal() += lambda * A.diagonal() + Eigen::Vector3d::Constant(1e-6 * (A.trace() + 1));
@@ -163,46 +167,47 @@ MotionEstimate estimateMotion(const FrameFeatures& prev,
     if (!prev.planar_ground.empty() && !cur.flat_ground.empty()) {
         const PointIndex ground(prev.planar_ground.points);
         const auto x0 = x;
-        out.plane_matches = lmSolve(x, {2, 3, 4}, params.lm_iterations, w,
-                                    [&](const Euler& e, auto& H, auto& g) {
-            int m = 0;
-            for (const auto& pf : cur.flat_ground.points) {
-                const Eigen::Vector3d p = pf.cast<double>();
-                const Eigen::Vector3d q = e.R * p + e.t;
-                const auto pl = planeNear(ground, q.cast<float>(), max_d2);
-                if (!pl) continue;
-                const double r = pl->n.dot(q) + pl->d;
-                const Eigen::Matrix<double, 1, 6> J = pl->n.transpose() * e.jacobian(p);
-                const double w = huberWeight(r);
-                H += w * J.transpose() * J;
-                g += w * J.transpose() * r;
-                ++m;
-            }
-            return m;
-        });
+        out.plane_matches =
+            lmSolve(x, {2, 3, 4}, params.lm_iterations, w, [&](const Euler& e, auto& H, auto& g) {
+                int m = 0;
+                for (const auto& pf : cur.flat_ground.points) {
+                    const Eigen::Vector3d p = pf.cast<double>();
+                    const Eigen::Vector3d q = e.R * p + e.t;
+                    const auto pl = planeNear(ground, q.cast<float>(), max_d2);
+                    if (!pl) continue;
+                    const double r = pl->n.dot(q) + pl->d;
+                    const Eigen::Matrix<double, 1, 6> J = pl->n.transpose() * e.jacobian(p);
+                    const double w = huberWeight(r);
+                    H += w * J.transpose() * J;
+                    g += w * J.transpose() * r;
+                    ++m;
+                }
+                return m;
+            });
         if (out.plane_matches < kMinMatches) x = x0;
     }
     if (!prev.edges.empty() && !cur.sharp_edges.empty()) {
         const PointIndex edges(prev.edges.points);
         const auto x0 = x;
-        out.edge_matches = lmSolve(x, {0, 1, 5}, params.lm_iterations, w,
-                                   [&](const Euler& e, auto& H, auto& g) {
-            int m = 0;
-            for (const auto& pf : cur.sharp_edges.points) {
-                const Eigen::Vector3d p = pf.cast<double>();
-                const Eigen::Vector3d q = e.R * p + e.t;
-                const auto ln = lineNear(edges, q.cast<float>(), max_d2);
-                if (!ln) continue;
-                const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - ln->u * ln->u.transpose();
-                const Eigen::Vector3d r = P * (q - ln->a);
-                const Eigen::Matrix<double, 3, 6> J = P * e.jacobian(p);
-                const double w = huberWeight(r.norm());
-                H += w * J.transpose() * J;
-                g += w * J.transpose() * r;
-                ++m;
-            }
-            return m;
-        });
+        out.edge_matches =
+            lmSolve(x, {0, 1, 5}, params.lm_iterations, w, [&](const Euler& e, auto& H, auto& g) {
+                int m = 0;
+                for (const auto& pf : cur.sharp_edges.points) {
+                    const Eigen::Vector3d p = pf.cast<double>();
+                    const Eigen::Vector3d q = e.R * p + e.t;
+                    const auto ln = lineNear(edges, q.cast<float>(), max_d2);
+                    if (!ln) continue;
+                    const Eigen::Matrix3d P =
+                        Eigen::Matrix3d::Identity() - ln->u * ln->u.transpose();
+                    const Eigen::Vector3d r = P * (q - ln->a);
+                    const Eigen::Matrix<double, 3, 6> J = P * e.jacobian(p);
+                    const double w = huberWeight(r.norm());
+                    H += w * J.transpose() * J;
+                    g += w * J.transpose() * r;
+                    ++m;
+                }
+                return m;
+            });
         if (out.edge_matches < kMinMatches) x = x0;
     }
     out.T_prev_cur = fromVector(x);
@@ -212,7 +217,8 @@ MotionEstimate estimateMotion(const FrameFeatures& prev,
 namespace {
 std::uint64_t voxelKey(const Eigen::Vector3f& p, float inv) {
     const auto q = [inv](float v) {
-        return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v * inv)) + (1 << 20)) &
+        return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v * inv)) +
+                                          (1 << 20)) &
                0x1FFFFF;
     };
     return (q(p.x()) << 42) | (q(p.y()) << 21) | q(p.z());
@@ -232,8 +238,8 @@ FeatureMap& FeatureMap::operator=(FeatureMap&&) noexcept = default;
 
 void FeatureMap::insert(const FrameFeatures& f, const mrpt::poses::CPose3D& T) {
     const Eigen::Matrix3f R = T.getRotationMatrix().asEigen().cast<float>();
-    const Eigen::Vector3f t(static_cast<float>(T.x()), static_cast<float>(T.y()),
-                            static_cast<float>(T.z()));
+    const Eigen::Vector3f t(
+        static_cast<float>(T.x()), static_cast<float>(T.y()), static_cast<float>(T.z()));
     const auto add = [&](const FeatureCloud& c, auto& voxels, double voxel) {
         const auto inv = static_cast<float>(1.0 / voxel);
         for (const auto& p : c.points) {
@@ -271,7 +277,8 @@ MapMatch FeatureMap::refine(const FrameFeatures& f,
                             const OdometryParams& odometry) {
     MapMatch out;
     out.T_map_sensor = prior;
-    const Eigen::Vector3f c(static_cast<float>(prior.x()), static_cast<float>(prior.y()),
+    const Eigen::Vector3f c(static_cast<float>(prior.x()),
+                            static_cast<float>(prior.y()),
                             static_cast<float>(prior.z()));
     if (dirty_ || (c - built_at_).norm() > 0.2 * params_.map_radius) rebuild(c);
     if (!planar_index_ || planar_index_->size() < kNeighbours) return out;
@@ -280,7 +287,8 @@ MapMatch FeatureMap::refine(const FrameFeatures& f,
     Eigen::Vector3d t(prior.x(), prior.y(), prior.z());
     const Eigen::Matrix3d R0 = R;
     const Eigen::Vector3d t0 = t;
-    const double w_t = std::pow(odometry.measurement_sigma / params_.map_prior_sigma_translation, 2);
+    const double w_t =
+        std::pow(odometry.measurement_sigma / params_.map_prior_sigma_translation, 2);
     const double w_r = std::pow(odometry.measurement_sigma / params_.map_prior_sigma_rotation, 2);
     const double max_d2 = odometry.max_correspondence * odometry.max_correspondence;
     for (int it = 0; it < params_.map_iterations; ++it) {

@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "coopmap/localmap/local_map_3d.h"
 
-#include "coopmap/localmap/deskew.h"
-
 #include <Eigen/Geometry>
+
+#include "coopmap/localmap/deskew.h"
 
 namespace coopmap::localmap {
 namespace {
@@ -45,8 +45,8 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
     const double dt_frames = prev_ ? frame.timestamp - prev_time_ : 0.1;
     mrpt::poses::CPose3D prior = T_prev_cur_;
     if (prev_ && have_imu)
-        prior = withRotation(T_prev_cur_,
-                             integrateGyro(imu_scratch_, R_sensor_imu, prev_time_, frame.timestamp));
+        prior = withRotation(
+            T_prev_cur_, integrateGyro(imu_scratch_, R_sensor_imu, prev_time_, frame.timestamp));
 
     // Deskew to the turn's start: first with the prior, then (below) again with the estimated
     // motion. Matching the prior-deskewed turn against a turn deskewed with its own estimate
@@ -55,10 +55,11 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
     const auto sweepFor = [&](const mrpt::poses::CPose3D& T_motion) {
         if (!odometry_.deskew || duration <= 0) return SweepMotion();
         const double f = dt_frames > 0 ? duration / dt_frames : 1.0;
-        const Eigen::Vector3d t_sweep =
-            prev_ && odometry_.deskew_translation ? Eigen::Vector3d(f * translation(T_motion))
-                                                  : Eigen::Vector3d::Zero();
-        if (have_imu) return SweepMotion(imu_scratch_, R_sensor_imu, frame.timestamp, duration, t_sweep);
+        const Eigen::Vector3d t_sweep = prev_ && odometry_.deskew_translation
+                                            ? Eigen::Vector3d(f * translation(T_motion))
+                                            : Eigen::Vector3d::Zero();
+        if (have_imu)
+            return SweepMotion(imu_scratch_, R_sensor_imu, frame.timestamp, duration, t_sweep);
         const Eigen::Quaterniond q(T_motion.getRotationMatrix().asEigen());
         return SweepMotion(Eigen::Quaterniond::Identity().slerp(f, q), t_sweep, duration);
     };
@@ -101,9 +102,10 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
         }
     }
     if (frames_ == 0 || last_.mapped) {
-        const bool far = !last_insert_ ||
-                         (T_map_cur - *last_insert_).norm() > mapping_.map_insert_distance ||
-                         Eigen::AngleAxisd((T_map_cur - *last_insert_).getRotationMatrix().asEigen()).angle() > mapping_.map_insert_rotation;
+        const bool far =
+            !last_insert_ || (T_map_cur - *last_insert_).norm() > mapping_.map_insert_distance ||
+            Eigen::AngleAxisd((T_map_cur - *last_insert_).getRotationMatrix().asEigen()).angle() >
+                mapping_.map_insert_rotation;
         if (far) {
             map_.insert(f, T_map_cur);
             last_insert_ = T_map_cur;

@@ -6,7 +6,9 @@ using core::require;
 
 void OdometryParams::validate() const {
     require(num_columns >= 360, "num_columns", num_columns, "must be >= 360");
-    require(num_sectors >= 1 && num_columns % num_sectors == 0, "num_sectors", num_sectors,
+    require(num_sectors >= 1 && num_columns % num_sectors == 0,
+            "num_sectors",
+            num_sectors,
             "must divide num_columns");
     require(ground_rings >= 1, "ground_rings", ground_rings, "must be >= 1");
     require(ground_max_pitch > 0, "ground_max_pitch", ground_max_pitch * 180 / M_PI, "must be > 0");
@@ -15,7 +17,9 @@ void OdometryParams::validate() const {
     require(edge_threshold > 0, "edge_threshold", edge_threshold, "must be > 0");
     require(surf_threshold > 0, "surf_threshold", surf_threshold, "must be > 0");
     require(sharp_edges_per_sector >= 0 && sharp_edges_per_sector <= edges_per_sector,
-            "sharp_edges_per_sector", sharp_edges_per_sector, "must be in [0, edges_per_sector]");
+            "sharp_edges_per_sector",
+            sharp_edges_per_sector,
+            "must be in [0, edges_per_sector]");
     require(flat_per_sector >= 0, "flat_per_sector", flat_per_sector, "must be >= 0");
     require(min_range >= 0, "min_range", min_range, "must be >= 0");
     require(planar_voxel > 0, "planar_voxel", planar_voxel, "must be > 0");
@@ -23,12 +27,18 @@ void OdometryParams::validate() const {
     require(max_correspondence > 0, "max_correspondence", max_correspondence, "must be > 0");
     require(max_motion_change > 0, "max_motion_change", max_motion_change, "must be > 0");
     require(measurement_sigma > 0, "measurement_sigma", measurement_sigma, "must be > 0");
-    require(prior_sigma_translation > 0, "prior_sigma_translation", prior_sigma_translation,
+    require(prior_sigma_translation > 0,
+            "prior_sigma_translation",
+            prior_sigma_translation,
             "must be > 0");
-    require(prior_sigma_rotation > 0, "prior_sigma_rotation", prior_sigma_rotation * 180 / M_PI,
+    require(prior_sigma_rotation > 0,
+            "prior_sigma_rotation",
+            prior_sigma_rotation * 180 / M_PI,
             "must be > 0");
-    require(prior_sigma_rotation_imu > 0, "prior_sigma_rotation_imu",
-            prior_sigma_rotation_imu * 180 / M_PI, "must be > 0");
+    require(prior_sigma_rotation_imu > 0,
+            "prior_sigma_rotation_imu",
+            prior_sigma_rotation_imu * 180 / M_PI,
+            "must be > 0");
 }
 
 void MappingParams::validate() const {
@@ -39,16 +49,24 @@ void MappingParams::validate() const {
     require(icp_max_iterations >= 1, "icp_max_iterations", icp_max_iterations, "must be >= 1");
     require(icp_threshold_dist > 0, "icp_threshold_dist", icp_threshold_dist, "must be > 0");
     require(icp_alfa > 0 && icp_alfa < 1, "icp_alfa", icp_alfa, "must be in (0, 1)");
-    require(icp_smallest_threshold_dist > 0, "icp_smallest_threshold_dist",
-            icp_smallest_threshold_dist, "must be > 0");
+    require(icp_smallest_threshold_dist > 0,
+            "icp_smallest_threshold_dist",
+            icp_smallest_threshold_dist,
+            "must be > 0");
     require(map_edge_voxel > 0, "map_edge_voxel", map_edge_voxel, "must be > 0");
-    require(map_prior_sigma_translation > 0, "map_prior_sigma_translation",
-            map_prior_sigma_translation, "must be > 0");
-    require(map_prior_sigma_rotation > 0, "map_prior_sigma_rotation",
-            map_prior_sigma_rotation * 180 / M_PI, "must be > 0");
+    require(map_prior_sigma_translation > 0,
+            "map_prior_sigma_translation",
+            map_prior_sigma_translation,
+            "must be > 0");
+    require(map_prior_sigma_rotation > 0,
+            "map_prior_sigma_rotation",
+            map_prior_sigma_rotation * 180 / M_PI,
+            "must be > 0");
     require(map_iterations >= 1, "map_iterations", map_iterations, "must be >= 1");
     require(map_insert_distance >= 0, "map_insert_distance", map_insert_distance, "must be >= 0");
-    require(map_insert_rotation >= 0, "map_insert_rotation", map_insert_rotation * 180 / M_PI,
+    require(map_insert_rotation >= 0,
+            "map_insert_rotation",
+            map_insert_rotation * 180 / M_PI,
             "must be >= 0");
 }
 
@@ -61,15 +79,21 @@ void ScanOdometry2DParams::validate() const {
     require(point_spacing >= 0, "point_spacing", point_spacing, "must be >= 0");
     require(icp_max_iterations >= 1, "icp_max_iterations", icp_max_iterations, "must be >= 1");
     require(icp_max_distance_end > 0, "icp_max_distance_end", icp_max_distance_end, "must be > 0");
-    require(icp_max_distance_start >= icp_max_distance_end, "icp_max_distance_start",
-            icp_max_distance_start, "must be >= icp_max_distance_end");
+    require(icp_max_distance_start >= icp_max_distance_end,
+            "icp_max_distance_start",
+            icp_max_distance_start,
+            "must be >= icp_max_distance_end");
     require(icp_huber > 0, "icp_huber", icp_huber, "must be > 0");
     require(prior_sigma_xy > 0, "prior_sigma_xy", prior_sigma_xy, "must be > 0");
     require(prior_sigma_yaw > 0, "prior_sigma_yaw", prior_sigma_yaw * 180 / M_PI, "must be > 0");
-    require(no_odometry_prior_scale >= 1, "no_odometry_prior_scale", no_odometry_prior_scale,
+    require(no_odometry_prior_scale >= 1,
+            "no_odometry_prior_scale",
+            no_odometry_prior_scale,
             "must be >= 1");
-    require(min_inlier_fraction >= 0 && min_inlier_fraction <= 1, "min_inlier_fraction",
-            min_inlier_fraction, "must be in [0, 1]");
+    require(min_inlier_fraction >= 0 && min_inlier_fraction <= 1,
+            "min_inlier_fraction",
+            min_inlier_fraction,
+            "must be in [0, 1]");
     require(max_correction > 0, "max_correction", max_correction, "must be > 0");
 }
 

@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "coopmap/localmap/scan_odometry_2d.h"
 
+#include <coopmap/registration/icp_2d.h>
+
 #include <cmath>
 #include <deque>
 #include <unordered_map>
-
-#include <coopmap/registration/icp_2d.h>
 
 namespace coopmap::localmap {
 using mrpt::poses::CPose2D;
@@ -43,8 +43,9 @@ std::vector<Eigen::Vector2d> voxelFilter(const std::vector<Eigen::Vector2d>& pts
     for (const auto& p : pts) {
         const auto cx = static_cast<std::int32_t>(std::floor(p.x() / voxel));
         const auto cy = static_cast<std::int32_t>(std::floor(p.y() / voxel));
-        const std::uint64_t key = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(cx)) << 32) |
-                                  static_cast<std::uint32_t>(cy);
+        const std::uint64_t key =
+            (static_cast<std::uint64_t>(static_cast<std::uint32_t>(cx)) << 32) |
+            static_cast<std::uint32_t>(cy);
         auto& a = cells[key];
         if (a.n == 0) order.push_back(key);
         a.sum += p;
@@ -125,7 +126,8 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
         settings.max_distance_start = s.params.icp_max_distance_start;
         settings.max_distance_end = s.params.icp_max_distance_end;
         settings.huber = s.params.icp_huber;
-        settings.prior_information.diagonal() << 1 / (sxy * sxy), 1 / (sxy * sxy), 1 / (syaw * syaw);
+        settings.prior_information.diagonal() << 1 / (sxy * sxy), 1 / (sxy * sxy),
+            1 / (syaw * syaw);
         const auto r = alignPointToLine(s.map, pts, prior, settings);
         step.goodness = r.inlier_fraction;
         step.iterations = r.iterations;
@@ -153,7 +155,8 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
 
 std::vector<Eigen::Vector2d> ScanOdometry2D::mapPoints() const {
     std::vector<Eigen::Vector2d> out;
-    for (const auto& k : impl_->keyscans) out.insert(out.end(), k.points_map.begin(), k.points_map.end());
+    for (const auto& k : impl_->keyscans)
+        out.insert(out.end(), k.points_map.begin(), k.points_map.end());
     return out;
 }
 

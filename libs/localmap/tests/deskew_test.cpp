@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "coopmap/localmap/deskew.h"
 
-#include "lidar_room_impl.h"
-
 #include <gtest/gtest.h>
+
+#include "lidar_room_impl.h"
 
 namespace coopmap::localmap {
 namespace {
@@ -21,12 +21,14 @@ TEST(IntegrateGyro, ConstantRateGivesItsAngle) {
     const Eigen::Quaterniond q = integrateGyro(imu, Eigen::Matrix3d::Identity(), 0.1013, 0.3013);
     EXPECT_NEAR(Eigen::AngleAxisd(q).angle(), 0.1, 1e-9);
     EXPECT_NEAR(Eigen::AngleAxisd(q).axis().z(), 1.0, 1e-9);
-    EXPECT_TRUE(integrateGyro({}, Eigen::Matrix3d::Identity(), 0, 1).isApprox(Eigen::Quaterniond::Identity()));
+    EXPECT_TRUE(integrateGyro({}, Eigen::Matrix3d::Identity(), 0, 1)
+                    .isApprox(Eigen::Quaterniond::Identity()));
 }
 
 TEST(IntegrateGyro, RotatesRatesIntoTheSensorFrame) {
     const auto imu = test::constantGyro(0.0, 1.0, 0.5);  // about the IMU's z
-    const Eigen::Matrix3d R_sensor_imu = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    const Eigen::Matrix3d R_sensor_imu =
+        Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
     const Eigen::AngleAxisd a(integrateGyro(imu, R_sensor_imu, 0.0, 0.2));
     EXPECT_NEAR(a.angle(), 0.1, 1e-9);
     EXPECT_NEAR(std::abs(a.axis().y()), 1.0, 1e-9);  // IMU z is sensor -y
@@ -48,7 +50,8 @@ TEST(Deskew, LowersTheDistortionOfAMovingTurningSensor) {
 
     // Without the IMU: the previous motion as a constant twist does as well on this motion.
     const Eigen::Quaterniond R_start_end((T0.inverse() * T1).linear());
-    const double twist = meanSurfaceError(deskew(raw, SweepMotion(R_start_end, t_start_end, raw.duration())), T0);
+    const double twist =
+        meanSurfaceError(deskew(raw, SweepMotion(R_start_end, t_start_end, raw.duration())), T0);
     EXPECT_LT(twist, 0.005);
     // No motion: unchanged.
     EXPECT_NEAR(meanSurfaceError(deskew(raw, SweepMotion()), T0), off, 1e-9);
@@ -60,7 +63,8 @@ TEST(Deskew, FeatureCloudTimesBecomeZero) {
     p.x = 1;
     p.time = 0.05f;
     c.add(p);
-    const auto out = deskew(c, SweepMotion(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.1, 0, 0), 0.1));
+    const auto out =
+        deskew(c, SweepMotion(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.1, 0, 0), 0.1));
     ASSERT_EQ(out.size(), 1u);
     EXPECT_NEAR(out.points[0].x(), 1.05, 1e-6);
     EXPECT_EQ(out.times[0], 0.0f);

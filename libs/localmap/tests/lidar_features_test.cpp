@@ -1,15 +1,16 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "coopmap/localmap/lidar_features.h"
 
-#include "lidar_room_impl.h"
-
 #include <gtest/gtest.h>
+
+#include "lidar_room_impl.h"
 
 namespace coopmap::localmap {
 namespace {
 
 core::LidarFrame roomTurn(double sigma = 0.0) {
-    return test::castTurn([](double) { return test::planarPose(0, 0.3, 0.2, 0.1, 0, 0); }, 0.0, sigma);
+    return test::castTurn(
+        [](double) { return test::planarPose(0, 0.3, 0.2, 0.1, 0, 0); }, 0.0, sigma);
 }
 
 TEST(ProjectToRangeImage, OneCellPerReturn_RowIsRing) {
@@ -65,7 +66,8 @@ TEST(SegmentRangeImage, WallsFormLargeSegments_SmallOnesAreNoise) {
     const auto f = roomTurn(0.02);
     const OdometryParams params;
     int n = 0;
-    const auto img = segmentRangeImage(labelGround(projectToRangeImage(f, params), f, params), params, &n);
+    const auto img =
+        segmentRangeImage(labelGround(projectToRangeImage(f, params), f, params), params, &n);
     EXPECT_GE(n, 1);
     EXPECT_LT(n, 60);
     std::size_t seg = 0;
@@ -103,7 +105,8 @@ TEST(ExtractFeatures, SetsAreNestedAndEdgesOffTheFloor) {
     const auto feats = extractFeatures(f, params);
     EXPECT_GT(feats.sharp_edges.size(), 10u);
     EXPECT_LE(feats.sharp_edges.size(), feats.edges.size());
-    EXPECT_LE(feats.sharp_edges.size(), static_cast<std::size_t>(16 * 6 * params.sharp_edges_per_sector));
+    EXPECT_LE(feats.sharp_edges.size(),
+              static_cast<std::size_t>(16 * 6 * params.sharp_edges_per_sector));
     EXPECT_LE(feats.flat_ground.size(), static_cast<std::size_t>(16 * 6 * params.flat_per_sector));
     EXPECT_GT(feats.flat_ground.size(), 50u);
     for (const auto& p : feats.flat_ground.points) EXPECT_LT(p.z(), -0.75f);
@@ -116,7 +119,8 @@ TEST(ExtractFeatures, SetsAreNestedAndEdgesOffTheFloor) {
     // Edges are the columns' vertical edges: near x,y of a column corner (sensor at 0.3, 0.2).
     int near_corner = 0;
     for (const auto& p : feats.sharp_edges.points) {
-        const Eigen::Vector2d w = Eigen::Rotation2Dd(0.1) * Eigen::Vector2d(p.x(), p.y()) + Eigen::Vector2d(0.3, 0.2);
+        const Eigen::Vector2d w =
+            Eigen::Rotation2Dd(0.1) * Eigen::Vector2d(p.x(), p.y()) + Eigen::Vector2d(0.3, 0.2);
         for (const auto& b : test::kColumns)
             for (double cx : {b.lo.x(), b.hi.x()})
                 for (double cy : {b.lo.y(), b.hi.y()})

@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "coopmap/localmap/lidar_odometry.h"
 
-#include "lidar_room_impl.h"
-
 #include <gtest/gtest.h>
+
+#include "lidar_room_impl.h"
 
 namespace coopmap::localmap {
 namespace {
@@ -16,8 +16,8 @@ core::LidarFrame staticTurn(double x, double y, double yaw, double sigma = 0.0) 
 
 TEST(EstimateMotion, IdentityOnTheSameFrame) {
     const auto f = extractFeatures(staticTurn(0, 0, 0), OdometryParams{});
-    const auto m = estimateMotion(f, f, mrpt::poses::CPose3D(0.05, -0.03, 0.02, 0.02, 0.01, -0.01),
-                                  OdometryParams{});
+    const auto m = estimateMotion(
+        f, f, mrpt::poses::CPose3D(0.05, -0.03, 0.02, 0.02, 0.01, -0.01), OdometryParams{});
     EXPECT_GT(m.plane_matches, 50);
     EXPECT_GT(m.edge_matches, 10);
     EXPECT_NEAR(m.T_prev_cur.x(), 0, 0.01);
@@ -33,10 +33,16 @@ TEST(EstimateMotion, IdentityOnTheSameFrame) {
 namespace coopmap::localmap {
 namespace {
 TEST(EstimateMotion, NoisyStaticPair) {
-    const auto a = extractFeatures(test::castTurn([](double) { return test::planarPose(0, 0, 0, 0, 0, 0); }, 0.0, 0.03, 1), OdometryParams{});
-    const auto b = extractFeatures(test::castTurn([](double) { return test::planarPose(0, 0, 0, 0, 0, 0); }, 0.0, 0.03, 2), OdometryParams{});
+    const auto a = extractFeatures(
+        test::castTurn([](double) { return test::planarPose(0, 0, 0, 0, 0, 0); }, 0.0, 0.03, 1),
+        OdometryParams{});
+    const auto b = extractFeatures(
+        test::castTurn([](double) { return test::planarPose(0, 0, 0, 0, 0, 0); }, 0.0, 0.03, 2),
+        OdometryParams{});
     const auto m = estimateMotion(a, b, mrpt::poses::CPose3D(), OdometryParams{});
-    EXPECT_NEAR(m.T_prev_cur.norm(), 0, 0.03) << m.T_prev_cur << " pm " << m.plane_matches << " em " << m.edge_matches << " Fe " << b.sharp_edges.size() << " fe " << a.edges.size();
+    EXPECT_NEAR(m.T_prev_cur.norm(), 0, 0.03)
+        << m.T_prev_cur << " pm " << m.plane_matches << " em " << m.edge_matches << " Fe "
+        << b.sharp_edges.size() << " fe " << a.edges.size();
 }
 }  // namespace
 }  // namespace coopmap::localmap

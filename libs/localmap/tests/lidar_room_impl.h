@@ -7,7 +7,6 @@
 #include <coopmap/core/lidar_frame.h>
 
 #include <Eigen/Geometry>
-
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -55,7 +54,9 @@ inline double castRay(const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
 using PoseAt = std::function<Eigen::Isometry3d(double)>;
 
 /// A 16 x 1800 turn (10 Hz, head turning clockwise from +x) with Gaussian range noise.
-inline core::LidarFrame castTurn(const PoseAt& pose, double timestamp, double sigma = 0.0,
+inline core::LidarFrame castTurn(const PoseAt& pose,
+                                 double timestamp,
+                                 double sigma = 0.0,
                                  unsigned seed = 1) {
     std::mt19937 rng(seed);
     std::normal_distribution<double> noise(0.0, sigma > 0 ? sigma : 1.0);
@@ -69,7 +70,8 @@ inline core::LidarFrame castTurn(const PoseAt& pose, double timestamp, double si
         const double az = -col * 2 * M_PI / 1800;
         for (int ring = 0; ring < 16; ++ring) {
             const double el = (-15.0 + 2.0 * ring) * M_PI / 180;
-            const Eigen::Vector3d d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+            const Eigen::Vector3d d(
+                std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
             double r = castRay(T.translation(), T.linear() * d);
             if (!std::isfinite(r) || r > 100) continue;
             if (sigma > 0) r += noise(rng);
@@ -87,7 +89,8 @@ inline core::LidarFrame castTurn(const PoseAt& pose, double timestamp, double si
 
 /// Planar motion: start (x0, y0, yaw0) at sensor height 0.85, speed v along the heading, yaw
 /// rate w; returns T_world_sensor at absolute time t (seconds from the start).
-inline Eigen::Isometry3d planarPose(double t, double x0, double y0, double yaw0, double v, double w) {
+inline Eigen::Isometry3d planarPose(
+    double t, double x0, double y0, double yaw0, double v, double w) {
     double x = x0, y = y0, yaw = yaw0;
     if (std::abs(w) < 1e-9) {
         x += v * t * std::cos(yaw0);
@@ -100,7 +103,8 @@ inline Eigen::Isometry3d planarPose(double t, double x0, double y0, double yaw0,
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.translation() = Eigen::Vector3d(x, y, 0.85);
     T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    if (std::abs(w) < 1e-9) T.linear() = Eigen::AngleAxisd(yaw0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    if (std::abs(w) < 1e-9)
+        T.linear() = Eigen::AngleAxisd(yaw0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     return T;
 }
 
@@ -124,7 +128,8 @@ namespace coopmap::localmap::test {
 /// [m] distance from a world point to the nearest surface of the room or its columns.
 inline double surfaceDistance(const Eigen::Vector3d& p) {
     double d = std::numeric_limits<double>::infinity();
-    for (int a = 0; a < 3; ++a) d = std::min({d, std::abs(p[a] - kRoom.lo[a]), std::abs(p[a] - kRoom.hi[a])});
+    for (int a = 0; a < 3; ++a)
+        d = std::min({d, std::abs(p[a] - kRoom.lo[a]), std::abs(p[a] - kRoom.hi[a])});
     for (const auto& b : kColumns) {
         const Eigen::Vector3d c = p.cwiseMax(b.lo).cwiseMin(b.hi);
         if ((c - p).norm() > 0) {

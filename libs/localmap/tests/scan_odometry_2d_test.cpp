@@ -60,7 +60,9 @@ TEST(ScanOdometry2D, WorksWithoutOdometry) {
 TEST(ScanOdometry2D, FirstScanIsTheOrigin) {
     std::mt19937 rng(1);
     ScanOdometry2D odo{ScanOdometry2DParams{}};
-    const auto step = odo.process(coopmap::test::castScan2d(coopmap::test::room2d(), CPose2D(3, 1, 0.5), 0.0, rng), CPose2D(7, 7, 1));
+    const auto step = odo.process(
+        coopmap::test::castScan2d(coopmap::test::room2d(), CPose2D(3, 1, 0.5), 0.0, rng),
+        CPose2D(7, 7, 1));
     EXPECT_EQ(step.T_map_robot, CPose2D());
     EXPECT_TRUE(step.keyscan);
     EXPECT_GT(odo.mapPoints().size(), 100u);

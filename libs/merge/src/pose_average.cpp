@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "coopmap/merge/pose_average.h"
 
-#include <Eigen/Eigenvalues>
 #include <mrpt/poses/CPose3DQuat.h>
 
+#include <Eigen/Eigenvalues>
 #include <stdexcept>
 
 namespace coopmap::merge {

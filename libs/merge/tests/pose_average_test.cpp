@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <coopmap/merge/pose_average.h>
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
 #include <mrpt/poses/CPose3DQuat.h>
 #include <mrpt/poses/Lie/SE.h>
 
+#include <Eigen/Dense>
 #include <random>
 
 namespace {
@@ -28,7 +28,8 @@ TEST(WeightedMean, OfOnePoseIsThatPose) {
 TEST(WeightedMean, IsARotationWhereTheEntrywiseMeanIsNot) {
     // Two yaws of +-90 deg: the entry-wise mean of eq. 23 has a zero row (no rotation at all);
     // the mean on SO(3) is yaw 0.
-    const std::vector<CPose3D> v{CPose3D(0, 0, 0, M_PI / 2, 0, 0), CPose3D(2, 0, 0, -M_PI / 2, 0, 0)};
+    const std::vector<CPose3D> v{CPose3D(0, 0, 0, M_PI / 2, 0, 0),
+                                 CPose3D(2, 0, 0, -M_PI / 2, 0, 0)};
     const std::vector<double> w{1, 1};
     const auto m = weightedMean(v, w);
     EXPECT_NEAR(m.yaw(), 0.0, 1e-9);
@@ -42,7 +43,8 @@ TEST(WeightedMean, WeightsPullTowardsTheirPose) {
     const std::vector<double> w{1, 3};
     const auto m = weightedMean(v, w);
     EXPECT_NEAR(m.x(), 0.75, 1e-12);
-    EXPECT_NEAR(m.yaw(), 0.15, 1e-3);  // chordal mean, close to the weighted angle for small spreads
+    EXPECT_NEAR(
+        m.yaw(), 0.15, 1e-3);  // chordal mean, close to the weighted angle for small spreads
 }
 
 TEST(WeightedMean, RecoversTheCentreOfNoisySamples) {
@@ -65,7 +67,8 @@ TEST(WeightedMean, RecoversTheCentreOfNoisySamples) {
 
 TEST(WeightedMean, IgnoresQuaternionSigns) {
     // Yaw +179 and -179 deg are 2 deg apart: the mean is 180, not 0.
-    const std::vector<CPose3D> v{CPose3D(0, 0, 0, M_PI - 0.0175, 0, 0), CPose3D(0, 0, 0, -M_PI + 0.0175, 0, 0)};
+    const std::vector<CPose3D> v{CPose3D(0, 0, 0, M_PI - 0.0175, 0, 0),
+                                 CPose3D(0, 0, 0, -M_PI + 0.0175, 0, 0)};
     const std::vector<double> w{1, 1};
     EXPECT_NEAR(std::abs(weightedMean(v, w).yaw()), M_PI, 1e-6);
 }

@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "coopmap/registration/icp_2d.h"
 
-#include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 #include <mrpt/maps/CSimplePointsMap.h>
 
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <limits>
 
@@ -28,8 +28,8 @@ LineMap2D::LineMap2D(std::vector<Eigen::Vector2d> points, int neighbours)
     std::vector<std::size_t> idx;
     std::vector<float> d2;
     for (std::size_t i = 0; i < points_.size(); ++i) {
-        tree_->map.kdTreeNClosestPoint2DIdx(static_cast<float>(points_[i].x()),
-                                            static_cast<float>(points_[i].y()), k, idx, d2);
+        tree_->map.kdTreeNClosestPoint2DIdx(
+            static_cast<float>(points_[i].x()), static_cast<float>(points_[i].y()), k, idx, d2);
         Eigen::Vector2d mean = Eigen::Vector2d::Zero();
         for (auto j : idx) mean += points_[j];
         mean /= static_cast<double>(idx.size());
@@ -50,8 +50,8 @@ LineMap2D& LineMap2D::operator=(LineMap2D&&) noexcept = default;
 std::optional<std::pair<std::size_t, double>> LineMap2D::nearest(const Eigen::Vector2d& q) const {
     if (points_.empty()) return std::nullopt;
     float d2 = 0;
-    const auto i = tree_->map.kdTreeClosestPoint2D(static_cast<float>(q.x()),
-                                                   static_cast<float>(q.y()), d2);
+    const auto i =
+        tree_->map.kdTreeClosestPoint2D(static_cast<float>(q.x()), static_cast<float>(q.y()), d2);
     return std::pair{i, static_cast<double>(d2)};
 }
 
@@ -74,7 +74,8 @@ struct Icp2DSolver {
         for (int it = 0; it < s.max_iterations; ++it) {
             // Gate shrinks geometrically from start to end over the first iterations.
             const double f = std::min(1.0, it / 5.0);
-            const double gate = s.max_distance_start * std::pow(s.max_distance_end / s.max_distance_start, f);
+            const double gate =
+                s.max_distance_start * std::pow(s.max_distance_end / s.max_distance_start, f);
             const double c = std::cos(x.z()), sn = std::sin(x.z());
             Eigen::Matrix3d H = s.prior_information;
             Eigen::Vector3d dx = x - x0;
@@ -83,7 +84,8 @@ struct Icp2DSolver {
             int used = 0;
             double cost = dx.dot(s.prior_information * dx);
             for (const auto& p : scan) {
-                const Eigen::Vector2d q(c * p.x() - sn * p.y() + x.x(), sn * p.x() + c * p.y() + x.y());
+                const Eigen::Vector2d q(c * p.x() - sn * p.y() + x.x(),
+                                        sn * p.x() + c * p.y() + x.y());
                 const auto nn = map.nearest(q);
                 if (!nn || nn->second > gate * gate) continue;
                 const auto j = nn->first;

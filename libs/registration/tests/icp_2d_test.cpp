@@ -52,7 +52,8 @@ TEST(AlignPointToLine, EmptyInputsKeepTheInitialPose) {
     EXPECT_EQ(r.pose, CPose2D(1, 2, 3));
     EXPECT_FALSE(r.converged);
     const LineMap2D map(scan);
-    EXPECT_EQ(alignPointToLine(map, {}, CPose2D(1, 2, 0.5), Icp2DSettings{}).pose, CPose2D(1, 2, 0.5));
+    EXPECT_EQ(alignPointToLine(map, {}, CPose2D(1, 2, 0.5), Icp2DSettings{}).pose,
+              CPose2D(1, 2, 0.5));
 }
 
 TEST(ScoreAlignment, IsZeroAtTheTruthAndGrowsWithTheError) {

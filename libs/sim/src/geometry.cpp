@@ -9,10 +9,14 @@ namespace coopmap::sim {
 namespace {
 constexpr double kEps = 1e-9;
 
-double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() * b.y() - a.y() * b.x();
+}
 
 /// The sub-polyline of `pts` between distances d0 < d1 along it.
-std::vector<Eigen::Vector2d> subPolyline(const std::vector<Eigen::Vector2d>& pts, double d0, double d1) {
+std::vector<Eigen::Vector2d> subPolyline(const std::vector<Eigen::Vector2d>& pts,
+                                         double d0,
+                                         double d1) {
     std::vector<Eigen::Vector2d> out;
     double s = 0;
     for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
@@ -30,13 +34,18 @@ std::vector<Eigen::Vector2d> subPolyline(const std::vector<Eigen::Vector2d>& pts
 }
 }  // namespace
 
-SceneGeometry::SceneGeometry(const Scene& scene, double corner_min, double corner_max, double cell_size)
+SceneGeometry::SceneGeometry(const Scene& scene,
+                             double corner_min,
+                             double corner_max,
+                             double cell_size)
     : floor_z_(scene.floor_z),
       ceiling_z_(scene.floor_z + scene.ceiling_height),
       floor_refl_(static_cast<float>(scene.floor_reflectivity)),
       ceiling_refl_(static_cast<float>(scene.ceiling_reflectivity)),
       cell_(cell_size) {
-    const auto top = [&](double h) { return h > 0 ? std::min(floor_z_ + h, ceiling_z_) : ceiling_z_; };
+    const auto top = [&](double h) {
+        return h > 0 ? std::min(floor_z_ + h, ceiling_z_) : ceiling_z_;
+    };
     const auto addStructure = [&](const std::string& id, StructureType t, double z_top) {
         structures_.push_back({id, t, {}, false, z_top - floor_z_});
         return static_cast<int>(structures_.size()) - 1;
@@ -129,8 +138,13 @@ SceneGeometry::SceneGeometry(const Scene& scene, double corner_min, double corne
         p.part = 0;
         prims_.push_back(p);
     }
-    const auto box = [&](const Eigen::Vector2d& c, const Eigen::Vector2d& half, double yaw, double z0,
-                         double z1, double refl, int si) {
+    const auto box = [&](const Eigen::Vector2d& c,
+                         const Eigen::Vector2d& half,
+                         double yaw,
+                         double z0,
+                         double z1,
+                         double refl,
+                         int si) {
         Primitive p;
         p.kind = Primitive::Kind::Box;
         p.a = c;
@@ -145,12 +159,22 @@ SceneGeometry::SceneGeometry(const Scene& scene, double corner_min, double corne
         prims_.push_back(p);
     };
     for (const auto& c : scene.rect_columns)
-        box(c.center, c.size / 2, c.yaw, floor_z_, ceiling_z_, c.reflectivity,
+        box(c.center,
+            c.size / 2,
+            c.yaw,
+            floor_z_,
+            ceiling_z_,
+            c.reflectivity,
             addStructure(c.id, StructureType::RectColumn, ceiling_z_));
     for (const auto& b : scene.beams) {
         const Eigen::Vector2d d = b.to - b.from;
-        box((b.from + b.to) / 2, Eigen::Vector2d(d.norm() / 2, b.width / 2), std::atan2(d.y(), d.x()),
-            ceiling_z_ - b.depth, ceiling_z_, b.reflectivity, addStructure(b.id, StructureType::Beam, ceiling_z_));
+        box((b.from + b.to) / 2,
+            Eigen::Vector2d(d.norm() / 2, b.width / 2),
+            std::atan2(d.y(), d.x()),
+            ceiling_z_ - b.depth,
+            ceiling_z_,
+            b.reflectivity,
+            addStructure(b.id, StructureType::Beam, ceiling_z_));
     }
     for (const auto& c : scene.clutter) {
         const int si = addStructure(c.id, StructureType::Clutter, floor_z_ + c.height);
@@ -177,12 +201,13 @@ SceneGeometry::SceneGeometry(const Scene& scene, double corner_min, double corne
         Eigen::Vector4d bb;
         switch (p.kind) {
             case Primitive::Kind::Segment:
-                bb << std::min(p.a.x(), p.b.x()), std::min(p.a.y(), p.b.y()), std::max(p.a.x(), p.b.x()),
-                    std::max(p.a.y(), p.b.y());
+                bb << std::min(p.a.x(), p.b.x()), std::min(p.a.y(), p.b.y()),
+                    std::max(p.a.x(), p.b.x()), std::max(p.a.y(), p.b.y());
                 break;
             case Primitive::Kind::Arc:
             case Primitive::Kind::Cylinder:
-                bb << p.a.x() - p.radius, p.a.y() - p.radius, p.a.x() + p.radius, p.a.y() + p.radius;
+                bb << p.a.x() - p.radius, p.a.y() - p.radius, p.a.x() + p.radius,
+                    p.a.y() + p.radius;
                 break;
             case Primitive::Kind::Box: {
                 const double ex = std::abs(p.cos_yaw) * p.b.x() + std::abs(p.sin_yaw) * p.b.y();
@@ -205,8 +230,10 @@ SceneGeometry::SceneGeometry(const Scene& scene, double corner_min, double corne
     std::vector<std::vector<std::uint32_t>> cells(static_cast<std::size_t>(nx_) * ny_);
     for (std::size_t i = 0; i < prims_.size(); ++i) {
         const auto& bb = boxes[i];
-        const int ix0 = static_cast<int>((bb[0] - x0_) / cell_), ix1 = static_cast<int>((bb[2] - x0_) / cell_);
-        const int iy0 = static_cast<int>((bb[1] - y0_) / cell_), iy1 = static_cast<int>((bb[3] - y0_) / cell_);
+        const int ix0 = static_cast<int>((bb[0] - x0_) / cell_),
+                  ix1 = static_cast<int>((bb[2] - x0_) / cell_);
+        const int iy0 = static_cast<int>((bb[1] - y0_) / cell_),
+                  iy1 = static_cast<int>((bb[3] - y0_) / cell_);
         const auto& p = prims_[i];
         for (int iy = iy0; iy <= iy1; ++iy) {
             for (int ix = ix0; ix <= ix1; ++ix) {
@@ -217,7 +244,8 @@ SceneGeometry::SceneGeometry(const Scene& scene, double corner_min, double corne
                     const double t = std::clamp((c - p.a).dot(e) / e.squaredNorm(), 0.0, 1.0);
                     if ((p.a + t * e - c).norm() > cell_ * 0.7072) continue;
                 }
-                cells[static_cast<std::size_t>(iy) * nx_ + ix].push_back(static_cast<std::uint32_t>(i));
+                cells[static_cast<std::size_t>(iy) * nx_ + ix].push_back(
+                    static_cast<std::uint32_t>(i));
             }
         }
     }
@@ -234,8 +262,11 @@ float SceneGeometry::reflectivity(const RayHit& h) const {
     return prims_[h.primitive].reflectivity;
 }
 
-bool SceneGeometry::intersect(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
-                              double r_max, RayHit& hit) const {
+bool SceneGeometry::intersect(const Primitive& p,
+                              const Eigen::Vector3d& o,
+                              const Eigen::Vector3d& d,
+                              double r_max,
+                              RayHit& hit) const {
     const Eigen::Vector2d o2 = o.head<2>(), d2 = d.head<2>();
     const auto zOk = [&](double r) {
         const double z = o.z() + r * d.z();
@@ -303,12 +334,15 @@ bool SceneGeometry::intersect(const Primitive& p, const Eigen::Vector3d& o, cons
         case Primitive::Kind::Box: {
             // Slabs in the box frame.
             const Eigen::Vector2d q = o2 - p.a;
-            const double lo[3] = {p.cos_yaw * q.x() + p.sin_yaw * q.y(), -p.sin_yaw * q.x() + p.cos_yaw * q.y(),
+            const double lo[3] = {p.cos_yaw * q.x() + p.sin_yaw * q.y(),
+                                  -p.sin_yaw * q.x() + p.cos_yaw * q.y(),
                                   o.z()};
-            const double ld[3] = {p.cos_yaw * d.x() + p.sin_yaw * d.y(), -p.sin_yaw * d.x() + p.cos_yaw * d.y(),
+            const double ld[3] = {p.cos_yaw * d.x() + p.sin_yaw * d.y(),
+                                  -p.sin_yaw * d.x() + p.cos_yaw * d.y(),
                                   d.z()};
             const double mn[3] = {-p.b.x(), -p.b.y(), p.z_min}, mx[3] = {p.b.x(), p.b.y(), p.z_max};
-            double t0 = -std::numeric_limits<double>::infinity(), t1 = std::numeric_limits<double>::infinity();
+            double t0 = -std::numeric_limits<double>::infinity(),
+                   t1 = std::numeric_limits<double>::infinity();
             int axis = -1;
             double sign = 1;
             for (int k = 0; k < 3; ++k) {
@@ -334,7 +368,8 @@ bool SceneGeometry::intersect(const Primitive& p, const Eigen::Vector3d& o, cons
             if (axis == 2) {
                 n.z() = sign;
             } else {
-                const Eigen::Vector2d local = axis == 0 ? Eigen::Vector2d(sign, 0) : Eigen::Vector2d(0, sign);
+                const Eigen::Vector2d local =
+                    axis == 0 ? Eigen::Vector2d(sign, 0) : Eigen::Vector2d(0, sign);
                 n.x() = p.cos_yaw * local.x() - p.sin_yaw * local.y();
                 n.y() = p.sin_yaw * local.x() + p.cos_yaw * local.y();
             }
@@ -345,7 +380,8 @@ bool SceneGeometry::intersect(const Primitive& p, const Eigen::Vector3d& o, cons
     return false;
 }
 
-std::optional<RayHit> SceneGeometry::castRay(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+std::optional<RayHit> SceneGeometry::castRay(const Eigen::Vector3d& o,
+                                             const Eigen::Vector3d& d,
                                              double max_range) const {
     RayHit best{max_range, -3, {0, 0, 1}};
     if (d.z() < -kEps) {
@@ -386,8 +422,10 @@ std::optional<RayHit> SceneGeometry::castRay(const Eigen::Vector3d& o, const Eig
         const double inf = std::numeric_limits<double>::infinity();
         const double tdx = std::abs(dx) > kEps ? cell_ / std::abs(dx) : inf;
         const double tdy = std::abs(dy) > kEps ? cell_ / std::abs(dy) : inf;
-        double tmx = std::abs(dx) > kEps ? (x0_ + (ix + (dx > 0 ? 1 : 0)) * cell_ - o.x()) / dx : inf;
-        double tmy = std::abs(dy) > kEps ? (y0_ + (iy + (dy > 0 ? 1 : 0)) * cell_ - o.y()) / dy : inf;
+        double tmx =
+            std::abs(dx) > kEps ? (x0_ + (ix + (dx > 0 ? 1 : 0)) * cell_ - o.x()) / dx : inf;
+        double tmy =
+            std::abs(dy) > kEps ? (y0_ + (iy + (dy > 0 ? 1 : 0)) * cell_ - o.y()) / dy : inf;
         double r_cell = r_in;
         while (r_cell <= best.range) {
             testCell(ix, iy);

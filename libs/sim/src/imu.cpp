@@ -24,13 +24,17 @@ ImuTruth imuTruth(const RobotMotion& m, const Eigen::Isometry3d& T_robot_imu, do
     ImuTruth out;
     out.gyro = aa.axis() * aa.angle() / (2 * hr);
     const Eigen::Vector3d a_world =
-        (pose(t + hp).translation() - 2 * T0.translation() + pose(t - hp).translation()) / (hp * hp);
+        (pose(t + hp).translation() - 2 * T0.translation() + pose(t - hp).translation()) /
+        (hp * hp);
     out.accel = T0.linear().transpose() * (a_world + Eigen::Vector3d(0, 0, kGravity));
     return out;
 }
 
-std::vector<core::ImuSample> simulateImu(const RobotMotion& m, const mrpt::poses::CPose3D& T_robot_imu,
-                                         const ImuModelParams& params, double t0, std::mt19937_64& rng) {
+std::vector<core::ImuSample> simulateImu(const RobotMotion& m,
+                                         const mrpt::poses::CPose3D& T_robot_imu,
+                                         const ImuModelParams& params,
+                                         double t0,
+                                         std::mt19937_64& rng) {
     params.validate();
     const Eigen::Isometry3d T_ri = toIso(T_robot_imu);
     std::normal_distribution<double> n01(0, 1);

@@ -23,14 +23,17 @@ Vlp16Simulator::Vlp16Simulator(const SceneGeometry& geometry, const LidarModelPa
             const double t = c * column_period_ + k * Vlp16::kLaserInterval;
             const double bearing = -omega * t;
             const double e = Vlp16::elevation(k);
-            dirs_[static_cast<std::size_t>(c) * Vlp16::kLasers + k] =
-                Eigen::Vector3d(std::cos(e) * std::cos(bearing), std::cos(e) * std::sin(bearing), std::sin(e));
+            dirs_[static_cast<std::size_t>(c) * Vlp16::kLasers + k] = Eigen::Vector3d(
+                std::cos(e) * std::cos(bearing), std::cos(e) * std::sin(bearing), std::sin(e));
         }
     }
 }
 
-LidarTurn Vlp16Simulator::simulateTurn(const RobotMotion& motion, const Eigen::Isometry3d& T_robot_sensor, double t,
-                                       double t0, std::mt19937_64& rng) const {
+LidarTurn Vlp16Simulator::simulateTurn(const RobotMotion& motion,
+                                       const Eigen::Isometry3d& T_robot_sensor,
+                                       double t,
+                                       double t0,
+                                       std::mt19937_64& rng) const {
     LidarTurn turn;
     turn.timestamp = t0 + t;
     turn.columns = columns_;
@@ -71,7 +74,8 @@ LidarTurn Vlp16Simulator::simulateTurn(const RobotMotion& motion, const Eigen::I
     return turn;
 }
 
-core::LidarFrame toLidarFrame(const LidarTurn& turn, const std::string& label,
+core::LidarFrame toLidarFrame(const LidarTurn& turn,
+                              const std::string& label,
                               const mrpt::poses::CPose3D& T_robot_sensor) {
     core::LidarFrame f;
     f.timestamp = turn.timestamp;
@@ -92,8 +96,8 @@ core::LidarFrame toLidarFrame(const LidarTurn& turn, const std::string& label,
     return f;
 }
 
-mrpt::obs::CObservationPointCloud::Ptr toPointCloudObservation(const LidarTurn& turn, const std::string& label,
-                                                               const mrpt::poses::CPose3D& T_robot_sensor) {
+mrpt::obs::CObservationPointCloud::Ptr toPointCloudObservation(
+    const LidarTurn& turn, const std::string& label, const mrpt::poses::CPose3D& T_robot_sensor) {
     auto obs = mrpt::obs::CObservationPointCloud::Create();
     obs->sensorLabel = label;
     obs->timestamp = mrpt::Clock::fromDouble(turn.timestamp);

@@ -18,7 +18,8 @@ struct Path {
     [[nodiscard]] Eigen::Vector2d at(double d) const {
         d = std::clamp(d, 0.0, length());
         const auto it = std::upper_bound(s.begin(), s.end(), d);
-        const std::size_t i = std::min<std::size_t>(static_cast<std::size_t>(it - s.begin()), p.size() - 1);
+        const std::size_t i =
+            std::min<std::size_t>(static_cast<std::size_t>(it - s.begin()), p.size() - 1);
         if (i == 0) return p.front();
         const double len = s[i] - s[i - 1];
         return p[i - 1] + (p[i] - p[i - 1]) * ((d - s[i - 1]) / len);
@@ -40,10 +41,14 @@ struct Path {
 };
 }  // namespace
 
-RobotMotion::RobotMotion(const RobotRoute& route, const MotionParams& params, double floor_z, std::uint64_t seed)
+RobotMotion::RobotMotion(const RobotRoute& route,
+                         const MotionParams& params,
+                         double floor_z,
+                         std::uint64_t seed)
     : name_(route.name), params_(params), floor_z_(floor_z) {
     params.validate();
-    if (route.waypoints.size() < 2) throw std::runtime_error(route.name + ": a route needs two waypoints");
+    if (route.waypoints.size() < 2)
+        throw std::runtime_error(route.name + ": a route needs two waypoints");
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<double> uphase(0, 2 * M_PI);
     for (double& ph : phase_) ph = uphase(rng);
@@ -51,19 +56,21 @@ RobotMotion::RobotMotion(const RobotRoute& route, const MotionParams& params, do
     Path path;
     path.p = route.waypoints;
     path.s = {0};
-    for (std::size_t i = 1; i < path.p.size(); ++i) path.s.push_back(path.s.back() + (path.p[i] - path.p[i - 1]).norm());
+    for (std::size_t i = 1; i < path.p.size(); ++i)
+        path.s.push_back(path.s.back() + (path.p[i] - path.p[i - 1]).norm());
     // Speed through each corner: pure pursuit rounds a corner of turning angle theta with a radius
     // of about L / (2 sin(theta / 2)); the lateral acceleration limit sets the speed there.
     const double L = params.lookahead;
-    const double v_max = route.max_speed > 0 ? std::min(route.max_speed, params.max_speed) : params.max_speed;
+    const double v_max =
+        route.max_speed > 0 ? std::min(route.max_speed, params.max_speed) : params.max_speed;
     const double brake = 0.8 * params.max_decel;  // plan with a margin
     std::vector<double> v_corner(path.p.size(), v_max);
     for (std::size_t i = 1; i + 1 < path.p.size(); ++i) {
         const Eigen::Vector2d a = path.p[i] - path.p[i - 1], b = path.p[i + 1] - path.p[i];
         const double theta = std::abs(wrap(std::atan2(b.y(), b.x()) - std::atan2(a.y(), a.x())));
         const double radius = L / (2 * std::sin(theta / 2) + 1e-9);
-        v_corner[i] = std::min({v_max, std::sqrt(params.max_lateral_accel * radius),
-                                params.max_yaw_rate * radius});
+        v_corner[i] = std::min(
+            {v_max, std::sqrt(params.max_lateral_accel * radius), params.max_yaw_rate * radius});
         if (theta > 2.0) v_corner[i] = 0.05;  // sharp turn: nearly stop, then turn on the spot
     }
 
@@ -106,20 +113,27 @@ RobotMotion::RobotMotion(const RobotRoute& route, const MotionParams& params, do
                     }
                     if (turning_in_place) {
                         v_des = 0;
-                        const double w_stop = std::sqrt(2 * 0.8 * params.max_yaw_accel * std::abs(alpha));
+                        const double w_stop =
+                            std::sqrt(2 * 0.8 * params.max_yaw_accel * std::abs(alpha));
                         w_des = std::copysign(std::min(params.max_yaw_rate, w_stop), alpha);
                     } else {
                         v_des = v_max;
                         if (std::abs(kappa) > 1e-9) {
-                            v_des = std::min({v_des, std::sqrt(params.max_lateral_accel / std::abs(kappa)),
+                            v_des = std::min({v_des,
+                                              std::sqrt(params.max_lateral_accel / std::abs(kappa)),
                                               params.max_yaw_rate / std::abs(kappa)});
                         }
                         const double remaining = std::max(path.length() - s_proj, 0.0);
-                        v_des = std::min(v_des, std::max(0.1, std::sqrt(2 * brake * (remaining > L ? remaining : d_goal))));
+                        v_des = std::min(
+                            v_des,
+                            std::max(0.1,
+                                     std::sqrt(2 * brake * (remaining > L ? remaining : d_goal))));
                         for (std::size_t i = seg + 1; i + 1 < path.p.size(); ++i) {
                             const double d = path.s[i] - s_proj - L / 2;
                             if (d > 15) break;
-                            v_des = std::min(v_des, std::sqrt(v_corner[i] * v_corner[i] + 2 * brake * std::max(0.0, d)));
+                            v_des = std::min(v_des,
+                                             std::sqrt(v_corner[i] * v_corner[i] +
+                                                       2 * brake * std::max(0.0, d)));
                         }
                         w_des = std::clamp(st.v * kappa, -params.max_yaw_rate, params.max_yaw_rate);
                     }
@@ -139,7 +153,8 @@ RobotMotion::RobotMotion(const RobotRoute& route, const MotionParams& params, do
         if (stopping && st.v < 1e-9 && std::abs(st.w) < 1e-9) break;
         if (t > t_limit)
             throw std::runtime_error(route.name + ": did not reach its last waypoint within " +
-                                     std::to_string(static_cast<int>(t_limit)) + " s (check the route)");
+                                     std::to_string(static_cast<int>(t_limit)) +
+                                     " s (check the route)");
     }
     // Stand still at the end as at the start.
     const MotionState last = samples_.back();
@@ -202,7 +217,9 @@ double RobotMotion::topSpeed() const {
     return v;
 }
 
-core::Trajectory sampleTrajectory(const RobotMotion& m, const mrpt::poses::CPose3D& T_robot_frame, double t0,
+core::Trajectory sampleTrajectory(const RobotMotion& m,
+                                  const mrpt::poses::CPose3D& T_robot_frame,
+                                  double t0,
                                   double period) {
     core::Trajectory traj;
     const auto n = static_cast<std::size_t>(std::floor(m.duration() / period + 1e-9));

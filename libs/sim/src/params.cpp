@@ -5,10 +5,15 @@ namespace coopmap::sim {
 using core::require;
 
 void LidarModelParams::validate() const {
-    require(rotation_rate >= 5 && rotation_rate <= 20, "rotation_rate", rotation_rate,
+    require(rotation_rate >= 5 && rotation_rate <= 20,
+            "rotation_rate",
+            rotation_rate,
             "VLP-16 turns at 5-20 Hz");
     require(range_noise >= 0, "range_noise", range_noise, "must be >= 0");
-    require(min_range >= 0 && min_range < max_range, "min_range", min_range, "must be in [0, max_range)");
+    require(min_range >= 0 && min_range < max_range,
+            "min_range",
+            min_range,
+            "must be in [0, max_range)");
     require(dropout >= 0 && dropout < 1, "dropout", dropout, "must be in [0, 1)");
     require(mount_height > 0, "mount_height", mount_height, "must be > 0");
 }
@@ -34,8 +39,8 @@ void MotionParams::validate() const {
     require(goal_tolerance > 0, "goal_tolerance", goal_tolerance, "must be > 0");
     require(still_time >= 0, "still_time", still_time, "must be >= 0");
     require(bump_roll >= 0 && bump_roll < 0.2, "bump_roll", bump_roll, "must be in [0, 11.5 deg)");
-    require(bump_pitch >= 0 && bump_pitch < 0.2, "bump_pitch", bump_pitch,
-            "must be in [0, 11.5 deg)");
+    require(
+        bump_pitch >= 0 && bump_pitch < 0.2, "bump_pitch", bump_pitch, "must be in [0, 11.5 deg)");
     require(bump_wavelength > 0.1, "bump_wavelength", bump_wavelength, "must be > 0.1");
     require(clearance >= 0, "clearance", clearance, "must be >= 0");
 }
@@ -47,7 +52,9 @@ void TruthParams::validate() const {
     require(z_min < z_max, "z_min", z_min, "must be < z_max");
     require(cell_size > 0, "cell_size", cell_size, "must be > 0");
     require(min_cells >= 1, "min_cells", min_cells, "must be >= 1");
-    require(corner_angle_min < corner_angle_max, "corner_angle_min", corner_angle_min,
+    require(corner_angle_min < corner_angle_max,
+            "corner_angle_min",
+            corner_angle_min,
             "must be < corner_angle_max");
 }
 

@@ -1,11 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "coopmap/sim/scene.h"
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -123,7 +122,9 @@ RobotRoute readRoute(const Reader& r, const std::string& default_name) {
     return route;
 }
 
-double interiorAngle(const Eigen::Vector2d& prev, const Eigen::Vector2d& p, const Eigen::Vector2d& next) {
+double interiorAngle(const Eigen::Vector2d& prev,
+                     const Eigen::Vector2d& p,
+                     const Eigen::Vector2d& next) {
     const Eigen::Vector2d a = (prev - p).normalized(), b = (next - p).normalized();
     return std::acos(std::clamp(a.dot(b), -1.0, 1.0));
 }
@@ -131,14 +132,22 @@ double interiorAngle(const Eigen::Vector2d& prev, const Eigen::Vector2d& p, cons
 
 std::string_view typeName(StructureType t) {
     switch (t) {
-        case StructureType::WallLine: return "l_w";
-        case StructureType::WallArc: return "a_w";
-        case StructureType::Corner: return "p_f";
-        case StructureType::MultiCorner: return "p_F";
-        case StructureType::RoundColumn: return "a_c";
-        case StructureType::RectColumn: return "r_c";
-        case StructureType::Beam: return "beam";
-        case StructureType::Clutter: return "clutter";
+        case StructureType::WallLine:
+            return "l_w";
+        case StructureType::WallArc:
+            return "a_w";
+        case StructureType::Corner:
+            return "p_f";
+        case StructureType::MultiCorner:
+            return "p_F";
+        case StructureType::RoundColumn:
+            return "a_c";
+        case StructureType::RectColumn:
+            return "r_c";
+        case StructureType::Beam:
+            return "beam";
+        case StructureType::Clutter:
+            return "clutter";
     }
     return "?";
 }
@@ -165,14 +174,27 @@ StructureType wallType(const WallPolyline& w, double corner_min, double corner_m
 Scene parseScene(std::string_view json_text, const std::filesystem::path& source) {
     json root;
     try {
-        root = json::parse(json_text.begin(), json_text.end(), nullptr, true, /*ignore_comments=*/true);
+        root = json::parse(
+            json_text.begin(), json_text.end(), nullptr, true, /*ignore_comments=*/true);
     } catch (const json::parse_error& e) {
         throw std::runtime_error(source.string() + ": not valid JSON: " + e.what());
     }
     const Reader top(root, "scene", source);
-    top.onlyKeys({"name", "description", "floor_z", "ceiling_height", "start_time",
-                  "floor_reflectivity", "ceiling_reflectivity", "walls", "arc_walls",
-                  "round_columns", "rect_columns", "beams", "clutter", "robots", "single",
+    top.onlyKeys({"name",
+                  "description",
+                  "floor_z",
+                  "ceiling_height",
+                  "start_time",
+                  "floor_reflectivity",
+                  "ceiling_reflectivity",
+                  "walls",
+                  "arc_walls",
+                  "round_columns",
+                  "rect_columns",
+                  "beams",
+                  "clutter",
+                  "robots",
+                  "single",
                   "default_robots"});
     Scene s;
     s.source = source;
@@ -205,22 +227,24 @@ Scene parseScene(std::string_view json_text, const std::filesystem::path& source
         w.height = heightOf(r);
         w.reflectivity = r.num("reflectivity", 60.0);
         double length = 0;
-        for (std::size_t i = 1; i < w.points.size(); ++i) length += (w.points[i] - w.points[i - 1]).norm();
+        for (std::size_t i = 1; i < w.points.size(); ++i)
+            length += (w.points[i] - w.points[i - 1]).norm();
         if (w.closed) length += (w.points.front() - w.points.back()).norm();
         forEachIn(r.raw(), "openings", source, [&](const Reader& o) {
-                      o.onlyKeys({"at", "width", "height"});
-                      Opening op;
-                      op.at = o.num("at");
-                      op.width = o.positive("width", 0.9);
-                      op.height = o.positive("height", 1e9);
-                      if (op.at < 0 || op.at + op.width > length + 1e-9)
-                          r.fail("opening at " + std::to_string(op.at) + " m (width " +
-                                 std::to_string(op.width) + ") is outside the wall (length " +
-                                 std::to_string(length) + " m)");
-                      w.openings.push_back(op);
-                  });
-        std::sort(w.openings.begin(), w.openings.end(),
-                  [](const Opening& a, const Opening& b) { return a.at < b.at; });
+            o.onlyKeys({"at", "width", "height"});
+            Opening op;
+            op.at = o.num("at");
+            op.width = o.positive("width", 0.9);
+            op.height = o.positive("height", 1e9);
+            if (op.at < 0 || op.at + op.width > length + 1e-9)
+                r.fail("opening at " + std::to_string(op.at) + " m (width " +
+                       std::to_string(op.width) + ") is outside the wall (length " +
+                       std::to_string(length) + " m)");
+            w.openings.push_back(op);
+        });
+        std::sort(w.openings.begin(), w.openings.end(), [](const Opening& a, const Opening& b) {
+            return a.at < b.at;
+        });
         for (std::size_t i = 1; i < w.openings.size(); ++i)
             if (w.openings[i].at < w.openings[i - 1].at + w.openings[i - 1].width)
                 r.fail("openings overlap");
@@ -274,11 +298,13 @@ Scene parseScene(std::string_view json_text, const std::filesystem::path& source
         s.beams.push_back(b);
     });
     forEachIn(root, "clutter", source, [&](const Reader& r) {
-        r.onlyKeys({"id", "shape", "center", "size", "diameter", "yaw_deg", "height", "reflectivity"});
+        r.onlyKeys(
+            {"id", "shape", "center", "size", "diameter", "yaw_deg", "height", "reflectivity"});
         Clutter c;
         c.id = takeId(r);
         const std::string shape = r.str("shape", "box");
-        if (shape != "box" && shape != "cylinder") r.fail("'shape' must be \"box\" or \"cylinder\"");
+        if (shape != "box" && shape != "cylinder")
+            r.fail("'shape' must be \"box\" or \"cylinder\"");
         c.cylinder = shape == "cylinder";
         c.center = r.vec2("center");
         if (c.cylinder) {
@@ -290,7 +316,8 @@ Scene parseScene(std::string_view json_text, const std::filesystem::path& source
         }
         c.yaw = r.num("yaw_deg", 0.0) * kDeg;
         c.height = r.positive("height", 0.6);
-        if (c.height >= 1.0) r.fail("clutter must be lower than 1 m (H_min), is " + std::to_string(c.height));
+        if (c.height >= 1.0)
+            r.fail("clutter must be lower than 1 m (H_min), is " + std::to_string(c.height));
         c.reflectivity = r.num("reflectivity", 30.0);
         s.clutter.push_back(c);
     });
@@ -299,8 +326,10 @@ Scene parseScene(std::string_view json_text, const std::filesystem::path& source
         s.robots.push_back(readRoute(r, "robot" + std::to_string(++k)));
     });
     if (s.robots.empty()) throw std::runtime_error(source.string() + ": the scene has no robots");
-    if (root.contains("single")) s.single = readRoute(Reader(root.at("single"), "single", source), "single");
-    s.default_robots = static_cast<int>(top.num("default_robots", std::min<double>(2.0, static_cast<double>(s.robots.size()))));
+    if (root.contains("single"))
+        s.single = readRoute(Reader(root.at("single"), "single", source), "single");
+    s.default_robots = static_cast<int>(
+        top.num("default_robots", std::min<double>(2.0, static_cast<double>(s.robots.size()))));
     if (s.default_robots < 1 || s.default_robots > static_cast<int>(s.robots.size()))
         top.fail("'default_robots' must be between 1 and the number of robots");
     return s;
@@ -314,7 +343,9 @@ Scene loadScene(const std::filesystem::path& path) {
     return parseScene(ss.str(), path);
 }
 
-std::filesystem::path builtinSceneDir() { return std::filesystem::path(COOPMAP_SHARE_DIR) / "scenes"; }
+std::filesystem::path builtinSceneDir() {
+    return std::filesystem::path(COOPMAP_SHARE_DIR) / "scenes";
+}
 
 Scene findScene(const std::string& name_or_path) {
     const std::filesystem::path p(name_or_path);
@@ -323,7 +354,8 @@ Scene findScene(const std::string& name_or_path) {
     if (!std::filesystem::exists(builtin)) {
         std::string list;
         for (const auto& e : std::filesystem::directory_iterator(builtinSceneDir()))
-            if (e.path().extension() == ".json") list += (list.empty() ? "" : ", ") + e.path().stem().string();
+            if (e.path().extension() == ".json")
+                list += (list.empty() ? "" : ", ") + e.path().stem().string();
         throw std::runtime_error("unknown scene '" + name_or_path + "' (built-in: " + list +
                                  "; or give a .json file)");
     }

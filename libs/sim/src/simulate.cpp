@@ -9,12 +9,11 @@
 #include <coopmap/sim/motion.h>
 #include <coopmap/sim/truth.h>
 #include <coopmap/sim/vlp16_packets.h>
-
 #include <mrpt/io/CFileGZOutputStream.h>
 #include <mrpt/serialization/CArchive.h>
-#include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
 
@@ -47,24 +46,32 @@ std::string kindOf(const Primitive::Kind k, StructureType t) {
     if (t == StructureType::Beam) return "beam";
     if (t == StructureType::Clutter) return "clutter";
     switch (k) {
-        case Primitive::Kind::Segment: return "wall";
-        case Primitive::Kind::Arc: return "arc_wall";
-        case Primitive::Kind::Cylinder: return "round_column";
-        case Primitive::Kind::Box: return "rect_column";
+        case Primitive::Kind::Segment:
+            return "wall";
+        case Primitive::Kind::Arc:
+            return "arc_wall";
+        case Primitive::Kind::Cylinder:
+            return "round_column";
+        case Primitive::Kind::Box:
+            return "rect_column";
     }
     return "?";
 }
 }  // namespace
 
-SimulateResult simulate(const Scene& scene, const SimulateOptions& opt, const core::ProgressFn& progress) {
+SimulateResult simulate(const Scene& scene,
+                        const SimulateOptions& opt,
+                        const core::ProgressFn& progress) {
     opt.lidar.validate();
     opt.imu.validate();
     opt.motion.validate();
     opt.truth.validate();
     if (opt.out_dir.empty()) throw std::runtime_error("simulate: no output folder given");
     if (opt.max_turns < 0) throw std::runtime_error("simulate: max_turns must be >= 0");
-    if (Vlp16::columns(opt.lidar.rotation_rate) % 24 != 0 && opt.lidar_format == LidarFormat::Packets)
-        throw std::runtime_error("simulate: packets need a column count divisible by 24 (rotation_rate)");
+    if (Vlp16::columns(opt.lidar.rotation_rate) % 24 != 0 &&
+        opt.lidar_format == LidarFormat::Packets)
+        throw std::runtime_error(
+            "simulate: packets need a column count divisible by 24 (rotation_rate)");
 
     std::vector<RobotRoute> routes;
     if (opt.single) {
@@ -73,8 +80,8 @@ SimulateResult simulate(const Scene& scene, const SimulateOptions& opt, const co
         const int n = opt.robots > 0 ? opt.robots : scene.default_robots;
         if (n > static_cast<int>(scene.robots.size()))
             throw std::runtime_error(scene.source.string() + ": scene '" + scene.name + "' has " +
-                                     std::to_string(scene.robots.size()) + " robots, " + std::to_string(n) +
-                                     " asked for");
+                                     std::to_string(scene.robots.size()) + " robots, " +
+                                     std::to_string(n) + " asked for");
         routes.assign(scene.robots.begin(), scene.robots.begin() + n);
     }
 
@@ -94,16 +101,22 @@ SimulateResult simulate(const Scene& scene, const SimulateOptions& opt, const co
             for (const double h : {0.3, 1.5}) {
                 for (int k = 0; k < 24; ++k) {
                     const double a = k * M_PI / 12;
-                    const auto hit = geometry.castRay({st.x, st.y, scene.floor_z + h}, {std::cos(a), std::sin(a), 0},
+                    const auto hit = geometry.castRay({st.x, st.y, scene.floor_z + h},
+                                                      {std::cos(a), std::sin(a), 0},
                                                       opt.motion.clearance);
                     if (!hit) continue;
-                    const std::string what = hit->primitive >= 0
-                                                 ? "'" + geometry.structures()[geometry.primitives()[hit->primitive].structure].id + "'"
-                                                 : "the floor or ceiling";
+                    const std::string what =
+                        hit->primitive >= 0
+                            ? "'" +
+                                  geometry
+                                      .structures()[geometry.primitives()[hit->primitive].structure]
+                                      .id +
+                                  "'"
+                            : "the floor or ceiling";
                     std::ostringstream os;
                     os << scene.source.string() << ": robot '" << route.name << "' comes within "
-                       << opt.motion.clearance << " m of " << what << " at (" << st.x << ", " << st.y << ") after "
-                       << t << " s (check its waypoints)";
+                       << opt.motion.clearance << " m of " << what << " at (" << st.x << ", "
+                       << st.y << ") after " << t << " s (check its waypoints)";
                     throw std::runtime_error(os.str());
                 }
             }
@@ -134,11 +147,13 @@ SimulateResult simulate(const Scene& scene, const SimulateOptions& opt, const co
     truth["feature_types"] = json::array({"l_w", "a_w", "p_f", "p_F", "a_c", "r_c"});
     json structures = json::array();
     {
-        std::vector<Primitive::Kind> kind_of(geometry.structures().size(), Primitive::Kind::Segment);
+        std::vector<Primitive::Kind> kind_of(geometry.structures().size(),
+                                             Primitive::Kind::Segment);
         for (const auto& p : geometry.primitives()) kind_of[p.structure] = p.kind;
         for (std::size_t i = 0; i < geometry.structures().size(); ++i) {
             const auto& s = geometry.structures()[i];
-            structures.push_back({{"id", s.id}, {"type", std::string(typeName(s.type))},
+            structures.push_back({{"id", s.id},
+                                  {"type", std::string(typeName(s.type))},
                                   {"kind", kindOf(kind_of[i], s.type)}});
         }
     }
@@ -170,18 +185,24 @@ SimulateResult simulate(const Scene& scene, const SimulateOptions& opt, const co
         json keyframes = json::array();
         core::writeFileAtomically(run.rawlog, [&](const std::filesystem::path& tmp) {
             mrpt::io::CFileGZOutputStream out;
-            if (!out.open(tmp.string())) throw std::runtime_error("cannot write " + run.rawlog.string());
+            if (!out.open(tmp.string()))
+                throw std::runtime_error("cannot write " + run.rawlog.string());
             auto arch = mrpt::serialization::archiveFrom(out);
             std::size_t next_imu = 0;
             for (int i = 0; i < run.turns; ++i) {
                 const double t = i * period;
                 std::mt19937_64 rng(splitmix(seed_k + static_cast<std::uint64_t>(i) * 7919));
                 const LidarTurn turn = lidar.simulateTurn(motion, T_rs, t, t0, rng);
-                for (; next_imu < imu.size() && imu[next_imu].timestamp < turn.timestamp; ++next_imu)
+                for (; next_imu < imu.size() && imu[next_imu].timestamp < turn.timestamp;
+                     ++next_imu)
                     arch << *toObservation(imu[next_imu], "IMU");
                 if (opt.lidar_format == LidarFormat::Packets) {
-                    arch << *encodeVlp16Turn(turn, "VLP16", T_robot_sensor, opt.lidar.rotation_rate,
-                                             opt.lidar.min_range, opt.lidar.max_range);
+                    arch << *encodeVlp16Turn(turn,
+                                             "VLP16",
+                                             T_robot_sensor,
+                                             opt.lidar.rotation_rate,
+                                             opt.lidar.min_range,
+                                             opt.lidar.max_range);
                 } else {
                     arch << *toPointCloudObservation(turn, "VLP16", T_robot_sensor);
                 }
@@ -218,22 +239,23 @@ SimulateResult simulate(const Scene& scene, const SimulateOptions& opt, const co
             out.close();
         });
         io::saveTum(run.gt_tum, run.T_world_sensor);
-        robots_json.push_back({{"index", k + 1},
-                               {"name", run.name},
-                               {"rawlog", run.rawlog.filename().string()},
-                               {"gt_tum", run.gt_tum.filename().string()},
-                               {"gt_frame", "world"},  // gt.tum holds T_world_sensor
-                               {"start_time", t0},
-                               {"T_world_robot_start", poseJson(motion.T_world_robot(0))},
-                               {"T_world_sensor_start", poseJson(motion.T_world_robot(0) + T_robot_sensor)},
-                               // The local map's frame is the first sensor pose.
-                               {"T_world_map", poseJson(motion.T_world_robot(0) + T_robot_sensor)},
-                               {"T_robot_sensor", poseJson(T_robot_sensor)},
-                               {"T_robot_imu", poseJson(T_robot_imu)},
-                               {"turns", run.turns},
-                               {"duration", run.duration},
-                               {"distance", run.distance},
-                               {"keyframes", keyframes}});
+        robots_json.push_back(
+            {{"index", k + 1},
+             {"name", run.name},
+             {"rawlog", run.rawlog.filename().string()},
+             {"gt_tum", run.gt_tum.filename().string()},
+             {"gt_frame", "world"},  // gt.tum holds T_world_sensor
+             {"start_time", t0},
+             {"T_world_robot_start", poseJson(motion.T_world_robot(0))},
+             {"T_world_sensor_start", poseJson(motion.T_world_robot(0) + T_robot_sensor)},
+             // The local map's frame is the first sensor pose.
+             {"T_world_map", poseJson(motion.T_world_robot(0) + T_robot_sensor)},
+             {"T_robot_sensor", poseJson(T_robot_sensor)},
+             {"T_robot_imu", poseJson(T_robot_imu)},
+             {"turns", run.turns},
+             {"duration", run.duration},
+             {"distance", run.distance},
+             {"keyframes", keyframes}});
         result.robots.push_back(std::move(run));
     }
     truth["robots"] = robots_json;
@@ -241,9 +263,11 @@ SimulateResult simulate(const Scene& scene, const SimulateOptions& opt, const co
     json overlap = json::array();
     for (std::size_t a = 0; a < routes.size(); ++a)
         for (std::size_t b = a + 1; b < routes.size(); ++b) {
-            const auto pairs = overlapPairs(kf_positions[a], kf_positions[b], opt.truth.overlap_distance);
+            const auto pairs =
+                overlapPairs(kf_positions[a], kf_positions[b], opt.truth.overlap_distance);
             json list = json::array();
-            for (const auto& p : pairs) list.push_back(json::array({p.keyframe_a, p.keyframe_b, p.distance}));
+            for (const auto& p : pairs)
+                list.push_back(json::array({p.keyframe_a, p.keyframe_b, p.distance}));
             overlap.push_back({{"robots", json::array({a + 1, b + 1})},
                                {"distance", opt.truth.overlap_distance},
                                {"pairs", list}});

@@ -8,14 +8,18 @@
 
 namespace coopmap::sim {
 namespace {
-double interiorAngle(const Eigen::Vector2d& prev, const Eigen::Vector2d& p, const Eigen::Vector2d& next) {
+double interiorAngle(const Eigen::Vector2d& prev,
+                     const Eigen::Vector2d& p,
+                     const Eigen::Vector2d& next) {
     const Eigen::Vector2d a = (prev - p).normalized(), b = (next - p).normalized();
     return std::acos(std::clamp(a.dot(b), -1.0, 1.0));
 }
 }  // namespace
 
-std::vector<VisibleStructure> visibleStructures(const LidarTurn& turn, const SceneGeometry& g,
-                                                const Eigen::Isometry3d& T_world_sensor, const TruthParams& p) {
+std::vector<VisibleStructure> visibleStructures(const LidarTurn& turn,
+                                                const SceneGeometry& g,
+                                                const Eigen::Isometry3d& T_world_sensor,
+                                                const TruthParams& p) {
     const Eigen::Matrix3d& R = T_world_sensor.linear();
     const double yaw = std::atan2(R(1, 0), R(0, 0));
     const double c = std::cos(yaw), s = std::sin(yaw);
@@ -30,7 +34,9 @@ std::vector<VisibleStructure> visibleStructures(const LidarTurn& turn, const Sce
         const Eigen::Vector2d d = r.world.head<2>().cast<double>() - o;
         const double lx = c * d.x() + s * d.y(), ly = -s * d.x() + c * d.y();
         if (std::abs(lx) > p.window_half_size || std::abs(ly) > p.window_half_size) continue;
-        keys.emplace_back(r.primitive, r.face, static_cast<int>(std::floor(r.world.x() / p.cell_size)),
+        keys.emplace_back(r.primitive,
+                          r.face,
+                          static_cast<int>(std::floor(r.world.x() / p.cell_size)),
                           static_cast<int>(std::floor(r.world.y() / p.cell_size)));
     }
     std::sort(keys.begin(), keys.end());
@@ -54,7 +60,8 @@ std::vector<VisibleStructure> visibleStructures(const LidarTurn& turn, const Sce
 
     // Cells per structure (non-walls) and per wall (piece, part).
     std::map<int, int> cells_of_structure;
-    std::map<std::pair<int, int>, std::map<int, int>> wall_parts;  // (structure, piece) -> part -> cells
+    std::map<std::pair<int, int>, std::map<int, int>>
+        wall_parts;  // (structure, piece) -> part -> cells
     for (const auto& [prim, n] : cells_of_prim) {
         const Primitive& pr = g.primitives()[prim];
         const StructureInfo& st = g.structures()[pr.structure];
@@ -68,8 +75,14 @@ std::vector<VisibleStructure> visibleStructures(const LidarTurn& turn, const Sce
     std::vector<VisibleStructure> out;
     for (const auto& [si, n] : cells_of_structure) {
         if (n < p.min_cells) continue;
-        out.push_back({si, g.structures()[si].type, -1, -1, -1, n,
-                       g.structures()[si].type == StructureType::RectColumn ? faces_of_structure[si] : 0});
+        out.push_back(
+            {si,
+             g.structures()[si].type,
+             -1,
+             -1,
+             -1,
+             n,
+             g.structures()[si].type == StructureType::RectColumn ? faces_of_structure[si] : 0});
     }
     for (const auto& [key, parts] : wall_parts) {
         const auto [si, piece] = key;
@@ -80,7 +93,10 @@ std::vector<VisibleStructure> visibleStructures(const LidarTurn& turn, const Sce
         for (const auto& [part, n] : parts) cells[part] = n;
         std::vector<bool> seen(nparts);
         for (int i = 0; i < nparts; ++i) seen[i] = cells[i] >= p.min_cells;
-        const auto point = [&](int i) { return pts[((i % static_cast<int>(pts.size())) + static_cast<int>(pts.size())) % static_cast<int>(pts.size())]; };
+        const auto point = [&](int i) {
+            return pts[((i % static_cast<int>(pts.size())) + static_cast<int>(pts.size())) %
+                       static_cast<int>(pts.size())];
+        };
         // Vertex between part i and part i + 1 is point i + 1.
         const auto isFoot = [&](int i) {
             const double a = interiorAngle(point(i), point(i + 1), point(i + 2));
@@ -89,7 +105,9 @@ std::vector<VisibleStructure> visibleStructures(const LidarTurn& turn, const Sce
         const auto emit = [&](int first, int last, int feet) {
             VisibleStructure v{si, StructureType::WallLine, piece, first, last, 0, 0};
             for (int i = first; i <= last; ++i) v.cells += cells[((i % nparts) + nparts) % nparts];
-            v.type = feet == 0 ? StructureType::WallLine : feet == 1 ? StructureType::Corner : StructureType::MultiCorner;
+            v.type = feet == 0   ? StructureType::WallLine
+                     : feet == 1 ? StructureType::Corner
+                                 : StructureType::MultiCorner;
             out.push_back(v);
         };
         if (st.closed && std::all_of(seen.begin(), seen.end(), [](bool b) { return b; })) {
@@ -132,7 +150,8 @@ std::array<int, 6> attributeVector(const std::vector<VisibleStructure>& visible)
     return g;
 }
 
-std::vector<OverlapPair> overlapPairs(const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b,
+std::vector<OverlapPair> overlapPairs(const std::vector<Eigen::Vector2d>& a,
+                                      const std::vector<Eigen::Vector2d>& b,
                                       double max_distance) {
     std::vector<OverlapPair> out;
     for (std::size_t i = 0; i < a.size(); ++i)

@@ -23,8 +23,12 @@ std::uint16_t packetAzimuth(double bearing) {
     return static_cast<std::uint16_t>(a);
 }
 
-Scan::Ptr encodeVlp16Turn(const LidarTurn& turn, const std::string& label, const mrpt::poses::CPose3D& T_robot_sensor,
-                          double rotation_rate, double min_range, double max_range) {
+Scan::Ptr encodeVlp16Turn(const LidarTurn& turn,
+                          const std::string& label,
+                          const mrpt::poses::CPose3D& T_robot_sensor,
+                          double rotation_rate,
+                          double min_range,
+                          double max_range) {
     constexpr int kColumnsPerPacket = 2 * Scan::BLOCKS_PER_PACKET;
     if (turn.columns % kColumnsPerPacket != 0)
         throw std::invalid_argument("encodeVlp16Turn: columns must be a multiple of 24");
@@ -48,7 +52,8 @@ Scan::Ptr encodeVlp16Turn(const LidarTurn& turn, const std::string& label, const
     for (const auto& r : turn.returns) {
         auto& f = firings[r.column];
         f.range[r.laser] = r.range;
-        f.intensity[r.laser] = static_cast<std::uint8_t>(std::clamp(std::lround(r.intensity), 0L, 255L));
+        f.intensity[r.laser] =
+            static_cast<std::uint8_t>(std::clamp(std::lround(r.intensity), 0L, 255L));
     }
     const auto packets = io::vlp16::encodePackets(firings);
     obs->scan_packets.resize(packets.size());

@@ -18,7 +18,8 @@ Scene roomScene() {
       "beams": [{"id": "beam", "from": [0, 1], "to": [10, 1], "width": 0.4, "depth": 0.5}],
       "clutter": [{"id": "bin", "center": [5, 5], "size": [0.4, 0.4], "height": 0.5}],
       "robots": [{"waypoints": [[1,1],[9,1]]}]
-    })", "room.json");
+    })",
+                      "room.json");
 }
 
 const StructureInfo& structureOf(const SceneGeometry& g, const RayHit& h) {
@@ -38,7 +39,8 @@ TEST(CastRay, HitsAKnownWallAtTheRightRange) {
     h = g.castRay({9, 4.5, 1}, {std::cos(e), 0, std::sin(e)}, 100);
     ASSERT_TRUE(h);
     EXPECT_NEAR(h->range, 1 / std::cos(e), 1e-12);
-    // Diagonal in the plane, across several grid cells, past the column's corner to the wall x = 10.
+    // Diagonal in the plane, across several grid cells, past the column's corner to the wall x
+    // = 10.
     h = g.castRay({6.8, 5.8, 1.0}, Eigen::Vector3d(1, -1, 0).normalized(), 100);
     ASSERT_TRUE(h);
     EXPECT_NEAR(h->range, 3.2 * std::sqrt(2.0), 1e-9);
@@ -108,7 +110,8 @@ TEST(CastRay, MatchesBruteForceOnRandomRays) {
     const SceneGeometry grid(roomScene(), M_PI / 3, 2 * M_PI / 3, 1.0);
     const SceneGeometry one_cell(roomScene(), M_PI / 3, 2 * M_PI / 3, 100.0);
     std::mt19937 rng(7);
-    std::uniform_real_distribution<double> ux(0.2, 9.8), uy(0.2, 5.8), ua(-M_PI, M_PI), ue(-0.3, 0.3);
+    std::uniform_real_distribution<double> ux(0.2, 9.8), uy(0.2, 5.8), ua(-M_PI, M_PI),
+        ue(-0.3, 0.3);
     int hits = 0;
     for (int i = 0; i < 5000; ++i) {
         const Eigen::Vector3d o(ux(rng), uy(rng), 0.85);

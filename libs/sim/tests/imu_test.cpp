@@ -14,17 +14,21 @@ RobotRoute loopRoute() {
 }
 
 /// Integrates the gyro on SO(3) from the true start attitude; returns the worst yaw error.
-double worstYawError(const RobotMotion& m, const std::vector<core::ImuSample>& imu, const mrpt::poses::CPose3D& T_ri) {
+double worstYawError(const RobotMotion& m,
+                     const std::vector<core::ImuSample>& imu,
+                     const mrpt::poses::CPose3D& T_ri) {
     Eigen::Matrix3d R = (m.T_world_robot(0) + T_ri).getRotationMatrix().asEigen();
     double worst = 0;
     for (std::size_t k = 0; k + 1 < imu.size(); ++k) {
         const double dt = imu[k + 1].timestamp - imu[k].timestamp;
         const Eigen::Vector3d w = 0.5 * (imu[k].gyro + imu[k + 1].gyro);
-        R = R * Eigen::AngleAxisd(w.norm() * dt, w.norm() > 0 ? w.normalized() : Eigen::Vector3d::UnitZ())
+        R = R * Eigen::AngleAxisd(w.norm() * dt,
+                                  w.norm() > 0 ? w.normalized() : Eigen::Vector3d::UnitZ())
                     .toRotationMatrix();
         const double t = imu[k + 1].timestamp - imu[0].timestamp;
         const Eigen::Matrix3d Rt = (m.T_world_robot(t) + T_ri).getRotationMatrix().asEigen();
-        const double yaw_est = std::atan2(R(1, 0), R(0, 0)), yaw_true = std::atan2(Rt(1, 0), Rt(0, 0));
+        const double yaw_est = std::atan2(R(1, 0), R(0, 0)),
+                     yaw_true = std::atan2(Rt(1, 0), Rt(0, 0));
         worst = std::max(worst, std::abs(std::remainder(yaw_est - yaw_true, 2 * M_PI)));
     }
     return worst;
@@ -39,7 +43,8 @@ TEST(SimulateImu, GyroIntegratesToTheTrueYaw_NoiseFree) {
     std::mt19937_64 rng(1);
     const auto imu = simulateImu(m, T_ri, p, 1000.0, rng);
     ASSERT_NEAR(static_cast<double>(imu.size()), m.duration() * 200, 2);
-    EXPECT_LT(worstYawError(m, imu, T_ri), 2e-3);  // 270 deg of turning, no noise: integration error only
+    EXPECT_LT(worstYawError(m, imu, T_ri),
+              2e-3);  // 270 deg of turning, no noise: integration error only
     // Standing still at the start: the accelerometer reads +g up, the gyro zero.
     EXPECT_NEAR(imu[10].accel.norm(), kGravity, 1e-6);
     EXPECT_NEAR(imu[10].gyro.norm(), 0, 1e-9);
@@ -58,7 +63,8 @@ TEST_P(SimulateImuNoise, GyroIntegratesToTheTrueYawWithinTheNoise) {
     const double T = m.duration(), dt = 1 / p.rate;
     // 4 sigma of the yaw error: white noise (random walk of angle), turn-on bias, bias walk.
     const double bound = 4 * (p.gyro_noise * std::sqrt(T * dt) + p.gyro_bias_init * T +
-                              p.gyro_bias_walk * std::pow(T, 1.5) / std::sqrt(3.0)) + 2e-3;
+                              p.gyro_bias_walk * std::pow(T, 1.5) / std::sqrt(3.0)) +
+                         2e-3;
     for (std::uint64_t seed = 1; seed <= 5; ++seed) {
         std::mt19937_64 rng(seed);
         const auto imu = simulateImu(m, T_ri, p, 0.0, rng);

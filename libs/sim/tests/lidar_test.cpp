@@ -15,7 +15,8 @@ namespace {
 Scene boxScene() {
     return parseScene(R"({"ceiling_height": 3,
       "walls": [{"id": "room", "closed": true, "points": [[0,0],[20,0],[20,12],[0,12]]}],
-      "robots": [{"waypoints": [[3,6],[17,6]]}]})", "box.json");
+      "robots": [{"waypoints": [[3,6],[17,6]]}]})",
+                      "box.json");
 }
 
 LidarModelParams noiseless() {
@@ -55,9 +56,9 @@ TEST(Vlp16, LasersCoverMinus15To15DegreesEvery2) {
     EXPECT_EQ(*elev.begin(), -15);
     EXPECT_EQ(*elev.rbegin(), 15);
     EXPECT_EQ(rings.size(), 16u);
-    EXPECT_EQ(Vlp16::ring(0), 0);   // -15 deg
-    EXPECT_EQ(Vlp16::ring(15), 15); // +15 deg
-    EXPECT_EQ(Vlp16::ring(1), 8);   // +1 deg
+    EXPECT_EQ(Vlp16::ring(0), 0);    // -15 deg
+    EXPECT_EQ(Vlp16::ring(15), 15);  // +15 deg
+    EXPECT_EQ(Vlp16::ring(1), 8);    // +1 deg
     EXPECT_EQ(Vlp16::columns(10.0), 1800);
 }
 
@@ -100,11 +101,13 @@ TEST(Vlp16Simulator, MovingSweepIsDistortedAndEachReturnUsesItsOwnPose) {
     const Eigen::Isometry3d T_start = m.isoWorldRobot(t) * mount(0.85);
     for (const auto& r : turn.returns) {
         const Eigen::Isometry3d T_own = m.isoWorldRobot(t + r.time) * mount(0.85);
-        worst_own = std::max(worst_own, (T_own * r.point.cast<double>() - r.world.cast<double>()).norm());
-        worst_start = std::max(worst_start, (T_start * r.point.cast<double>() - r.world.cast<double>()).norm());
+        worst_own =
+            std::max(worst_own, (T_own * r.point.cast<double>() - r.world.cast<double>()).norm());
+        worst_start = std::max(worst_start,
+                               (T_start * r.point.cast<double>() - r.world.cast<double>()).norm());
     }
-    EXPECT_LT(worst_own, 2e-3);     // exact up to the per-sequence pose (lasers 2.3 us apart)
-    EXPECT_GT(worst_start, 0.08);   // ~v * 0.1 s: the sweep is distorted by the motion
+    EXPECT_LT(worst_own, 2e-3);    // exact up to the per-sequence pose (lasers 2.3 us apart)
+    EXPECT_GT(worst_start, 0.08);  // ~v * 0.1 s: the sweep is distorted by the motion
 }
 
 TEST(Vlp16Simulator, NoiseAndDropoutsFollowTheParameters) {
@@ -183,7 +186,8 @@ TEST(EncodeVlp16Turn, PacketsDecodeBackToTheCastPoints) {
     const RobotMotion m(scene.robots[0], MotionParams{}, 0.0, 1);
     std::mt19937_64 rng(9);
     const LidarTurn turn = sim.simulateTurn(m, mount(0.85), 6.0, 1.7e9, rng);
-    const auto obs = encodeVlp16Turn(turn, "VLP16", mrpt::poses::CPose3D(0, 0, 0.85, 0, 0, 0), 10.0, 0.4, 100);
+    const auto obs =
+        encodeVlp16Turn(turn, "VLP16", mrpt::poses::CPose3D(0, 0, 0.85, 0, 0, 0), 10.0, 0.4, 100);
     ASSERT_EQ(obs->scan_packets.size(), 75u);
     EXPECT_EQ(obs->scan_packets[0].velodyne_model_ID, 0x22);
     EXPECT_EQ(obs->scan_packets[0].laser_return_mode, 0x37);
@@ -215,7 +219,10 @@ TEST(EncodeVlp16Turn, PacketsDecodeBackToTheCastPoints) {
         // Find the simulated return of this laser whose direction is closest.
         const LidarReturn* best = nullptr;
         double best_d = 1e9;
-        const int col_guess = static_cast<int>(std::lround(std::fmod(-std::atan2(p.y(), p.x()) * 180 / M_PI + 360, 360) / 0.2)) % 1800;
+        const int col_guess =
+            static_cast<int>(
+                std::lround(std::fmod(-std::atan2(p.y(), p.x()) * 180 / M_PI + 360, 360) / 0.2)) %
+            1800;
         for (int dc = -2; dc <= 2; ++dc) {
             const auto it = by_key.find({(col_guess + dc + 1800) % 1800, laser});
             if (it == by_key.end()) continue;
@@ -225,7 +232,8 @@ TEST(EncodeVlp16Turn, PacketsDecodeBackToTheCastPoints) {
         ASSERT_NE(best, nullptr) << i;
         // 2 mm quantisation (1 mm rounding) + MRPT's integer 0.01 deg azimuths (it truncates the
         // per-laser timing correction: up to 0.014 deg measured, 2.5e-4 rad).
-        ASSERT_LT(best_d, 0.001 + 2.5e-4 * best->range) << "laser " << laser << " col " << best->column;
+        ASSERT_LT(best_d, 0.001 + 2.5e-4 * best->range)
+            << "laser " << laser << " col " << best->column;
         worst = std::max(worst, best_d);
         ++matched;
     }

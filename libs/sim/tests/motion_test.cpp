@@ -37,7 +37,8 @@ TEST(RobotMotion, RespectsSpeedAccelerationAndTurnLimits) {
     // Stays near the route: the corner at (8, 0) is cut by less than the lookahead.
     double worst = 0;
     for (const auto& st : s) {
-        const double d = std::min({std::abs(st.y) + (st.x > 8 ? st.x - 8 : 0), std::abs(st.x - 8) + (st.y > 6 ? st.y - 6 : 0),
+        const double d = std::min({std::abs(st.y) + (st.x > 8 ? st.x - 8 : 0),
+                                   std::abs(st.x - 8) + (st.y > 6 ? st.y - 6 : 0),
                                    std::abs(st.y - 6) + (st.x < 2 ? 2 - st.x : 0)});
         worst = std::max(worst, d);
     }
@@ -59,7 +60,8 @@ TEST(RobotMotion, FloorBumpsGiveSmallRollAndPitch) {
     EXPECT_EQ(max_pitch_flat, 0.0);
     // The Eigen pose equals MRPT's.
     const double t = 7.3;
-    const auto a = bumpy.T_world_robot(t).getHomogeneousMatrixVal<mrpt::math::CMatrixDouble44>().asEigen();
+    const auto a =
+        bumpy.T_world_robot(t).getHomogeneousMatrixVal<mrpt::math::CMatrixDouble44>().asEigen();
     EXPECT_LT((a - bumpy.isoWorldRobot(t).matrix()).norm(), 1e-12);
 }
 

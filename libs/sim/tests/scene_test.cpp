@@ -67,20 +67,24 @@ TEST(WallType, CountsFeetOfThePolyline) {
 
 TEST(ParseScene, ErrorsNameTheFileAndTheProblem) {
     EXPECT_NE(errorOf("{ nope").find("bad.json: not valid JSON"), std::string::npos);
-    EXPECT_NE(errorOf(R"({"walls": []})").find("bad.json: the scene has no robots"), std::string::npos);
+    EXPECT_NE(errorOf(R"({"walls": []})").find("bad.json: the scene has no robots"),
+              std::string::npos);
     const std::string robots = R"("robots": [{"waypoints": [[0,0],[1,0]]}])";
     auto e = errorOf(R"({"walls": [{"id": "w", "points": [[0,0]]}], )" + robots + "}");
     EXPECT_NE(e.find("walls[0] 'w'"), std::string::npos) << e;
     EXPECT_NE(e.find("at least 2 points"), std::string::npos) << e;
     e = errorOf(R"({"round_columns": [{"id": "c", "center": [0,0], "radius": 0.3},
-                                      {"id": "c", "center": [1,0], "radius": 0.3}], )" + robots + "}");
+                                      {"id": "c", "center": [1,0], "radius": 0.3}], )" +
+                robots + "}");
     EXPECT_NE(e.find("duplicate id 'c'"), std::string::npos) << e;
-    e = errorOf(R"({"round_columns": [{"id": "c", "center": [0,0], "radius": "big"}], )" + robots + "}");
+    e = errorOf(R"({"round_columns": [{"id": "c", "center": [0,0], "radius": "big"}], )" + robots +
+                "}");
     EXPECT_NE(e.find("'radius' must be a number"), std::string::npos) << e;
     e = errorOf(R"({"clutter": [{"id": "seat", "center": [0,0], "height": 1.2}], )" + robots + "}");
     EXPECT_NE(e.find("lower than 1 m"), std::string::npos) << e;
-    e = errorOf(R"({"walls": [{"id": "w", "points": [[0,0],[2,0]], "openings": [{"at": 1.5, "width": 1}]}], )" +
-                robots + "}");
+    e = errorOf(
+        R"({"walls": [{"id": "w", "points": [[0,0],[2,0]], "openings": [{"at": 1.5, "width": 1}]}], )" +
+        robots + "}");
     EXPECT_NE(e.find("outside the wall"), std::string::npos) << e;
     e = errorOf(R"({"colums": [], )" + robots + "}");
     EXPECT_NE(e.find("unknown key 'colums'"), std::string::npos) << e;

@@ -18,7 +18,8 @@ Scene scene() {
                 {"id": "parapet", "points": [[2, 7.5], [7, 7.5]], "height": 0.8}],
       "round_columns": [{"id": "pillar", "center": [6, 4], "radius": 0.3}],
       "clutter": [{"id": "bench", "center": [3, 2], "size": [1, 0.4], "height": 0.45}],
-      "robots": [{"waypoints": [[4, 4], [5, 4]]}]})", "truth.json");
+      "robots": [{"waypoints": [[4, 4], [5, 4]]}]})",
+                      "truth.json");
 }
 
 TEST(VisibleStructures, TypesFollowWhatTheKeyframeSees) {
@@ -35,7 +36,9 @@ TEST(VisibleStructures, TypesFollowWhatTheKeyframeSees) {
     const LidarTurn turn = sim.simulateTurn(m, T_rs, 0.0, 0.0, rng);
     const auto vis = visibleStructures(turn, g, m.isoWorldRobot(0) * T_rs, TruthParams{});
     const auto find = [&](const std::string& id) {
-        return std::find_if(vis.begin(), vis.end(), [&](const VisibleStructure& v) { return g.structures()[v.structure].id == id; });
+        return std::find_if(vis.begin(), vis.end(), [&](const VisibleStructure& v) {
+            return g.structures()[v.structure].id == id;
+        });
     };
     ASSERT_NE(find("corner"), vis.end());
     EXPECT_EQ(find("corner")->type, StructureType::Corner);
@@ -99,8 +102,10 @@ TEST(VisibleStructures, SeenLegsDecideLineCornerOrMultiCorner) {
 }
 
 TEST(VisibleStructures, ClosedRoomSeenWholeCountsEveryCorner) {
-    const Scene s = parseScene(R"({"walls": [{"id": "room", "closed": true, "points": [[0,0],[6,0],[6,4],[0,4]]}],
-      "robots": [{"waypoints": [[1,1],[2,1]]}]})", "room.json");
+    const Scene s = parseScene(
+        R"({"walls": [{"id": "room", "closed": true, "points": [[0,0],[6,0],[6,4],[0,4]]}],
+      "robots": [{"waypoints": [[1,1],[2,1]]}]})",
+        "room.json");
     const SceneGeometry g(s);
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.translation() = Eigen::Vector3d(3, 2, 0.85);
@@ -116,8 +121,10 @@ TEST(VisibleStructures, ClosedRoomSeenWholeCountsEveryCorner) {
 }
 
 int facesSeenFrom(const Eigen::Vector2d& at) {
-    const Scene s = parseScene(R"({"rect_columns": [{"id": "col", "center": [5, 0], "size": [1, 1]}],
-      "robots": [{"waypoints": [[0, 0], [1, 0]]}]})", "col.json");
+    const Scene s =
+        parseScene(R"({"rect_columns": [{"id": "col", "center": [5, 0], "size": [1, 1]}],
+      "robots": [{"waypoints": [[0, 0], [1, 0]]}]})",
+                   "col.json");
     const SceneGeometry g(s);
     LidarModelParams lp;
     lp.range_noise = 0;
@@ -129,8 +136,8 @@ int facesSeenFrom(const Eigen::Vector2d& at) {
     Eigen::Isometry3d T_rs = Eigen::Isometry3d::Identity();
     T_rs.translation().z() = 0.85;
     std::mt19937_64 rng(1);
-    const auto vis = visibleStructures(sim.simulateTurn(m, T_rs, 0.0, 0.0, rng), g, m.isoWorldRobot(0) * T_rs,
-                                       TruthParams{});
+    const auto vis = visibleStructures(
+        sim.simulateTurn(m, T_rs, 0.0, 0.0, rng), g, m.isoWorldRobot(0) * T_rs, TruthParams{});
     EXPECT_EQ(vis.size(), 1u);
     return vis.empty() ? -1 : vis[0].faces;
 }
@@ -141,7 +148,8 @@ TEST(VisibleStructures, RectangularColumnsReportTheFacesSeen) {
 }
 
 TEST(OverlapPairs, PairsCloserThanTheDistance) {
-    const std::vector<Eigen::Vector2d> a = {{0, 0}, {1, 0}, {2, 0}}, b = {{5, 5}, {1.5, 0.5}, {2.2, 0}};
+    const std::vector<Eigen::Vector2d> a = {{0, 0}, {1, 0}, {2, 0}},
+                                       b = {{5, 5}, {1.5, 0.5}, {2.2, 0}};
     const auto pairs = overlapPairs(a, b, 1.0);
     ASSERT_EQ(pairs.size(), 3u);  // (1, 1) 0.71, (2, 1) 0.71, (2, 2) 0.2
     EXPECT_EQ(pairs[2].keyframe_a, 2);

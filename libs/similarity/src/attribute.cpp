@@ -43,7 +43,9 @@ double existenceAgreement(const AttributeVector& x, const AttributeVector& y) {
     return sigmaOf(existenceMask(x), existenceMask(y));
 }
 
-double attributeSimilarity(const AttributeVector& x, const AttributeVector& y, const AttributeParams& p) {
+double attributeSimilarity(const AttributeVector& x,
+                           const AttributeVector& y,
+                           const AttributeParams& p) {
     return p.lambda * pearson(x, y) + p.mu * existenceAgreement(x, y);
 }
 

@@ -83,7 +83,8 @@ DistributionGrid distributionGrid(std::span<const Feature> features, double cano
     DistributionGrid g;
     int largest = -1;
     for (std::size_t fi = 0; fi < features.size(); ++fi)
-        if (largest < 0 || features[fi].num_points > features[static_cast<std::size_t>(largest)].num_points)
+        if (largest < 0 ||
+            features[fi].num_points > features[static_cast<std::size_t>(largest)].num_points)
             largest = static_cast<int>(fi);
     double main_w = 0;
     for (int c = 0; c < kGridCells; ++c) {
@@ -116,7 +117,8 @@ KeyframeDescriptor describeKeyframe(int keyframe,
     d.grid = distributionGrid(kf.features, canonical_size);
     d.T_canon_sensor = kf.T_canon_sensor;
     d.canonical_size = canonical_size;
-    for (const auto& c : clusters) d.points.insert(d.points.end(), c.points.begin(), c.points.end());
+    for (const auto& c : clusters)
+        d.points.insert(d.points.end(), c.points.begin(), c.points.end());
     return d;
 }
 

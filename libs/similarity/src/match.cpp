@@ -27,10 +27,12 @@ std::pair<double, double> twoWayScore(const registration::LineMap2D& map_a,
     const auto ab = registration::scoreAlignment(map_a, map_b.points(), T_a_b, gate);
     const auto ba = registration::scoreAlignment(map_b, map_a.points(), -T_a_b, gate);
     const double n_ab = static_cast<double>(map_b.size()), n_ba = static_cast<double>(map_a.size());
-    const double unmatched = (n_ab - static_cast<double>(ab.matched)) + (n_ba - static_cast<double>(ba.matched));
-    const double score = (ab.mean_squared * static_cast<double>(ab.matched) +
-                          ba.mean_squared * static_cast<double>(ba.matched) + unmatched * gate * gate) /
-                         std::max(1.0, n_ab + n_ba);
+    const double unmatched =
+        (n_ab - static_cast<double>(ab.matched)) + (n_ba - static_cast<double>(ba.matched));
+    const double score =
+        (ab.mean_squared * static_cast<double>(ab.matched) +
+         ba.mean_squared * static_cast<double>(ba.matched) + unmatched * gate * gate) /
+        std::max(1.0, n_ab + n_ba);
     return {score, std::min(ab.matched_fraction, ba.matched_fraction)};
 }
 
@@ -41,7 +43,8 @@ std::vector<Eigen::Vector2d> submapPoints(std::span<const KeyframeDescriptor> se
                                           int radius) {
     std::vector<Eigen::Vector2d> out;
     const auto& c = seq[centre];
-    const auto lo = centre >= static_cast<std::size_t>(radius) ? centre - static_cast<std::size_t>(radius) : 0;
+    const auto lo =
+        centre >= static_cast<std::size_t>(radius) ? centre - static_cast<std::size_t>(radius) : 0;
     const auto hi = std::min(seq.size() - 1, centre + static_cast<std::size_t>(radius));
     for (std::size_t k = lo; k <= hi; ++k) {
         if (!seq[k].T_map_sensor) continue;
@@ -81,7 +84,8 @@ MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
     out.stage.setConstant(na, nb, static_cast<std::uint8_t>(Stage::Excluded));
     const auto mark = [&out, na](std::uint32_t k, Stage st) {
         out.stage(static_cast<Eigen::Index>(k % static_cast<std::uint32_t>(na)),
-                  static_cast<Eigen::Index>(k / static_cast<std::uint32_t>(na))) = static_cast<std::uint8_t>(st);
+                  static_cast<Eigen::Index>(k / static_cast<std::uint32_t>(na))) =
+            static_cast<std::uint8_t>(st);
     };
     if (a.empty() || b.empty()) {
         out.P_av.resize(na, nb);
@@ -114,14 +118,18 @@ MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
         mark(static_cast<std::uint32_t>(k), Stage::DroppedAttribute);
     }
     // keep_fraction of the pairs that take part (the excluded ones are already dropped).
-    const auto keep = std::min(order.size(), std::max<std::size_t>(
-        1, static_cast<std::size_t>(std::ceil(params.attribute.keep_fraction *
-                                              static_cast<double>(order.size())))));
+    const auto keep =
+        std::min(order.size(),
+                 std::max<std::size_t>(
+                     1,
+                     static_cast<std::size_t>(std::ceil(params.attribute.keep_fraction *
+                                                        static_cast<double>(order.size())))));
     const auto by_pav = [pav](std::uint32_t x, std::uint32_t y) {
         return pav[x] > pav[y] || (pav[x] == pav[y] && x < y);
     };
     if (keep < order.size())
-        std::nth_element(order.begin(), order.begin() + static_cast<long>(keep), order.end(), by_pav);
+        std::nth_element(
+            order.begin(), order.begin() + static_cast<long>(keep), order.end(), by_pav);
     order.resize(keep);
     out.funnel.attribute = order.size();
     out.timing.attribute = secondsSince(t0);
@@ -147,8 +155,11 @@ MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
         out.P_dv(i, j) = static_cast<float>(survivors.back().d.p_dv);
     }
     out.funnel.direction = survivors.size();
-    const auto best_n = std::min<std::size_t>(survivors.size(), static_cast<std::size_t>(params.topology.keep_best));
-    std::partial_sort(survivors.begin(), survivors.begin() + static_cast<long>(best_n), survivors.end(),
+    const auto best_n = std::min<std::size_t>(survivors.size(),
+                                              static_cast<std::size_t>(params.topology.keep_best));
+    std::partial_sort(survivors.begin(),
+                      survivors.begin() + static_cast<long>(best_n),
+                      survivors.end(),
                       [pav](const Scored& x, const Scored& y) {
                           if (x.d.p_dv != y.d.p_dv) return x.d.p_dv > y.d.p_dv;
                           return pav[x.k] > pav[y.k] || (pav[x.k] == pav[y.k] && x.k < y.k);
@@ -166,7 +177,8 @@ MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
     icp.huber = params.icp.huber;
     std::map<std::size_t, std::unique_ptr<registration::LineMap2D>> maps, maps_b;  // per keyframe
     for (const auto& s : survivors) {
-        const auto i = s.k % static_cast<std::uint32_t>(na), j = s.k / static_cast<std::uint32_t>(na);
+        const auto i = s.k % static_cast<std::uint32_t>(na),
+                   j = s.k / static_cast<std::uint32_t>(na);
         Candidate c;
         c.a = static_cast<int>(i);
         c.b = static_cast<int>(j);
@@ -179,7 +191,8 @@ MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
             if (!params.icp.try_all_rotations && q != s.d.quarter_turns) continue;
             int sr = 0, sc = 0;
             const auto& bq = rot_b[j][static_cast<std::size_t>(q)];
-            if (params.topology.align_main_feature && a[i].grid.main_cell >= 0 && bq.main_cell >= 0) {
+            if (params.topology.align_main_feature && a[i].grid.main_cell >= 0 &&
+                bq.main_cell >= 0) {
                 sr = a[i].grid.main_cell / kGridSize - bq.main_cell / kGridSize;
                 sc = a[i].grid.main_cell % kGridSize - bq.main_cell % kGridSize;
             }
@@ -203,7 +216,8 @@ MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
             const registration::LineMap2D sa(submapPoints(a, i, params.icp.submap_radius));
             const registration::LineMap2D sb(submapPoints(b, j, params.icp.submap_radius));
             const auto r = registration::alignPointToLine(sa, sb.points(), c.T_a_b, icp);
-            const auto [score, fraction] = twoWayScore(sa, sb, r.pose, params.icp.score_match_distance);
+            const auto [score, fraction] =
+                twoWayScore(sa, sb, r.pose, params.icp.score_match_distance);
             c.submap_score = fraction >= params.icp.min_matched_fraction
                                  ? score
                                  : std::numeric_limits<double>::infinity();
@@ -217,9 +231,12 @@ MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
         out.funnel.icp += c.accepted;
         out.candidates.push_back(c);
     }
-    std::stable_sort(out.candidates.begin(), out.candidates.end(),
-                     [](const Candidate& x, const Candidate& y) { return x.icp_score < y.icp_score; });
-    if (!out.candidates.empty() && out.candidates.front().accepted) out.best = out.candidates.front();
+    std::stable_sort(
+        out.candidates.begin(), out.candidates.end(), [](const Candidate& x, const Candidate& y) {
+            return x.icp_score < y.icp_score;
+        });
+    if (!out.candidates.empty() && out.candidates.front().accepted)
+        out.best = out.candidates.front();
     out.timing.icp = secondsSince(t0);
 
     if (full_distribution) {
@@ -228,7 +245,8 @@ MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
                 if (std::isnan(out.P_dv(i, j)))
                     out.P_dv(i, j) = static_cast<float>(
                         distributionSimilarity(a[static_cast<std::size_t>(i)].grid,
-                                               rot_b[static_cast<std::size_t>(j)], params.topology)
+                                               rot_b[static_cast<std::size_t>(j)],
+                                               params.topology)
                             .p_dv);
     }
     return out;

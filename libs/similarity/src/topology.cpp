@@ -68,9 +68,11 @@ DistributionScore distributionSimilarity(const DistributionGrid& a,
         const double s55 = matches(a, bq, sr, sc, kAll, v0) / 25.0;
         // 4x5: A rows 0-3 against B rows 1-4, and A rows 1-4 against B rows 0-3 (eq. 18).
         const double s45 = std::max(matches(a, bq, sr - 1, sc, window(0, 4, 0, 5), v0),
-                                    matches(a, bq, sr + 1, sc, window(1, 5, 0, 5), v0)) / 20.0;
+                                    matches(a, bq, sr + 1, sc, window(1, 5, 0, 5), v0)) /
+                           20.0;
         const double s54 = std::max(matches(a, bq, sr, sc - 1, window(0, 5, 0, 4), v0),
-                                    matches(a, bq, sr, sc + 1, window(0, 5, 1, 5), v0)) / 20.0;
+                                    matches(a, bq, sr, sc + 1, window(0, 5, 1, 5), v0)) /
+                           20.0;
         int m44 = 0;
         for (const auto& ka : kCorners) {
             for (const auto& kb : kCorners) {

@@ -32,8 +32,10 @@ TwoRobots twoRobots() {
     TwoRobots t;
     for (double x = 0; x <= 8.0; x += 0.5) t.pa.emplace_back(x, 0.0, 0.05);
     for (double x = 3; x <= 9.5; x += 0.5) t.pb.emplace_back(x, 0.4, -0.15);
-    for (std::size_t i = 0; i < t.pa.size(); ++i) t.a.push_back(describe(static_cast<int>(i), t.pa[i], rng));
-    for (std::size_t j = 0; j < t.pb.size(); ++j) t.b.push_back(describe(static_cast<int>(j), t.pb[j], rng));
+    for (std::size_t i = 0; i < t.pa.size(); ++i)
+        t.a.push_back(describe(static_cast<int>(i), t.pa[i], rng));
+    for (std::size_t j = 0; j < t.pb.size(); ++j)
+        t.b.push_back(describe(static_cast<int>(j), t.pb[j], rng));
     return t;
 }
 
@@ -49,8 +51,11 @@ TEST(MatchKeyframes, BestPairIsATrueOverlapWithTheRightTransform) {
     EXPECT_LE(r.funnel.icp, r.funnel.distribution);
     ASSERT_TRUE(r.best.has_value()) << "no accepted pair";
     const auto& best = *r.best;
-    const CPose2D truth = t.pb[static_cast<std::size_t>(best.b)] - t.pa[static_cast<std::size_t>(best.a)];
-    EXPECT_LT(t.pa[static_cast<std::size_t>(best.a)].distanceTo(t.pb[static_cast<std::size_t>(best.b)]), 1.0)
+    const CPose2D truth =
+        t.pb[static_cast<std::size_t>(best.b)] - t.pa[static_cast<std::size_t>(best.a)];
+    EXPECT_LT(
+        t.pa[static_cast<std::size_t>(best.a)].distanceTo(t.pb[static_cast<std::size_t>(best.b)]),
+        1.0)
         << "best pair " << best.a << "," << best.b << " is not an overlap";
     EXPECT_LT(best.T_a_b.distanceTo(truth), 0.05);
     EXPECT_LT(std::abs(mrpt::math::wrapToPi(best.T_a_b.phi() - truth.phi())), 0.02);

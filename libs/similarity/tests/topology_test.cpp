@@ -8,7 +8,9 @@ namespace {
 using namespace coopmap::similarity;
 
 /// A grid from a 5x5 array of values (row 0 first).
-DistributionGrid grid(const std::array<std::array<int, 5>, 5>& v, int main_row = -1, int main_col = -1) {
+DistributionGrid grid(const std::array<std::array<int, 5>, 5>& v,
+                      int main_row = -1,
+                      int main_col = -1) {
     DistributionGrid g;
     for (int r = 0; r < 5; ++r)
         for (int c = 0; c < 5; ++c) g.masks[static_cast<std::size_t>(v[r][c])] |= 1u << (r * 5 + c);
@@ -16,11 +18,8 @@ DistributionGrid grid(const std::array<std::array<int, 5>, 5>& v, int main_row =
     return g;
 }
 
-const std::array<std::array<int, 5>, 5> kRoom{{{1, 1, 1, 1, 3},
-                                               {0, 0, 0, 0, 1},
-                                               {6, 0, 6, 0, 1},
-                                               {0, 0, 0, 0, 1},
-                                               {2, 1, 1, 1, 1}}};
+const std::array<std::array<int, 5>, 5> kRoom{
+    {{1, 1, 1, 1, 3}, {0, 0, 0, 0, 1}, {6, 0, 6, 0, 1}, {0, 0, 0, 0, 1}, {2, 1, 1, 1, 1}}};
 
 TEST(DistributionGrid, RotationIsAQuarterTurnAboutTheCentre) {
     const auto g = grid(kRoom, 0, 4);

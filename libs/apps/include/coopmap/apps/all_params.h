@@ -7,8 +7,8 @@
 #include <coopmap/io/params.h>
 #include <coopmap/localmap/params.h>
 #include <coopmap/merge/params.h>
-#include <coopmap/similarity/params.h>
 #include <coopmap/sim/params.h>
+#include <coopmap/similarity/params.h>
 
 #include <filesystem>
 #include <string>

@@ -11,7 +11,7 @@ namespace coopmap::apps {
 struct Command {
     const char* name;
     const char* summary;
-    int issue;                           ///< the issue that builds it
+    int issue;                          ///< the issue that builds it
     int (*run)(int argc, char** argv);  ///< argv[0] is "coopmap <name>"
 };
 

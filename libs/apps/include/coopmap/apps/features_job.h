@@ -17,9 +17,10 @@ namespace coopmap::apps {
 struct FeaturesOptions {
     bool png = false;                            ///< one image per keyframe
     std::optional<std::filesystem::path> truth;  ///< a `coopmap simulate` output folder
-    std::optional<std::filesystem::path> scene;  ///< scene file (default: truth.json's built-in scene)
-    int robot = 0;                               ///< robot of truth.json (0: from the input's name)
-    int keyframe_every = 0;                      ///< 0: [localmap.mapping] keyframe_every
+    std::optional<std::filesystem::path>
+        scene;               ///< scene file (default: truth.json's built-in scene)
+    int robot = 0;           ///< robot of truth.json (0: from the input's name)
+    int keyframe_every = 0;  ///< 0: [localmap.mapping] keyframe_every
 };
 
 /// Per-type counts of the Table 4 score.
@@ -27,7 +28,8 @@ struct FittingTally {
     std::array<int, 6> truth{}, correct{}, wrong{};
     std::size_t keyframes_scored = 0;
     std::size_t not_scored = 0;  ///< truth items left out (r_c seen with too few faces)
-    std::array<int, 6> not_extracted{}, merged{}, noise{}, other_type{};  ///< misses by reason, per true type
+    std::array<int, 6> not_extracted{}, merged{}, noise{},
+        other_type{};  ///< misses by reason, per true type
     /// correct / truth of type t (NaN when the type does not occur).
     [[nodiscard]] double accuracy(int t) const;
     /// correct / (truth - not_extracted): the fitting alone, on the structures that gave a

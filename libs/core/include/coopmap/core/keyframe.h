@@ -2,12 +2,12 @@
 // A keyframe: one frame in ten (by default) kept for feature extraction and matching.
 #pragma once
 
-#include "coopmap/core/lidar_frame.h"
-#include "coopmap/core/scan_frame.h"
-
 #include <mrpt/poses/CPose3D.h>
 
 #include <variant>
+
+#include "coopmap/core/lidar_frame.h"
+#include "coopmap/core/scan_frame.h"
 
 namespace coopmap::core {
 

@@ -6,11 +6,11 @@
 #include <concepts>
 #include <cstdint>
 #include <limits>
-#include <utility>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace mrpt::config {
@@ -29,7 +29,9 @@ public:
 /// `v.field("key", member, "comment")` or `v.angle("key", member_rad, "comment")` (stored in
 /// radians, written in degrees). loadParams/saveParams/knownKeys derive everything from that list.
 template <class P>
-concept VisitableParams = requires(P p) { p.validate(); };
+concept VisitableParams = requires(P p) {
+    p.validate();
+};
 
 /// Strict text -> value conversions (the whole token must parse; MRPT's read_* accept "1.5xyz").
 double parseDouble(std::string_view text);
@@ -165,10 +167,10 @@ void require(bool ok, const char* key, const T& value, const char* why) {
 }  // namespace coopmap::core
 
 /// Declares the loadFrom/saveTo members that STYLE.md asks of every parameter struct.
-#define COOPMAP_PARAMS_IO()                                                              \
-    void loadFrom(const mrpt::config::CConfigFileBase& c, const std::string& section) {      \
-        ::coopmap::core::loadParams(*this, c, section);                                      \
-    }                                                                                        \
-    void saveTo(mrpt::config::CConfigFileBase& c, const std::string& section) const {        \
-        ::coopmap::core::saveParams(*this, c, section);                                      \
+#define COOPMAP_PARAMS_IO()                                                             \
+    void loadFrom(const mrpt::config::CConfigFileBase& c, const std::string& section) { \
+        ::coopmap::core::loadParams(*this, c, section);                                 \
+    }                                                                                   \
+    void saveTo(mrpt::config::CConfigFileBase& c, const std::string& section) const {   \
+        ::coopmap::core::saveParams(*this, c, section);                                 \
     }

@@ -13,7 +13,10 @@ namespace coopmap::core {
 using ProgressFn = std::function<void(std::size_t done, std::size_t total, std::string_view what)>;
 
 /// Calls `fn` if it is set.
-inline void report(const ProgressFn& fn, std::size_t done, std::size_t total, std::string_view what) {
+inline void report(const ProgressFn& fn,
+                   std::size_t done,
+                   std::size_t total,
+                   std::string_view what) {
     if (fn) fn(done, total, what);
 }
 

@@ -2,9 +2,9 @@
 // A planar laser scan (one horizontal ring), the 2D counterpart of LidarFrame.
 #pragma once
 
-#include <Eigen/Core>
 #include <mrpt/poses/CPose3D.h>
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
 

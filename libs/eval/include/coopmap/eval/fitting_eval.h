@@ -27,23 +27,23 @@ struct TruthItem {
 
 /// Why a true structure was not fitted with its type.
 enum class MissReason {
-    None,         ///< fitted right
-    NotExtracted, ///< no cluster has 5 or more points on it (too few returns, too far)
-    Merged,       ///< points of a cluster are on it, but its cluster is mostly on something else
-    Noise,        ///< its cluster fitted no type
-    OtherType,    ///< its cluster fitted another type
-    NotScored,    ///< left out (r_c with fewer than rect_min_faces faces)
+    None,          ///< fitted right
+    NotExtracted,  ///< no cluster has 5 or more points on it (too few returns, too far)
+    Merged,        ///< points of a cluster are on it, but its cluster is mostly on something else
+    Noise,         ///< its cluster fitted no type
+    OtherType,     ///< its cluster fitted another type
+    NotScored,     ///< left out (r_c with fewer than rect_min_faces faces)
 };
 /// "none", "not_extracted", "merged", "noise", "other_type", "not_scored".
 [[nodiscard]] const char* toString(MissReason r);
 
 /// The score of one keyframe.
 struct KeyframeFitScore {
-    std::vector<int> feature_item;     ///< per feature: the truth item it belongs to (-1: none)
-    std::vector<bool> feature_correct; ///< per feature: the right type on its item (one per item)
-    std::vector<int> cluster_item;     ///< per cluster: the truth item it belongs to (-1: none)
-    std::vector<int> item_feature;     ///< per truth item: the feature fitted right (-1: none)
-    std::vector<MissReason> item_miss; ///< per truth item
+    std::vector<int> feature_item;      ///< per feature: the truth item it belongs to (-1: none)
+    std::vector<bool> feature_correct;  ///< per feature: the right type on its item (one per item)
+    std::vector<int> cluster_item;      ///< per cluster: the truth item it belongs to (-1: none)
+    std::vector<int> item_feature;      ///< per truth item: the feature fitted right (-1: none)
+    std::vector<MissReason> item_miss;  ///< per truth item
     std::array<int, features::kNumFeatureTypes> truth{}, correct{}, wrong{};
 };
 

@@ -36,8 +36,8 @@ struct MatchEvaluation {
     std::size_t pairs_with_truth = 0, true_overlaps = 0;
     StageAccuracy attribute, direction, distribution, icp;
     bool has_best = false, best_is_overlap = false, best_has_truth = false;
-    double best_distance = 0;         ///< [m] between the best pair's true sensor positions
-    double best_heading_deg = 0;      ///< true heading difference
+    double best_distance = 0;           ///< [m] between the best pair's true sensor positions
+    double best_heading_deg = 0;        ///< true heading difference
     double best_translation_error = 0;  ///< [m] of T_a_b against the truth
     double best_rotation_error_deg = 0;
 };

@@ -8,23 +8,27 @@ namespace coopmap::eval {
 
 /// What counts as a true overlap, and the segment length of the relative error.
 struct EvalParams {
-    double overlap_distance = 1.0;              ///< [m] keyframes closer than this overlap
+    double overlap_distance = 1.0;                 ///< [m] keyframes closer than this overlap
     double overlap_max_heading = 30 * M_PI / 180;  ///< [rad] for scans narrower than 360 deg
-    double segment_length = 10.0;               ///< [m] relative translation error segments
-    double interpolation_max_gap = 0.25;        ///< [s] largest gap a pose is interpolated over
-    double truth_max_gap = 5.0;                 ///< [s] sparse truth carried by the odometry
+    double segment_length = 10.0;                  ///< [m] relative translation error segments
+    double interpolation_max_gap = 0.25;           ///< [s] largest gap a pose is interpolated over
+    double truth_max_gap = 5.0;                    ///< [s] sparse truth carried by the odometry
 
     template <class V>
     void visit(V& v) {
         v.field("overlap_distance", overlap_distance, "[m] keyframes closer than this overlap");
-        v.angle("overlap_max_heading", overlap_max_heading,
+        v.angle("overlap_max_heading",
+                overlap_max_heading,
                 "[deg] heading difference allowed for scans narrower than 360 deg");
         v.field("segment_length", segment_length, "[m] segment length of the relative error");
-        v.field("interpolation_max_gap", interpolation_max_gap,
+        v.field("interpolation_max_gap",
+                interpolation_max_gap,
                 "[s] largest time gap a pose is interpolated over when associating trajectories");
-        v.field("truth_max_gap", truth_max_gap,
-                "[s] a keyframe's true pose is the nearest true pose within this time, carried by the "
-                "robot's own relative motion");
+        v.field(
+            "truth_max_gap",
+            truth_max_gap,
+            "[s] a keyframe's true pose is the nearest true pose within this time, carried by the "
+            "robot's own relative motion");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()
@@ -33,16 +37,21 @@ struct EvalParams {
 /// How fitted features are associated with true structures (coopmap features --truth).
 struct FittingEvalParams {
     double point_tolerance = 0.15;  ///< [m] a point lies on a structure within this 2D distance
-    double min_point_share = 0.5;   ///< a feature belongs to the structure holding this share of its points
-    int rect_min_faces = 2;  ///< r_c seen with fewer vertical faces are not scored (one face is a line)
+    double min_point_share =
+        0.5;  ///< a feature belongs to the structure holding this share of its points
+    int rect_min_faces =
+        2;  ///< r_c seen with fewer vertical faces are not scored (one face is a line)
 
     template <class V>
     void visit(V& v) {
-        v.field("point_tolerance", point_tolerance,
+        v.field("point_tolerance",
+                point_tolerance,
                 "[m] a feature point lies on a true structure within this 2D distance");
-        v.field("min_point_share", min_point_share,
+        v.field("min_point_share",
+                min_point_share,
                 "a feature belongs to the structure that holds at least this share of its points");
-        v.field("rect_min_faces", rect_min_faces,
+        v.field("rect_min_faces",
+                rect_min_faces,
                 "rectangular columns seen with fewer vertical faces are left out of the score");
     }
     void validate() const;

@@ -27,14 +27,14 @@ struct PosePair {
 
 /// Accuracy figures of one trajectory.
 struct TrajectoryMetrics {
-    std::size_t matched = 0;        ///< associated pose pairs
-    double ate_rmse = 0;            ///< [m] RMS position error after the best rigid alignment
-    double ate_max = 0;             ///< [m] largest position error after that alignment
-    double rpe_percent = 0;         ///< mean relative translation error over segments [%]
-    std::size_t rpe_segments = 0;   ///< segments that error is averaged over
-    double path_length = 0;         ///< [m] of the ground truth over the matched span
-    double endpoint_error = 0;      ///< [m] end-point error, both trajectories started together
-    double endpoint_percent = 0;    ///< endpoint_error / path_length [%]
+    std::size_t matched = 0;       ///< associated pose pairs
+    double ate_rmse = 0;           ///< [m] RMS position error after the best rigid alignment
+    double ate_max = 0;            ///< [m] largest position error after that alignment
+    double rpe_percent = 0;        ///< mean relative translation error over segments [%]
+    std::size_t rpe_segments = 0;  ///< segments that error is averaged over
+    double path_length = 0;        ///< [m] of the ground truth over the matched span
+    double endpoint_error = 0;     ///< [m] end-point error, both trajectories started together
+    double endpoint_percent = 0;   ///< endpoint_error / path_length [%]
 };
 
 /// Evaluates `est` against `gt`. The end-point error expresses both from their first matched pose

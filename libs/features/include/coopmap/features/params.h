@@ -8,23 +8,23 @@ namespace coopmap::features {
 
 /// Keyframe -> 2D clusters: z-correction, height filter, voxel grids, projection, clustering.
 struct ExtractionParams {
-    double ground_inlier_distance = 0.05;  ///< [m] ground-plane fit inlier band (ours)
-    int ground_rings = 4;                  ///< rings below this are ground candidates (ours)
-    double ground_max_z = -0.3;            ///< [m] sensor-frame z of ground candidates (ours)
+    double ground_inlier_distance = 0.05;     ///< [m] ground-plane fit inlier band (ours)
+    int ground_rings = 4;                     ///< rings below this are ground candidates (ours)
+    double ground_max_z = -0.3;               ///< [m] sensor-frame z of ground candidates (ours)
     double ground_max_tilt = 5 * M_PI / 180;  ///< [rad] plane normal vs sensor z (ours)
-    int ground_min_inliers = 50;           ///< fewer: ground too sparse, fall back (ours)
-    double ground_max_below = 0.1;         ///< max fraction of candidates under the plane (ours)
-    int ground_ransac_iterations = 100;    ///< RANSAC plane hypotheses (ours)
-    double sensor_height = 0.85;           ///< [m] used when the ground cannot be fitted (Sec. IV)
-    double z_min = 0.1;                    ///< [m] above ground, eq. 5 (Table 2)
-    double z_max = 2.5;                    ///< [m] above ground, eq. 5 (Table 2)
-    double voxel_3d = 0.15;                ///< [m] eq. 6
-    double window_half_size = 10.0;        ///< [m] eq. 7: 20 m x 20 m window
-    double voxel_2d = 0.15;                ///< [m] eq. 8
-    int min_voxel_returns = 5;  ///< 3D frames: 2D voxels of fewer raw returns dropped (ours)
-    double cluster_tolerance = 0.3;        ///< [m] Euclidean clustering (METHOD_NOTES B.4)
-    int min_cluster_points = 5;            ///< Sec. III-B.1
-    double h_min = 1.0;                    ///< [m] tallest point of a kept cluster (Table 2)
+    int ground_min_inliers = 50;              ///< fewer: ground too sparse, fall back (ours)
+    double ground_max_below = 0.1;            ///< max fraction of candidates under the plane (ours)
+    int ground_ransac_iterations = 100;       ///< RANSAC plane hypotheses (ours)
+    double sensor_height = 0.85;     ///< [m] used when the ground cannot be fitted (Sec. IV)
+    double z_min = 0.1;              ///< [m] above ground, eq. 5 (Table 2)
+    double z_max = 2.5;              ///< [m] above ground, eq. 5 (Table 2)
+    double voxel_3d = 0.15;          ///< [m] eq. 6
+    double window_half_size = 10.0;  ///< [m] eq. 7: 20 m x 20 m window
+    double voxel_2d = 0.15;          ///< [m] eq. 8
+    int min_voxel_returns = 5;       ///< 3D frames: 2D voxels of fewer raw returns dropped (ours)
+    double cluster_tolerance = 0.3;  ///< [m] Euclidean clustering (METHOD_NOTES B.4)
+    int min_cluster_points = 5;      ///< Sec. III-B.1
+    double h_min = 1.0;              ///< [m] tallest point of a kept cluster (Table 2)
 
     template <class V>
     void visit(V& v) {
@@ -33,7 +33,8 @@ struct ExtractionParams {
         v.field("ground_max_z", ground_max_z, "[m] ground candidates lie below this sensor z");
         v.angle("ground_max_tilt", ground_max_tilt, "[deg] max angle of ground normal to sensor z");
         v.field("ground_min_inliers", ground_min_inliers, "fewer ground inliers: no plane fit");
-        v.field("ground_max_below", ground_max_below,
+        v.field("ground_max_below",
+                ground_max_below,
                 "max fraction of ground candidates below the plane (the floor is lowest)");
         v.field("ground_ransac_iterations", ground_ransac_iterations, "RANSAC plane hypotheses");
         v.field("sensor_height", sensor_height, "[m] sensor height if the ground is not fitted");
@@ -42,7 +43,8 @@ struct ExtractionParams {
         v.field("voxel_3d", voxel_3d, "[m] 3D voxel grid (eq. 6)");
         v.field("window_half_size", window_half_size, "[m] half side of the XY window (eq. 7)");
         v.field("voxel_2d", voxel_2d, "[m] 2D voxel grid (eq. 8)");
-        v.field("min_voxel_returns", min_voxel_returns,
+        v.field("min_voxel_returns",
+                min_voxel_returns,
                 "3D frames: 2D voxels made of fewer raw returns are dropped (1: the paper)");
         v.field("cluster_tolerance", cluster_tolerance, "[m] Euclidean clustering distance");
         v.field("min_cluster_points", min_cluster_points, "clusters with fewer points are dropped");
@@ -54,29 +56,29 @@ struct ExtractionParams {
 
 /// Cluster -> one of the six feature types (Sec. III-B.2, Table 2).
 struct FittingParams {
-    double line_error = 0.02;             ///< [m] error_l = sqrt(E/(n-1)) for l_w
-    int num_thr = 15;                     ///< clusters below are column candidates
-    double circle_error = 0.1;            ///< [m] error_c for a_c and a_w
-    double column_angle_min = 80 * M_PI / 180;    ///< [rad] theta_thr, r_c legs (eq. 11)
-    double column_angle_max = 100 * M_PI / 180;   ///< [rad]
-    double sharpness_min = 60 * M_PI / 180;       ///< [rad] s_thr, foot candidates (eq. 12)
-    double sharpness_max = 120 * M_PI / 180;      ///< [rad]
-    double polyline_angle_min = 60 * M_PI / 180;  ///< [rad] theta_c, confirmed feet
-    double polyline_angle_max = 120 * M_PI / 180; ///< [rad]
-    double canonical_size = 10.0;         ///< [m] side of the canonical area (Step 3)
-    double column_radius_min = 0.05;      ///< [m] a_c radius range (ours)
-    double column_radius_max = 1.0;       ///< [m] (ours)
-    double column_leg_error = 0.03;       ///< [m] RMS of each r_c leg line (ours)
-    double column_min_span = 90 * M_PI / 180;  ///< [rad] a_c arc seen from its centre (ours)
-    double circle_relative_error = 0.1;   ///< a_c, a_w: error_c / R must be below this (ours)
-    bool arc_beats_two_segments = true;   ///< a_c, a_w: circle fits better than 2 segments (ours)
-    double arc_radius_min = 0.5;          ///< [m] a_w radius range (ours)
-    double arc_radius_max = 20.0;         ///< [m] (ours)
+    double line_error = 0.02;                      ///< [m] error_l = sqrt(E/(n-1)) for l_w
+    int num_thr = 15;                              ///< clusters below are column candidates
+    double circle_error = 0.1;                     ///< [m] error_c for a_c and a_w
+    double column_angle_min = 80 * M_PI / 180;     ///< [rad] theta_thr, r_c legs (eq. 11)
+    double column_angle_max = 100 * M_PI / 180;    ///< [rad]
+    double sharpness_min = 60 * M_PI / 180;        ///< [rad] s_thr, foot candidates (eq. 12)
+    double sharpness_max = 120 * M_PI / 180;       ///< [rad]
+    double polyline_angle_min = 60 * M_PI / 180;   ///< [rad] theta_c, confirmed feet
+    double polyline_angle_max = 120 * M_PI / 180;  ///< [rad]
+    double canonical_size = 10.0;                  ///< [m] side of the canonical area (Step 3)
+    double column_radius_min = 0.05;               ///< [m] a_c radius range (ours)
+    double column_radius_max = 1.0;                ///< [m] (ours)
+    double column_leg_error = 0.03;                ///< [m] RMS of each r_c leg line (ours)
+    double column_min_span = 90 * M_PI / 180;      ///< [rad] a_c arc seen from its centre (ours)
+    double circle_relative_error = 0.1;     ///< a_c, a_w: error_c / R must be below this (ours)
+    bool arc_beats_two_segments = true;     ///< a_c, a_w: circle fits better than 2 segments (ours)
+    double arc_radius_min = 0.5;            ///< [m] a_w radius range (ours)
+    double arc_radius_max = 20.0;           ///< [m] (ours)
     double arc_min_span = 20 * M_PI / 180;  ///< [rad] a_w angular span seen from the centre (ours)
-    double arc_min_sagitta = 0.1;         ///< [m] a_w must bulge this much off its chord (ours)
-    double sharpness_span = 0.45;         ///< [m] arc length to the neighbours in eq. 12 (ours)
-    double segment_error = 0.04;          ///< [m] RMS of every polyline segment (ours)
-    int min_segment_points = 4;           ///< points of a polyline segment (ours)
+    double arc_min_sagitta = 0.1;           ///< [m] a_w must bulge this much off its chord (ours)
+    double sharpness_span = 0.45;           ///< [m] arc length to the neighbours in eq. 12 (ours)
+    double segment_error = 0.04;            ///< [m] RMS of every polyline segment (ours)
+    int min_segment_points = 4;             ///< points of a polyline segment (ours)
     double direction_tolerance = 10 * M_PI / 180;  ///< [rad] parallel/perpendicular band (ours)
 
     template <class V>
@@ -95,9 +97,10 @@ struct FittingParams {
         v.field("column_radius_max", column_radius_max, "[m] largest a_c radius");
         v.field("column_leg_error", column_leg_error, "[m] max RMS of each r_c leg");
         v.angle("column_min_span", column_min_span, "[deg] smallest a_c angular span");
-        v.field("circle_relative_error", circle_relative_error,
-                "max error_c / radius for a_c and a_w");
-        v.field("arc_beats_two_segments", arc_beats_two_segments,
+        v.field(
+            "circle_relative_error", circle_relative_error, "max error_c / radius for a_c and a_w");
+        v.field("arc_beats_two_segments",
+                arc_beats_two_segments,
                 "a_c and a_w only if the circle fits better than the best two segments");
         v.field("arc_radius_min", arc_radius_min, "[m] smallest a_w radius");
         v.field("arc_radius_max", arc_radius_max, "[m] largest a_w radius");

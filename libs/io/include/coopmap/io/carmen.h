@@ -43,14 +43,14 @@ private:
 
 /// One laser message.
 struct CarmenScan {
-    std::string kind;                ///< FLASER, RLASER or ROBOTLASER1
-    double timestamp = 0;            ///< [s] ipc_timestamp as written
-    std::vector<float> ranges;       ///< [m] right to left
-    double start_angle = 0;          ///< [rad] bearing of the first beam (ROBOTLASER1; else -fov/2)
-    double fov = 0;                  ///< [rad] ROBOTLASER1 only (0: not given)
-    double max_range = 0;            ///< [m] ROBOTLASER1 only (0: not given)
-    mrpt::poses::CPose2D laser_pose; ///< the x y theta fields
-    mrpt::poses::CPose2D odom_pose;  ///< the odom_x odom_y odom_theta fields
+    std::string kind;           ///< FLASER, RLASER or ROBOTLASER1
+    double timestamp = 0;       ///< [s] ipc_timestamp as written
+    std::vector<float> ranges;  ///< [m] right to left
+    double start_angle = 0;     ///< [rad] bearing of the first beam (ROBOTLASER1; else -fov/2)
+    double fov = 0;             ///< [rad] ROBOTLASER1 only (0: not given)
+    double max_range = 0;       ///< [m] ROBOTLASER1 only (0: not given)
+    mrpt::poses::CPose2D laser_pose;  ///< the x y theta fields
+    mrpt::poses::CPose2D odom_pose;   ///< the odom_x odom_y odom_theta fields
     std::size_t line = 0;
 };
 
@@ -85,9 +85,9 @@ struct CarmenLogInfo {
     std::size_t scans = 0;
     std::size_t odometry = 0;
     std::size_t beams_min = 0, beams_max = 0;
-    double max_reading = 0;         ///< [m] the largest range reading (the "no return" value)
-    std::size_t max_readings = 0;   ///< readings equal to it
-    bool corrected = false;         ///< a SLAM-corrected log (NEFF lines or "corrected" in the name)
+    double max_reading = 0;        ///< [m] the largest range reading (the "no return" value)
+    std::size_t max_readings = 0;  ///< readings equal to it
+    bool corrected = false;        ///< a SLAM-corrected log (NEFF lines or "corrected" in the name)
     std::size_t scan_time_steps_back = 0;  ///< scans stamped earlier than the scan before
     double t_first = 0, t_last = 0;        ///< [s] first and last scan stamps
 };
@@ -104,12 +104,12 @@ std::size_t repairTimestamps(std::vector<double>& t);
 /// What a CARMEN conversion did.
 struct CarmenReport {
     CarmenLogInfo info;
-    double no_return_range = 0;           ///< [m] applied
+    double no_return_range = 0;  ///< [m] applied
     std::size_t scans_written = 0;
-    std::size_t odometry_written = 0;     ///< ODOM messages (0 for a corrected log)
+    std::size_t odometry_written = 0;              ///< ODOM messages (0 for a corrected log)
     std::size_t timestamps_repaired = 0;           ///< scan stamps changed by repairTimestamps
     std::size_t odometry_timestamps_repaired = 0;  ///< ODOM stamps changed
-    std::size_t truth_poses = 0;          ///< corrected poses written to `truth_path`
+    std::size_t truth_poses = 0;                   ///< corrected poses written to `truth_path`
     std::filesystem::path truth_path;
 };
 

@@ -22,10 +22,10 @@ enum class InputFormat { kRawlog, kPcap, kCarmen, kKitti, kBag, kUnknown };
 
 /// Per-turn figures of a pcap conversion.
 struct PcapTurnReport {
-    double timestamp = 0;          ///< [s] UNIX time of the first firing
+    double timestamp = 0;  ///< [s] UNIX time of the first firing
     std::size_t packets = 0;
-    bool complete = false;         ///< a full turn (not the partial first or last)
-    vlp16::DecodeStats ours;       ///< our decoder with the Vlp16Params' range limits
+    bool complete = false;    ///< a full turn (not the partial first or last)
+    vlp16::DecodeStats ours;  ///< our decoder with the Vlp16Params' range limits
 };
 
 /// What a pcap conversion did.

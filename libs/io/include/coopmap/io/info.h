@@ -15,11 +15,11 @@ namespace coopmap::io {
 /// One sensor label of a recording.
 struct SensorSummary {
     std::string label;
-    std::string kind;        ///< MRPT class (rawlog) or message type (pcap, CARMEN)
+    std::string kind;  ///< MRPT class (rawlog) or message type (pcap, CARMEN)
     std::size_t count = 0;
-    double t_first = 0, t_last = 0;  ///< [s]
+    double t_first = 0, t_last = 0;                                 ///< [s]
     std::size_t points_min = 0, points_median = 0, points_max = 0;  ///< valid returns per frame
-    bool has_points = false;  ///< LiDAR frames and scans
+    bool has_points = false;                                        ///< LiDAR frames and scans
     bool is_imu = false;
 
     [[nodiscard]] double duration() const { return t_last - t_first; }

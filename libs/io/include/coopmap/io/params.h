@@ -12,10 +12,10 @@ struct Vlp16Params {
     /// [m] VLP-16 returns closer than this are dropped. The sensor reports returns from 0.3 m
     /// (its housing and mount give spurious ones below that).
     double min_range = 0.3;
-    double max_range = 100.0;        ///< [m] the VLP-16's rated range
-    bool keep_strongest = true;      ///< dual-return mode: keep the strongest returns
-    bool keep_last = true;           ///< dual-return mode: keep the last returns
-    bool vertical_offsets = true;    ///< apply the VLP-16 manual's per-laser vertical offsets
+    double max_range = 100.0;      ///< [m] the VLP-16's rated range
+    bool keep_strongest = true;    ///< dual-return mode: keep the strongest returns
+    bool keep_last = true;         ///< dual-return mode: keep the last returns
+    bool vertical_offsets = true;  ///< apply the VLP-16 manual's per-laser vertical offsets
 
     template <class V>
     void visit(V& v) {
@@ -23,7 +23,8 @@ struct Vlp16Params {
         v.field("max_range", max_range, "[m] drop VLP-16 returns farther than this");
         v.field("keep_strongest", keep_strongest, "dual-return mode: keep the strongest returns");
         v.field("keep_last", keep_last, "dual-return mode: keep the last returns");
-        v.field("vertical_offsets", vertical_offsets,
+        v.field("vertical_offsets",
+                vertical_offsets,
                 "apply the per-laser vertical offsets of the VLP-16 manual");
     }
     void validate() const;
@@ -38,13 +39,14 @@ struct CarmenParams {
     /// [m] readings at or above this are "no return"; 0 = the largest reading in the log (the
     /// value a CARMEN log writes for no return: intel 81.83, fr079 81.91, aces 50.0).
     double no_return_range = 0.0;
-    double aperture_deg = 180.0;  ///< [deg] field of view of a 180-beam FLASER scan
+    double aperture_deg = 180.0;        ///< [deg] field of view of a 180-beam FLASER scan
     std::string laser_label = "LASER";  ///< sensor label of the scans
     double laser_x = 0.0;               ///< [m] laser position on the robot (forward)
 
     template <class V>
     void visit(V& v) {
-        v.field("no_return_range", no_return_range,
+        v.field("no_return_range",
+                no_return_range,
                 "[m] readings at or above are no return; 0 = the largest reading in the log");
         v.field("aperture_deg", aperture_deg, "[deg] field of view of the FLASER scans");
         v.field("laser_label", laser_label, "sensor label given to the scans");

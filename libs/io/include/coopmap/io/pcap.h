@@ -16,11 +16,11 @@ namespace coopmap::io {
 
 /// One UDP datagram of a capture.
 struct UdpDatagram {
-    double time = 0;              ///< [s] UNIX capture time
+    double time = 0;  ///< [s] UNIX capture time
     std::uint16_t src_port = 0;
     std::uint16_t dst_port = 0;
     std::vector<std::uint8_t> payload;
-    std::uint64_t offset = 0;     ///< byte offset of the record in the file
+    std::uint64_t offset = 0;  ///< byte offset of the record in the file
 };
 
 /// Streams the UDP datagrams of a pcap file (other frames are skipped). Errors
@@ -56,14 +56,15 @@ struct Vlp16Turn {
     double timestamp = 0;
     double capture_time = 0;  ///< [s] capture time of the first packet
     std::vector<vlp16::Packet> packets;
-    bool complete = false;    ///< begins and ends at an azimuth wrap (not the partial first/last)
+    bool complete = false;  ///< begins and ends at an azimuth wrap (not the partial first/last)
 };
 
 /// Reads VLP-16 data packets (UDP port `port`, 1206 bytes) of a pcap and groups them into turns.
 /// The last turn is returned at the end of the file, not lost.
 class Vlp16TurnReader {
 public:
-    explicit Vlp16TurnReader(const std::filesystem::path& path, std::uint16_t port = vlp16::kUdpPort);
+    explicit Vlp16TurnReader(const std::filesystem::path& path,
+                             std::uint16_t port = vlp16::kUdpPort);
     /// The next turn, or nullopt at the end. Throws std::runtime_error (file and offset) on a
     /// corrupt file, and at the end if no VLP-16 data packet was found at all.
     [[nodiscard]] std::optional<Vlp16Turn> next();
@@ -77,9 +78,9 @@ private:
     bool current_started_at_wrap_ = false;
     bool pending_new_turn_ = false;  ///< the next packet starts a turn
     int prev_azimuth_ = -1;
-    double anchor_time_ = 0;          ///< capture time of the first packet
-    std::uint32_t prev_us_ = 0;       ///< counter of the previous packet
-    std::uint64_t elapsed_us_ = 0;    ///< unwrapped counter since the first packet
+    double anchor_time_ = 0;        ///< capture time of the first packet
+    std::uint32_t prev_us_ = 0;     ///< counter of the previous packet
+    std::uint64_t elapsed_us_ = 0;  ///< unwrapped counter since the first packet
     std::size_t packets_ = 0;
     std::size_t skipped_ = 0;
     bool done_ = false;

@@ -48,7 +48,8 @@ private:
 };
 
 /// One normalised sample.
-using SampleData = std::variant<core::LidarFrame, core::ScanFrame, core::ImuSample, core::OdometrySample>;
+using SampleData =
+    std::variant<core::LidarFrame, core::ScanFrame, core::ImuSample, core::OdometrySample>;
 
 /// A sample with where it came from.
 struct Sample {
@@ -64,7 +65,8 @@ struct RawlogReadOptions {
     /// For CObservationVelodyneScan: the [io.vlp16] defaults (manual calibration, 0.3 m minimum).
     vlp16::Calibration calibration = Vlp16Params{}.calibration();
     vlp16::DecodeOptions decode = Vlp16Params{}.decodeOptions();
-    std::size_t reorder_window = 64;  ///< samples buffered to put slightly unordered input in time order
+    std::size_t reorder_window =
+        64;  ///< samples buffered to put slightly unordered input in time order
 };
 
 /// Streams a rawlog (.rawlog, gzipped or not; observations-only or action/sensory-frame format).

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // One recording -> several "robots" (the logic of `coopmap split`), each with only its own sensor
-// data, its ground truth (sensor poses, as trajectory.tum) re-expressed from its own first sensor pose, and truth.json with the true
-// T_world_robot of each robot's first pose.
+// data, its ground truth (sensor poses, as trajectory.tum) re-expressed from its own first sensor
+// pose, and truth.json with the true T_world_robot of each robot's first pose.
 #pragma once
 
 #include <coopmap/core/progress.h>
@@ -33,20 +33,20 @@ struct SplitOptions {
     /// CARMEN log (matched to the scans by identical readings). Empty: the truth found in the
     /// input itself (a corrected CARMEN log, or the .gt.tum `convert` wrote beside a rawlog).
     std::filesystem::path truth;
-    std::string label;      ///< primary sensor (scans or LiDAR frames); empty: the first one
-    CarmenParams carmen;    ///< for CARMEN inputs
+    std::string label;            ///< primary sensor (scans or LiDAR frames); empty: the first one
+    CarmenParams carmen;          ///< for CARMEN inputs
     double truth_max_gap = 0.25;  ///< [s] TUM truth: interpolate only between poses this close
 };
 
 struct SplitRobot {
-    std::string name;                ///< robot_<k>, k from 1
-    std::size_t first_frame = 0;     ///< index of its first primary frame (after snapping)
-    std::size_t end_frame = 0;       ///< one past its last
-    std::size_t requested_first = 0; ///< before snapping to a frame with a true pose
+    std::string name;                 ///< robot_<k>, k from 1
+    std::size_t first_frame = 0;      ///< index of its first primary frame (after snapping)
+    std::size_t end_frame = 0;        ///< one past its last
+    std::size_t requested_first = 0;  ///< before snapping to a frame with a true pose
     std::size_t frames = 0, imu = 0, odometry = 0, truth_poses = 0;
-    double t_start = 0, t_end = 0;   ///< [s]
+    double t_start = 0, t_end = 0;                      ///< [s]
     std::optional<mrpt::poses::CPose3D> T_world_robot;  ///< true pose of its first frame
-    double distance = 0;             ///< [m] true path length
+    double distance = 0;                                ///< [m] true path length
     std::filesystem::path rawlog, gt_tum;
 };
 

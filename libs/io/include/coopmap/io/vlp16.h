@@ -17,13 +17,13 @@
 
 namespace coopmap::io::vlp16 {
 
-inline constexpr std::size_t kPacketSize = 1206;   ///< UDP payload of a data packet
-inline constexpr int kBlocks = 12;                 ///< data blocks per packet
-inline constexpr int kChannels = 16;               ///< lasers
-inline constexpr int kFiringsPerBlock = 2;         ///< firing sequences per block
-inline constexpr double kChannelTime = 2.304e-6;   ///< [s] between two lasers of a firing
-inline constexpr double kFiringTime = 55.296e-6;   ///< [s] one firing sequence (16 lasers + idle)
-inline constexpr double kDistanceUnit = 0.002;     ///< [m] per distance count
+inline constexpr std::size_t kPacketSize = 1206;  ///< UDP payload of a data packet
+inline constexpr int kBlocks = 12;                ///< data blocks per packet
+inline constexpr int kChannels = 16;              ///< lasers
+inline constexpr int kFiringsPerBlock = 2;        ///< firing sequences per block
+inline constexpr double kChannelTime = 2.304e-6;  ///< [s] between two lasers of a firing
+inline constexpr double kFiringTime = 55.296e-6;  ///< [s] one firing sequence (16 lasers + idle)
+inline constexpr double kDistanceUnit = 0.002;    ///< [m] per distance count
 inline constexpr std::uint8_t kProductVlp16 = 0x22;
 inline constexpr std::uint16_t kUdpPort = 2368;
 
@@ -51,10 +51,10 @@ struct Calibration {
 
 /// What to keep while decoding.
 struct DecodeOptions {
-    double min_range = 0.0;     ///< [m] returns closer than this are dropped (0 = keep all)
-    double max_range = 130.0;   ///< [m] returns farther than this are dropped
-    bool keep_strongest = true; ///< dual mode: keep the strongest-return blocks
-    bool keep_last = true;      ///< dual mode: keep the last-return blocks
+    double min_range = 0.0;          ///< [m] returns closer than this are dropped (0 = keep all)
+    double max_range = 130.0;        ///< [m] returns farther than this are dropped
+    bool keep_strongest = true;      ///< dual mode: keep the strongest-return blocks
+    bool keep_last = true;           ///< dual mode: keep the last-return blocks
     bool first_firing_only = false;  ///< decode as MRPT 2.5.8 does (only to compare with it)
 };
 

@@ -8,7 +8,6 @@
 #include <coopmap/localmap/lidar_features.h>
 
 #include <Eigen/Geometry>
-
 #include <span>
 #include <vector>
 
@@ -35,7 +34,9 @@ public:
                 double duration,
                 const Eigen::Vector3d& t_start_end);
     /// Constant twist: rotation `R_start_end` and translation `t_start_end` over `duration`.
-    SweepMotion(const Eigen::Quaterniond& R_start_end, const Eigen::Vector3d& t_start_end, double duration);
+    SweepMotion(const Eigen::Quaterniond& R_start_end,
+                const Eigen::Vector3d& t_start_end,
+                double duration);
 
     /// The point p measured at time offset `dt`, in the frame at the turn's start.
     [[nodiscard]] Eigen::Vector3f apply(const Eigen::Vector3f& p, float dt) const {

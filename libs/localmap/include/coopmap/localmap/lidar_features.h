@@ -7,7 +7,6 @@
 #include <coopmap/localmap/params.h>
 
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <vector>
 
@@ -23,9 +22,9 @@ inline constexpr std::int32_t kUnlabelled = 0;   ///< valid, not yet segmented; 
 /// head turns). Each cell holds at most one point (the nearest of those falling in it).
 struct RangeImage {
     int rows = 0, cols = 0;
-    std::vector<float> range;           ///< [m] per cell, 0 if empty
-    std::vector<std::int32_t> point;    ///< index into LidarFrame::points, -1 if empty
-    std::vector<std::int32_t> label;    ///< kEmptyCell, kGroundCell, kNoiseCell or segment id > 0
+    std::vector<float> range;         ///< [m] per cell, 0 if empty
+    std::vector<std::int32_t> point;  ///< index into LidarFrame::points, -1 if empty
+    std::vector<std::int32_t> label;  ///< kEmptyCell, kGroundCell, kNoiseCell or segment id > 0
 
     [[nodiscard]] std::size_t cell(int row, int col) const {
         return static_cast<std::size_t>(row) * static_cast<std::size_t>(cols) +

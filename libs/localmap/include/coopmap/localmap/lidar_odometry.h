@@ -5,7 +5,6 @@
 
 #include <coopmap/localmap/lidar_features.h>
 #include <coopmap/localmap/params.h>
-
 #include <mrpt/poses/CPose3D.h>
 
 #include <memory>

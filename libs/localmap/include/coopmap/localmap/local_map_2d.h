@@ -36,7 +36,8 @@ private:
     MappingParams mapping_;
     ScanOdometry2D odometry_;
     std::optional<core::OdometrySample> last_odo_;
-    std::optional<mrpt::poses::CPose3D> T_sensor0_robot_;  // fixes the map frame at the first sensor
+    std::optional<mrpt::poses::CPose3D>
+        T_sensor0_robot_;  // fixes the map frame at the first sensor
     core::Trajectory trajectory_;
     std::vector<core::Keyframe> keyframes_;
     ScanOdometry2DStep last_step_;

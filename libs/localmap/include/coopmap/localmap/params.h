@@ -15,31 +15,34 @@ struct OdometryParams {
     /// 0.2 deg column spacing (1.7 cm at 5 m); with 3 cm noise (VLP-16 spec, our simulator) it
     /// cuts every wall into slivers under 30 points and the features vanish: 10 deg measured.
     double segment_theta = 10 * M_PI / 180;
-    int min_segment_points = 30;                ///< smaller clusters are noise
-    int num_sectors = 6;                        ///< 6 sub-images of 300 columns
-    double edge_threshold = 0.1;                ///< smoothness C above: edge candidate
-    double surf_threshold = 0.1;                ///< smoothness C below: planar candidate
-    int sharp_edges_per_sector = 2;             ///< |F_e| per ring and sector
-    int edges_per_sector = 20;                  ///< |f_e| per ring and sector
-    int flat_per_sector = 4;                    ///< |F_p| per ring and sector
-    double min_range = 0.4;                     ///< [m] closer returns are dropped
-    bool use_imu = true;                        ///< IMU deskew and rotation prior
-    bool deskew = true;                         ///< remove the motion distortion of each point
-    bool deskew_translation = false;  ///< deskew the translation too (unstable on long featureless corridors, doc/localmap.md)
-    double planar_voxel = 0.2;                  ///< [m] voxel of f_p (LeGO-LOAM downsampling)
-    int lm_iterations = 10;                     ///< iteration cap of each Levenberg-Marquardt step
-    double max_correspondence = 1.0;            ///< [m] farther feature matches are ignored
-    double measurement_sigma = 0.03;            ///< [m] point-to-feature residual sigma
-    double max_motion_change = 0.05;            ///< [m] per frame off the prior: refine on the map now
-    double prior_sigma_translation = 0.05;      ///< [m] constant-velocity prior, per frame
-    double prior_sigma_rotation = 1 * M_PI / 180;        ///< [rad] rotation prior without IMU
-    double prior_sigma_rotation_imu = 0.05 * M_PI / 180; ///< [rad] IMU rotation prior, per frame
+    int min_segment_points = 30;      ///< smaller clusters are noise
+    int num_sectors = 6;              ///< 6 sub-images of 300 columns
+    double edge_threshold = 0.1;      ///< smoothness C above: edge candidate
+    double surf_threshold = 0.1;      ///< smoothness C below: planar candidate
+    int sharp_edges_per_sector = 2;   ///< |F_e| per ring and sector
+    int edges_per_sector = 20;        ///< |f_e| per ring and sector
+    int flat_per_sector = 4;          ///< |F_p| per ring and sector
+    double min_range = 0.4;           ///< [m] closer returns are dropped
+    bool use_imu = true;              ///< IMU deskew and rotation prior
+    bool deskew = true;               ///< remove the motion distortion of each point
+    bool deskew_translation = false;  ///< deskew the translation too (unstable on long featureless
+                                      ///< corridors, doc/localmap.md)
+    double planar_voxel = 0.2;        ///< [m] voxel of f_p (LeGO-LOAM downsampling)
+    int lm_iterations = 10;           ///< iteration cap of each Levenberg-Marquardt step
+    double max_correspondence = 1.0;  ///< [m] farther feature matches are ignored
+    double measurement_sigma = 0.03;  ///< [m] point-to-feature residual sigma
+    double max_motion_change = 0.05;  ///< [m] per frame off the prior: refine on the map now
+    double prior_sigma_translation = 0.05;         ///< [m] constant-velocity prior, per frame
+    double prior_sigma_rotation = 1 * M_PI / 180;  ///< [rad] rotation prior without IMU
+    double prior_sigma_rotation_imu = 0.05 * M_PI / 180;  ///< [rad] IMU rotation prior, per frame
 
     template <class V>
     void visit(V& v) {
         v.field("num_columns", num_columns, "range image columns (azimuth bins)");
         v.field("ground_rings", ground_rings, "lowest rings searched for ground points");
-        v.angle("ground_max_pitch", ground_max_pitch, "[deg] ground if adjacent-ring pitch below (eq. 2)");
+        v.angle("ground_max_pitch",
+                ground_max_pitch,
+                "[deg] ground if adjacent-ring pitch below (eq. 2)");
         v.angle("segment_theta", segment_theta, "[deg] segmentation angle threshold");
         v.field("min_segment_points", min_segment_points, "segments with fewer points are noise");
         v.field("num_sectors", num_sectors, "sectors for even feature selection");
@@ -51,18 +54,25 @@ struct OdometryParams {
         v.field("min_range", min_range, "[m] closer returns are dropped");
         v.field("use_imu", use_imu, "deskew with the IMU and use it as the rotation prior");
         v.field("deskew", deskew, "deskew every point by its own time");
-        v.field("deskew_translation", deskew_translation,
+        v.field("deskew_translation",
+                deskew_translation,
                 "deskew the translation too (constant velocity from the previous motion)");
         v.field("planar_voxel", planar_voxel, "[m] voxel of the planar set f_p");
         v.field("lm_iterations", lm_iterations, "iteration cap of each Levenberg-Marquardt step");
-        v.field("max_correspondence", max_correspondence, "[m] farther feature matches are ignored");
+        v.field(
+            "max_correspondence", max_correspondence, "[m] farther feature matches are ignored");
         v.field("measurement_sigma", measurement_sigma, "[m] point-to-feature residual sigma");
-        v.field("max_motion_change", max_motion_change,
-                "[m] a frame-to-frame result this far from the prior is refined on the map at once");
-        v.field("prior_sigma_translation", prior_sigma_translation,
+        v.field(
+            "max_motion_change",
+            max_motion_change,
+            "[m] a frame-to-frame result this far from the prior is refined on the map at once");
+        v.field("prior_sigma_translation",
+                prior_sigma_translation,
                 "[m] constant-velocity translation prior sigma per frame");
-        v.angle("prior_sigma_rotation", prior_sigma_rotation, "[deg] rotation prior sigma without IMU");
-        v.angle("prior_sigma_rotation_imu", prior_sigma_rotation_imu,
+        v.angle(
+            "prior_sigma_rotation", prior_sigma_rotation, "[deg] rotation prior sigma without IMU");
+        v.angle("prior_sigma_rotation_imu",
+                prior_sigma_rotation_imu,
                 "[deg] IMU rotation prior sigma per frame");
     }
     void validate() const;
@@ -71,18 +81,18 @@ struct OdometryParams {
 
 /// Scan-to-map refinement and keyframe selection (3D and 2D paths).
 struct MappingParams {
-    int keyframe_every = 10;           ///< one keyframe in this many frames (Sec. III-B)
-    int mapping_every = 3;             ///< scan-to-map refinement every N frames
-    double map_radius = 50.0;          ///< [m] surrounding map radius (Sec. III-A)
-    double map_voxel = 0.2;            ///< [m] voxel of the surrounding map and map.ply
-    int icp_max_iterations = 200;      ///< tuned CICP (MRPT_NOTES)
-    double icp_threshold_dist = 2.0;   ///< [m]
+    int keyframe_every = 10;                    ///< one keyframe in this many frames (Sec. III-B)
+    int mapping_every = 3;                      ///< scan-to-map refinement every N frames
+    double map_radius = 50.0;                   ///< [m] surrounding map radius (Sec. III-A)
+    double map_voxel = 0.2;                     ///< [m] voxel of the surrounding map and map.ply
+    int icp_max_iterations = 200;               ///< tuned CICP (MRPT_NOTES)
+    double icp_threshold_dist = 2.0;            ///< [m]
     double icp_threshold_ang = 1 * M_PI / 180;  ///< [rad]
     double icp_alfa = 0.7;
-    double icp_smallest_threshold_dist = 0.05;  ///< [m]
-    double map_edge_voxel = 0.1;       ///< [m] voxel of the edge map
-    int map_iterations = 10;           ///< scan-to-map Gauss-Newton iteration cap
-    double map_insert_distance = 0.1;  ///< [m] features join the map after this motion
+    double icp_smallest_threshold_dist = 0.05;    ///< [m]
+    double map_edge_voxel = 0.1;                  ///< [m] voxel of the edge map
+    int map_iterations = 10;                      ///< scan-to-map Gauss-Newton iteration cap
+    double map_insert_distance = 0.1;             ///< [m] features join the map after this motion
     double map_insert_rotation = 2 * M_PI / 180;  ///< [rad] ... or this rotation
     double map_prior_sigma_translation = 0.1;     ///< [m] odometry prior of the refinement
     double map_prior_sigma_rotation = 0.5 * M_PI / 180;  ///< [rad] odometry prior of the refinement
@@ -97,15 +107,21 @@ struct MappingParams {
         v.field("icp_threshold_dist", icp_threshold_dist, "[m] CICP thresholdDist");
         v.angle("icp_threshold_ang", icp_threshold_ang, "[deg] CICP thresholdAng");
         v.field("icp_alfa", icp_alfa, "CICP ALFA");
-        v.field("icp_smallest_threshold_dist", icp_smallest_threshold_dist,
+        v.field("icp_smallest_threshold_dist",
+                icp_smallest_threshold_dist,
                 "[m] CICP smallestThresholdDist");
         v.field("map_edge_voxel", map_edge_voxel, "[m] voxel of the edge map");
         v.field("map_iterations", map_iterations, "scan-to-map iteration cap");
-        v.field("map_insert_distance", map_insert_distance, "[m] motion before features join the map");
-        v.angle("map_insert_rotation", map_insert_rotation, "[deg] rotation before features join the map");
-        v.field("map_prior_sigma_translation", map_prior_sigma_translation,
+        v.field(
+            "map_insert_distance", map_insert_distance, "[m] motion before features join the map");
+        v.angle("map_insert_rotation",
+                map_insert_rotation,
+                "[deg] rotation before features join the map");
+        v.field("map_prior_sigma_translation",
+                map_prior_sigma_translation,
                 "[m] odometry translation prior sigma of the refinement");
-        v.angle("map_prior_sigma_rotation", map_prior_sigma_rotation,
+        v.angle("map_prior_sigma_rotation",
+                map_prior_sigma_rotation,
                 "[deg] odometry rotation prior sigma of the refinement");
     }
     void validate() const;
@@ -119,17 +135,17 @@ struct ScanOdometry2DParams {
     double keyscan_rotation = 5 * M_PI / 180;  ///< [rad] ... or this rotation
     double map_radius = 15.0;                  ///< [m] keyscans within this radius form the map
     int max_map_keyscans = 40;                 ///< most recent keyscans kept in the local map
-    double map_voxel = 0.1;                   ///< [m] voxel of the local map
+    double map_voxel = 0.1;                    ///< [m] voxel of the local map
     double point_spacing = 0.03;               ///< [m] scan points closer than this are merged
     int icp_max_iterations = 30;
-    double icp_max_distance_start = 1.0;       ///< [m] correspondence gate, first iteration
-    double icp_max_distance_end = 0.2;         ///< [m] correspondence gate after 5 iterations
-    double icp_huber = 0.05;                   ///< [m] Huber threshold of the residuals
-    double prior_sigma_xy = 0.1;               ///< [m] wheel-odometry prior, per scan
-    double prior_sigma_yaw = 2 * M_PI / 180;   ///< [rad] wheel-odometry prior, per scan
-    double no_odometry_prior_scale = 5.0;      ///< constant-velocity prior is this much weaker
-    double min_inlier_fraction = 0.3;          ///< ICP below this: keep the prior
-    double max_correction = 1.0;               ///< [m] ICP moving the prior further: keep it
+    double icp_max_distance_start = 1.0;      ///< [m] correspondence gate, first iteration
+    double icp_max_distance_end = 0.2;        ///< [m] correspondence gate after 5 iterations
+    double icp_huber = 0.05;                  ///< [m] Huber threshold of the residuals
+    double prior_sigma_xy = 0.1;              ///< [m] wheel-odometry prior, per scan
+    double prior_sigma_yaw = 2 * M_PI / 180;  ///< [rad] wheel-odometry prior, per scan
+    double no_odometry_prior_scale = 5.0;     ///< constant-velocity prior is this much weaker
+    double min_inlier_fraction = 0.3;         ///< ICP below this: keep the prior
+    double max_correction = 1.0;              ///< [m] ICP moving the prior further: keep it
 
     template <class V>
     void visit(V& v) {
@@ -145,10 +161,15 @@ struct ScanOdometry2DParams {
         v.field("icp_huber", icp_huber, "[m] Huber threshold of point-to-line residuals");
         v.field("prior_sigma_xy", prior_sigma_xy, "[m] wheel-odometry prior sigma per scan");
         v.angle("prior_sigma_yaw", prior_sigma_yaw, "[deg] wheel-odometry prior sigma per scan");
-        v.field("no_odometry_prior_scale", no_odometry_prior_scale,
+        v.field("no_odometry_prior_scale",
+                no_odometry_prior_scale,
                 "without odometry the constant-velocity prior sigma is this many times larger");
-        v.field("min_inlier_fraction", min_inlier_fraction, "matched share below which the prior is kept");
-        v.field("max_correction", max_correction, "[m] larger ICP corrections of the prior are refused");
+        v.field("min_inlier_fraction",
+                min_inlier_fraction,
+                "matched share below which the prior is kept");
+        v.field("max_correction",
+                max_correction,
+                "[m] larger ICP corrections of the prior are refused");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()

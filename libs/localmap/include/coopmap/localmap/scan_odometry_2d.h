@@ -18,13 +18,13 @@ struct ScanOdometry2DStep {
     bool icp_used = false;             ///< false: the prior was kept (first scan, poor match)
     double goodness = 0;               ///< share of scan points matched (inliers)
     int iterations = 0;
-    bool keyscan = false;              ///< the scan was added to the local map
+    bool keyscan = false;  ///< the scan was added to the local map
 };
 
 /// Scan-to-map odometry: each scan is aligned (point-to-line ICP, icp_2d.h) to the voxelised map
 /// of the recent keyscans around the robot, starting from and weakly tied to the wheel-odometry
-/// increment (or a constant-velocity guess without odometry). The first scan defines the map frame: its robot
-/// pose is the origin. Stateful; feed scans in time order.
+/// increment (or a constant-velocity guess without odometry). The first scan defines the map frame:
+/// its robot pose is the origin. Stateful; feed scans in time order.
 class ScanOdometry2D {
 public:
     explicit ScanOdometry2D(const ScanOdometry2DParams& params);

@@ -8,12 +8,12 @@ namespace coopmap::merge {
 
 /// Submap pair around the best pair, weighted SE(3) mean, final ICP, multi-robot acceptance.
 struct MergeParams {
-    int neighbourhood = 10;      ///< [keyframes] search radius around the best pair, both sequences
-    int max_pairs = 10;          ///< upper bound on the pairs averaged (best count is searched)
-    double accept_score = 0.5;   ///< [m^2] case 2: edge accepted when its best ICP score is below
-    double consistency_translation = 1.0;      ///< [m] loop-consistency tolerance (case 2)
+    int neighbourhood = 10;     ///< [keyframes] search radius around the best pair, both sequences
+    int max_pairs = 10;         ///< upper bound on the pairs averaged (best count is searched)
+    double accept_score = 0.5;  ///< [m^2] case 2: edge accepted when its best ICP score is below
+    double consistency_translation = 1.0;          ///< [m] loop-consistency tolerance (case 2)
     double consistency_rotation = 5 * M_PI / 180;  ///< [rad]
-    double map_voxel = 0.1;      ///< [m] voxel of global_map.ply
+    double map_voxel = 0.1;                        ///< [m] voxel of global_map.ply
 
     template <class V>
     void visit(V& v) {

@@ -7,9 +7,9 @@
 // a prior keeps corridors (unconstrained along their axis) from sliding.
 #pragma once
 
-#include <Eigen/Core>
 #include <mrpt/poses/CPose2D.h>
 
+#include <Eigen/Core>
 #include <memory>
 #include <optional>
 #include <span>
@@ -31,7 +31,8 @@ public:
     [[nodiscard]] const std::vector<Eigen::Vector2d>& points() const { return points_; }
     [[nodiscard]] const std::vector<Eigen::Vector2d>& normals() const { return normals_; }
     /// Index of the nearest point and its squared distance; nullopt if the map is empty.
-    [[nodiscard]] std::optional<std::pair<std::size_t, double>> nearest(const Eigen::Vector2d& q) const;
+    [[nodiscard]] std::optional<std::pair<std::size_t, double>> nearest(
+        const Eigen::Vector2d& q) const;
 
 private:
     std::vector<Eigen::Vector2d> points_, normals_;
@@ -54,7 +55,7 @@ struct Icp2DSettings {
 
 /// Outcome of alignPointToLine.
 struct Icp2DResult {
-    mrpt::poses::CPose2D pose;   ///< T_map_scan
+    mrpt::poses::CPose2D pose;  ///< T_map_scan
     int iterations = 0;
     double inlier_fraction = 0;  ///< share of scan points matched within max_distance_end
     double rms = 0;              ///< [m] RMS point-to-line residual of those inliers
@@ -70,7 +71,7 @@ struct Icp2DResult {
 
 /// Agreement of a scan with a map at a pose: nearest-neighbour distances of the scan points.
 struct AlignmentScore {
-    double mean_squared = 0;   ///< [m^2] mean squared distance of the matched points
+    double mean_squared = 0;      ///< [m^2] mean squared distance of the matched points
     double matched_fraction = 0;  ///< share of scan points with a map point within the gate
     std::size_t matched = 0;
 };

@@ -6,7 +6,6 @@
 #include <coopmap/sim/scene.h>
 
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -19,16 +18,16 @@ namespace coopmap::sim {
 struct Primitive {
     enum class Kind : std::uint8_t { Segment, Arc, Cylinder, Box };
     Kind kind = Kind::Segment;
-    Eigen::Vector2d a{0, 0}, b{0, 0};  ///< Segment: end points. Arc/Cylinder: a = centre.
-                                       ///< Box: a = centre, b = half sizes
-    double radius = 0;                 ///< Arc/Cylinder
+    Eigen::Vector2d a{0, 0}, b{0, 0};       ///< Segment: end points. Arc/Cylinder: a = centre.
+                                            ///< Box: a = centre, b = half sizes
+    double radius = 0;                      ///< Arc/Cylinder
     double angle_from = 0, angle_span = 0;  ///< Arc: [rad] counter-clockwise span
-    double cos_yaw = 1, sin_yaw = 0;   ///< Box orientation
-    double z_min = 0, z_max = 0;       ///< [m] world heights
+    double cos_yaw = 1, sin_yaw = 0;        ///< Box orientation
+    double z_min = 0, z_max = 0;            ///< [m] world heights
     float reflectivity = 50;
     int structure = -1;
-    int piece = 0;                     ///< Segment: which piece of the wall (openings split walls)
-    int part = -1;                     ///< Segment: index within its piece
+    int piece = 0;  ///< Segment: which piece of the wall (openings split walls)
+    int part = -1;  ///< Segment: index within its piece
 };
 
 /// A structure of the scene, as truth.json reports it.
@@ -43,10 +42,10 @@ struct StructureInfo {
 
 /// A ray hit.
 struct RayHit {
-    double range = 0;        ///< [m] along the unit direction
-    int primitive = -1;      ///< index into SceneGeometry::primitives; -1: floor, -2: ceiling
+    double range = 0;    ///< [m] along the unit direction
+    int primitive = -1;  ///< index into SceneGeometry::primitives; -1: floor, -2: ceiling
     Eigen::Vector3d normal{0, 0, 1};
-    int face = -1;           ///< Box: which face (0/1: -x/+x, 2/3: -y/+y in its frame, 4/5: bottom/top)
+    int face = -1;  ///< Box: which face (0/1: -x/+x, 2/3: -y/+y in its frame, 4/5: bottom/top)
 };
 
 /// Index of the floor / ceiling in RayHit::primitive.
@@ -57,8 +56,10 @@ inline constexpr int kCeilingHit = -2;
 /// casting).
 class SceneGeometry {
 public:
-    explicit SceneGeometry(const Scene& scene, double corner_min = M_PI / 3,
-                           double corner_max = 2 * M_PI / 3, double cell_size = 1.0);
+    explicit SceneGeometry(const Scene& scene,
+                           double corner_min = M_PI / 3,
+                           double corner_max = 2 * M_PI / 3,
+                           double cell_size = 1.0);
 
     /// The closest hit of the ray `origin + r * dir` (dir: unit vector) with r in (0, max_range],
     /// floor and ceiling included; nullopt if nothing is hit within max_range.
@@ -73,11 +74,16 @@ public:
     /// Reflectivity of what a hit struck (0..255).
     [[nodiscard]] float reflectivity(const RayHit& h) const;
     /// [m] 2D bounds of all primitives: min x, min y, max x, max y.
-    [[nodiscard]] Eigen::Vector4d bounds() const { return {x0_, y0_, x0_ + nx_ * cell_, y0_ + ny_ * cell_}; }
+    [[nodiscard]] Eigen::Vector4d bounds() const {
+        return {x0_, y0_, x0_ + nx_ * cell_, y0_ + ny_ * cell_};
+    }
 
 private:
-    [[nodiscard]] bool intersect(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
-                                 double r_max, RayHit& hit) const;
+    [[nodiscard]] bool intersect(const Primitive& p,
+                                 const Eigen::Vector3d& o,
+                                 const Eigen::Vector3d& d,
+                                 double r_max,
+                                 RayHit& hit) const;
 
     std::vector<Primitive> prims_;
     std::vector<StructureInfo> structures_;

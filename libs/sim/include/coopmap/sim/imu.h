@@ -5,7 +5,6 @@
 #include <coopmap/core/imu_sample.h>
 #include <coopmap/sim/motion.h>
 #include <coopmap/sim/params.h>
-
 #include <mrpt/obs/CObservationIMU.h>
 
 #include <random>
@@ -22,7 +21,9 @@ struct ImuTruth {
     Eigen::Vector3d gyro{0, 0, 0};
     Eigen::Vector3d accel{0, 0, 0};
 };
-[[nodiscard]] ImuTruth imuTruth(const RobotMotion& m, const Eigen::Isometry3d& T_robot_imu, double t);
+[[nodiscard]] ImuTruth imuTruth(const RobotMotion& m,
+                                const Eigen::Isometry3d& T_robot_imu,
+                                double t);
 
 /// The IMU readings over the whole run at `params.rate`, timestamps t0 + k / rate.
 [[nodiscard]] std::vector<core::ImuSample> simulateImu(const RobotMotion& m,
@@ -32,6 +33,7 @@ struct ImuTruth {
                                                        std::mt19937_64& rng);
 
 /// An MRPT observation of one reading (accelerations and angular velocities set).
-[[nodiscard]] mrpt::obs::CObservationIMU::Ptr toObservation(const core::ImuSample& s, const std::string& label);
+[[nodiscard]] mrpt::obs::CObservationIMU::Ptr toObservation(const core::ImuSample& s,
+                                                            const std::string& label);
 
 }  // namespace coopmap::sim

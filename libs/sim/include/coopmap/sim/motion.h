@@ -6,11 +6,10 @@
 #include <coopmap/core/trajectory.h>
 #include <coopmap/sim/params.h>
 #include <coopmap/sim/scene.h>
+#include <mrpt/poses/CPose3D.h>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-#include <mrpt/poses/CPose3D.h>
-
 #include <cstdint>
 #include <vector>
 
@@ -18,7 +17,7 @@ namespace coopmap::sim {
 
 /// The planar state of the base at one instant.
 struct MotionState {
-    double t = 0;    ///< [s] since the robot's start
+    double t = 0;  ///< [s] since the robot's start
     double x = 0, y = 0;
     double yaw = 0;  ///< [rad] unwrapped
     double v = 0;    ///< [m/s] forward speed
@@ -31,7 +30,10 @@ class RobotMotion {
 public:
     /// Plans the run. Throws std::runtime_error naming the robot if it cannot reach its goal.
     /// `seed` sets the phases of the floor bumps.
-    RobotMotion(const RobotRoute& route, const MotionParams& params, double floor_z, std::uint64_t seed);
+    RobotMotion(const RobotRoute& route,
+                const MotionParams& params,
+                double floor_z,
+                std::uint64_t seed);
 
     /// [s] from the start (standing still first) to stopping at the goal.
     [[nodiscard]] double duration() const { return samples_.back().t; }
@@ -63,7 +65,9 @@ private:
 
 /// The trajectory of a frame mounted on the robot (`T_robot_frame`), sampled every `period`
 /// seconds from 0 to the end of the run, with times offset by `t0`.
-[[nodiscard]] core::Trajectory sampleTrajectory(const RobotMotion& m, const mrpt::poses::CPose3D& T_robot_frame,
-                                                double t0, double period);
+[[nodiscard]] core::Trajectory sampleTrajectory(const RobotMotion& m,
+                                                const mrpt::poses::CPose3D& T_robot_frame,
+                                                double t0,
+                                                double period);
 
 }  // namespace coopmap::sim

@@ -10,12 +10,12 @@ namespace coopmap::sim {
 
 /// VLP-16 model: geometry and timing are the sensor's; noise and dropouts are ours.
 struct LidarModelParams {
-    double rotation_rate = 10.0;   ///< [Hz] turns per second
-    double range_noise = 0.03;     ///< [m] Gaussian range sigma
-    double min_range = 0.4;        ///< [m]
-    double max_range = 100.0;      ///< [m]
-    double dropout = 0.01;         ///< probability that a return is lost
-    double mount_height = 0.85;    ///< [m] sensor above the floor (paper Sec. IV)
+    double rotation_rate = 10.0;  ///< [Hz] turns per second
+    double range_noise = 0.03;    ///< [m] Gaussian range sigma
+    double min_range = 0.4;       ///< [m]
+    double max_range = 100.0;     ///< [m]
+    double dropout = 0.01;        ///< probability that a return is lost
+    double mount_height = 0.85;   ///< [m] sensor above the floor (paper Sec. IV)
 
     template <class V>
     void visit(V& v) {
@@ -57,19 +57,19 @@ struct ImuModelParams {
 /// Robot motion: a differential-drive base following its waypoints (pure pursuit with speed,
 /// acceleration and turn-rate limits), on a floor with small bumps.
 struct MotionParams {
-    double max_speed = 1.3;                ///< [m/s] paper Sec. IV: robots up to 1.3 m/s
-    double max_accel = 0.5;                ///< [m/s^2] forward acceleration limit
-    double max_decel = 0.7;                ///< [m/s^2] braking limit
-    double max_yaw_rate = 60 * M_PI / 180;   ///< [rad/s]
-    double max_yaw_accel = 120 * M_PI / 180; ///< [rad/s^2]
-    double lookahead = 0.8;                ///< [m] pure-pursuit lookahead distance
-    double max_lateral_accel = 0.6;        ///< [m/s^2] limits speed in turns (v^2 * curvature)
+    double max_speed = 1.3;                   ///< [m/s] paper Sec. IV: robots up to 1.3 m/s
+    double max_accel = 0.5;                   ///< [m/s^2] forward acceleration limit
+    double max_decel = 0.7;                   ///< [m/s^2] braking limit
+    double max_yaw_rate = 60 * M_PI / 180;    ///< [rad/s]
+    double max_yaw_accel = 120 * M_PI / 180;  ///< [rad/s^2]
+    double lookahead = 0.8;                   ///< [m] pure-pursuit lookahead distance
+    double max_lateral_accel = 0.6;           ///< [m/s^2] limits speed in turns (v^2 * curvature)
     double goal_tolerance = 0.05;          ///< [m] the run ends when stopped this close to the goal
     double still_time = 1.0;               ///< [s] standing still before starting to move
     double bump_roll = 0.5 * M_PI / 180;   ///< [rad] amplitude of floor-induced roll (0: flat)
     double bump_pitch = 0.5 * M_PI / 180;  ///< [rad] amplitude of floor-induced pitch (0: flat)
     double bump_wavelength = 1.5;          ///< [m] typical spacing of floor bumps along the path
-    double clearance = 0.25;               ///< [m] a route closer than this to a structure is an error
+    double clearance = 0.25;  ///< [m] a route closer than this to a structure is an error
 
     template <class V>
     void visit(V& v) {
@@ -85,7 +85,8 @@ struct MotionParams {
         v.angle("bump_roll", bump_roll, "[deg] floor bump roll amplitude (0: flat floor)");
         v.angle("bump_pitch", bump_pitch, "[deg] floor bump pitch amplitude (0: flat floor)");
         v.field("bump_wavelength", bump_wavelength, "[m] floor bump spacing along the path");
-        v.field("clearance", clearance, "[m] routes must keep this far from structures (0: no check)");
+        v.field(
+            "clearance", clearance, "[m] routes must keep this far from structures (0: no check)");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()
@@ -93,27 +94,31 @@ struct MotionParams {
 
 /// Ground truth written to truth.json: keyframes, visible structures, overlap.
 struct TruthParams {
-    int keyframe_every = 10;         ///< one turn in ten is a keyframe (paper Sec. III-B)
-    double overlap_distance = 1.0;   ///< [m] keyframes of two robots closer than this overlap
-    double window_half_size = 10.0;  ///< [m] a structure counts if seen within this x/y window (eq. 7)
-    double z_min = 0.1;              ///< [m] band of heights above the floor that counts (eq. 5)
-    double z_max = 2.5;              ///< [m]
-    double cell_size = 0.15;         ///< [m] hits are counted in 2D cells of this size (eq. 8)
-    int min_cells = 5;               ///< a structure (or polyline leg) is visible with this many cells
-    double h_min = 1.0;              ///< [m] lower structures are not features (Table 2: H_min)
-    double corner_angle_min = 60 * M_PI / 180;   ///< [rad] a polyline vertex is a foot in 60..120 deg
+    int keyframe_every = 10;        ///< one turn in ten is a keyframe (paper Sec. III-B)
+    double overlap_distance = 1.0;  ///< [m] keyframes of two robots closer than this overlap
+    double window_half_size =
+        10.0;                 ///< [m] a structure counts if seen within this x/y window (eq. 7)
+    double z_min = 0.1;       ///< [m] band of heights above the floor that counts (eq. 5)
+    double z_max = 2.5;       ///< [m]
+    double cell_size = 0.15;  ///< [m] hits are counted in 2D cells of this size (eq. 8)
+    int min_cells = 5;        ///< a structure (or polyline leg) is visible with this many cells
+    double h_min = 1.0;       ///< [m] lower structures are not features (Table 2: H_min)
+    double corner_angle_min =
+        60 * M_PI / 180;  ///< [rad] a polyline vertex is a foot in 60..120 deg
     double corner_angle_max = 120 * M_PI / 180;  ///< [rad]
 
     template <class V>
     void visit(V& v) {
         v.field("keyframe_every", keyframe_every, "one LiDAR turn in this many is a keyframe");
-        v.field("overlap_distance", overlap_distance, "[m] keyframe pairs closer than this overlap");
+        v.field(
+            "overlap_distance", overlap_distance, "[m] keyframe pairs closer than this overlap");
         v.field("window_half_size", window_half_size, "[m] half side of the visibility window");
         v.field("z_min", z_min, "[m] lowest hit height above the floor that counts");
         v.field("z_max", z_max, "[m] highest hit height above the floor that counts");
         v.field("cell_size", cell_size, "[m] 2D cell size for counting hits");
         v.field("min_cells", min_cells, "cells of hits for a structure or leg to be visible");
-        v.field("feature_min_height", h_min, "[m] structures lower than this are not features (H_min)");
+        v.field(
+            "feature_min_height", h_min, "[m] structures lower than this are not features (H_min)");
         v.angle("corner_angle_min", corner_angle_min, "[deg] foot angle lower bound");
         v.angle("corner_angle_max", corner_angle_max, "[deg] foot angle upper bound");
     }

@@ -4,7 +4,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -15,7 +14,16 @@ namespace coopmap::sim {
 
 /// The six geometric feature types of the paper (Sec. III-B), plus the structures the method must
 /// ignore. The order of the first six is the attribute vector's G = [a..f].
-enum class StructureType { WallLine, WallArc, Corner, MultiCorner, RoundColumn, RectColumn, Beam, Clutter };
+enum class StructureType {
+    WallLine,
+    WallArc,
+    Corner,
+    MultiCorner,
+    RoundColumn,
+    RectColumn,
+    Beam,
+    Clutter
+};
 
 /// The paper's short name ("l_w", "a_w", "p_f", "p_F", "a_c", "r_c") or "beam" / "clutter".
 [[nodiscard]] std::string_view typeName(StructureType t);
@@ -24,9 +32,9 @@ enum class StructureType { WallLine, WallArc, Corner, MultiCorner, RoundColumn, 
 
 /// A gap in a wall polyline (door, passage). A gap lower than the wall leaves a lintel above it.
 struct Opening {
-    double at = 0;          ///< [m] distance along the polyline from its first point to the gap's start
-    double width = 0.9;     ///< [m]
-    double height = 1e9;    ///< [m] top of the gap above the floor (>= wall height: no lintel)
+    double at = 0;  ///< [m] distance along the polyline from its first point to the gap's start
+    double width = 0.9;   ///< [m]
+    double height = 1e9;  ///< [m] top of the gap above the floor (>= wall height: no lintel)
 };
 
 /// A straight wall polyline, extruded from the floor to `height`.
@@ -36,17 +44,17 @@ struct WallPolyline {
     bool closed = false;                  ///< the last point joins the first
     double height = 0;                    ///< [m] 0: up to the ceiling
     std::vector<Opening> openings;
-    double reflectivity = 60;             ///< 0..255
+    double reflectivity = 60;  ///< 0..255
 };
 
 /// A circular wall arc, counter-clockwise from `from` to `to`.
 struct ArcWall {
     std::string id;
     Eigen::Vector2d center{0, 0};
-    double radius = 1;     ///< [m]
-    double from = 0;       ///< [rad]
-    double to = M_PI;      ///< [rad], > from
-    double height = 0;     ///< [m] 0: up to the ceiling
+    double radius = 1;  ///< [m]
+    double from = 0;    ///< [rad]
+    double to = M_PI;   ///< [rad], > from
+    double height = 0;  ///< [m] 0: up to the ceiling
     double reflectivity = 60;
 };
 
@@ -90,8 +98,8 @@ struct Clutter {
 /// One robot's route.
 struct RobotRoute {
     std::string name{};
-    double start_time = 0;                   ///< [s] after the scene's start time
-    double max_speed = 0;                    ///< [m/s] 0: the motion parameters' max_speed
+    double start_time = 0;                     ///< [s] after the scene's start time
+    double max_speed = 0;                      ///< [m/s] 0: the motion parameters' max_speed
     std::optional<double> start_yaw{};         ///< [rad] default: facing the first leg
     std::vector<Eigen::Vector2d> waypoints{};  ///< [m] at least two
 };
@@ -111,9 +119,9 @@ struct Scene {
     std::vector<Beam> beams;
     std::vector<Clutter> clutter;
     std::vector<RobotRoute> robots;
-    int default_robots = 2;                 ///< robots simulated unless --robots says otherwise
-    std::optional<RobotRoute> single;       ///< the single-robot baseline (default: robot 1's
-                                            ///< waypoints, then robot 2's)
+    int default_robots = 2;            ///< robots simulated unless --robots says otherwise
+    std::optional<RobotRoute> single;  ///< the single-robot baseline (default: robot 1's
+                                       ///< waypoints, then robot 2's)
 };
 
 /// Parses a scene from JSON text; `source` names it in error messages. Throws std::runtime_error

@@ -8,7 +8,6 @@
 #include <coopmap/sim/params.h>
 
 #include <Eigen/Geometry>
-
 #include <array>
 #include <vector>
 
@@ -16,13 +15,13 @@ namespace coopmap::sim {
 
 /// A structure (or, for a wall, one run of consecutive segments) that a keyframe sees.
 struct VisibleStructure {
-    int structure = -1;     ///< index into SceneGeometry::structures
+    int structure = -1;  ///< index into SceneGeometry::structures
     StructureType type = StructureType::WallLine;
-    int piece = -1;         ///< walls: the piece (between openings) and its segments [first, last]
+    int piece = -1;  ///< walls: the piece (between openings) and its segments [first, last]
     int first_part = -1, last_part = -1;
-    int cells = 0;          ///< 2D cells of hits (TruthParams::cell_size) on it
-    int faces = 0;          ///< rectangular columns: vertical faces seen (>= 2 cells each); one
-                            ///< face alone looks like a short line to the fitting
+    int cells = 0;  ///< 2D cells of hits (TruthParams::cell_size) on it
+    int faces = 0;  ///< rectangular columns: vertical faces seen (>= 2 cells each); one
+                    ///< face alone looks like a short line to the fitting
 };
 
 /// The structures a turn sees: hits between z_min and z_max above the floor and within the x/y
@@ -30,9 +29,11 @@ struct VisibleStructure {
 /// seen with min_cells cells; consecutive seen segments of a wall form one feature whose type is
 /// l_w (no foot), p_f (one vertex with an angle in the corner range) or p_F (several). Beams and
 /// clutter are not listed (the method must ignore them).
-[[nodiscard]] std::vector<VisibleStructure> visibleStructures(const LidarTurn& turn, const SceneGeometry& geometry,
-                                                              const Eigen::Isometry3d& T_world_sensor,
-                                                              const TruthParams& params);
+[[nodiscard]] std::vector<VisibleStructure> visibleStructures(
+    const LidarTurn& turn,
+    const SceneGeometry& geometry,
+    const Eigen::Isometry3d& T_world_sensor,
+    const TruthParams& params);
 
 /// The attribute vector G = [l_w, a_w, p_f, p_F, a_c, r_c] of the visible structures.
 [[nodiscard]] std::array<int, 6> attributeVector(const std::vector<VisibleStructure>& visible);
@@ -45,6 +46,7 @@ struct OverlapPair {
 
 /// Every keyframe pair (a from `a`, b from `b`) with positions closer than `max_distance`.
 [[nodiscard]] std::vector<OverlapPair> overlapPairs(const std::vector<Eigen::Vector2d>& a,
-                                                    const std::vector<Eigen::Vector2d>& b, double max_distance);
+                                                    const std::vector<Eigen::Vector2d>& b,
+                                                    double max_distance);
 
 }  // namespace coopmap::sim

@@ -4,7 +4,6 @@
 #pragma once
 
 #include <coopmap/sim/lidar.h>
-
 #include <mrpt/obs/CObservationVelodyneScan.h>
 
 namespace coopmap::sim {
@@ -13,12 +12,13 @@ namespace coopmap::sim {
 /// packet, azimuth in hundredths of a degree (clockwise, Velodyne convention as MRPT decodes it),
 /// distance in 2 mm units (0 = no return), reflectivity, and the packet time in microseconds past
 /// the hour. The calibration is MRPT's default VLP16 one. `turn.columns` must be a multiple of 24.
-[[nodiscard]] mrpt::obs::CObservationVelodyneScan::Ptr encodeVlp16Turn(const LidarTurn& turn,
-                                                                       const std::string& label,
-                                                                       const mrpt::poses::CPose3D& T_robot_sensor,
-                                                                       double rotation_rate,
-                                                                       double min_range,
-                                                                       double max_range);
+[[nodiscard]] mrpt::obs::CObservationVelodyneScan::Ptr encodeVlp16Turn(
+    const LidarTurn& turn,
+    const std::string& label,
+    const mrpt::poses::CPose3D& T_robot_sensor,
+    double rotation_rate,
+    double min_range,
+    double max_range);
 
 /// Sensor-frame azimuth [rad] (counter-clockwise from +x) to the packet's azimuth in 0.01 deg.
 [[nodiscard]] std::uint16_t packetAzimuth(double bearing);

@@ -31,13 +31,13 @@ struct DistributionGrid {
 
 /// One keyframe as the similarity stage sees it.
 struct KeyframeDescriptor {
-    int keyframe = 0;                           ///< index in the robot's keyframe sequence
+    int keyframe = 0;                                 ///< index in the robot's keyframe sequence
     std::array<int, features::kNumFeatureTypes> G{};  ///< attribute vector (eq. 13)
-    unsigned relation_kinds = 0;                ///< bit k: a Direction(k) relation exists
-    DistributionGrid grid;                      ///< E_d in the canonical frame
-    mrpt::poses::CPose2D T_canon_sensor;        ///< the canonical frame (posture adjustment)
-    double canonical_size = 10.0;               ///< [m] side of the canonical square
-    std::vector<Eigen::Vector2d> points;        ///< 2D structure points (sensor frame) for ICP
+    unsigned relation_kinds = 0;                      ///< bit k: a Direction(k) relation exists
+    DistributionGrid grid;                            ///< E_d in the canonical frame
+    mrpt::poses::CPose2D T_canon_sensor;              ///< the canonical frame (posture adjustment)
+    double canonical_size = 10.0;                     ///< [m] side of the canonical square
+    std::vector<Eigen::Vector2d> points;  ///< 2D structure points (sensor frame) for ICP
     /// The keyframe's (levelled) sensor pose in its robot's local map, if known: enables the
     /// submap check of the ICP stage.
     std::optional<mrpt::poses::CPose2D> T_map_sensor;

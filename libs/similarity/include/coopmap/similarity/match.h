@@ -20,16 +20,16 @@ struct MatchParams {
 
 /// A frame pair that reached the ICP stage.
 struct Candidate {
-    int a = 0, b = 0;        ///< positions in the A and B descriptor sequences
-    double p_av = 0;         ///< attribute similarity
+    int a = 0, b = 0;  ///< positions in the A and B descriptor sequences
+    double p_av = 0;   ///< attribute similarity
     DistributionScore distribution;
-    double icp_score = 0;    ///< [m^2] two-way truncated mean squared distance (IcpEvalParams)
+    double icp_score = 0;         ///< [m^2] two-way truncated mean squared distance (IcpEvalParams)
     double matched_fraction = 0;  ///< the smaller share of either cloud matched within the gate
     /// [m^2] the same score on the submap pair (NaN: not checked). A candidate is accepted only
     /// if this is under accept_score too; T_a_b is then the submap alignment.
     double submap_score = std::numeric_limits<double>::quiet_NaN();
-    int icp_quarter_turns = 0;    ///< the orientation hypothesis the best ICP started from
-    bool accepted = false;   ///< score < accept_score and enough points matched
+    int icp_quarter_turns = 0;   ///< the orientation hypothesis the best ICP started from
+    bool accepted = false;       ///< score < accept_score and enough points matched
     mrpt::poses::CPose2D T_a_b;  ///< B's (levelled) sensor frame in A's, after ICP
 };
 
@@ -45,12 +45,12 @@ struct StageTiming {
 
 /// How far a pair got through the funnel.
 enum class Stage : std::uint8_t {
-    Excluded = 0,          ///< a keyframe with too few features
-    DroppedAttribute = 1,  ///< not in the top keep_fraction by P_av
-    DroppedDirection = 2,  ///< different relation kinds
+    Excluded = 0,             ///< a keyframe with too few features
+    DroppedAttribute = 1,     ///< not in the top keep_fraction by P_av
+    DroppedDirection = 2,     ///< different relation kinds
     DroppedDistribution = 3,  ///< not among the keep_best by P_dv
-    RejectedIcp = 4,       ///< ICP score over accept_score, or too little matched
-    Accepted = 5,          ///< an accepted overlap candidate
+    RejectedIcp = 4,          ///< ICP score over accept_score, or too little matched
+    Accepted = 5,             ///< an accepted overlap candidate
 };
 
 /// Outcome of matchKeyframes. No accepted pair (no overlap) is an expected outcome: best is empty.

@@ -8,18 +8,21 @@ namespace coopmap::similarity {
 
 /// Attribute similarity P_av = lambda * rho + mu * sigma (eq. 14-16).
 struct AttributeParams {
-    double lambda = 0.5;         ///< weight of Pearson's rho (Table 2)
-    double mu = 0.5;             ///< weight of the existence agreement sigma (Table 2)
-    double keep_fraction = 0.15; ///< share of the (non-excluded) pairs kept (deletion 80-85 %, Table 2)
-    int min_features = 3;        ///< keyframes with fewer features take no part (ours)
+    double lambda = 0.5;  ///< weight of Pearson's rho (Table 2)
+    double mu = 0.5;      ///< weight of the existence agreement sigma (Table 2)
+    double keep_fraction =
+        0.15;              ///< share of the (non-excluded) pairs kept (deletion 80-85 %, Table 2)
+    int min_features = 3;  ///< keyframes with fewer features take no part (ours)
 
     template <class V>
     void visit(V& v) {
         v.field("lambda", lambda, "weight of Pearson's correlation rho (eq. 16)");
         v.field("mu", mu, "weight of the existence agreement sigma (eq. 16)");
         v.field("keep_fraction", keep_fraction, "share of all pairs kept by P_av");
-        v.field("min_features", min_features,
-                "keyframes with fewer fitted features are left out (featureless frames all look alike)");
+        v.field("min_features",
+                min_features,
+                "keyframes with fewer fitted features are left out (featureless frames all look "
+                "alike)");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()
@@ -28,12 +31,12 @@ struct AttributeParams {
 /// Topology similarity: direction filter and 5x5 distribution matrices (eq. 17-21). The direction
 /// relations themselves are classified by features.fitting's direction_tolerance.
 struct TopologyParams {
-    double alpha = 0.4;  ///< weight of the 5x5 score (eq. 21)
-    double beta = 0.2;   ///< weight of the 4x5 score
-    double gamma = 0.2;  ///< weight of the 5x4 score
-    double delta = 0.2;  ///< weight of the 4x4 score
-    int keep_best = 10;  ///< pairs kept after the distribution stage (Table 10)
-    bool count_empty_cells = true;  ///< two empty cells match (METHOD_NOTES C.2: "same value")
+    double alpha = 0.4;              ///< weight of the 5x5 score (eq. 21)
+    double beta = 0.2;               ///< weight of the 4x5 score
+    double gamma = 0.2;              ///< weight of the 5x4 score
+    double delta = 0.2;              ///< weight of the 4x4 score
+    int keep_best = 10;              ///< pairs kept after the distribution stage (Table 10)
+    bool count_empty_cells = true;   ///< two empty cells match (METHOD_NOTES C.2: "same value")
     bool align_main_feature = true;  ///< shift one matrix so the largest features' cells coincide
 
     template <class V>
@@ -43,8 +46,11 @@ struct TopologyParams {
         v.field("gamma", gamma, "weight of the 5x4 sub-matrix score");
         v.field("delta", delta, "weight of the 4x4 sub-matrix score");
         v.field("keep_best", keep_best, "pairs kept by P_dv for the ICP stage");
-        v.field("count_empty_cells", count_empty_cells, "cells empty in both matrices count as a match");
-        v.field("align_main_feature", align_main_feature,
+        v.field("count_empty_cells",
+                count_empty_cells,
+                "cells empty in both matrices count as a match");
+        v.field("align_main_feature",
+                align_main_feature,
                 "shift the matrices so that the cells of the largest features coincide");
     }
     void validate() const;
@@ -63,15 +69,15 @@ struct TopologyParams {
 /// it is accepted only if that score is under accept_score too. A single frame of a repetitive
 /// corridor can fit a wrong place; ten metres of map around it rarely do.
 struct IcpEvalParams {
-    int max_iterations = 30;                 ///< point-to-line ICP iteration cap
-    double max_distance_start = 1.0;         ///< [m] correspondence gate, first iteration
-    double max_distance_end = 0.3;           ///< [m] correspondence gate after 5 iterations
-    double huber = 0.05;                     ///< [m] Huber threshold of the residuals
-    double score_match_distance = 1.0;       ///< [m] gate of the score; unmatched count at it
-    double min_matched_fraction = 0.3;       ///< fewer points matched (either way): rejected (ours)
-    double accept_score = 0.5;               ///< [m^2] overlap accepted below (Sec. IV-E)
-    bool try_all_rotations = true;           ///< ICP from all four 90 deg hypotheses, keep the best
-    int submap_radius = 5;                   ///< [keyframes] submap check around each pair; 0 = off
+    int max_iterations = 30;            ///< point-to-line ICP iteration cap
+    double max_distance_start = 1.0;    ///< [m] correspondence gate, first iteration
+    double max_distance_end = 0.3;      ///< [m] correspondence gate after 5 iterations
+    double huber = 0.05;                ///< [m] Huber threshold of the residuals
+    double score_match_distance = 1.0;  ///< [m] gate of the score; unmatched count at it
+    double min_matched_fraction = 0.3;  ///< fewer points matched (either way): rejected (ours)
+    double accept_score = 0.5;          ///< [m^2] overlap accepted below (Sec. IV-E)
+    bool try_all_rotations = true;      ///< ICP from all four 90 deg hypotheses, keep the best
+    int submap_radius = 5;              ///< [keyframes] submap check around each pair; 0 = off
 
     template <class V>
     void visit(V& v) {
@@ -79,13 +85,17 @@ struct IcpEvalParams {
         v.field("max_distance_start", max_distance_start, "[m] first correspondence gate");
         v.field("max_distance_end", max_distance_end, "[m] final correspondence gate");
         v.field("huber", huber, "[m] Huber threshold of point-to-line residuals");
-        v.field("score_match_distance", score_match_distance, "[m] max distance counted in the score");
-        v.field("min_matched_fraction", min_matched_fraction,
+        v.field(
+            "score_match_distance", score_match_distance, "[m] max distance counted in the score");
+        v.field("min_matched_fraction",
+                min_matched_fraction,
                 "share of either cloud matched below which the alignment is rejected");
         v.field("accept_score", accept_score, "[m^2] mean squared distance accepted as overlap");
-        v.field("try_all_rotations", try_all_rotations,
+        v.field("try_all_rotations",
+                try_all_rotations,
                 "start ICP from all four 90 deg orientations of the distribution match");
-        v.field("submap_radius", submap_radius,
+        v.field("submap_radius",
+                submap_radius,
                 "[keyframes] score each candidate on the submaps of this many keyframes on either "
                 "side (needs keyframe poses); 0 scores the two keyframes alone");
     }

@@ -17,8 +17,8 @@ namespace coopmap::similarity {
 
 /// P_dv of a frame pair and how it was reached.
 struct DistributionScore {
-    double p_dv = 0;       ///< eq. 21, the best over the four orientations
-    int quarter_turns = 0; ///< B's grid rotated by this x 90 deg CCW (Fig. 9)
+    double p_dv = 0;                   ///< eq. 21, the best over the four orientations
+    int quarter_turns = 0;             ///< B's grid rotated by this x 90 deg CCW (Fig. 9)
     int shift_row = 0, shift_col = 0;  ///< then shifted by this many cells (main-feature alignment)
     double s5x5 = 0, s4x5 = 0, s5x4 = 0, s4x4 = 0;  ///< the four terms at that orientation
 };
