@@ -29,49 +29,51 @@ struct Line {
     Eigen::Vector3d a, u;
 };
 
-/// A plane through the k nearest neighbours of q, if they are planar.
-std::optional<Plane> planeNear(const PointIndex& idx, const Eigen::Vector3f& q, double max_d2) {
+/// The k nearest neighbours of q (all within max_d2), their centroid and scatter
+/// eigen-decomposition.
+struct Neighbourhood {
     std::array<std::uint32_t, kNeighbours> id{};
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+};
+std::optional<Neighbourhood> neighbourhood(const PointIndex& idx,
+                                           const Eigen::Vector3f& q,
+                                           double max_d2) {
+    Neighbourhood nb;
     std::array<float, kNeighbours> d2{};
-    if (idx.knn(q, kNeighbours, id.data(), d2.data()) < kNeighbours || d2.back() > max_d2)
+    if (idx.knn(q, kNeighbours, nb.id.data(), d2.data()) < kNeighbours || d2.back() > max_d2)
         return std::nullopt;
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    for (auto i : id) c += idx[i].cast<double>();
-    c /= kNeighbours;
+    for (auto i : nb.id) nb.centroid += idx[i].cast<double>();
+    nb.centroid /= kNeighbours;
     Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    for (auto i : id) {
-        const Eigen::Vector3d e = idx[i].cast<double>() - c;
+    for (auto i : nb.id) {
+        const Eigen::Vector3d e = idx[i].cast<double>() - nb.centroid;
         cov += e * e.transpose();
     }
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-    es.computeDirect(cov);
+    nb.es.computeDirect(cov);
+    return nb;
+}
+
+/// A plane through the k nearest neighbours of q, if they are planar.
+std::optional<Plane> planeNear(const PointIndex& idx, const Eigen::Vector3f& q, double max_d2) {
+    const auto nb = neighbourhood(idx, q, max_d2);
+    if (!nb) return std::nullopt;
+    const auto& es = nb->es;
     // Points on one ring arc are nearly collinear: their "normal" is arbitrary. Demand a 2D spread.
     if (es.eigenvalues()(1) < kPlaneSpread * es.eigenvalues()(0)) return std::nullopt;
     const Eigen::Vector3d n = es.eigenvectors().col(0);
-    const double d = -n.dot(c);
-    for (auto i : id)
+    const double d = -n.dot(nb->centroid);
+    for (auto i : nb->id)
         if (std::abs(n.dot(idx[i].cast<double>()) + d) > kPlaneMaxDeviation) return std::nullopt;
     return Plane{n, d};
 }
 
 /// A line through the k nearest neighbours of q, if they are collinear.
 std::optional<Line> lineNear(const PointIndex& idx, const Eigen::Vector3f& q, double max_d2) {
-    std::array<std::uint32_t, kNeighbours> id{};
-    std::array<float, kNeighbours> d2{};
-    if (idx.knn(q, kNeighbours, id.data(), d2.data()) < kNeighbours || d2.back() > max_d2)
-        return std::nullopt;
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    for (auto i : id) c += idx[i].cast<double>();
-    c /= kNeighbours;
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    for (auto i : id) {
-        const Eigen::Vector3d e = idx[i].cast<double>() - c;
-        cov += e * e.transpose();
-    }
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-    es.computeDirect(cov);
-    if (es.eigenvalues()(2) < kLineRatio * es.eigenvalues()(1)) return std::nullopt;
-    return Line{c, es.eigenvectors().col(2)};
+    const auto nb = neighbourhood(idx, q, max_d2);
+    if (!nb) return std::nullopt;
+    if (nb->es.eigenvalues()(2) < kLineRatio * nb->es.eigenvalues()(1)) return std::nullopt;
+    return Line{nb->centroid, nb->es.eigenvectors().col(2)};
 }
 
 double huberWeight(double r) { return std::abs(r) < kHuber ? 1.0 : kHuber / std::abs(r); }
