@@ -60,9 +60,9 @@ TEST(RobotMotion, FloorBumpsGiveSmallRollAndPitch) {
     EXPECT_EQ(max_pitch_flat, 0.0);
     // The Eigen pose equals MRPT's.
     const double t = 7.3;
-    const auto a =
-        bumpy.T_world_robot(t).getHomogeneousMatrixVal<mrpt::math::CMatrixDouble44>().asEigen();
-    EXPECT_LT((a - bumpy.isoWorldRobot(t).matrix()).norm(), 1e-12);
+    // Keep the matrix alive: asEigen() is a view of it (ASan caught a view of a temporary here).
+    const auto m = bumpy.T_world_robot(t).getHomogeneousMatrixVal<mrpt::math::CMatrixDouble44>();
+    EXPECT_LT((m.asEigen() - bumpy.isoWorldRobot(t).matrix()).norm(), 1e-12);
 }
 
 TEST(RobotMotion, DeterministicForASeedAndThrowsOnAnImpossibleRoute) {
