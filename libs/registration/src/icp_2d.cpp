@@ -5,6 +5,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -173,6 +174,22 @@ AlignmentScore scoreAlignment(const LineMap2D& map,
     r.matched_fraction = static_cast<double>(r.matched) / static_cast<double>(scan.size());
     r.mean_squared = r.matched ? sum / static_cast<double>(r.matched) : 0.0;
     return r;
+}
+
+TwoWayScore twoWayScore(const LineMap2D& map_a,
+                        const LineMap2D& map_b,
+                        const mrpt::poses::CPose2D& T_a_b,
+                        double gate) {
+    const auto ab = scoreAlignment(map_a, map_b.points(), T_a_b, gate);
+    const auto ba = scoreAlignment(map_b, map_a.points(), -T_a_b, gate);
+    const double n_ab = static_cast<double>(map_b.size()), n_ba = static_cast<double>(map_a.size());
+    const double unmatched =
+        (n_ab - static_cast<double>(ab.matched)) + (n_ba - static_cast<double>(ba.matched));
+    const double score =
+        (ab.mean_squared * static_cast<double>(ab.matched) +
+         ba.mean_squared * static_cast<double>(ba.matched) + unmatched * gate * gate) /
+        std::max(1.0, n_ab + n_ba);
+    return {score, std::min(ab.matched_fraction, ba.matched_fraction)};
 }
 
 }  // namespace coopmap::registration

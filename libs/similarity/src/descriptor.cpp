@@ -122,4 +122,24 @@ KeyframeDescriptor describeKeyframe(int keyframe,
     return d;
 }
 
+std::vector<Eigen::Vector2d> submapPoints(std::span<const KeyframeDescriptor> seq,
+                                          std::size_t centre,
+                                          int radius) {
+    std::vector<Eigen::Vector2d> out;
+    const auto& c = seq[centre];
+    if (!c.T_map_sensor) return out;
+    const auto lo =
+        centre >= static_cast<std::size_t>(radius) ? centre - static_cast<std::size_t>(radius) : 0;
+    const auto hi = std::min(seq.size() - 1, centre + static_cast<std::size_t>(radius));
+    for (std::size_t k = lo; k <= hi; ++k) {
+        if (!seq[k].T_map_sensor) continue;
+        const mrpt::poses::CPose2D T_c_k = *seq[k].T_map_sensor - *c.T_map_sensor;
+        for (const auto& p : seq[k].points) {
+            const auto q = T_c_k.composePoint(mrpt::math::TPoint2D(p.x(), p.y()));
+            out.emplace_back(q.x, q.y);
+        }
+    }
+    return out;
+}
+
 }  // namespace coopmap::similarity

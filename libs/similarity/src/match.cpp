@@ -18,44 +18,6 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-/// Two-way truncated mean squared distance of clouds pa (A's frame) and pb (B's frame) with B
-/// placed at T_a_b (IcpEvalParams), and the smaller matched share.
-std::pair<double, double> twoWayScore(const registration::LineMap2D& map_a,
-                                      const registration::LineMap2D& map_b,
-                                      const CPose2D& T_a_b,
-                                      double gate) {
-    const auto ab = registration::scoreAlignment(map_a, map_b.points(), T_a_b, gate);
-    const auto ba = registration::scoreAlignment(map_b, map_a.points(), -T_a_b, gate);
-    const double n_ab = static_cast<double>(map_b.size()), n_ba = static_cast<double>(map_a.size());
-    const double unmatched =
-        (n_ab - static_cast<double>(ab.matched)) + (n_ba - static_cast<double>(ba.matched));
-    const double score =
-        (ab.mean_squared * static_cast<double>(ab.matched) +
-         ba.mean_squared * static_cast<double>(ba.matched) + unmatched * gate * gate) /
-        std::max(1.0, n_ab + n_ba);
-    return {score, std::min(ab.matched_fraction, ba.matched_fraction)};
-}
-
-/// The points of the keyframes within `radius` of `centre` (those with poses), in the frame of
-/// the centre keyframe's sensor.
-std::vector<Eigen::Vector2d> submapPoints(std::span<const KeyframeDescriptor> seq,
-                                          std::size_t centre,
-                                          int radius) {
-    std::vector<Eigen::Vector2d> out;
-    const auto& c = seq[centre];
-    const auto lo =
-        centre >= static_cast<std::size_t>(radius) ? centre - static_cast<std::size_t>(radius) : 0;
-    const auto hi = std::min(seq.size() - 1, centre + static_cast<std::size_t>(radius));
-    for (std::size_t k = lo; k <= hi; ++k) {
-        if (!seq[k].T_map_sensor) continue;
-        const CPose2D T_c_k = *seq[k].T_map_sensor - *c.T_map_sensor;
-        for (const auto& p : seq[k].points) {
-            const auto q = T_c_k.composePoint(mrpt::math::TPoint2D(p.x(), p.y()));
-            out.emplace_back(q.x, q.y);
-        }
-    }
-    return out;
-}
 }  // namespace
 
 CPose2D hypothesis(const KeyframeDescriptor& a,
@@ -170,11 +132,7 @@ MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
 
     // Stage 3: ICP of the survivors from their canonical-frame hypotheses.
     t0 = std::chrono::steady_clock::now();
-    registration::Icp2DSettings icp;
-    icp.max_iterations = params.icp.max_iterations;
-    icp.max_distance_start = params.icp.max_distance_start;
-    icp.max_distance_end = params.icp.max_distance_end;
-    icp.huber = params.icp.huber;
+    const auto icp = params.icp.settings();
     std::map<std::size_t, std::unique_ptr<registration::LineMap2D>> maps, maps_b;  // per keyframe
     for (const auto& s : survivors) {
         const auto i = s.k % static_cast<std::uint32_t>(na),
@@ -202,7 +160,7 @@ MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
             auto& map_b = maps_b[j];
             if (!map_b) map_b = std::make_unique<registration::LineMap2D>(b[j].points);
             const auto [score, fraction] =
-                twoWayScore(*map, *map_b, r.pose, params.icp.score_match_distance);
+                registration::twoWayScore(*map, *map_b, r.pose, params.icp.score_match_distance);
             if (score < c.icp_score) {
                 c.icp_score = score;
                 c.matched_fraction = fraction;
@@ -217,7 +175,7 @@ MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
             const registration::LineMap2D sb(submapPoints(b, j, params.icp.submap_radius));
             const auto r = registration::alignPointToLine(sa, sb.points(), c.T_a_b, icp);
             const auto [score, fraction] =
-                twoWayScore(sa, sb, r.pose, params.icp.score_match_distance);
+                registration::twoWayScore(sa, sb, r.pose, params.icp.score_match_distance);
             c.submap_score = fraction >= params.icp.min_matched_fraction
                                  ? score
                                  : std::numeric_limits<double>::infinity();

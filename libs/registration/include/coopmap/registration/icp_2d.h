@@ -83,4 +83,18 @@ struct AlignmentScore {
                                             const mrpt::poses::CPose2D& T_map_scan,
                                             double max_distance);
 
+/// Agreement of two clouds both ways (the similarity and merge stages' ICP score).
+struct TwoWayScore {
+    /// [m^2] mean squared nearest-neighbour distance over the points of both clouds, each looked
+    /// up in the other; unmatched points (farther than the gate) count at the gate.
+    double score = 0;
+    double matched_fraction = 0;  ///< the smaller share of either cloud matched within the gate
+};
+
+/// Scores cloud B placed at `T_a_b` against cloud A, both ways, with distance gate `gate`.
+[[nodiscard]] TwoWayScore twoWayScore(const LineMap2D& map_a,
+                                      const LineMap2D& map_b,
+                                      const mrpt::poses::CPose2D& T_a_b,
+                                      double gate);
+
 }  // namespace coopmap::registration

@@ -55,4 +55,10 @@ struct KeyframeDescriptor {
                                                   std::span<const features::Cluster> clusters,
                                                   double canonical_size);
 
+/// The 2D points of the keyframes within `radius` positions of `centre` in `seq` (those with a
+/// T_map_sensor), in the frame of the centre keyframe's sensor: the submap around a keyframe.
+[[nodiscard]] std::vector<Eigen::Vector2d> submapPoints(std::span<const KeyframeDescriptor> seq,
+                                                        std::size_t centre,
+                                                        int radius);
+
 }  // namespace coopmap::similarity

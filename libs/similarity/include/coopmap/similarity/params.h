@@ -3,6 +3,7 @@
 #pragma once
 
 #include <coopmap/core/params.h>
+#include <coopmap/registration/icp_2d.h>
 
 namespace coopmap::similarity {
 
@@ -100,6 +101,15 @@ struct IcpEvalParams {
                 "side (needs keyframe poses); 0 scores the two keyframes alone");
     }
     void validate() const;
+    /// The point-to-line ICP settings these parameters give.
+    [[nodiscard]] registration::Icp2DSettings settings() const {
+        registration::Icp2DSettings s;
+        s.max_iterations = max_iterations;
+        s.max_distance_start = max_distance_start;
+        s.max_distance_end = max_distance_end;
+        s.huber = huber;
+        return s;
+    }
     COOPMAP_PARAMS_IO()
 };
 
