@@ -5,6 +5,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -132,16 +133,30 @@ struct Icp2DSolver {
         const double c = std::cos(x.z()), sn = std::sin(x.z());
         int inliers = 0;
         double sum2 = 0;
+        Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
         for (const auto& p : scan) {
             const Eigen::Vector2d q(c * p.x() - sn * p.y() + x.x(), sn * p.x() + c * p.y() + x.y());
             const auto nn = map.nearest(q);
             if (!nn || nn->second > s.max_distance_end * s.max_distance_end) continue;
-            const double e = map.normals_[nn->first].dot(q - map.points_[nn->first]);
+            const auto j = nn->first;
+            const Eigen::Vector2d& n = map.normals_[j];
+            const double e = n.dot(q - map.points_[j]);
             sum2 += e * e;
             ++inliers;
+            const Eigen::Vector2d dq(-sn * p.x() - c * p.y(), c * p.x() - sn * p.y());
+            const Eigen::Vector3d J(n.x(), n.y(), n.dot(dq));
+            H += map.weights_[j] * J * J.transpose();
         }
         r.inlier_fraction = static_cast<double>(inliers) / static_cast<double>(scan.size());
         r.rms = inliers ? std::sqrt(sum2 / inliers) : 0.0;
+        // Gauss-Newton covariance of the pose from the final correspondences: sigma^2 H^-1, with
+        // sigma the residual RMS (floored at 1 mm so that a perfect fit stays invertible).
+        if (inliers >= 3) {
+            const double sigma2 = std::max(r.rms * r.rms, 1e-6);
+            const Eigen::FullPivLU<Eigen::Matrix3d> lu(H);
+            r.covariance = lu.isInvertible() ? Eigen::Matrix3d(sigma2 * lu.inverse())
+                                             : Eigen::Matrix3d(Eigen::Matrix3d::Identity() * 1e6);
+        }
         r.pose = CPose2D(x.x(), x.y(), x.z());
         r.pose.normalizePhi();
         return r;

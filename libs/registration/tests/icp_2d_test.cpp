@@ -69,3 +69,39 @@ TEST(ScoreAlignment, IsZeroAtTheTruthAndGrowsWithTheError) {
 }
 
 }  // namespace
+
+TEST(AlignPointToLine, CovarianceIsLargeAlongACorridorAndSmallAcrossIt) {
+    // Two long parallel walls along x: x is unconstrained, y and phi are well constrained.
+    std::mt19937 rng(5);
+    // (Noise tilts the PCA normals, which then pin x a little: at 1 cm noise on 5 cm spacing the
+    // x deviation comes out ~1.4 cm, an artefact of the normals; 2 mm keeps it honest here.)
+    std::normal_distribution<double> noise(0, 0.002);
+    std::vector<Eigen::Vector2d> walls, scan;
+    for (double x = -10; x <= 10; x += 0.05) {
+        walls.emplace_back(x, 1.5 + noise(rng));
+        walls.emplace_back(x, -1.5 + noise(rng));
+    }
+    for (double x = -8; x <= 8; x += 0.07) {
+        scan.emplace_back(x, 1.5 + noise(rng));
+        scan.emplace_back(x, -1.5 + noise(rng));
+    }
+    const LineMap2D map(walls);
+    const auto r = alignPointToLine(map, scan, CPose2D(0, 0.05, 0.01), Icp2DSettings{});
+    EXPECT_LT(std::abs(r.pose.y()), 0.005);
+    EXPECT_GT(r.covariance(0, 0), 1e3 * r.covariance(1, 1));
+    EXPECT_LT(std::sqrt(r.covariance(1, 1)), 0.005);
+    EXPECT_GT(r.covariance(1, 1), 0.0);
+
+    // In a room every direction is constrained: all standard deviations are small, and of the
+    // order of the actual error (the covariance treats points as independent: optimistic).
+    const CPose2D T_world_a(2, 1.0, 0.3);
+    const LineMap2D room(scanPoints(T_world_a, 0.02, 1));
+    const CPose2D T_a_b(0.2, -0.1, 0.05);
+    const auto rr =
+        alignPointToLine(room, scanPoints(T_world_a + T_a_b, 0.02, 2), CPose2D(), Icp2DSettings{});
+    for (int k = 0; k < 3; ++k) {
+        EXPECT_GT(rr.covariance(k, k), 0.0);
+        EXPECT_LT(std::sqrt(rr.covariance(k, k)), 0.01) << k;
+    }
+    EXPECT_LT(rr.pose.distanceTo(T_a_b), 0.02);
+}

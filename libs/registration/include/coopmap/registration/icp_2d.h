@@ -60,6 +60,12 @@ struct Icp2DResult {
     double inlier_fraction = 0;  ///< share of scan points matched within max_distance_end
     double rms = 0;              ///< [m] RMS point-to-line residual of those inliers
     bool converged = false;
+    /// Covariance of `pose` (x, y, phi) from the final correspondences: sigma^2 (J^T W J)^-1 with
+    /// sigma the inlier residual RMS; directions the scan does not constrain (a corridor's
+    /// axis) get a large variance (1e6 when singular). Treats points as independent, so it is
+    /// optimistic by the correlation of neighbouring points, and noise that tilts the PCA normals
+    /// makes a corridor look slightly constrained along its axis (see the test).
+    Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity() * 1e6;
 };
 
 /// Aligns `scan` (points in its own frame) to `map`, starting from `initial` = T_map_scan, which is
