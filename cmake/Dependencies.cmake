@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # The only file that calls find_package, and the only one that knows MRPT's target names.
 
-set(COOPMAP_MRPT_MODULES system config io serialization math poses obs maps slam topography opengl gui)
+set(COOPMAP_MRPT_MODULES system config io serialization math poses graphs graphslam obs maps slam topography opengl gui)
 foreach(m ${COOPMAP_MRPT_MODULES})
   find_package(mrpt-${m} REQUIRED)
 endforeach()

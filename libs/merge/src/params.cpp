@@ -16,7 +16,17 @@ void MergeParams::validate() const {
             "consistency_rotation",
             consistency_rotation * 180 / M_PI,
             "must be > 0");
+    require(pair_max_distance > 0, "pair_max_distance", pair_max_distance, "must be > 0");
+    require(
+        agreement_translation > 0, "agreement_translation", agreement_translation, "must be > 0");
+    require(agreement_rotation > 0,
+            "agreement_rotation",
+            agreement_rotation * 180 / M_PI,
+            "must be > 0");
+    require(
+        min_consistent_pairs >= 1, "min_consistent_pairs", min_consistent_pairs, "must be >= 1");
     require(map_voxel > 0, "map_voxel", map_voxel, "must be > 0");
+    require(image_resolution > 0, "image_resolution", image_resolution, "must be > 0");
 }
 
 }  // namespace coopmap::merge

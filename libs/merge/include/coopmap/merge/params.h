@@ -13,7 +13,12 @@ struct MergeParams {
     double accept_score = 0.5;  ///< [m^2] case 2: edge accepted when its best ICP score is below
     double consistency_translation = 1.0;          ///< [m] loop-consistency tolerance (case 2)
     double consistency_rotation = 5 * M_PI / 180;  ///< [rad]
-    double map_voxel = 0.1;                        ///< [m] voxel of global_map.ply
+    double pair_max_distance = 6.0;      ///< [m] submap frame pairs farther apart are not tried
+    double agreement_translation = 0.2;  ///< [m] a pair agrees with the final transform within
+    double agreement_rotation = 1.0 * M_PI / 180;  ///< [rad]
+    int min_consistent_pairs = 2;    ///< frame pairs that must agree for the edge to be accepted
+    double map_voxel = 0.1;          ///< [m] voxel of global_map.ply
+    double image_resolution = 0.05;  ///< [m/pixel] of global_map.png
 
     template <class V>
     void visit(V& v) {
@@ -22,7 +27,20 @@ struct MergeParams {
         v.field("accept_score", accept_score, "[m^2] best ICP score that accepts a robot pair");
         v.field("consistency_translation", consistency_translation, "[m] loop tolerance");
         v.angle("consistency_rotation", consistency_rotation, "[deg] loop tolerance");
+        v.field("pair_max_distance",
+                pair_max_distance,
+                "[m] frame pairs of the submap pair farther apart than this are not tried");
+        v.field("agreement_translation",
+                agreement_translation,
+                "[m] a frame pair agrees with the merged transform when it moves its B keyframe "
+                "by less than this");
+        v.angle("agreement_rotation", agreement_rotation, "[deg] and turns it by less than this");
+        v.field("min_consistent_pairs",
+                min_consistent_pairs,
+                "frame pairs of the submap pair that must agree with the merged transform "
+                "(beyond the paper: one pair alone is not trusted)");
         v.field("map_voxel", map_voxel, "[m] voxel size of the merged map");
+        v.field("image_resolution", image_resolution, "[m/pixel] of the top-view global_map.png");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()

@@ -1,0 +1,81 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The map transform between two robots from the submap pair around their best keyframe pair
+// (paper Sec. III-D, eq. 22-23; METHOD_NOTES D).
+#pragma once
+
+#include <coopmap/merge/params.h>
+#include <coopmap/similarity/match.h>
+
+#include <Eigen/Core>
+#include <mrpt/poses/CPose2D.h>
+
+#include <span>
+#include <string>
+#include <vector>
+
+namespace coopmap::merge {
+
+/// One frame pair of the submap pair and the map transform it implies.
+struct PairTransform {
+    int a = 0, b = 0;             ///< positions in the A and B descriptor sequences
+    double score = 0;             ///< [m^2] two-way ICP score of the two keyframes (lower: better)
+    double matched_fraction = 0;  ///< the smaller share of either keyframe matched
+    mrpt::poses::CPose2D T_mapa_mapb;  ///< B's local-map frame in A's, through this pair
+};
+
+/// The outcome of mergePair.
+struct PairMerge {
+    bool merged = false;
+    std::string reason;  ///< why not merged (empty when merged)
+    int best_a = -1, best_b = -1;  ///< the best pair (descriptor positions)
+    double best_score = 0;
+    /// The submap pair's frame pairs that passed the ICP check, best score first.
+    std::vector<PairTransform> pairs;
+    /// Matching error of the submap pair (two-way score, m^2) with the first k pairs averaged,
+    /// k = 1 .. size(); the chosen k minimises it.
+    std::vector<double> error_by_count;
+    std::size_t pairs_used = 0;
+    mrpt::poses::CPose2D T_mean;       ///< weighted SE(2) mean of the pairs used
+    mrpt::poses::CPose2D T_mapa_mapb;  ///< after the final ICP of the submap pair
+    double final_score = 0;            ///< [m^2] submap pair's score at T_mapa_mapb
+    double final_matched_fraction = 0;
+    /// Covariance of T_mapa_mapb (x, y, phi in A's map frame) from the final ICP's correspondences.
+    Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
+    /// Pairs whose own transform agrees with T_mapa_mapb within the consistency tolerance
+    /// (evaluated at the pair's B keyframe).
+    std::size_t consistent_pairs = 0;
+};
+
+/// Keyframe sequences of the two robots (descriptors with T_map_sensor) and their match.
+/// Throws std::invalid_argument when a descriptor of the best pair has no T_map_sensor.
+/// No best pair, too few consistent pairs or a final score over the threshold are outcomes
+/// (merged = false, reason set), not errors.
+[[nodiscard]] PairMerge mergePair(std::span<const similarity::KeyframeDescriptor> a,
+                                  std::span<const similarity::KeyframeDescriptor> b,
+                                  const similarity::MatchResult& match,
+                                  const MergeParams& params,
+                                  const similarity::IcpEvalParams& icp);
+
+/// The same from a given keyframe pair and an initial T_mapa_mapb (the viewer's "pick another
+/// candidate" and "nudge and re-run"): the submap pair is gathered around (best_a, best_b) with
+/// `T_initial` as the start of every pair's ICP. `match` supplies the stage matrix (pairs that
+/// passed the attribute stage count as high-similarity); it may be empty (then every pair in the
+/// neighbourhood is tried).
+[[nodiscard]] PairMerge mergePairFrom(std::span<const similarity::KeyframeDescriptor> a,
+                                      std::span<const similarity::KeyframeDescriptor> b,
+                                      const similarity::MatchResult& match,
+                                      int best_a,
+                                      int best_b,
+                                      const mrpt::poses::CPose2D& T_initial,
+                                      const MergeParams& params,
+                                      const similarity::IcpEvalParams& icp);
+
+/// Whether two map transforms agree at a point (B's map frame): the point's displacement and the
+/// heading difference within the tolerances.
+[[nodiscard]] bool transformsAgree(const mrpt::poses::CPose2D& T1,
+                                   const mrpt::poses::CPose2D& T2,
+                                   const Eigen::Vector2d& at_b,
+                                   double translation_tolerance,
+                                   double rotation_tolerance);
+
+}  // namespace coopmap::merge

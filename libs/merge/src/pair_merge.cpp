@@ -1,0 +1,211 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "coopmap/merge/pair_merge.h"
+
+#include <coopmap/merge/pose_average.h>
+#include <coopmap/registration/icp_2d.h>
+
+#include <mrpt/poses/CPose3D.h>
+#include <mrpt/poses/CPosePDFGaussian.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <stdexcept>
+
+namespace coopmap::merge {
+using mrpt::poses::CPose2D;
+using similarity::KeyframeDescriptor;
+using similarity::Stage;
+
+namespace {
+
+CPose2D meanOf(std::span<const PairTransform> pairs) {
+    std::vector<mrpt::poses::CPose3D> poses;
+    std::vector<double> scores;
+    for (const auto& p : pairs) {
+        poses.emplace_back(p.T_mapa_mapb);
+        scores.push_back(p.score);
+    }
+    return CPose2D(weightedMean(poses, inverseScoreWeights(scores)));
+}
+
+/// Lazily built point-to-line maps of one robot's keyframes.
+class LineMaps {
+public:
+    explicit LineMaps(std::span<const KeyframeDescriptor> seq) : seq_(seq) {}
+    const registration::LineMap2D& operator[](std::size_t k) {
+        auto& m = maps_[k];
+        if (!m) m = std::make_unique<registration::LineMap2D>(seq_[k].points);
+        return *m;
+    }
+
+private:
+    std::span<const KeyframeDescriptor> seq_;
+    std::map<std::size_t, std::unique_ptr<registration::LineMap2D>> maps_;
+};
+
+std::pair<std::size_t, std::size_t> window(std::size_t centre, std::size_t size, int radius) {
+    const auto r = static_cast<std::size_t>(std::max(0, radius));
+    return {centre >= r ? centre - r : 0, std::min(size - 1, centre + r)};
+}
+
+}  // namespace
+
+bool transformsAgree(const CPose2D& T1,
+                     const CPose2D& T2,
+                     const Eigen::Vector2d& at_b,
+                     double translation_tolerance,
+                     double rotation_tolerance) {
+    const auto p1 = T1.composePoint(mrpt::math::TPoint2D(at_b.x(), at_b.y()));
+    const auto p2 = T2.composePoint(mrpt::math::TPoint2D(at_b.x(), at_b.y()));
+    const double d = std::hypot(p1.x - p2.x, p1.y - p2.y);
+    const double dphi = std::abs(std::remainder(T1.phi() - T2.phi(), 2 * M_PI));
+    return d <= translation_tolerance && dphi <= rotation_tolerance;
+}
+
+PairMerge mergePairFrom(std::span<const KeyframeDescriptor> a,
+                        std::span<const KeyframeDescriptor> b,
+                        const similarity::MatchResult& match,
+                        int best_a,
+                        int best_b,
+                        const CPose2D& T_initial,
+                        const MergeParams& params,
+                        const similarity::IcpEvalParams& icp) {
+    PairMerge out;
+    out.best_a = best_a;
+    out.best_b = best_b;
+    if (best_a < 0 || best_b < 0 || static_cast<std::size_t>(best_a) >= a.size() ||
+        static_cast<std::size_t>(best_b) >= b.size())
+        throw std::invalid_argument("mergePairFrom: best pair out of range");
+    const auto ia = static_cast<std::size_t>(best_a), jb = static_cast<std::size_t>(best_b);
+    if (!a[ia].T_map_sensor || !b[jb].T_map_sensor)
+        throw std::invalid_argument("mergePairFrom: the best pair's keyframes have no map pose");
+    const CPose2D X_a = *a[ia].T_map_sensor, X_b = *b[jb].T_map_sensor;
+    const auto settings = icp.settings();
+    const bool has_stages = match.stage.rows() == static_cast<Eigen::Index>(a.size()) &&
+                            match.stage.cols() == static_cast<Eigen::Index>(b.size());
+
+    // 1. The submap pair: the high-similarity frame pairs around the best pair, each aligned by
+    //    ICP from the transform the best pair implies.
+    LineMaps maps_a(a), maps_b(b);
+    const auto [a_lo, a_hi] = window(ia, a.size(), params.neighbourhood);
+    const auto [b_lo, b_hi] = window(jb, b.size(), params.neighbourhood);
+    for (std::size_t i = a_lo; i <= a_hi; ++i) {
+        if (!a[i].T_map_sensor || a[i].points.size() < 3) continue;
+        for (std::size_t j = b_lo; j <= b_hi; ++j) {
+            if (!b[j].T_map_sensor || b[j].points.size() < 3) continue;
+            const bool is_best = i == ia && j == jb;
+            if (has_stages && !is_best) {
+                const auto st = static_cast<Stage>(match.stage(static_cast<Eigen::Index>(i),
+                                                               static_cast<Eigen::Index>(j)));
+                if (st == Stage::Excluded || st == Stage::DroppedAttribute) continue;
+            }
+            const CPose2D init = (-*a[i].T_map_sensor) + T_initial + *b[j].T_map_sensor;
+            if (std::hypot(init.x(), init.y()) > params.pair_max_distance) continue;
+            const auto r = registration::alignPointToLine(maps_a[i], b[j].points, init, settings);
+            const auto s =
+                registration::twoWayScore(maps_a[i], maps_b[j], r.pose, icp.score_match_distance);
+            if (s.matched_fraction < icp.min_matched_fraction || !(s.score < icp.accept_score))
+                continue;
+            PairTransform p;
+            p.a = static_cast<int>(i);
+            p.b = static_cast<int>(j);
+            p.score = s.score;
+            p.matched_fraction = s.matched_fraction;
+            p.T_mapa_mapb = *a[i].T_map_sensor + r.pose + (-*b[j].T_map_sensor);
+            // A pair whose ICP left the neighbourhood of the initial transform found another
+            // minimum (a corridor's aliasing, a repeated room): not part of this overlap.
+            const auto& q = b[j].T_map_sensor;
+            if (!transformsAgree(p.T_mapa_mapb,
+                                 T_initial,
+                                 Eigen::Vector2d(q->x(), q->y()),
+                                 params.consistency_translation,
+                                 params.consistency_rotation))
+                continue;
+            if (is_best) out.best_score = p.score;
+            out.pairs.push_back(p);
+        }
+    }
+    std::stable_sort(out.pairs.begin(), out.pairs.end(), [](const auto& x, const auto& y) {
+        return x.score < y.score;
+    });
+    if (out.pairs.empty()) {
+        out.reason = "no frame pair of the submap pair passes the ICP check";
+        return out;
+    }
+
+    // 2. The number of pairs averaged: the one that minimises the submap pair's matching error.
+    const registration::LineMap2D sub_a(similarity::submapPoints(a, ia, params.neighbourhood));
+    const registration::LineMap2D sub_b(similarity::submapPoints(b, jb, params.neighbourhood));
+    const auto subPose = [&](const CPose2D& T_mapa_mapb) { return (-X_a) + T_mapa_mapb + X_b; };
+    const std::size_t k_max =
+        std::min(out.pairs.size(), static_cast<std::size_t>(std::max(1, params.max_pairs)));
+    std::size_t best_k = 1;
+    for (std::size_t k = 1; k <= k_max; ++k) {
+        const CPose2D T = meanOf(std::span(out.pairs).first(k));
+        out.error_by_count.push_back(
+            registration::twoWayScore(sub_a, sub_b, subPose(T), icp.score_match_distance).score);
+        if (out.error_by_count.back() < out.error_by_count[best_k - 1]) best_k = k;
+    }
+    out.pairs_used = best_k;
+    out.T_mean = meanOf(std::span(out.pairs).first(best_k));
+
+    // 3. The final ICP of the whole submap pair, and the uncertainty of its result.
+    const auto r = registration::alignPointToLine(sub_a, sub_b.points(), subPose(out.T_mean), settings);
+    const auto fs = registration::twoWayScore(sub_a, sub_b, r.pose, icp.score_match_distance);
+    out.final_score = fs.score;
+    out.final_matched_fraction = fs.matched_fraction;
+    // T_mapa_mapb = X_a (+) T_sub (+) X_b^-1, and its covariance carried through both compositions.
+    mrpt::poses::CPosePDFGaussian pdf(r.pose, mrpt::math::CMatrixDouble33(r.covariance));
+    pdf.changeCoordinatesReference(X_a);
+    pdf += -X_b;
+    out.T_mapa_mapb = pdf.mean;
+    out.covariance = pdf.cov.asEigen();
+
+    for (const auto& p : out.pairs) {
+        const auto& q = b[static_cast<std::size_t>(p.b)].T_map_sensor;
+        out.consistent_pairs += transformsAgree(p.T_mapa_mapb,
+                                                out.T_mapa_mapb,
+                                                Eigen::Vector2d(q->x(), q->y()),
+                                                params.agreement_translation,
+                                                params.agreement_rotation);
+    }
+    if (!(out.final_score < params.accept_score) ||
+        out.final_matched_fraction < icp.min_matched_fraction) {
+        out.reason = "the submap pair does not align (final score " +
+                     std::to_string(out.final_score) + " m^2, matched " +
+                     std::to_string(out.final_matched_fraction) + ")";
+        return out;
+    }
+    if (out.consistent_pairs < static_cast<std::size_t>(params.min_consistent_pairs)) {
+        out.reason = "only " + std::to_string(out.consistent_pairs) +
+                     " frame pair(s) agree with the transform (need " +
+                     std::to_string(params.min_consistent_pairs) + ")";
+        return out;
+    }
+    out.merged = true;
+    return out;
+}
+
+PairMerge mergePair(std::span<const KeyframeDescriptor> a,
+                    std::span<const KeyframeDescriptor> b,
+                    const similarity::MatchResult& match,
+                    const MergeParams& params,
+                    const similarity::IcpEvalParams& icp) {
+    if (!match.best) {
+        PairMerge out;
+        out.reason = "no accepted keyframe pair (no overlap found)";
+        return out;
+    }
+    const auto& c = *match.best;
+    const auto ia = static_cast<std::size_t>(c.a), jb = static_cast<std::size_t>(c.b);
+    if (ia >= a.size() || jb >= b.size() || !a[ia].T_map_sensor || !b[jb].T_map_sensor)
+        throw std::invalid_argument("mergePair: the best pair's keyframes have no map pose");
+    const CPose2D T0 = *a[ia].T_map_sensor + c.T_a_b + (-*b[jb].T_map_sensor);
+    auto out = mergePairFrom(a, b, match, c.a, c.b, T0, params, icp);
+    out.best_score = c.icp_score;
+    return out;
+}
+
+}  // namespace coopmap::merge

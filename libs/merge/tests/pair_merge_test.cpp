@@ -1,0 +1,134 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include <coopmap/merge/pair_merge.h>
+#include <coopmap/merge/robot_graph.h>
+#include <coopmap/test/room2d.h>
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace {
+using coopmap::merge::MergeParams;
+using coopmap::merge::mergePairFrom;
+using coopmap::similarity::KeyframeDescriptor;
+using mrpt::poses::CPose2D;
+
+/// Keyframes of a robot driving `path` (world poses) whose map frame is `T_world_map`.
+std::vector<KeyframeDescriptor> robot(const std::vector<CPose2D>& path,
+                                      const CPose2D& T_world_map,
+                                      double sigma,
+                                      int seed) {
+    std::mt19937 rng(static_cast<unsigned>(seed));
+    std::vector<KeyframeDescriptor> out;
+    for (std::size_t k = 0; k < path.size(); ++k) {
+        KeyframeDescriptor d;
+        d.keyframe = static_cast<int>(k);
+        const auto scan = coopmap::test::castScan2d(coopmap::test::room2d(), path[k], sigma, rng);
+        d.points = scan.points();
+        d.T_map_sensor = path[k] - T_world_map;
+        out.push_back(std::move(d));
+    }
+    return out;
+}
+
+std::vector<CPose2D> everyNth(const std::vector<CPose2D>& v, std::size_t from, std::size_t n) {
+    std::vector<CPose2D> out;
+    for (std::size_t k = from; k < v.size(); k += n) out.push_back(v[k]);
+    return out;
+}
+
+TEST(MergePair, RecoversTheMapTransformFromAPerturbedStart) {
+    const auto loop = coopmap::test::loopPath2d();
+    // Two robots drive the same loop (different scans: other noise, offset keyframes), each
+    // with its own map frame.
+    const CPose2D T_world_mapa(0.5, -0.2, 0.1), T_world_mapb(3.0, 2.0, 1.2);
+    const auto a = robot(everyNth(loop, 0, 10), T_world_mapa, 0.01, 1);
+    const auto b = robot(everyNth(loop, 5, 10), T_world_mapb, 0.01, 2);
+    const CPose2D T_true = T_world_mapb - T_world_mapa;  // B's map in A's
+    const int ia = static_cast<int>(a.size() / 2), jb = ia;
+    const CPose2D T_start = T_true + CPose2D(0.2, -0.15, 0.04);  // 25 cm, 2.3 deg off
+
+    const MergeParams params;
+    coopmap::similarity::IcpEvalParams icp;
+    const auto m = mergePairFrom(a, b, {}, ia, jb, T_start, params, icp);
+    ASSERT_TRUE(m.merged) << m.reason;
+    EXPECT_LT(m.T_mapa_mapb.distanceTo(T_true), 0.02);
+    EXPECT_LT(std::abs(std::remainder(m.T_mapa_mapb.phi() - T_true.phi(), 2 * M_PI)), 0.003);
+    EXPECT_GE(m.pairs.size(), 5u);
+    EXPECT_GE(m.consistent_pairs, 2u);
+    ASSERT_GE(m.pairs_used, 1u);
+    EXPECT_EQ(m.error_by_count.size(), std::min<std::size_t>(m.pairs.size(), 10));
+    // The chosen count minimises the matching error of the submap pair.
+    for (const double e : m.error_by_count) EXPECT_GE(e, m.error_by_count[m.pairs_used - 1]);
+    // Pairs sorted best first, each one's transform near the truth.
+    for (std::size_t k = 1; k < m.pairs.size(); ++k) EXPECT_LE(m.pairs[k - 1].score, m.pairs[k].score);
+    for (int k = 0; k < 3; ++k) {
+        EXPECT_GT(m.covariance(k, k), 0.0);
+        EXPECT_LT(m.covariance(k, k), 1e-2);
+    }
+}
+
+TEST(MergePair, RefusesAStartThatDoesNotOverlap) {
+    const auto loop = coopmap::test::loopPath2d();
+    const CPose2D T_world_mapa(0, 0, 0), T_world_mapb(3.0, 2.0, 1.2);
+    const auto a = robot(everyNth(loop, 0, 10), T_world_mapa, 0.01, 1);
+    const auto b = robot(everyNth(loop, 5, 10), T_world_mapb, 0.01, 2);
+    // 4 m and 90 deg off: ICP cannot recover it, and nothing must be merged.
+    const CPose2D T_wrong = (T_world_mapb - T_world_mapa) + CPose2D(4.0, 0.0, M_PI / 2);
+    const auto m = mergePairFrom(a, b, {}, 3, 3, T_wrong, MergeParams{}, {});
+    EXPECT_FALSE(m.merged);
+    EXPECT_FALSE(m.reason.empty());
+}
+
+using coopmap::merge::joinRobots;
+using coopmap::merge::RobotEdge;
+
+RobotEdge edge(int a, int b, const CPose2D& T, double score) {
+    RobotEdge e;
+    e.a = a;
+    e.b = b;
+    e.accepted = true;
+    e.T_mapa_mapb = T;
+    e.covariance = Eigen::Matrix3d::Identity() * 1e-4;
+    e.score = score;
+    return e;
+}
+
+TEST(JoinRobots, ChainsATreeAndReportsUnconnectedRobots) {
+    const CPose2D T01(5, 0, 0.5), T12(2, 3, -0.2);
+    std::vector<RobotEdge> edges{edge(0, 1, T01, 0.01), edge(2, 1, -T12, 0.02)};
+    const auto g = joinRobots(4, edges, MergeParams{});
+    EXPECT_EQ(g.root, 0);
+    ASSERT_TRUE(g.T_global_robot[2].has_value());
+    EXPECT_LT(g.T_global_robot[2]->distanceTo(T01 + T12), 1e-9);
+    EXPECT_FALSE(g.T_global_robot[3].has_value());
+    EXPECT_NE(g.component[3], 0);
+    EXPECT_TRUE(edges[0].accepted && edges[1].accepted);
+}
+
+TEST(JoinRobots, RejectsTheEdgeThatBreaksALoopAndAveragesAConsistentLoop) {
+    const CPose2D T01(5, 0, 0.5), T12(2, 3, -0.2);
+    // A consistent loop with 2 cm of disagreement: the graph spreads it.
+    {
+        std::vector<RobotEdge> edges{edge(0, 1, T01, 0.01),
+                                     edge(1, 2, T12, 0.01),
+                                     edge(0, 2, (T01 + T12) + CPose2D(0.02, 0, 0), 0.01)};
+        const auto g = joinRobots(3, edges, MergeParams{});
+        for (const auto& e : edges) EXPECT_TRUE(e.accepted) << e.reason;
+        const double d = g.T_global_robot[2]->distanceTo(T01 + T12);
+        EXPECT_GT(d, 0.003);  // moved towards the third edge ...
+        EXPECT_LT(d, 0.017);  // ... but not all the way
+    }
+    // A loop that disagrees by 3 m: the worst-scored edge is rejected with the reason.
+    {
+        std::vector<RobotEdge> edges{edge(0, 1, T01, 0.01),
+                                     edge(1, 2, T12, 0.02),
+                                     edge(0, 2, (T01 + T12) + CPose2D(3, 0, 0), 0.3)};
+        const auto g = joinRobots(3, edges, MergeParams{});
+        EXPECT_TRUE(edges[0].accepted && edges[1].accepted);
+        EXPECT_FALSE(edges[2].accepted);
+        EXPECT_NE(edges[2].reason.find("inconsistent"), std::string::npos);
+        EXPECT_LT(g.T_global_robot[2]->distanceTo(T01 + T12), 1e-9);
+    }
+}
+
+}  // namespace
