@@ -58,8 +58,8 @@ nlohmann::ordered_json poseJson(const mrpt::poses::CPose2D& p) {
 }
 
 nlohmann::ordered_json candidateJson(const similarity::Candidate& c,
-                                     const std::vector<similarity::KeyframeDescriptor>& a,
-                                     const std::vector<similarity::KeyframeDescriptor>& b) {
+                                     std::span<const similarity::KeyframeDescriptor> a,
+                                     std::span<const similarity::KeyframeDescriptor> b) {
     nlohmann::ordered_json j;
     j["a"] = a[static_cast<std::size_t>(c.a)].keyframe;
     j["b"] = b[static_cast<std::size_t>(c.b)].keyframe;
@@ -94,8 +94,17 @@ MatchReport runMatch(const fs::path& localmap_a,
     rep.keyframes_b = b.size();
     const similarity::MatchParams mp{params.attribute, params.topology, params.icp};
     rep.result = similarity::matchKeyframes(a, b, mp, /*full_distribution=*/true);
-    const auto& r = rep.result;
+    writeMatchOutputs(out_dir, localmap_a, localmap_b, a, b, rep.result, rep.features_time);
+    return rep;
+}
 
+void writeMatchOutputs(const fs::path& out_dir,
+                       const fs::path& localmap_a,
+                       const fs::path& localmap_b,
+                       std::span<const similarity::KeyframeDescriptor> a,
+                       std::span<const similarity::KeyframeDescriptor> b,
+                       const similarity::MatchResult& r,
+                       double features_time) {
     nlohmann::ordered_json j;
     j["a"] = fs::absolute(localmap_a).string();
     j["b"] = fs::absolute(localmap_b).string();
@@ -108,7 +117,7 @@ MatchReport runMatch(const fs::path& localmap_a,
                    {"direction", r.funnel.direction},
                    {"distribution", r.funnel.distribution},
                    {"icp", r.funnel.icp}};
-    j["timing_s"] = {{"features", rep.features_time},
+    j["timing_s"] = {{"features", features_time},
                      {"attribute", r.timing.attribute},
                      {"topology", r.timing.topology},
                      {"icp", r.timing.icp}};
@@ -133,7 +142,6 @@ MatchReport runMatch(const fs::path& localmap_a,
     saveHeatmap(out_dir / "P_av.png", r.P_av, -1.f, 1.f, "attribute similarity P_av", mark);
     saveHeatmap(out_dir / "P_dv.png", r.P_dv, 0.f, 1.f, "distribution similarity P_dv", mark);
     core::writeTextFileAtomically(out_dir / "match.json", j.dump(2) + "\n");
-    return rep;
 }
 
 }  // namespace coopmap::apps

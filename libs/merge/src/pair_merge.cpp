@@ -3,7 +3,6 @@
 
 #include <coopmap/merge/pose_average.h>
 #include <coopmap/registration/icp_2d.h>
-
 #include <mrpt/poses/CPose3D.h>
 #include <mrpt/poses/CPosePDFGaussian.h>
 
@@ -97,8 +96,8 @@ PairMerge mergePairFrom(std::span<const KeyframeDescriptor> a,
             if (!b[j].T_map_sensor || b[j].points.size() < 3) continue;
             const bool is_best = i == ia && j == jb;
             if (has_stages && !is_best) {
-                const auto st = static_cast<Stage>(match.stage(static_cast<Eigen::Index>(i),
-                                                               static_cast<Eigen::Index>(j)));
+                const auto st = static_cast<Stage>(
+                    match.stage(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)));
                 if (st == Stage::Excluded || st == Stage::DroppedAttribute) continue;
             }
             const CPose2D init = (-*a[i].T_map_sensor) + T_initial + *b[j].T_map_sensor;
@@ -152,7 +151,8 @@ PairMerge mergePairFrom(std::span<const KeyframeDescriptor> a,
     out.T_mean = meanOf(std::span(out.pairs).first(best_k));
 
     // 3. The final ICP of the whole submap pair, and the uncertainty of its result.
-    const auto r = registration::alignPointToLine(sub_a, sub_b.points(), subPose(out.T_mean), settings);
+    const auto r =
+        registration::alignPointToLine(sub_a, sub_b.points(), subPose(out.T_mean), settings);
     const auto fs = registration::twoWayScore(sub_a, sub_b, r.pose, icp.score_match_distance);
     out.final_score = fs.score;
     out.final_matched_fraction = fs.matched_fraction;

@@ -2,7 +2,6 @@
 #include "coopmap/merge/robot_graph.h"
 
 #include <coopmap/merge/pair_merge.h>
-
 #include <mrpt/graphs/CNetworkOfPoses.h>
 #include <mrpt/graphslam/levmarq.h>
 
@@ -90,11 +89,15 @@ GlobalFrames joinRobots(int n, std::vector<RobotEdge>& edges, const MergeParams&
         std::vector<double> z;
         forest.poses(e.a, T, z);
         const CPose2D& implied = *T[static_cast<std::size_t>(e.b)];
-        if (transformsAgree(
-                e.T_mapa_mapb, implied, e.at_b, p.consistency_translation, p.consistency_rotation)) {
+        if (transformsAgree(e.T_mapa_mapb,
+                            implied,
+                            e.at_b,
+                            p.consistency_translation,
+                            p.consistency_rotation)) {
             loops.push_back(&e);
         } else {
-            const auto pa = e.T_mapa_mapb.composePoint(mrpt::math::TPoint2D(e.at_b.x(), e.at_b.y()));
+            const auto pa =
+                e.T_mapa_mapb.composePoint(mrpt::math::TPoint2D(e.at_b.x(), e.at_b.y()));
             const auto pb = implied.composePoint(mrpt::math::TPoint2D(e.at_b.x(), e.at_b.y()));
             std::ostringstream os;
             os << "inconsistent with the other accepted robot pairs: the loop through them "
@@ -127,7 +130,8 @@ GlobalFrames joinRobots(int n, std::vector<RobotEdge>& edges, const MergeParams&
         return x.size() > y.size();
     });
     for (std::size_t c = 0; c < comps.size(); ++c)
-        for (const int r : comps[c]) out.component[static_cast<std::size_t>(r)] = static_cast<int>(c);
+        for (const int r : comps[c])
+            out.component[static_cast<std::size_t>(r)] = static_cast<int>(c);
     out.root = comps.front().front();
     forest.poses(out.root, out.T_global_robot, out.z_global_robot);
     for (int r = 0; r < n; ++r)
@@ -153,9 +157,8 @@ GlobalFrames joinRobots(int n, std::vector<RobotEdge>& edges, const MergeParams&
         cov(1, 1) += 1e-4;
         cov(2, 2) += std::pow(0.1 * M_PI / 180, 2);
         edge.cov_inv = mrpt::math::CMatrixDouble33(Eigen::Matrix3d(cov.inverse()));
-        graph.insertEdge(static_cast<mrpt::graphs::TNodeID>(e.a),
-                         static_cast<mrpt::graphs::TNodeID>(e.b),
-                         edge);
+        graph.insertEdge(
+            static_cast<mrpt::graphs::TNodeID>(e.a), static_cast<mrpt::graphs::TNodeID>(e.b), edge);
     }
     mrpt::graphslam::TResultInfoSpaLevMarq info;
     mrpt::graphslam::optimize_graph_spa_levmarq(graph, info);

@@ -7,8 +7,8 @@
 #include <random>
 
 namespace {
-using coopmap::merge::MergeParams;
 using coopmap::merge::mergePairFrom;
+using coopmap::merge::MergeParams;
 using coopmap::similarity::KeyframeDescriptor;
 using mrpt::poses::CPose2D;
 
@@ -60,7 +60,8 @@ TEST(MergePair, RecoversTheMapTransformFromAPerturbedStart) {
     // The chosen count minimises the matching error of the submap pair.
     for (const double e : m.error_by_count) EXPECT_GE(e, m.error_by_count[m.pairs_used - 1]);
     // Pairs sorted best first, each one's transform near the truth.
-    for (std::size_t k = 1; k < m.pairs.size(); ++k) EXPECT_LE(m.pairs[k - 1].score, m.pairs[k].score);
+    for (std::size_t k = 1; k < m.pairs.size(); ++k)
+        EXPECT_LE(m.pairs[k - 1].score, m.pairs[k].score);
     for (int k = 0; k < 3; ++k) {
         EXPECT_GT(m.covariance(k, k), 0.0);
         EXPECT_LT(m.covariance(k, k), 1e-2);

@@ -31,6 +31,16 @@ MatchReport runMatch(const std::filesystem::path& localmap_a,
                      const std::filesystem::path& out_dir,
                      const AllParams& params);
 
+/// Writes the outputs of runMatch for a match already computed (a, b: the descriptors of the
+/// local maps in folders localmap_a, localmap_b).
+void writeMatchOutputs(const std::filesystem::path& out_dir,
+                       const std::filesystem::path& localmap_a,
+                       const std::filesystem::path& localmap_b,
+                       std::span<const similarity::KeyframeDescriptor> a,
+                       std::span<const similarity::KeyframeDescriptor> b,
+                       const similarity::MatchResult& r,
+                       double features_time);
+
 /// Writes a matrix as a heatmap PNG (NaN cells grey), with a colour bar from `lo` to `hi`, an
 /// optional marked cell, and the title; atomically.
 void saveHeatmap(const std::filesystem::path& png,

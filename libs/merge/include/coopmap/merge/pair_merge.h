@@ -5,10 +5,9 @@
 
 #include <coopmap/merge/params.h>
 #include <coopmap/similarity/match.h>
-
-#include <Eigen/Core>
 #include <mrpt/poses/CPose2D.h>
 
+#include <Eigen/Core>
 #include <span>
 #include <string>
 #include <vector>
@@ -26,7 +25,7 @@ struct PairTransform {
 /// The outcome of mergePair.
 struct PairMerge {
     bool merged = false;
-    std::string reason;  ///< why not merged (empty when merged)
+    std::string reason;            ///< why not merged (empty when merged)
     int best_a = -1, best_b = -1;  ///< the best pair (descriptor positions)
     double best_score = 0;
     /// The submap pair's frame pairs that passed the ICP check, best score first.

@@ -4,10 +4,9 @@
 #pragma once
 
 #include <coopmap/merge/params.h>
-
-#include <Eigen/Core>
 #include <mrpt/poses/CPose2D.h>
 
+#include <Eigen/Core>
 #include <optional>
 #include <string>
 #include <vector>

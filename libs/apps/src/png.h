@@ -1,0 +1,14 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Writing OpenCV images as PNG, atomically.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <filesystem>
+
+namespace coopmap::apps {
+
+/// Encodes `img` as PNG and writes it atomically. Throws std::runtime_error naming the file.
+void savePng(const std::filesystem::path& png, const cv::Mat& img);
+
+}  // namespace coopmap::apps
