@@ -28,8 +28,8 @@ const std::vector<Command>& commands() {
          cmdLocalmap},
         {"features", "fit the six geometric feature types of every keyframe", 6, cmdFeatures},
         {"match", "find the most similar keyframe pair of two local maps", 7, cmdMatch},
-        {"merge", "merge local maps into one global map", 8, nullptr},
-        {"run", "rawlogs to a merged global map: localmap, features, match, merge", 8, nullptr},
+        {"merge", "merge local maps into one global map", 8, cmdMerge},
+        {"run", "rawlogs to a merged global map: localmap, features, match, merge", 8, cmdRun},
         {"eval", "score trajectories, matches and merges against ground truth", 5, cmdEval},
         {"params", "print the default parameters as INI (--dump), or check a config", 2, cmdParams},
     };

@@ -20,6 +20,8 @@ int cmdConvert(int argc, char** argv);
 int cmdInfo(int argc, char** argv);
 int cmdSplit(int argc, char** argv);
 int cmdSimulate(int argc, char** argv);
+int cmdMerge(int argc, char** argv);
+int cmdRun(int argc, char** argv);
 
 /// A subcommand's command line: TCLAP with its own -h/--help and --version; errors are thrown
 /// (runCoopmap prints them and exits 2) instead of exiting inside TCLAP.

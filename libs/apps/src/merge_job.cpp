@@ -6,15 +6,14 @@
 #include <coopmap/io/ply.h>
 #include <coopmap/io/tum.h>
 
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 #include <stdexcept>
 
@@ -34,13 +33,13 @@ double secondsSince(Clock::time_point t0) {
 
 /// Colours of robots 0, 1, ... (RGB), distinct on white and on each other.
 constexpr std::array<std::array<std::uint8_t, 3>, 8> kPalette{{{230, 25, 75},
-                                                                {0, 130, 200},
-                                                                {60, 180, 75},
-                                                                {245, 130, 48},
-                                                                {145, 30, 180},
-                                                                {70, 170, 170},
-                                                                {240, 50, 230},
-                                                                {128, 128, 0}}};
+                                                               {0, 130, 200},
+                                                               {60, 180, 75},
+                                                               {245, 130, 48},
+                                                               {145, 30, 180},
+                                                               {70, 170, 170},
+                                                               {240, 50, 230},
+                                                               {128, 128, 0}}};
 std::array<std::uint8_t, 3> robotColour(std::size_t k) { return kPalette[k % kPalette.size()]; }
 
 CPose3D lift(const CPose2D& T, double z) { return CPose3D(T.x(), T.y(), z, T.phi(), 0, 0); }
@@ -79,7 +78,9 @@ double zOffset(const LocalMapData& a, const LocalMapData& b, const merge::PairMe
     return sum / static_cast<double>(m.pairs_used);
 }
 
-std::string pairName(int a, int b) { return "match_" + std::to_string(a) + "_" + std::to_string(b); }
+std::string pairName(int a, int b) {
+    return "match_" + std::to_string(a) + "_" + std::to_string(b);
+}
 
 /// The top view of the merged map: points coloured by robot, trajectories, starts and ends.
 void saveTopView(const fs::path& png,
@@ -122,19 +123,34 @@ void saveTopView(const fs::path& png,
         for (const auto& s : *trajectories[k]) line.push_back(px(s.pose.x(), s.pose.y()));
         cv::polylines(img, line, false, col, 2, cv::LINE_AA);
         cv::circle(img, line.front(), 6, col, cv::FILLED, cv::LINE_AA);
-        cv::rectangle(img, line.back() - cv::Point(6, 6), line.back() + cv::Point(6, 6), col,
-                      cv::FILLED);
+        cv::rectangle(
+            img, line.back() - cv::Point(6, 6), line.back() + cv::Point(6, 6), col, cv::FILLED);
         const cv::Point legend(10 + static_cast<int>(k) * 110, 25);
-        cv::rectangle(img, legend - cv::Point(0, 12), legend + cv::Point(14, 2),
-                      cv::Scalar(c[2], c[1], c[0]), cv::FILLED);
-        cv::putText(img, "robot " + std::to_string(k), legend + cv::Point(20, 0),
-                    cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+        cv::rectangle(img,
+                      legend - cv::Point(0, 12),
+                      legend + cv::Point(14, 2),
+                      cv::Scalar(c[2], c[1], c[0]),
+                      cv::FILLED);
+        cv::putText(img,
+                    "robot " + std::to_string(k),
+                    legend + cv::Point(20, 0),
+                    cv::FONT_HERSHEY_SIMPLEX,
+                    0.5,
+                    cv::Scalar(0, 0, 0),
+                    1,
+                    cv::LINE_AA);
     }
     // Scale bar: 5 m.
     const int bar = static_cast<int>(5.0 / res);
     cv::line(img, cv::Point(w - bar - 20, 25), cv::Point(w - 20, 25), cv::Scalar(0, 0, 0), 2);
-    cv::putText(img, "5 m", cv::Point(w - bar / 2 - 35, 18), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    cv::putText(img,
+                "5 m",
+                cv::Point(w - bar / 2 - 35, 18),
+                cv::FONT_HERSHEY_SIMPLEX,
+                0.45,
+                cv::Scalar(0, 0, 0),
+                1,
+                cv::LINE_AA);
     savePng(png, img);
 }
 
@@ -200,7 +216,7 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
                      const std::vector<std::pair<std::string, double>>& extra_timing) {
     const auto t_start = Clock::now();
     const int n = static_cast<int>(robots.size());
-    if (n < 2) throw std::invalid_argument("merge: at least two local maps are needed");
+    if (n < 1) throw std::invalid_argument("merge: no local maps");
     if ((options.keyframe_pair || options.initial_T_mapa_mapb) && n != 2)
         throw std::invalid_argument("merge: a given keyframe pair needs exactly two robots");
     MergeReport rep;
@@ -219,12 +235,19 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
         po.a = ia;
         po.b = ib;
         auto t = Clock::now();
-        po.match = similarity::matchKeyframes(A.keyframes, B.keyframes, mp,
+        po.match = similarity::matchKeyframes(A.keyframes,
+                                              B.keyframes,
+                                              mp,
                                               /*full_distribution=*/options.write_match_folders);
         po.match_time = secondsSince(t);
         if (options.write_match_folders)
-            writeMatchOutputs(out_dir / pairName(ia, ib), A.dir, B.dir, A.keyframes, B.keyframes,
-                              po.match, A.features_time + B.features_time);
+            writeMatchOutputs(out_dir / pairName(ia, ib),
+                              A.dir,
+                              B.dir,
+                              A.keyframes,
+                              B.keyframes,
+                              po.match,
+                              A.features_time + B.features_time);
         t = Clock::now();
         if (options.keyframe_pair) {
             const auto [ka, kb] = *options.keyframe_pair;
@@ -239,16 +262,19 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
                 // pair's canonical-frame hypothesis.
                 CPose2D T_a_b = similarity::hypothesis(A.keyframes[static_cast<std::size_t>(ka)],
                                                        B.keyframes[static_cast<std::size_t>(kb)],
-                                                       0, 0, 0);
+                                                       0,
+                                                       0,
+                                                       0);
                 for (const auto& c : po.match.candidates)
                     if (c.a == ka && c.b == kb) T_a_b = c.T_a_b;
                 T0 = *A.keyframes[static_cast<std::size_t>(ka)].T_map_sensor + T_a_b +
                      (-*B.keyframes[static_cast<std::size_t>(kb)].T_map_sensor);
             }
-            po.merge = merge::mergePairFrom(A.keyframes, B.keyframes, po.match, ka, kb, T0,
-                                            params.merge, params.icp);
+            po.merge = merge::mergePairFrom(
+                A.keyframes, B.keyframes, po.match, ka, kb, T0, params.merge, params.icp);
         } else {
-            po.merge = merge::mergePair(A.keyframes, B.keyframes, po.match, params.merge, params.icp);
+            po.merge =
+                merge::mergePair(A.keyframes, B.keyframes, po.match, params.merge, params.icp);
         }
         po.merge_time = secondsSince(t);
         po.z_offset = zOffset(A, B, po.merge);
@@ -279,7 +305,7 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
     t = Clock::now();
     std::vector<std::optional<CPose3D>> T_global(static_cast<std::size_t>(n));
     std::vector<std::optional<core::Trajectory>> global_tr(static_cast<std::size_t>(n));
-    std::vector<io::ColoredPoint> cloud;
+    std::vector<io::ColoredPoint> cloud, walls;  // walls: the top view's height band
     for (int k = 0; k < n; ++k) {
         const auto& T2 = rep.frames.T_global_robot[static_cast<std::size_t>(k)];
         if (!T2) continue;
@@ -293,21 +319,28 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
             const auto colour = robotColour(static_cast<std::size_t>(k));
             for (auto p : io::loadPly(R.dir / "map.ply")) {
                 const auto q = T.composePoint(mrpt::math::TPoint3D(p.p.x(), p.p.y(), p.p.z()));
-                p.p = Eigen::Vector3f(static_cast<float>(q.x), static_cast<float>(q.y),
-                                      static_cast<float>(q.z));
+                p.p = Eigen::Vector3f(
+                    static_cast<float>(q.x), static_cast<float>(q.y), static_cast<float>(q.z));
                 p.rgb = colour;
                 cloud.push_back(p);
+                // The top view shows what stands 0.25 m .. 2 m over the floor (the sensor is
+                // ~0.85 m up), not the floor rings; a 2D map (z = 0) passes whole.
+                if (q.z - T.z() > -0.6 && q.z - T.z() < 1.2) walls.push_back(p);
             }
         }
     }
     cloud = io::voxelDownsample(cloud, params.merge.map_voxel);
     io::savePly(out_dir / "global_map.ply", cloud);
-    saveTopView(out_dir / "global_map.png", cloud, global_tr, params.merge.image_resolution);
+    saveTopView(out_dir / "global_map.png",
+                io::voxelDownsample(walls, params.merge.map_voxel),
+                global_tr,
+                params.merge.image_resolution);
 
     nlohmann::ordered_json j;
     j["global_frame"] = "the local-map frame of robot " + std::to_string(rep.frames.root);
     j["mode"] = options.pairs.empty() ? "all pairs (case 2)" : "given pairs (case 1)";
-    auto& jr = j["robots"] = nlohmann::ordered_json::array();
+    // (Arrays are filled before insertion: ordered_json's references move when keys are added.)
+    auto jr = nlohmann::ordered_json::array();
     for (int k = 0; k < n; ++k) {
         const auto& T = T_global[static_cast<std::size_t>(k)];
         jr.push_back({{"index", k},
@@ -316,8 +349,8 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
                       {"component", rep.frames.component[static_cast<std::size_t>(k)]},
                       {"T_global_robot", T ? pose3dJson(*T) : nlohmann::ordered_json(nullptr)}});
     }
-    auto& ja = j["edges"] = nlohmann::ordered_json::array();
-    auto& jx = j["rejected"] = nlohmann::ordered_json::array();
+    j["robots"] = jr;
+    auto ja = nlohmann::ordered_json::array(), jx = nlohmann::ordered_json::array();
     std::vector<std::string> unconnected;
     for (std::size_t k = 0; k < rep.pairs.size(); ++k) {
         const auto& po = rep.pairs[k];
@@ -333,7 +366,7 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
                           {"score", po.merge.best_score}};
         else
             je["best"] = nullptr;
-        auto& used = je["pairs_used"] = nlohmann::ordered_json::array();
+        auto used = nlohmann::ordered_json::array();
         for (std::size_t p = 0; p < po.merge.pairs_used; ++p) {
             const auto& pt = po.merge.pairs[p];
             used.push_back({{"a", A.keyframes[static_cast<std::size_t>(pt.a)].keyframe},
@@ -341,6 +374,7 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
                             {"score", pt.score},
                             {"T_mapa_mapb", pose2dJson(pt.T_mapa_mapb)}});
         }
+        je["pairs_used"] = used;
         je["pairs_checked"] = po.merge.pairs.size();
         je["consistent_pairs"] = po.merge.consistent_pairs;
         je["error_by_count"] = po.merge.error_by_count;
@@ -362,6 +396,8 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
             unconnected.push_back("robot " + std::to_string(k) + " (" +
                                   robots[static_cast<std::size_t>(k)].dir.filename().string() +
                                   "): no accepted overlap with the global component");
+    j["edges"] = ja;
+    j["rejected"] = jx;
     j["unconnected"] = unconnected;
     j["pose_graph_iterations"] = rep.frames.graph_iterations;
     rep.write_time = secondsSince(t);
