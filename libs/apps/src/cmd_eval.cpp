@@ -3,6 +3,7 @@
 // ground truth; the merge issue adds `coopmap eval OUT_DIR --truth DIR`.
 #include <coopmap/core/atomic_file.h>
 #include <coopmap/eval/match_eval.h>
+#include <coopmap/eval/merge_eval.h>
 #include <coopmap/eval/trajectory_metrics.h>
 #include <coopmap/io/tum.h>
 
@@ -108,6 +109,110 @@ int evalMatchDir(const fs::path& dir,
               << e.best_rotation_error_deg << " deg)\n";
     return 0;
 }
+
+nlohmann::json readJson(const fs::path& f) {
+    std::ifstream in(f);
+    if (!in) throw std::runtime_error(f.string() + ": cannot open");
+    try {
+        return nlohmann::json::parse(in);
+    } catch (const std::exception& e) {
+        throw std::runtime_error(f.string() + ": not valid JSON (" + e.what() + ")");
+    }
+}
+
+int evalMergeDir(const fs::path& dir,
+                 const fs::path& truth_dir,
+                 const std::string& out,
+                 const eval::EvalParams& params) {
+    const auto mj = readJson(dir / "merge.json");
+    std::vector<eval::RobotEstimate> robots;
+    std::vector<std::vector<double>> kf_times;
+    bool narrow_fov = false;
+    for (const auto& r : mj.at("robots")) {
+        const fs::path lm = r.at("localmap").get<std::string>();
+        eval::RobotEstimate e;
+        e.keyframe_times = keyframeTimes(lm);
+        e.T_map_sensor = io::loadTum(lm / "trajectory.tum");
+        if (const auto& t = r.at("T_global_robot"); !t.is_null())
+            e.T_global_map = mrpt::poses::CPose3D(t.at("x").get<double>(),
+                                                  t.at("y").get<double>(),
+                                                  t.at("z").get<double>(),
+                                                  t.at("yaw_deg").get<double>() * M_PI / 180,
+                                                  t.at("pitch_deg").get<double>() * M_PI / 180,
+                                                  t.at("roll_deg").get<double>() * M_PI / 180);
+        std::ifstream sf(lm / "stats.json");
+        narrow_fov |= sf && nlohmann::json::parse(sf).value("path", "") == "2d";
+        robots.push_back(std::move(e));
+    }
+    std::vector<eval::MergedEdge> edges;
+    for (const auto& e : mj.at("edges")) {
+        eval::MergedEdge m;
+        m.a = e.at("robots")[0].get<int>();
+        m.b = e.at("robots")[1].get<int>();
+        const auto& ta = robots.at(static_cast<std::size_t>(m.a)).keyframe_times;
+        const auto& tb = robots.at(static_cast<std::size_t>(m.b)).keyframe_times;
+        const auto ka = e.at("best").at("a").get<std::size_t>(),
+                   kb = e.at("best").at("b").get<std::size_t>();
+        if (ka < ta.size() && kb < tb.size()) {
+            m.t_a = ta[ka];
+            m.t_b = tb[kb];
+        }
+        edges.push_back(m);
+    }
+    const auto truth = eval::loadGroundTruth(truth_dir);
+    if (truth.size() != robots.size())
+        throw std::runtime_error(truth_dir.string() + ": " + std::to_string(truth.size()) +
+                                 " robots in the truth, " + std::to_string(robots.size()) + " in " +
+                                 (dir / "merge.json").string());
+    const auto m = eval::evaluateMerge(robots, truth, edges, narrow_fov, params);
+    nlohmann::ordered_json j;
+    j["merge"] = fs::absolute(dir).string();
+    j["truth"] = fs::absolute(truth_dir).string();
+    auto pairs = nlohmann::ordered_json::array();
+    for (const auto& p : m.pairs)
+        pairs.push_back({{"robots", {p.a, p.b}},
+                         {"merged", p.merged},
+                         {"edge", p.edge},
+                         {"true_overlaps", p.true_overlaps},
+                         {"translation_error_m", p.translation_error_m},
+                         {"rotation_error_deg", p.rotation_error_deg},
+                         {"origin_error_m", p.origin_error_m},
+                         {"origin_error_deg", p.origin_error_deg},
+                         {"false_merge", p.false_merge}});
+    j["pairs"] = pairs;
+    j["false_merges"] = m.false_merges;
+    j["missed_merges"] = m.missed_merges;
+    j["end_point_error_m"] = m.end_point_valid ? nlohmann::ordered_json(m.end_point_error_m)
+                                               : nlohmann::ordered_json(nullptr);
+    j["path_length_m"] = m.path_length_m;
+    j["relative_accuracy_pct"] = m.end_point_valid ? nlohmann::ordered_json(m.relative_accuracy_pct)
+                                                   : nlohmann::ordered_json(nullptr);
+    j["ate_rmse_m"] = m.ate_rmse_m;
+    j["ate_poses"] = m.ate_poses;
+    if (!out.empty()) core::writeTextFileAtomically(out, j.dump(2) + "\n");
+    std::cout << "coopmap eval: " << m.pairs.size() << " robot pair(s):";
+    for (const auto& p : m.pairs) {
+        std::cout << "\n  robots " << p.a << "-" << p.b << ": "
+                  << (p.merged ? "merged" : "not merged") << ", " << p.true_overlaps
+                  << " true overlapping keyframe pairs";
+        if (p.merged && p.true_overlaps)
+            std::cout << ", error at the overlap " << p.translation_error_m << " m, "
+                      << p.rotation_error_deg << " deg";
+        if (p.merged)
+            std::cout << ", origin error " << p.origin_error_m << " m, " << p.origin_error_deg
+                      << " deg";
+        if (p.false_merge) std::cout << "  FALSE MERGE";
+    }
+    std::cout << "\n  false merges " << m.false_merges << ", missed merges " << m.missed_merges
+              << "; end point error ";
+    if (m.end_point_valid)
+        std::cout << m.end_point_error_m << " m over " << m.path_length_m << " m ("
+                  << m.relative_accuracy_pct << " %)";
+    else
+        std::cout << "n/a (robots not merged)";
+    std::cout << "; ATE " << m.ate_rmse_m << " m over " << m.ate_poses << " keyframes\n";
+    return 0;
+}
 }  // namespace
 
 int cmdEval(int argc, char** argv) {
@@ -136,11 +241,14 @@ int cmdEval(int argc, char** argv) {
     cmd.parse(argc, argv);
     const auto params = config.load();
     if (std::filesystem::is_directory(est.getValue())) {
-        if (!std::filesystem::exists(std::filesystem::path(est.getValue()) / "match.json"))
+        const std::filesystem::path d = est.getValue();
+        if (std::filesystem::exists(d / "merge.json"))
+            return evalMergeDir(d, truth.getValue(), out.getValue(), params.eval);
+        if (!std::filesystem::exists(d / "match.json"))
             throw std::runtime_error(est.getValue() +
-                                     ": no match.json (evaluating a merge output is not built yet, "
-                                     "issue #8)");
-        return evalMatchDir(est.getValue(), truth.getValue(), out.getValue(), params.eval);
+                                     ": neither merge.json (coopmap merge / run) nor match.json "
+                                     "(coopmap match) in this folder");
+        return evalMatchDir(d, truth.getValue(), out.getValue(), params.eval);
     }
     const auto est_tr = io::loadTum(est.getValue());
     const auto gt_tr = io::loadTum(truth.getValue());

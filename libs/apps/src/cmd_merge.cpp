@@ -30,8 +30,8 @@ void printSummary(const MergeReport& rep, const fs::path& out) {
         std::cout << "  robots " << e.a << "-" << e.b << ": ";
         if (e.accepted)
             std::cout << "merged with " << m.pairs_used << " pair(s), score " << m.final_score
-                      << " m^2, T_a_b (" << e.T_mapa_mapb.x() << ", " << e.T_mapa_mapb.y()
-                      << ", " << e.T_mapa_mapb.phi() * 180 / M_PI << " deg)\n";
+                      << " m^2, T_a_b (" << e.T_mapa_mapb.x() << ", " << e.T_mapa_mapb.y() << ", "
+                      << e.T_mapa_mapb.phi() * 180 / M_PI << " deg)\n";
         else
             std::cout << "not merged: " << e.reason << "\n";
     }
@@ -49,7 +49,8 @@ int cmdMerge(int argc, char** argv) {
     SubcommandLine cmd(
         "Merge robots' local maps into one global map (paper Sec. III-D): per robot pair the "
         "similarity funnel, the submap pair around the best keyframe pair, a weighted SE(2) mean "
-        "of its frame pairs' transforms and a final ICP; the accepted pairs joined in a pose graph. "
+        "of its frame pairs' transforms and a final ICP; the accepted pairs joined in a pose "
+        "graph. "
         "Writes merge.json, global_map.ply, global_map.png, robot_<k>.global.tum (k = 0, 1, ... in "
         "argument order), timing.json, report.html and match_<a>_<b>/ into OUT.");
     TCLAP::UnlabeledMultiArg<std::string> maps(
@@ -83,8 +84,13 @@ int cmdRun(int argc, char** argv) {
     TCLAP::UnlabeledMultiArg<std::string> logs(
         "rawlogs", "one rawlog per robot", true, "IN.rawlog", cmd);
     TCLAP::ValueArg<std::string> out("o", "output", "output folder", true, "", "OUT", cmd);
-    TCLAP::ValueArg<std::string> pairs(
-        "", "pairs", "case 1: robot pairs known to overlap, e.g. 0-1,1-2", false, "", "A-B,...", cmd);
+    TCLAP::ValueArg<std::string> pairs("",
+                                       "pairs",
+                                       "case 1: robot pairs known to overlap, e.g. 0-1,1-2",
+                                       false,
+                                       "",
+                                       "A-B,...",
+                                       cmd);
     TCLAP::ValueArg<int> jobs(
         "j", "jobs", "local maps built at once (default: the number of cores)", false, 0, "N", cmd);
     ConfigArg config(cmd);
@@ -102,13 +108,16 @@ int cmdRun(int argc, char** argv) {
 
     // The local maps, in parallel: robots are independent.
     std::vector<fs::path> dirs;
-    for (int k = 0; k < n; ++k) dirs.push_back(out_dir / ("robot_" + std::to_string(k) + ".localmap"));
+    for (int k = 0; k < n; ++k)
+        dirs.push_back(out_dir / ("robot_" + std::to_string(k) + ".localmap"));
     std::vector<LocalMapReport> reports(static_cast<std::size_t>(n));
     std::vector<std::exception_ptr> errors(static_cast<std::size_t>(n));
     std::atomic<int> next{0};
     const int workers = std::max(
-        1, std::min(n, jobs.getValue() > 0 ? jobs.getValue()
-                                           : static_cast<int>(std::thread::hardware_concurrency())));
+        1,
+        std::min(n,
+                 jobs.getValue() > 0 ? jobs.getValue()
+                                     : static_cast<int>(std::thread::hardware_concurrency())));
     const auto t0 = std::chrono::steady_clock::now();
     {
         std::vector<std::thread> pool;
@@ -116,8 +125,10 @@ int cmdRun(int argc, char** argv) {
             pool.emplace_back([&] {
                 for (int k; (k = next++) < n;) {
                     try {
-                        reports[static_cast<std::size_t>(k)] = runLocalMap(
-                            ins[static_cast<std::size_t>(k)], dirs[static_cast<std::size_t>(k)], params);
+                        reports[static_cast<std::size_t>(k)] =
+                            runLocalMap(ins[static_cast<std::size_t>(k)],
+                                        dirs[static_cast<std::size_t>(k)],
+                                        params);
                     } catch (...) {
                         errors[static_cast<std::size_t>(k)] = std::current_exception();
                     }

@@ -13,6 +13,8 @@ struct EvalParams {
     double segment_length = 10.0;                  ///< [m] relative translation error segments
     double interpolation_max_gap = 0.25;           ///< [s] largest gap a pose is interpolated over
     double truth_max_gap = 5.0;                    ///< [s] sparse truth carried by the odometry
+    double false_merge_translation = 1.0;  ///< [m] a merge wrong by more at the overlap is false
+    double false_merge_rotation = 5 * M_PI / 180;  ///< [rad]
 
     template <class V>
     void visit(V& v) {
@@ -29,6 +31,11 @@ struct EvalParams {
             truth_max_gap,
             "[s] a keyframe's true pose is the nearest true pose within this time, carried by the "
             "robot's own relative motion");
+        v.field("false_merge_translation",
+                false_merge_translation,
+                "[m] an accepted robot pair whose error at the overlap exceeds this is a false "
+                "merge");
+        v.angle("false_merge_rotation", false_merge_rotation, "[deg] likewise for the rotation");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()

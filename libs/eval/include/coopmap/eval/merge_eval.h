@@ -1,0 +1,68 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Scoring a merge against ground truth (paper Sec. IV-D/E: error at the overlap, end point,
+// relative accuracy; Table 12 protocol).
+#pragma once
+
+#include <coopmap/eval/ground_truth.h>
+#include <coopmap/eval/params.h>
+
+#include <optional>
+#include <vector>
+
+namespace coopmap::eval {
+
+/// One robot of a merge as estimated.
+struct RobotEstimate {
+    std::vector<double> keyframe_times;  ///< [s]
+    core::Trajectory T_map_sensor;       ///< the robot's own trajectory (every frame)
+    /// The robot's local-map frame in the global frame; nullopt when not merged.
+    std::optional<mrpt::poses::CPose3D> T_global_map;
+};
+
+/// An accepted robot pair of the merge (an edge), with its best keyframe pair's times.
+struct MergedEdge {
+    int a = 0, b = 0;
+    double t_a = 0, t_b = 0;  ///< [s] the best pair's keyframe times
+};
+
+/// The figures of one robot pair.
+struct PairMergeMetrics {
+    int a = 0, b = 0;
+    bool merged = false;  ///< both robots in the global frame
+    bool edge = false;    ///< merged directly (an accepted edge), not only through others
+    std::size_t true_overlaps = 0;  ///< keyframe pairs truly closer than overlap_distance
+    /// RMS error of B's keyframe pose seen from A's over the true overlaps (merged pairs with
+    /// overlaps only).
+    double translation_error_m = 0, rotation_error_deg = 0;
+    /// Error of the transform between the two robots' first poses (drift up to the overlap
+    /// included).
+    double origin_error_m = 0, origin_error_deg = 0;
+    bool false_merge = false;
+};
+
+/// The evaluation of a merge.
+struct MergeMetrics {
+    std::vector<PairMergeMetrics> pairs;
+    std::size_t false_merges = 0;   ///< accepted edges without a true overlap, or wrong there
+    std::size_t missed_merges = 0;  ///< robot pairs that truly overlap but were not merged
+    /// Table 12: the last robot's end point seen from robot 0's start, against the truth.
+    bool end_point_valid = false;
+    double end_point_error_m = 0;
+    /// [m] of true path along the chain: robot 0 from its start to its overlap with robot 1,
+    /// robot 1 from there to its overlap with robot 2, ..., the last robot to its end (a robot
+    /// pair without an edge counts its robot's whole path); one robot: its whole path.
+    double path_length_m = 0;
+    double relative_accuracy_pct = 0;
+    double ate_rmse_m = 0;  ///< keyframes of every merged robot, one rigid alignment
+    std::size_t ate_poses = 0;
+};
+
+/// Scores the merge. `robots` and `truth` are in the same order. Keyframes without a true pose
+/// (truePoseAt) are left out. Throws std::invalid_argument when the sizes differ.
+[[nodiscard]] MergeMetrics evaluateMerge(const std::vector<RobotEstimate>& robots,
+                                         const std::vector<RobotTruth>& truth,
+                                         const std::vector<MergedEdge>& edges,
+                                         bool narrow_fov,
+                                         const EvalParams& params);
+
+}  // namespace coopmap::eval

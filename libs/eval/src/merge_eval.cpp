@@ -1,0 +1,179 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "coopmap/eval/merge_eval.h"
+
+#include <coopmap/eval/match_eval.h>
+#include <coopmap/eval/trajectory_metrics.h>
+
+#include <mrpt/poses/CPose3DQuat.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace coopmap::eval {
+using mrpt::poses::CPose3D;
+
+namespace {
+
+double rotationAngle(const CPose3D& d) {
+    const mrpt::poses::CPose3DQuat q(d);
+    return 2 * std::acos(std::min(1.0, std::abs(q.quat().r())));
+}
+
+/// [m] of true path between times t0 and t1 (positions of the truth inside, plus the ends).
+double truePathBetween(const RobotTruth& truth,
+                       const core::Trajectory& est,
+                       double t0,
+                       double t1,
+                       const EvalParams& params) {
+    if (t1 < t0) std::swap(t0, t1);
+    std::vector<mrpt::math::TPoint3D> pts;
+    if (const auto p = truePoseAt(truth, est, t0, params)) pts.push_back(p->translation());
+    for (const auto& s : truth.T_world_sensor)
+        if (s.t > t0 && s.t < t1) pts.push_back(s.pose.translation());
+    if (const auto p = truePoseAt(truth, est, t1, params)) pts.push_back(p->translation());
+    double len = 0;
+    for (std::size_t k = 1; k < pts.size(); ++k) len += pts[k].distanceTo(pts[k - 1]);
+    return len;
+}
+
+}  // namespace
+
+MergeMetrics evaluateMerge(const std::vector<RobotEstimate>& robots,
+                           const std::vector<RobotTruth>& truth,
+                           const std::vector<MergedEdge>& edges,
+                           bool narrow_fov,
+                           const EvalParams& params) {
+    if (robots.size() != truth.size())
+        throw std::invalid_argument("evaluateMerge: " + std::to_string(robots.size()) +
+                                    " robots merged but " + std::to_string(truth.size()) +
+                                    " in the truth");
+    const std::size_t n = robots.size();
+    MergeMetrics out;
+
+    // Per robot and keyframe: the true and the estimated global pose.
+    std::vector<std::vector<std::optional<CPose3D>>> gt(n), est(n);
+    for (std::size_t r = 0; r < n; ++r) {
+        const auto& R = robots[r];
+        for (const double t : R.keyframe_times) {
+            gt[r].push_back(truePoseAt(truth[r], R.T_map_sensor, t, params));
+            std::optional<CPose3D> e;
+            if (R.T_global_map)
+                if (const auto p = R.T_map_sensor.interpolate(t, 1.0)) e = *R.T_global_map + *p;
+            est[r].push_back(e);
+        }
+    }
+    const auto overlap = [&](const CPose3D& x, const CPose3D& y) {
+        if (x.translation().distanceTo(y.translation()) >= params.overlap_distance) return false;
+        return !narrow_fov ||
+               std::abs(std::remainder(x.yaw() - y.yaw(), 2 * M_PI)) <= params.overlap_max_heading;
+    };
+    const auto firstPose = [&](std::size_t r, bool last) -> std::pair<std::optional<CPose3D>,
+                                                                      std::optional<CPose3D>> {
+        const auto& R = robots[r];
+        if (R.T_map_sensor.empty()) return {};
+        const auto& s = last ? R.T_map_sensor[R.T_map_sensor.size() - 1] : R.T_map_sensor[0];
+        std::optional<CPose3D> e;
+        if (R.T_global_map) e = *R.T_global_map + s.pose;
+        return {e, truePoseAt(truth[r], R.T_map_sensor, s.t, params)};
+    };
+
+    // Robot pairs.
+    for (std::size_t a = 0; a < n; ++a)
+        for (std::size_t b = a + 1; b < n; ++b) {
+            PairMergeMetrics pm;
+            pm.a = static_cast<int>(a);
+            pm.b = static_cast<int>(b);
+            pm.merged = robots[a].T_global_map && robots[b].T_global_map;
+            for (const auto& e : edges)
+                pm.edge |= (e.a == pm.a && e.b == pm.b) || (e.a == pm.b && e.b == pm.a);
+            double se_t = 0, se_r = 0;
+            std::size_t count = 0;
+            for (std::size_t i = 0; i < gt[a].size(); ++i) {
+                if (!gt[a][i]) continue;
+                for (std::size_t j = 0; j < gt[b].size(); ++j) {
+                    if (!gt[b][j] || !overlap(*gt[a][i], *gt[b][j])) continue;
+                    ++pm.true_overlaps;
+                    if (!est[a][i] || !est[b][j]) continue;
+                    const CPose3D rel_true = *gt[b][j] - *gt[a][i];
+                    const CPose3D rel_est = *est[b][j] - *est[a][i];
+                    const CPose3D d = rel_est - rel_true;
+                    se_t += d.translation().sqrNorm();
+                    se_r += std::pow(rotationAngle(d), 2);
+                    ++count;
+                }
+            }
+            if (count) {
+                pm.translation_error_m = std::sqrt(se_t / static_cast<double>(count));
+                pm.rotation_error_deg = std::sqrt(se_r / static_cast<double>(count)) * 180 / M_PI;
+            }
+            if (pm.merged) {
+                const auto [ea, ga] = firstPose(a, false);
+                const auto [eb, gb] = firstPose(b, false);
+                if (ea && ga && eb && gb) {
+                    const CPose3D d = (*eb - *ea) - (*gb - *ga);
+                    pm.origin_error_m = d.translation().norm();
+                    pm.origin_error_deg = rotationAngle(d) * 180 / M_PI;
+                }
+            }
+            if (pm.edge)
+                pm.false_merge = pm.true_overlaps == 0 ||
+                                 pm.translation_error_m > params.false_merge_translation ||
+                                 pm.rotation_error_deg * M_PI / 180 > params.false_merge_rotation;
+            out.false_merges += pm.false_merge;
+            out.missed_merges += pm.true_overlaps > 0 && !pm.merged;
+            out.pairs.push_back(pm);
+        }
+
+    // Table 12: robot 0's start to the last robot's end.
+    {
+        const auto [es, gs] = firstPose(0, false);
+        const auto [ee, ge] = firstPose(n - 1, true);
+        if (es && gs && ee && ge) {
+            out.end_point_valid = true;
+            out.end_point_error_m = (*ee - *es).translation().distanceTo((*ge - *gs).translation());
+        }
+        // The chain's true path.
+        double t_enter = robots[0].T_map_sensor.empty() ? 0 : robots[0].T_map_sensor[0].t;
+        for (std::size_t r = 0; r < n; ++r) {
+            const auto& tr = robots[r].T_map_sensor;
+            if (tr.empty()) continue;
+            double t_leave = tr[tr.size() - 1].t;
+            std::optional<double> next_enter;
+            if (r + 1 < n)
+                for (const auto& e : edges) {
+                    if (e.a == static_cast<int>(r) && e.b == static_cast<int>(r + 1)) {
+                        t_leave = e.t_a;
+                        next_enter = e.t_b;
+                    } else if (e.b == static_cast<int>(r) && e.a == static_cast<int>(r + 1)) {
+                        t_leave = e.t_b;
+                        next_enter = e.t_a;
+                    }
+                }
+            out.path_length_m += truePathBetween(truth[r], tr, t_enter, t_leave, params);
+            if (r + 1 < n)
+                t_enter = next_enter.value_or(robots[r + 1].T_map_sensor.empty()
+                                                  ? 0
+                                                  : robots[r + 1].T_map_sensor[0].t);
+        }
+        if (out.end_point_valid && out.path_length_m > 0)
+            out.relative_accuracy_pct = 100 * out.end_point_error_m / out.path_length_m;
+    }
+
+    // ATE over every merged robot's keyframes, one rigid alignment.
+    std::vector<PosePair> pp;
+    for (std::size_t r = 0; r < n; ++r)
+        for (std::size_t k = 0; k < gt[r].size(); ++k)
+            if (gt[r][k] && est[r][k]) pp.push_back({robots[r].keyframe_times[k], *est[r][k], *gt[r][k]});
+    if (pp.size() >= 3) {
+        const CPose3D T = alignPositions(pp);
+        double se = 0;
+        for (const auto& p : pp)
+            se += (T + p.est).translation().sqrDistanceTo(p.gt.translation());
+        out.ate_rmse_m = std::sqrt(se / static_cast<double>(pp.size()));
+        out.ate_poses = pp.size();
+    }
+    return out;
+}
+
+}  // namespace coopmap::eval
