@@ -3,7 +3,6 @@
 
 #include <coopmap/eval/match_eval.h>
 #include <coopmap/eval/trajectory_metrics.h>
-
 #include <mrpt/poses/CPose3DQuat.h>
 
 #include <algorithm>
@@ -68,8 +67,8 @@ MergeMetrics evaluateMerge(const std::vector<RobotEstimate>& robots,
         return !narrow_fov ||
                std::abs(std::remainder(x.yaw() - y.yaw(), 2 * M_PI)) <= params.overlap_max_heading;
     };
-    const auto firstPose = [&](std::size_t r, bool last) -> std::pair<std::optional<CPose3D>,
-                                                                      std::optional<CPose3D>> {
+    const auto firstPose =
+        [&](std::size_t r, bool last) -> std::pair<std::optional<CPose3D>, std::optional<CPose3D>> {
         const auto& R = robots[r];
         if (R.T_map_sensor.empty()) return {};
         const auto& s = last ? R.T_map_sensor[R.T_map_sensor.size() - 1] : R.T_map_sensor[0];
@@ -152,9 +151,8 @@ MergeMetrics evaluateMerge(const std::vector<RobotEstimate>& robots,
                 }
             out.path_length_m += truePathBetween(truth[r], tr, t_enter, t_leave, params);
             if (r + 1 < n)
-                t_enter = next_enter.value_or(robots[r + 1].T_map_sensor.empty()
-                                                  ? 0
-                                                  : robots[r + 1].T_map_sensor[0].t);
+                t_enter = next_enter.value_or(
+                    robots[r + 1].T_map_sensor.empty() ? 0 : robots[r + 1].T_map_sensor[0].t);
         }
         if (out.end_point_valid && out.path_length_m > 0)
             out.relative_accuracy_pct = 100 * out.end_point_error_m / out.path_length_m;
@@ -164,12 +162,12 @@ MergeMetrics evaluateMerge(const std::vector<RobotEstimate>& robots,
     std::vector<PosePair> pp;
     for (std::size_t r = 0; r < n; ++r)
         for (std::size_t k = 0; k < gt[r].size(); ++k)
-            if (gt[r][k] && est[r][k]) pp.push_back({robots[r].keyframe_times[k], *est[r][k], *gt[r][k]});
+            if (gt[r][k] && est[r][k])
+                pp.push_back({robots[r].keyframe_times[k], *est[r][k], *gt[r][k]});
     if (pp.size() >= 3) {
         const CPose3D T = alignPositions(pp);
         double se = 0;
-        for (const auto& p : pp)
-            se += (T + p.est).translation().sqrDistanceTo(p.gt.translation());
+        for (const auto& p : pp) se += (T + p.est).translation().sqrDistanceTo(p.gt.translation());
         out.ate_rmse_m = std::sqrt(se / static_cast<double>(pp.size()));
         out.ate_poses = pp.size();
     }

@@ -28,8 +28,8 @@ struct MergedEdge {
 /// The figures of one robot pair.
 struct PairMergeMetrics {
     int a = 0, b = 0;
-    bool merged = false;  ///< both robots in the global frame
-    bool edge = false;    ///< merged directly (an accepted edge), not only through others
+    bool merged = false;            ///< both robots in the global frame
+    bool edge = false;              ///< merged directly (an accepted edge), not only through others
     std::size_t true_overlaps = 0;  ///< keyframe pairs truly closer than overlap_distance
     /// RMS error of B's keyframe pose seen from A's over the true overlaps (merged pairs with
     /// overlaps only).
