@@ -19,6 +19,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # headless GUI tests and screenshots
   xvfb xauth imagemagick
+  # the demo's summary table
+  python3
   # formatting check
   clang-format
 )

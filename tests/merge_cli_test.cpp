@@ -8,10 +8,9 @@
 #include <mrpt/poses/CPose3D.h>
 #include <mrpt/poses/CPose3DQuat.h>
 
-#include <set>
-
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 
 namespace coopmap::test {
 void writeRoomRawlog(const std::filesystem::path& rawlog,
@@ -51,8 +50,10 @@ Robots writeRobots(const std::string& name) {
     truth["robots"] = nlohmann::json::array();
     for (std::size_t k = 0; k < 3; ++k) {
         const auto base = "robot_" + std::to_string(k + 1);
-        coopmap::test::writeRoomRawlog(r.dir / (base + ".rawlog"), r.dir / (base + ".gt.tum"),
-                                       r.paths[k], static_cast<unsigned>(11 + k));
+        coopmap::test::writeRoomRawlog(r.dir / (base + ".rawlog"),
+                                       r.dir / (base + ".gt.tum"),
+                                       r.paths[k],
+                                       static_cast<unsigned>(11 + k));
         truth["robots"].push_back({{"name", base},
                                    {"gt_tum", base + ".gt.tum"},
                                    {"gt_frame", "map"},
@@ -67,14 +68,22 @@ Robots writeRobots(const std::string& name) {
 TEST(CoopmapRun, ThreeRobotsMergeIntoOneGlobalMapAtTheTruth) {
     const auto R = writeRobots("run_cli");
     const auto out = R.dir / "out";
-    const auto r = runCoopmap("run " + (R.dir / "robot_1.rawlog").string() + " " +
-                              (R.dir / "robot_2.rawlog").string() + " " +
-                              (R.dir / "robot_3.rawlog").string() + " -o " + out.string() +
-                              " --config " + (R.dir / "small.ini").string());
+    const auto r =
+        runCoopmap("run " + (R.dir / "robot_1.rawlog").string() + " " +
+                   (R.dir / "robot_2.rawlog").string() + " " + (R.dir / "robot_3.rawlog").string() +
+                   " -o " + out.string() + " --config " + (R.dir / "small.ini").string());
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    for (const char* f : {"merge.json", "global_map.ply", "global_map.png", "robot_0.global.tum",
-                          "robot_1.global.tum", "robot_2.global.tum", "timing.json", "report.html",
-                          "robot_0.localmap/map.ply", "match_0_1/match.json", "match_1_2/P_av.png"})
+    for (const char* f : {"merge.json",
+                          "global_map.ply",
+                          "global_map.png",
+                          "robot_0.global.tum",
+                          "robot_1.global.tum",
+                          "robot_2.global.tum",
+                          "timing.json",
+                          "report.html",
+                          "robot_0.localmap/map.ply",
+                          "match_0_1/match.json",
+                          "match_1_2/P_av.png"})
         EXPECT_TRUE(fs::exists(out / f)) << f;
     const auto m = readJson(out / "merge.json");
     ASSERT_EQ(m["robots"].size(), 3u);
@@ -84,8 +93,8 @@ TEST(CoopmapRun, ThreeRobotsMergeIntoOneGlobalMapAtTheTruth) {
     for (std::size_t k = 1; k < 3; ++k) {
         const auto& t = m["robots"][k]["T_global_robot"];
         ASSERT_FALSE(t.is_null()) << k;
-        const CPose2D est(t["x"].get<double>(), t["y"].get<double>(),
-                          t["yaw_deg"].get<double>() * M_PI / 180);
+        const CPose2D est(
+            t["x"].get<double>(), t["y"].get<double>(), t["yaw_deg"].get<double>() * M_PI / 180);
         const CPose2D truth = R.paths[k].front() - R.paths[0].front();
         EXPECT_LT(est.distanceTo(truth), 0.1) << k;
         EXPECT_LT(std::abs(std::remainder(est.phi() - truth.phi(), 2 * M_PI)), 0.01) << k;
@@ -132,11 +141,10 @@ TEST(CoopmapRun, ThreeRobotsMergeIntoOneGlobalMapAtTheTruth) {
     EXPECT_NE(bad.err.find("0-2"), std::string::npos) << bad.err;
 
     // Case 1: only 0-1 and 1-2 are tried.
-    const auto c1 = runCoopmap("merge " + (out / "robot_0.localmap").string() + " " +
-                               (out / "robot_1.localmap").string() + " " +
-                               (out / "robot_2.localmap").string() + " -o " +
-                               (R.dir / "case1").string() + " --pairs 0-1,1-2 --config " +
-                               (R.dir / "small.ini").string());
+    const auto c1 = runCoopmap(
+        "merge " + (out / "robot_0.localmap").string() + " " + (out / "robot_1.localmap").string() +
+        " " + (out / "robot_2.localmap").string() + " -o " + (R.dir / "case1").string() +
+        " --pairs 0-1,1-2 --config " + (R.dir / "small.ini").string());
     ASSERT_EQ(c1.exit_code, 0) << c1.err;
     const auto m1 = readJson(R.dir / "case1" / "merge.json");
     EXPECT_EQ(m1["edges"].size() + m1["rejected"].size(), 2u);

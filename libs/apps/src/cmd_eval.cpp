@@ -176,6 +176,10 @@ int evalMergeDir(const fs::path& dir,
                          {"true_overlaps", p.true_overlaps},
                          {"translation_error_m", p.translation_error_m},
                          {"rotation_error_deg", p.rotation_error_deg},
+                         {"horizontal_error_m", p.horizontal_error_m},
+                         {"vertical_error_m", p.vertical_error_m},
+                         {"yaw_error_deg", p.yaw_error_deg},
+                         {"tilt_error_deg", p.tilt_error_deg},
                          {"origin_error_m", p.origin_error_m},
                          {"origin_error_deg", p.origin_error_deg},
                          {"false_merge", p.false_merge}});
@@ -197,7 +201,9 @@ int evalMergeDir(const fs::path& dir,
                   << " true overlapping keyframe pairs";
         if (p.merged && p.true_overlaps)
             std::cout << ", error at the overlap " << p.translation_error_m << " m, "
-                      << p.rotation_error_deg << " deg";
+                      << p.rotation_error_deg << " deg (in the plane " << p.horizontal_error_m
+                      << " m, yaw " << p.yaw_error_deg << " deg; out of it " << p.vertical_error_m
+                      << " m, tilt " << p.tilt_error_deg << " deg)";
         if (p.merged)
             std::cout << ", origin error " << p.origin_error_m << " m, " << p.origin_error_deg
                       << " deg";

@@ -17,8 +17,8 @@
 namespace coopmap::apps {
 namespace fs = std::filesystem;
 
-std::vector<similarity::KeyframeDescriptor> loadKeyframeDescriptors(const fs::path& dir,
-                                                                    const AllParams& params) {
+std::vector<similarity::KeyframeDescriptor> loadKeyframeDescriptors(
+    const fs::path& dir, const AllParams& params, std::vector<Eigen::Vector3d>* up_in_map) {
     if (!fs::is_directory(dir)) throw std::runtime_error(dir.string() + ": not a local-map folder");
     std::vector<similarity::KeyframeDescriptor> out;
     forEachKeyframe(dir, params.mapping.keyframe_every, [&](core::Keyframe&& kf) {
@@ -29,6 +29,10 @@ std::vector<similarity::KeyframeDescriptor> loadKeyframeDescriptors(const fs::pa
         } else {
             ex = features::extractClusters(std::get<core::LidarFrame>(kf.data).points,
                                            params.extraction);
+            // The floor's normal seen from this keyframe, in the local map's frame.
+            if (up_in_map && ex.ground_status == features::GroundStatus::Fitted)
+                up_in_map->push_back(kf.T_map_sensor.getRotationMatrix().asEigen() *
+                                     ex.ground.normal);
         }
         const auto f = features::fitFeatures(ex.clusters, params.fitting);
         out.push_back(

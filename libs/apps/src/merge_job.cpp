@@ -3,6 +3,7 @@
 
 #include <coopmap/apps/match_job.h>
 #include <coopmap/core/atomic_file.h>
+#include <coopmap/features/extraction.h>
 #include <coopmap/io/ply.h>
 #include <coopmap/io/tum.h>
 
@@ -72,8 +73,8 @@ double zOffset(const LocalMapData& a, const LocalMapData& b, const merge::PairMe
     double sum = 0;
     for (std::size_t k = 0; k < m.pairs_used; ++k) {
         const auto& p = m.pairs[k];
-        sum += a.keyframe_poses[static_cast<std::size_t>(p.a)].pose.z() -
-               b.keyframe_poses[static_cast<std::size_t>(p.b)].pose.z();
+        sum += (a.T_level_map + a.keyframe_poses[static_cast<std::size_t>(p.a)].pose).z() -
+               (b.T_level_map + b.keyframe_poses[static_cast<std::size_t>(p.b)].pose).z();
     }
     return sum / static_cast<double>(m.pairs_used);
 }
@@ -160,8 +161,26 @@ LocalMapData loadLocalMap(const fs::path& dir, const AllParams& params) {
     LocalMapData d;
     d.dir = fs::absolute(dir);
     const auto t0 = Clock::now();
-    d.keyframes = loadKeyframeDescriptors(dir, params);
+    std::vector<Eigen::Vector3d> ups;
+    d.keyframes = loadKeyframeDescriptors(dir, params, &ups);
     d.features_time = secondsSince(t0);
+    // The map's up direction: the mean floor normal, recomputed without the normals more than
+    // 2 deg off (ramps, a table top taken for the floor).
+    Eigen::Vector3d up = Eigen::Vector3d::Zero();
+    for (const auto& u : ups) up += u.normalized();
+    if (up.norm() > 0) {
+        up.normalize();
+        Eigen::Vector3d robust = Eigen::Vector3d::Zero();
+        for (const auto& u : ups)
+            if (u.normalized().dot(up) > std::cos(2 * M_PI / 180)) {
+                robust += u.normalized();
+                ++d.floor_normals;
+            }
+        if (d.floor_normals > 0) {
+            const Eigen::Matrix3d R = features::levelingRotation(robust.normalized());
+            d.T_level_map = CPose3D(mrpt::math::CMatrixDouble33(R), mrpt::math::TPoint3D(0, 0, 0));
+        }
+    }
     d.trajectory = io::loadTum(dir / "trajectory.tum");
     d.keyframe_poses = io::loadTum(dir / "keyframes.tum");
     if (d.keyframes.empty()) throw std::runtime_error(dir.string() + ": no keyframes");
@@ -309,9 +328,10 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
     for (int k = 0; k < n; ++k) {
         const auto& T2 = rep.frames.T_global_robot[static_cast<std::size_t>(k)];
         if (!T2) continue;
-        const CPose3D T = lift(*T2, rep.frames.z_global_robot[static_cast<std::size_t>(k)]);
-        T_global[static_cast<std::size_t>(k)] = T;
         const auto& R = robots[static_cast<std::size_t>(k)];
+        const CPose3D T =
+            lift(*T2, rep.frames.z_global_robot[static_cast<std::size_t>(k)]) + R.T_level_map;
+        T_global[static_cast<std::size_t>(k)] = T;
         global_tr[static_cast<std::size_t>(k)] = R.trajectory.transformed(T);
         io::saveTum(out_dir / ("robot_" + std::to_string(k) + ".global.tum"),
                     *global_tr[static_cast<std::size_t>(k)]);
@@ -346,6 +366,7 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
         jr.push_back({{"index", k},
                       {"localmap", robots[static_cast<std::size_t>(k)].dir.string()},
                       {"connected", T.has_value()},
+                      {"floor_normals", robots[static_cast<std::size_t>(k)].floor_normals},
                       {"component", rep.frames.component[static_cast<std::size_t>(k)]},
                       {"T_global_robot", T ? pose3dJson(*T) : nlohmann::ordered_json(nullptr)}});
     }
@@ -380,7 +401,9 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
         je["error_by_count"] = po.merge.error_by_count;
         je["score"] = po.merge.final_score;
         je["matched_fraction"] = po.merge.final_matched_fraction;
-        je["T_a_b"] = pose3dJson(lift(po.merge.T_mapa_mapb, po.z_offset));
+        // B's map frame in A's (both as the local maps store them, i.e. not levelled).
+        je["T_a_b"] =
+            pose3dJson((-A.T_level_map) + lift(po.merge.T_mapa_mapb, po.z_offset) + B.T_level_map);
         je["covariance"] = matrixJson(po.merge.covariance);
         je["covariance_order"] = "x [m], y [m], yaw [rad] of T_a_b in robot a's map frame";
         je["time_s"] = {{"match", po.match_time}, {"merge", po.merge_time}};

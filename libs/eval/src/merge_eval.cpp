@@ -86,7 +86,7 @@ MergeMetrics evaluateMerge(const std::vector<RobotEstimate>& robots,
             pm.merged = robots[a].T_global_map && robots[b].T_global_map;
             for (const auto& e : edges)
                 pm.edge |= (e.a == pm.a && e.b == pm.b) || (e.a == pm.b && e.b == pm.a);
-            double se_t = 0, se_r = 0;
+            double se_t = 0, se_r = 0, se_h = 0, se_v = 0, se_yaw = 0, se_tilt = 0;
             std::size_t count = 0;
             for (std::size_t i = 0; i < gt[a].size(); ++i) {
                 if (!gt[a][i]) continue;
@@ -99,12 +99,21 @@ MergeMetrics evaluateMerge(const std::vector<RobotEstimate>& robots,
                     const CPose3D d = rel_est - rel_true;
                     se_t += d.translation().sqrNorm();
                     se_r += std::pow(rotationAngle(d), 2);
+                    se_h += d.x() * d.x() + d.y() * d.y();
+                    se_v += d.z() * d.z();
+                    se_yaw += d.yaw() * d.yaw();
+                    se_tilt += std::pow(rotationAngle(CPose3D(0, 0, 0, -d.yaw(), 0, 0) + d), 2);
                     ++count;
                 }
             }
             if (count) {
                 pm.translation_error_m = std::sqrt(se_t / static_cast<double>(count));
-                pm.rotation_error_deg = std::sqrt(se_r / static_cast<double>(count)) * 180 / M_PI;
+                const double c = static_cast<double>(count);
+                pm.rotation_error_deg = std::sqrt(se_r / c) * 180 / M_PI;
+                pm.horizontal_error_m = std::sqrt(se_h / c);
+                pm.vertical_error_m = std::sqrt(se_v / c);
+                pm.yaw_error_deg = std::sqrt(se_yaw / c) * 180 / M_PI;
+                pm.tilt_error_deg = std::sqrt(se_tilt / c) * 180 / M_PI;
             }
             if (pm.merged) {
                 const auto [ea, ga] = firstPose(a, false);

@@ -13,8 +13,12 @@ namespace coopmap::apps {
 
 /// The similarity descriptors of every keyframe of a local-map folder (features computed from
 /// keyframes.simplemap). Throws std::runtime_error naming the folder or file on bad input.
+/// `up_in_map`, if given, receives the floor normal of every 3D keyframe whose ground plane was
+/// fitted, in the local map's frame (the map's up direction as each keyframe sees it).
 [[nodiscard]] std::vector<similarity::KeyframeDescriptor> loadKeyframeDescriptors(
-    const std::filesystem::path& localmap_dir, const AllParams& params);
+    const std::filesystem::path& localmap_dir,
+    const AllParams& params,
+    std::vector<Eigen::Vector3d>* up_in_map = nullptr);
 
 /// What runMatch did.
 struct MatchReport {

@@ -27,6 +27,11 @@ struct LocalMapData {
     core::Trajectory trajectory;      ///< trajectory.tum: T_map_sensor of every frame
     core::Trajectory keyframe_poses;  ///< keyframes.tum
     double features_time = 0;         ///< [s] to compute the descriptors
+    /// Levels the map frame (the first sensor pose, which may be tilted): a pure rotation taking
+    /// the map's up direction (the mean floor normal of the 3D keyframes) to +z. Identity for
+    /// 2D maps or when no floor was fitted.
+    mrpt::poses::CPose3D T_level_map;
+    std::size_t floor_normals = 0;  ///< keyframes whose floor normal went into T_level_map
 };
 
 /// Loads a local-map folder. Throws std::runtime_error naming the folder or file on bad input.

@@ -34,6 +34,8 @@ struct PairMergeMetrics {
     /// RMS error of B's keyframe pose seen from A's over the true overlaps (merged pairs with
     /// overlaps only).
     double translation_error_m = 0, rotation_error_deg = 0;
+    /// The same split: in the floor plane (x, y; yaw) and out of it (z; roll and pitch).
+    double horizontal_error_m = 0, vertical_error_m = 0, yaw_error_deg = 0, tilt_error_deg = 0;
     /// Error of the transform between the two robots' first poses (drift up to the overlap
     /// included).
     double origin_error_m = 0, origin_error_deg = 0;
