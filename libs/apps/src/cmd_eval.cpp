@@ -182,6 +182,12 @@ int evalMergeDir(const fs::path& dir,
                          {"tilt_error_deg", p.tilt_error_deg},
                          {"origin_error_m", p.origin_error_m},
                          {"origin_error_deg", p.origin_error_deg},
+                         {"merge_pair_error_m",
+                          p.merge_pair_valid ? nlohmann::ordered_json(p.merge_pair_error_m)
+                                             : nlohmann::ordered_json(nullptr)},
+                         {"merge_pair_error_deg",
+                          p.merge_pair_valid ? nlohmann::ordered_json(p.merge_pair_error_deg)
+                                             : nlohmann::ordered_json(nullptr)},
                          {"false_merge", p.false_merge}});
     j["pairs"] = pairs;
     j["false_merges"] = m.false_merges;
@@ -207,6 +213,9 @@ int evalMergeDir(const fs::path& dir,
         if (p.merged)
             std::cout << ", origin error " << p.origin_error_m << " m, " << p.origin_error_deg
                       << " deg";
+        if (p.merge_pair_valid)
+            std::cout << ", at its own best pair " << p.merge_pair_error_m << " m, "
+                      << p.merge_pair_error_deg << " deg";
         if (p.false_merge) std::cout << "  FALSE MERGE";
     }
     std::cout << "\n  false merges " << m.false_merges << ", missed merges " << m.missed_merges

@@ -124,10 +124,28 @@ MergeMetrics evaluateMerge(const std::vector<RobotEstimate>& robots,
                     pm.origin_error_deg = rotationAngle(d) * 180 / M_PI;
                 }
             }
+            for (const auto& e : edges) {
+                if (!((e.a == pm.a && e.b == pm.b) || (e.a == pm.b && e.b == pm.a))) continue;
+                const bool fwd = e.a == pm.a;
+                const double ta = fwd ? e.t_a : e.t_b, tb = fwd ? e.t_b : e.t_a;
+                const auto ga = truePoseAt(truth[a], robots[a].T_map_sensor, ta, params);
+                const auto gb = truePoseAt(truth[b], robots[b].T_map_sensor, tb, params);
+                const auto la = robots[a].T_map_sensor.interpolate(ta, 1.0);
+                const auto lb = robots[b].T_map_sensor.interpolate(tb, 1.0);
+                if (!ga || !gb || !la || !lb || !pm.merged) continue;
+                const CPose3D d =
+                    ((*robots[b].T_global_map + *lb) - (*robots[a].T_global_map + *la)) -
+                    (*gb - *ga);
+                pm.merge_pair_valid = true;
+                pm.merge_pair_error_m = d.translation().norm();
+                pm.merge_pair_error_deg = rotationAngle(d) * 180 / M_PI;
+            }
             if (pm.edge)
-                pm.false_merge = pm.true_overlaps == 0 ||
-                                 pm.translation_error_m > params.false_merge_translation ||
-                                 pm.rotation_error_deg * M_PI / 180 > params.false_merge_rotation;
+                pm.false_merge =
+                    pm.true_overlaps == 0 ||
+                    (pm.merge_pair_valid &&
+                     (pm.merge_pair_error_m > params.false_merge_translation ||
+                      pm.merge_pair_error_deg * M_PI / 180 > params.false_merge_rotation));
             out.false_merges += pm.false_merge;
             out.missed_merges += pm.true_overlaps > 0 && !pm.merged;
             out.pairs.push_back(pm);

@@ -39,7 +39,11 @@ struct PairMergeMetrics {
     /// Error of the transform between the two robots' first poses (drift up to the overlap
     /// included).
     double origin_error_m = 0, origin_error_deg = 0;
-    bool false_merge = false;
+    /// Error of B's pose seen from A's at the edge's own best keyframe pair (edges only): the
+    /// merge's correctness where it was made, free of the local maps' drift elsewhere.
+    bool merge_pair_valid = false;
+    double merge_pair_error_m = 0, merge_pair_error_deg = 0;
+    bool false_merge = false;  ///< an edge without a true overlap, or wrong at its own pair
 };
 
 /// The evaluation of a merge.

@@ -13,7 +13,7 @@ struct EvalParams {
     double segment_length = 10.0;                  ///< [m] relative translation error segments
     double interpolation_max_gap = 0.25;           ///< [s] largest gap a pose is interpolated over
     double truth_max_gap = 5.0;                    ///< [s] sparse truth carried by the odometry
-    double false_merge_translation = 1.0;  ///< [m] a merge wrong by more at the overlap is false
+    double false_merge_translation = 1.0;  ///< [m] an edge wrong by more at its best pair is false
     double false_merge_rotation = 5 * M_PI / 180;  ///< [rad]
 
     template <class V>
@@ -33,8 +33,9 @@ struct EvalParams {
             "robot's own relative motion");
         v.field("false_merge_translation",
                 false_merge_translation,
-                "[m] an accepted robot pair whose error at the overlap exceeds this is a false "
-                "merge");
+                "[m] an accepted robot pair whose error at its own best keyframe pair exceeds this "
+                "is a "
+                "false merge");
         v.angle("false_merge_rotation", false_merge_rotation, "[deg] likewise for the rotation");
     }
     void validate() const;
