@@ -398,6 +398,8 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
         je["pairs_used"] = used;
         je["pairs_checked"] = po.merge.pairs.size();
         je["consistent_pairs"] = po.merge.consistent_pairs;
+        je["free_space_conflict"] = po.merge.free_space_conflict;
+        je["candidates_tried"] = po.merge.candidates_tried;
         je["error_by_count"] = po.merge.error_by_count;
         je["score"] = po.merge.final_score;
         je["matched_fraction"] = po.merge.final_matched_fraction;

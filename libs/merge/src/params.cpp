@@ -25,6 +25,11 @@ void MergeParams::validate() const {
             "must be > 0");
     require(
         min_consistent_pairs >= 1, "min_consistent_pairs", min_consistent_pairs, "must be >= 1");
+    require(conflict_radius >= 0, "conflict_radius", conflict_radius, "must be >= 0");
+    require(conflict_cell > 0, "conflict_cell", conflict_cell, "must be > 0");
+    require(conflict_margin >= 0, "conflict_margin", conflict_margin, "must be >= 0");
+    require(
+        max_conflict > 0 && max_conflict <= 1, "max_conflict", max_conflict, "must be in (0, 1]");
     require(map_voxel > 0, "map_voxel", map_voxel, "must be > 0");
     require(image_resolution > 0, "image_resolution", image_resolution, "must be > 0");
 }

@@ -80,6 +80,21 @@ TEST(MergePair, RefusesAStartThatDoesNotOverlap) {
     EXPECT_FALSE(m.reason.empty());
 }
 
+TEST(FreeSpaceConflict, IsSmallAtTheTruthAndLargeForAShiftedMap) {
+    const auto loop = coopmap::test::loopPath2d();
+    const CPose2D T_world_mapa(0.5, -0.2, 0.1), T_world_mapb(3.0, 2.0, 1.2);
+    const auto a = robot(everyNth(loop, 0, 10), T_world_mapa, 0.01, 1);
+    const auto b = robot(everyNth(loop, 5, 10), T_world_mapb, 0.01, 2);
+    const CPose2D T_true = T_world_mapb - T_world_mapa;
+    const auto conflict = [&](const CPose2D& T) {
+        return coopmap::merge::freeSpaceConflict(a, a.size() / 2, b, b.size() / 2, 20, T, 0.2, 0.3);
+    };
+    EXPECT_LT(conflict(T_true), 0.02);
+    // A map shifted by 1.5 m or turned by 10 deg puts walls inside the room A saw empty.
+    EXPECT_GT(conflict(CPose2D(1.5, 0, 0) + T_true), 0.1);
+    EXPECT_GT(conflict(T_true + CPose2D(0, 0, 10 * M_PI / 180)), 0.1);
+}
+
 using coopmap::merge::joinRobots;
 using coopmap::merge::RobotEdge;
 

@@ -43,9 +43,32 @@ struct PairMerge {
     /// Pairs whose own transform agrees with T_mapa_mapb within the consistency tolerance
     /// (evaluated at the pair's B keyframe).
     std::size_t consistent_pairs = 0;
+    /// Share of each robot's structure points (around the overlap) that the merge puts where
+    /// the other robot saw free space (freeSpaceConflict); the larger of the two directions.
+    double free_space_conflict = 0;
+    int candidates_tried = 1;  ///< accepted candidates of the match whose merge was attempted
 };
 
-/// Keyframe sequences of the two robots (descriptors with T_map_sensor) and their match.
+/// How much of cloud B contradicts robot A's view when B's map is placed at T_mapa_mapb: the
+/// keyframes of A within `radius` positions of `centre_a` are ray-cast into a grid (a cell that
+/// a ray crosses is free, a cell holding a point is occupied); the result is the share of B's
+/// points (keyframes within `radius` of `centre_b`) that land in cells A saw free at least
+/// twice, with no A point within `margin`, among B's points that land in cells A observed at all.
+/// A shift between repeated structures (a garage's bays, a corridor's doors) puts B's walls in
+/// A's free space; a right merge does not. 0 when A observed none of B's points.
+[[nodiscard]] double freeSpaceConflict(std::span<const similarity::KeyframeDescriptor> a,
+                                       std::size_t centre_a,
+                                       std::span<const similarity::KeyframeDescriptor> b,
+                                       std::size_t centre_b,
+                                       int radius,
+                                       const mrpt::poses::CPose2D& T_mapa_mapb,
+                                       double cell,
+                                       double margin);
+
+/// Keyframe sequences of the two robots (descriptors with T_map_sensor) and their match. The
+/// match's accepted candidates are tried best first (skipping transforms that agree with one
+/// already refused) until one passes every check; the result is the first that does, else the
+/// best candidate's refusal.
 /// Throws std::invalid_argument when a descriptor of the best pair has no T_map_sensor.
 /// No best pair, too few consistent pairs or a final score over the threshold are outcomes
 /// (merged = false, reason set), not errors.

@@ -17,6 +17,10 @@ struct MergeParams {
     double agreement_translation = 0.2;  ///< [m] a pair agrees with the final transform within
     double agreement_rotation = 1.0 * M_PI / 180;  ///< [rad]
     int min_consistent_pairs = 2;    ///< frame pairs that must agree for the edge to be accepted
+    int conflict_radius = 20;        ///< [keyframes] around the best pair, free-space check
+    double conflict_cell = 0.2;      ///< [m] grid cell of the free-space check
+    double conflict_margin = 0.3;    ///< [m] a point this close to the other's is no conflict
+    double max_conflict = 0.05;      ///< share of points in the other's free space: rejected
     double map_voxel = 0.1;          ///< [m] voxel of global_map.ply
     double image_resolution = 0.05;  ///< [m/pixel] of global_map.png
 
@@ -39,6 +43,18 @@ struct MergeParams {
                 min_consistent_pairs,
                 "frame pairs of the submap pair that must agree with the merged transform "
                 "(beyond the paper: one pair alone is not trusted)");
+        v.field("conflict_radius",
+                conflict_radius,
+                "[keyframes] each robot's keyframes this close to the best pair are checked for "
+                "points in the other's free space (beyond the paper)");
+        v.field("conflict_cell", conflict_cell, "[m] grid cell of the free-space check");
+        v.field("conflict_margin",
+                conflict_margin,
+                "[m] a point this close to one of the other robot's points is not a conflict");
+        v.field("max_conflict",
+                max_conflict,
+                "share of a robot's points in the other's free space above which the merge is "
+                "rejected");
         v.field("map_voxel", map_voxel, "[m] voxel size of the merged map");
         v.field("image_resolution", image_resolution, "[m/pixel] of the top-view global_map.png");
     }
