@@ -151,6 +151,21 @@ TEST(CoopmapRun, ThreeRobotsMergeIntoOneGlobalMapAtTheTruth) {
     EXPECT_FALSE(fs::exists(R.dir / "case1" / "match_0_2"));
 }
 
+TEST(CoopmapRun, OneRobotIsItsOwnGlobalMap) {
+    const auto R = writeRobots("run_single");
+    const auto out = R.dir / "single";
+    const auto r = runCoopmap("run " + (R.dir / "robot_1.rawlog").string() + " -o " + out.string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto m = readJson(out / "merge.json");
+    ASSERT_EQ(m["robots"].size(), 1u);
+    EXPECT_TRUE(m["robots"][0]["connected"].get<bool>());
+    EXPECT_NEAR(m["robots"][0]["T_global_robot"]["x"].get<double>(), 0.0, 1e-12);
+    const auto g = coopmap::io::loadTum(out / "robot_0.global.tum");
+    const auto l = coopmap::io::loadTum(out / "robot_0.localmap" / "trajectory.tum");
+    ASSERT_EQ(g.size(), l.size());
+    EXPECT_LT(g[g.size() - 1].pose.distanceTo(l[l.size() - 1].pose), 1e-9);
+}
+
 TEST(CoopmapMerge, MissingLocalMapFailsNamingIt) {
     const auto dir = coopmap::test::scratchDir("merge_missing");
     const auto r = runCoopmap("merge " + (dir / "nope").string() + " " + (dir / "nope2").string() +
