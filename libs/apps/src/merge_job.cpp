@@ -294,6 +294,23 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
         } else {
             po.merge =
                 merge::mergePair(A.keyframes, B.keyframes, po.match, params.merge, params.icp);
+            // Repeated structure can keep the true pairs just out of the ICP stage's ten: widen
+            // it once and try the new candidates (the refused transforms are refused again).
+            if (!po.merge.merged && params.merge.fallback_keep_best > params.topology.keep_best &&
+                po.match.funnel.direction > static_cast<std::size_t>(params.topology.keep_best)) {
+                auto wide = mp;
+                wide.topology.keep_best = params.merge.fallback_keep_best;
+                const auto m2 = similarity::matchKeyframes(A.keyframes, B.keyframes, wide, false);
+                auto retry =
+                    merge::mergePair(A.keyframes, B.keyframes, m2, params.merge, params.icp);
+                if (retry.merged) {
+                    retry.widened = true;
+                    po.merge = std::move(retry);
+                } else {
+                    po.merge.reason += "; also with the ICP stage widened to " +
+                                       std::to_string(params.merge.fallback_keep_best) + " pairs";
+                }
+            }
         }
         po.merge_time = secondsSince(t);
         po.z_offset = zOffset(A, B, po.merge);
@@ -400,6 +417,7 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
         je["consistent_pairs"] = po.merge.consistent_pairs;
         je["free_space_conflict"] = po.merge.free_space_conflict;
         je["candidates_tried"] = po.merge.candidates_tried;
+        je["widened_icp_stage"] = po.merge.widened;
         je["error_by_count"] = po.merge.error_by_count;
         je["score"] = po.merge.final_score;
         je["matched_fraction"] = po.merge.final_matched_fraction;

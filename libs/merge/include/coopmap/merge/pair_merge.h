@@ -47,6 +47,7 @@ struct PairMerge {
     /// the other robot saw free space (freeSpaceConflict); the larger of the two directions.
     double free_space_conflict = 0;
     int candidates_tried = 1;  ///< accepted candidates of the match whose merge was attempted
+    bool widened = false;      ///< found only with the ICP stage widened (fallback_keep_best)
 };
 
 /// How much of cloud B contradicts robot A's view when B's map is placed at T_mapa_mapb: the

@@ -21,6 +21,7 @@ struct MergeParams {
     double conflict_cell = 0.2;      ///< [m] grid cell of the free-space check
     double conflict_margin = 0.3;    ///< [m] a point this close to the other's is no conflict
     double max_conflict = 0.05;      ///< share of points in the other's free space: rejected
+    int fallback_keep_best = 50;     ///< ICP stage widened to this many pairs when no merge passes
     double map_voxel = 0.1;          ///< [m] voxel of global_map.ply
     double image_resolution = 0.05;  ///< [m/pixel] of global_map.png
 
@@ -55,6 +56,10 @@ struct MergeParams {
                 max_conflict,
                 "share of a robot's points in the other's free space above which the merge is "
                 "rejected");
+        v.field("fallback_keep_best",
+                fallback_keep_best,
+                "when no accepted candidate merges, the ICP stage is re-run on this many pairs "
+                "by P_dv and their candidates tried (beyond the paper; 0 = off)");
         v.field("map_voxel", map_voxel, "[m] voxel size of the merged map");
         v.field("image_resolution", image_resolution, "[m/pixel] of the top-view global_map.png");
     }
