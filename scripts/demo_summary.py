@@ -24,19 +24,22 @@ for arg in sys.argv[1:]:
     name, run = arg.split("=", 1)
     m, t = load(os.path.join(run, "metrics.json")), load(os.path.join(run, "timing.json"))
     if m is None:
-        rows.append((name, "no metrics", "", "", "", "", "", run))
+        rows.append((name, "no metrics", "", "", "", "", "", "", run))
         continue
     merged = [p for p in m["pairs"] if p["merged"] and p["true_overlaps"] > 0]
     err = "-" if not m["pairs"] else (
         "not merged" if not merged else ", ".join(
             f"{p['translation_error_m'] * 100:.1f} cm / {p['rotation_error_deg']:.2f} deg"
             for p in merged))
-    rows.append((name, err, f"{m['false_merges']}/{m['missed_merges']}",
+    at_pair = ", ".join(
+        f"{p['merge_pair_error_m'] * 100:.1f} cm / {p['merge_pair_error_deg']:.2f} deg"
+        for p in m["pairs"] if p.get("merge_pair_error_m") is not None) or "-"
+    rows.append((name, at_pair, err, f"{m['false_merges']}/{m['missed_merges']}",
                  fmt(m["end_point_error_m"], " m"), fmt(m["relative_accuracy_pct"], " %"),
                  fmt(m["ate_rmse_m"], " m"),
                  fmt(t and t.get("wall_to_global_map"), " s", 1),
                  os.path.join(run, "report.html")))
-head = ("run", "error at the overlap", "false/missed", "end point", "relative acc.", "ATE",
+head = ("run", "error at the merged pair", "over all overlaps", "false/missed", "end point", "relative acc.", "ATE",
         "wall time", "report")
 widths = [max(len(str(r[i])) for r in rows + [head]) for i in range(len(head))]
 for r in [head] + rows:

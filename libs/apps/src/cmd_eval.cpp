@@ -224,7 +224,8 @@ int evalMergeDir(const fs::path& dir,
         std::cout << m.end_point_error_m << " m over " << m.path_length_m << " m ("
                   << m.relative_accuracy_pct << " %)";
     else
-        std::cout << "n/a (robots not merged)";
+        std::cout << "n/a (robot 0's start or the last robot's end has no true pose, or a robot "
+                     "is not merged)";
     std::cout << "; ATE " << m.ate_rmse_m << " m over " << m.ate_poses << " keyframes\n";
     return 0;
 }
