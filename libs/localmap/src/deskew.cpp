@@ -76,6 +76,7 @@ FeatureCloud deskew(const FeatureCloud& cloud, const SweepMotion& motion) {
     FeatureCloud out;
     out.points.resize(cloud.size());
     out.times.assign(cloud.size(), 0.0f);
+    out.rings = cloud.rings;
     for (std::size_t i = 0; i < cloud.size(); ++i)
         out.points[i] = motion.apply(cloud.points[i], cloud.times[i]);
     return out;

@@ -244,6 +244,7 @@ FrameFeatures extractFeatures(const core::LidarFrame& frame, const OdometryParam
             if (!seen.insert(voxelKey(in.points[i], inv)).second) continue;
             out.points.push_back(in.points[i]);
             out.times.push_back(in.times[i]);
+            out.rings.push_back(in.rings[i]);
         }
         return out;
     };

@@ -8,6 +8,8 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cmath>
+#include <unordered_map>
+#include <unordered_set>
 
 #include "kdtree_impl.h"
 
@@ -18,8 +20,24 @@ constexpr std::size_t kNeighbours = 5;
 constexpr double kHuber = 0.1;              // [m] residuals above are down-weighted
 constexpr double kPlaneMaxDeviation = 0.1;  // [m] a plane block's points must lie this close
 constexpr double kPlaneSpread = 5.0;        // 2nd eigenvalue over the 1st of a plane block
-constexpr double kLineRatio = 3.0;  // line if the main eigenvalue is this many times the next
-constexpr int kMinMatches = 10;     // fewer: the step keeps the prior
+constexpr double kPlaneMinSpread = 0.05;  // [m] least spread (std) across a plane block's 2nd axis
+constexpr double kLineRatio = 3.0;        // line if the main eigenvalue is this many times the next
+constexpr int kMinMatches = 10;           // fewer: the step keeps the prior
+constexpr double kGroundThin = 0.1;       // [m] ground points kept along a ring for plane blocks
+// Scan-to-map: correspondences are searched again after the pose moved this much.
+constexpr double kReassociateTranslation = 0.02;             // [m]
+constexpr double kReassociateRotation = 0.1 * M_PI / 180.0;  // [rad]
+// Scan-to-map: the base kd-trees are rebuilt once the recent ones hold this share of them.
+constexpr double kRecentShare = 0.15;
+
+std::uint64_t voxelKey(const Eigen::Vector3f& p, float inv) {
+    const auto q = [inv](float v) {
+        return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v * inv)) +
+                                          (1 << 20)) &
+               0x1FFFFF;
+    };
+    return (q(p.x()) << 42) | (q(p.y()) << 21) | q(p.z());
+}
 
 struct Plane {
     Eigen::Vector3d n;
@@ -32,22 +50,102 @@ struct Line {
 /// The k nearest neighbours of q (all within max_d2), their centroid and scatter
 /// eigen-decomposition.
 struct Neighbourhood {
-    std::array<std::uint32_t, kNeighbours> id{};
+    std::array<Eigen::Vector3f, kNeighbours> pts;
     Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
 };
-std::optional<Neighbourhood> neighbourhood(const PointIndex& idx,
+std::size_t knnPoints(const FeatureMap::Layer& layer,
+                      const Eigen::Vector3f& q,
+                      Eigen::Vector3f* pts,
+                      float* d2);
+/// Ground points of one turn by ring, thinned along each ring to one per kGroundThin voxel.
+/// Plane blocks on the ground take 3 points of the query's ring and 2 of the nearer adjacent
+/// ring (LOAM's rule): the nearest points of a dense turn all lie on one ring arc, where range
+/// noise along the beams makes a "plane" tilted by the beam elevation, and the sensor's motion
+/// then reads as pitch (0.1 deg a frame at 1.3 m/s, measured on the simulator).
+struct RingGround {
+    std::vector<std::unique_ptr<PointIndex>> rings;
+    explicit RingGround(const FeatureCloud& c) {
+        std::vector<std::vector<Eigen::Vector3f>> by_ring;
+        std::unordered_set<std::uint64_t> seen;
+        const auto inv = static_cast<float>(1.0 / kGroundThin);
+        for (std::size_t i = 0; i < c.size(); ++i) {
+            const std::uint16_t r = c.rings[i];
+            if (!seen.insert(voxelKey(c.points[i], inv) ^
+                             (std::uint64_t{r} * 0x9E3779B97F4A7C15ull))
+                     .second)
+                continue;
+            if (r >= by_ring.size()) by_ring.resize(r + 1u);
+            by_ring[r].push_back(c.points[i]);
+        }
+        rings.resize(by_ring.size());
+        for (std::size_t r = 0; r < by_ring.size(); ++r)
+            if (!by_ring[r].empty()) rings[r] = std::make_unique<PointIndex>(std::move(by_ring[r]));
+    }
+    [[nodiscard]] const PointIndex* ring(int r) const {
+        return r >= 0 && r < static_cast<int>(rings.size())
+                   ? rings[static_cast<std::size_t>(r)].get()
+                   : nullptr;
+    }
+};
+struct RingQuery {
+    const RingGround& ground;
+    int ring;
+};
+std::size_t knnPoints(const RingQuery& rq,
+                      const Eigen::Vector3f& q,
+                      Eigen::Vector3f* pts,
+                      float* d2) {
+    const PointIndex* same = rq.ground.ring(rq.ring);
+    if (!same) return 0;
+    std::array<std::uint32_t, 3> id{};
+    std::array<float, 3> dd{};
+    if (same->knn(q, 3, id.data(), dd.data()) < 3) return 0;
+    for (std::size_t i = 0; i < 3; ++i) pts[i] = (*same)[id[i]];
+    float worst = dd[2];
+    // the nearer of the two adjacent rings
+    std::array<std::uint32_t, 2> best_id{};
+    std::array<float, 2> best_d{};
+    const PointIndex* best = nullptr;
+    for (const int r : {rq.ring - 1, rq.ring + 1}) {
+        const PointIndex* adj = rq.ground.ring(r);
+        std::array<std::uint32_t, 2> ia{};
+        std::array<float, 2> da{};
+        if (!adj || adj->knn(q, 2, ia.data(), da.data()) < 2) continue;
+        if (!best || da[1] < best_d[1]) {
+            best = adj;
+            best_id = ia;
+            best_d = da;
+        }
+    }
+    if (!best) return 0;
+    for (std::size_t i = 0; i < 2; ++i) pts[3 + i] = (*best)[best_id[i]];
+    worst = std::max(worst, best_d[1]);
+    for (std::size_t i = 0; i < kNeighbours; ++i) d2[i] = worst;
+    return kNeighbours;
+}
+std::size_t knnPoints(const PointIndex& idx,
+                      const Eigen::Vector3f& q,
+                      Eigen::Vector3f* pts,
+                      float* d2) {
+    std::array<std::uint32_t, kNeighbours> id{};
+    const std::size_t n = idx.knn(q, kNeighbours, id.data(), d2);
+    for (std::size_t i = 0; i < n; ++i) pts[i] = idx[id[i]];
+    return n;
+}
+template <class Index>
+std::optional<Neighbourhood> neighbourhood(const Index& idx,
                                            const Eigen::Vector3f& q,
                                            double max_d2) {
     Neighbourhood nb;
     std::array<float, kNeighbours> d2{};
-    if (idx.knn(q, kNeighbours, nb.id.data(), d2.data()) < kNeighbours || d2.back() > max_d2)
+    if (knnPoints(idx, q, nb.pts.data(), d2.data()) < kNeighbours || d2.back() > max_d2)
         return std::nullopt;
-    for (auto i : nb.id) nb.centroid += idx[i].cast<double>();
+    for (const auto& p : nb.pts) nb.centroid += p.cast<double>();
     nb.centroid /= kNeighbours;
     Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    for (auto i : nb.id) {
-        const Eigen::Vector3d e = idx[i].cast<double>() - nb.centroid;
+    for (const auto& p : nb.pts) {
+        const Eigen::Vector3d e = p.cast<double>() - nb.centroid;
         cov += e * e.transpose();
     }
     nb.es.computeDirect(cov);
@@ -55,22 +153,28 @@ std::optional<Neighbourhood> neighbourhood(const PointIndex& idx,
 }
 
 /// A plane through the k nearest neighbours of q, if they are planar.
-std::optional<Plane> planeNear(const PointIndex& idx, const Eigen::Vector3f& q, double max_d2) {
-    const auto nb = neighbourhood(idx, q, max_d2);
+template <class Index>
+std::optional<Plane> planeNear(const Index& idx, const Eigen::Vector3f& q, double max_d2) {
+    const std::optional<Neighbourhood> nb = neighbourhood(idx, q, max_d2);
     if (!nb) return std::nullopt;
     const auto& es = nb->es;
-    // Points on one ring arc are nearly collinear: their "normal" is arbitrary. Demand a 2D spread.
-    if (es.eigenvalues()(1) < kPlaneSpread * es.eigenvalues()(0)) return std::nullopt;
+    // Points on one ring arc are nearly collinear: their "normal" is arbitrary. Demand a 2D spread,
+    // relative to the thickness and absolute: range noise spreads a ring arc along the beams, and
+    // the "plane" of arc and beams is tilted by the beam elevation (a wall's turns horizontal).
+    if (es.eigenvalues()(1) < kPlaneSpread * es.eigenvalues()(0) ||
+        es.eigenvalues()(1) < kNeighbours * kPlaneMinSpread * kPlaneMinSpread)
+        return std::nullopt;
     const Eigen::Vector3d n = es.eigenvectors().col(0);
     const double d = -n.dot(nb->centroid);
-    for (auto i : nb->id)
-        if (std::abs(n.dot(idx[i].cast<double>()) + d) > kPlaneMaxDeviation) return std::nullopt;
+    for (const auto& p : nb->pts)
+        if (std::abs(n.dot(p.cast<double>()) + d) > kPlaneMaxDeviation) return std::nullopt;
     return Plane{n, d};
 }
 
 /// A line through the k nearest neighbours of q, if they are collinear.
-std::optional<Line> lineNear(const PointIndex& idx, const Eigen::Vector3f& q, double max_d2) {
-    const auto nb = neighbourhood(idx, q, max_d2);
+template <class Index>
+std::optional<Line> lineNear(const Index& idx, const Eigen::Vector3f& q, double max_d2) {
+    const std::optional<Neighbourhood> nb = neighbourhood(idx, q, max_d2);
     if (!nb) return std::nullopt;
     if (nb->es.eigenvalues()(2) < kLineRatio * nb->es.eigenvalues()(1)) return std::nullopt;
     return Line{nb->centroid, nb->es.eigenvectors().col(2)};
@@ -167,15 +271,16 @@ MotionEstimate estimateMotion(const FrameFeatures& prev,
     w.tail<3>().setConstant(std::pow(s / s_rot, 2));
     const double max_d2 = params.max_correspondence * params.max_correspondence;
     if (!prev.planar_ground.empty() && !cur.flat_ground.empty()) {
-        const PointIndex ground(prev.planar_ground.points);
+        const RingGround ground(prev.planar_ground);
         const auto x0 = x;
         out.plane_matches =
             lmSolve(x, {2, 3, 4}, params.lm_iterations, w, [&](const Euler& e, auto& H, auto& g) {
                 int m = 0;
-                for (const auto& pf : cur.flat_ground.points) {
-                    const Eigen::Vector3d p = pf.cast<double>();
+                for (std::size_t i = 0; i < cur.flat_ground.size(); ++i) {
+                    const Eigen::Vector3d p = cur.flat_ground.points[i].cast<double>();
                     const Eigen::Vector3d q = e.R * p + e.t;
-                    const auto pl = planeNear(ground, q.cast<float>(), max_d2);
+                    const auto pl = planeNear(
+                        RingQuery{ground, cur.flat_ground.rings[i]}, q.cast<float>(), max_d2);
                     if (!pl) continue;
                     const double r = pl->n.dot(q) + pl->d;
                     const Eigen::Matrix<double, 1, 6> J = pl->n.transpose() * e.jacobian(p);
@@ -217,14 +322,6 @@ MotionEstimate estimateMotion(const FrameFeatures& prev,
 }
 
 namespace {
-std::uint64_t voxelKey(const Eigen::Vector3f& p, float inv) {
-    const auto q = [inv](float v) {
-        return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v * inv)) +
-                                          (1 << 20)) &
-               0x1FFFFF;
-    };
-    return (q(p.x()) << 42) | (q(p.y()) << 21) | q(p.z());
-}
 
 Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
     Eigen::Matrix3d S;
@@ -233,45 +330,99 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
 }
 }  // namespace
 
-FeatureMap::FeatureMap(const MappingParams& params) : params_(params) {}
+/// Voxel centroids (at most kVoxelSamples samples each) indexed by two kd-trees: `base` over the
+/// voxels within map_radius at the last full build, `recent` over the voxels created since. Both
+/// read the centroids in place, so samples added to a voxel after the build are seen.
+struct FeatureMap::Layer {
+    static constexpr int kVoxelSamples = 20;  // enough samples: later ones would only add drift
+    std::unordered_map<std::uint64_t, std::uint32_t> ids;
+    std::vector<Eigen::Vector3f> sum, centroid;
+    std::vector<int> n;
+    std::unique_ptr<detail::IdIndex> base, recent;
+    std::vector<std::uint32_t> recent_ids;
+    bool recent_dirty = false;
+
+    void add(const Eigen::Vector3f& q, std::uint64_t key) {
+        const auto [it, created] = ids.try_emplace(key, static_cast<std::uint32_t>(sum.size()));
+        if (created) {
+            sum.push_back(q);
+            centroid.push_back(q);
+            n.push_back(1);
+            recent_ids.push_back(it->second);
+            recent_dirty = true;
+            return;
+        }
+        const std::uint32_t i = it->second;
+        if (n[i] >= kVoxelSamples) return;
+        sum[i] += q;
+        ++n[i];
+        centroid[i] = sum[i] / static_cast<float>(n[i]);
+    }
+    void buildBase(const Eigen::Vector3f& center, float r2) {
+        std::vector<std::uint32_t> in;
+        in.reserve(centroid.size());
+        for (std::uint32_t i = 0; i < centroid.size(); ++i)
+            if ((centroid[i] - center).squaredNorm() <= r2) in.push_back(i);
+        base = std::make_unique<detail::IdIndex>(centroid, std::move(in));
+        recent.reset();
+        recent_ids.clear();
+        recent_dirty = false;
+    }
+    void updateRecent() {
+        if (!recent_dirty) return;
+        recent =
+            recent_ids.empty() ? nullptr : std::make_unique<detail::IdIndex>(centroid, recent_ids);
+        recent_dirty = false;
+    }
+    [[nodiscard]] std::size_t indexed() const {
+        return (base ? base->size() : 0) + (recent ? recent->size() : 0);
+    }
+};
+
+namespace {
+/// The kNeighbours nearest of both trees, nearest first.
+std::size_t knnPoints(const FeatureMap::Layer& layer,
+                      const Eigen::Vector3f& q,
+                      Eigen::Vector3f* pts,
+                      float* d2) {
+    std::array<std::uint32_t, kNeighbours> ia{}, ib{};
+    std::array<float, kNeighbours> da{}, db{};
+    const std::size_t na = layer.base ? layer.base->knn(q, kNeighbours, ia.data(), da.data()) : 0;
+    const std::size_t nb =
+        layer.recent ? layer.recent->knn(q, kNeighbours, ib.data(), db.data()) : 0;
+    std::size_t a = 0, b = 0, k = 0;
+    for (; k < kNeighbours && (a < na || b < nb); ++k) {
+        const bool take_a = b >= nb || (a < na && da[a] <= db[b]);
+        const std::uint32_t id = take_a ? ia[a] : ib[b];
+        d2[k] = take_a ? da[a++] : db[b++];
+        pts[k] = layer.centroid[id];
+    }
+    return k;
+}
+}  // namespace
+
+FeatureMap::FeatureMap(const MappingParams& params)
+    : params_(params), planar_(std::make_unique<Layer>()), edges_(std::make_unique<Layer>()) {}
 FeatureMap::~FeatureMap() = default;
 FeatureMap::FeatureMap(FeatureMap&&) noexcept = default;
 FeatureMap& FeatureMap::operator=(FeatureMap&&) noexcept = default;
+
+std::size_t FeatureMap::planarSize() const { return planar_->sum.size(); }
+std::size_t FeatureMap::edgeSize() const { return edges_->sum.size(); }
 
 void FeatureMap::insert(const FrameFeatures& f, const mrpt::poses::CPose3D& T) {
     const Eigen::Matrix3f R = T.getRotationMatrix().asEigen().cast<float>();
     const Eigen::Vector3f t(
         static_cast<float>(T.x()), static_cast<float>(T.y()), static_cast<float>(T.z()));
-    const auto add = [&](const FeatureCloud& c, auto& voxels, double voxel) {
+    const auto add = [&](const FeatureCloud& c, Layer& layer, double voxel) {
         const auto inv = static_cast<float>(1.0 / voxel);
         for (const auto& p : c.points) {
             const Eigen::Vector3f q = R * p + t;
-            auto& v = voxels[voxelKey(q, inv)];
-            if (v.n >= 20) continue;  // enough samples: later ones would only add drift
-            v.sum += q;
-            ++v.n;
+            layer.add(q, voxelKey(q, inv));
         }
     };
-    add(f.planar, planar_, params_.map_voxel);
-    add(f.edges, edges_, params_.map_edge_voxel);
-    dirty_ = true;
-}
-
-void FeatureMap::rebuild(const Eigen::Vector3f& center) {
-    const auto r2 = static_cast<float>(params_.map_radius * params_.map_radius);
-    const auto collect = [&](const auto& voxels) {
-        std::vector<Eigen::Vector3f> pts;
-        pts.reserve(voxels.size());
-        for (const auto& [k, v] : voxels) {
-            const Eigen::Vector3f p = v.sum / static_cast<float>(v.n);
-            if ((p - center).squaredNorm() <= r2) pts.push_back(p);
-        }
-        return pts;
-    };
-    planar_index_ = std::make_unique<PointIndex>(collect(planar_));
-    edge_index_ = std::make_unique<PointIndex>(collect(edges_));
-    built_at_ = center;
-    dirty_ = false;
+    add(f.planar, *planar_, params_.map_voxel);
+    add(f.edges, *edges_, params_.map_edge_voxel);
 }
 
 MapMatch FeatureMap::refine(const FrameFeatures& f,
@@ -282,9 +433,20 @@ MapMatch FeatureMap::refine(const FrameFeatures& f,
     const Eigen::Vector3f c(static_cast<float>(prior.x()),
                             static_cast<float>(prior.y()),
                             static_cast<float>(prior.z()));
-    if (dirty_ || (c - built_at_).norm() > 0.2 * params_.map_radius) rebuild(c);
-    if (!planar_index_ || planar_index_->size() < kNeighbours) return out;
-
+    // Full rebuild of the base trees after moving a fifth of the map radius or once the recent
+    // trees hold a large share of the map; otherwise only the (small) recent trees are rebuilt.
+    const auto r2 = static_cast<float>(params_.map_radius * params_.map_radius);
+    const bool full = !planar_->base || (c - built_at_).norm() > 0.2 * params_.map_radius ||
+                      planar_->recent_ids.size() > kRecentShare * planar_->base->size() + 1000;
+    if (full) {
+        planar_->buildBase(c, r2);
+        edges_->buildBase(c, r2);
+        built_at_ = c;
+    } else {
+        planar_->updateRecent();
+        edges_->updateRecent();
+    }
+    if (planar_->indexed() < kNeighbours) return out;
     Eigen::Matrix3d R = prior.getRotationMatrix().asEigen();
     Eigen::Vector3d t(prior.x(), prior.y(), prior.z());
     const Eigen::Matrix3d R0 = R;
@@ -293,42 +455,81 @@ MapMatch FeatureMap::refine(const FrameFeatures& f,
         std::pow(odometry.measurement_sigma / params_.map_prior_sigma_translation, 2);
     const double w_r = std::pow(odometry.measurement_sigma / params_.map_prior_sigma_rotation, 2);
     const double max_d2 = odometry.max_correspondence * odometry.max_correspondence;
+    // Data association (the k nearest map points and their plane or line) is the costly part.
+    // It is redone only when the pose has moved more than kReassociate* since the last one:
+    // Gauss-Newton with fixed correspondences in between.
+    struct PlaneMatch {
+        std::uint32_t i;
+        Plane pl;
+    };
+    struct LineMatch {
+        std::uint32_t i;
+        Line ln;
+    };
+    std::vector<PlaneMatch> plane_matches;
+    std::vector<LineMatch> line_matches;
+    // The scan's f_p thinned to one point per map_scan_voxel (LeGO-LOAM's mapping downsampling).
+    std::vector<std::uint32_t> scan_planar;
+    {
+        const auto inv = static_cast<float>(1.0 / params_.map_scan_voxel);
+        std::unordered_set<std::uint64_t> seen;
+        seen.reserve(f.planar.size());
+        scan_planar.reserve(f.planar.size());
+        for (std::uint32_t i = 0; i < f.planar.size(); ++i)
+            if (seen.insert(voxelKey(f.planar.points[i], inv)).second) scan_planar.push_back(i);
+    }
+    plane_matches.reserve(scan_planar.size());
+    line_matches.reserve(f.edges.size());
+    Eigen::Matrix3d R_assoc = R;
+    Eigen::Vector3d t_assoc = t;
+    bool associate = true;
     for (int it = 0; it < params_.map_iterations; ++it) {
+        if (associate) {
+            plane_matches.clear();
+            line_matches.clear();
+            for (const std::uint32_t i : scan_planar) {
+                const Eigen::Vector3d q = R * f.planar.points[i].cast<double>() + t;
+                if (const auto pl = planeNear(*planar_, q.cast<float>(), max_d2))
+                    plane_matches.push_back({i, *pl});
+            }
+            if (edges_->indexed() >= kNeighbours) {
+                for (std::uint32_t i = 0; i < f.edges.size(); ++i) {
+                    const Eigen::Vector3d q = R * f.edges.points[i].cast<double>() + t;
+                    if (const auto ln = lineNear(*edges_, q.cast<float>(), max_d2))
+                        line_matches.push_back({i, *ln});
+                }
+            }
+            R_assoc = R;
+            t_assoc = t;
+            associate = false;
+        }
         Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
         Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
-        int planes = 0, edges = 0;
         // Left perturbation T <- Exp(delta) T: dq/d(rho, phi) = [I, -[q]x].
-        const auto accumulate = [&](const Eigen::Matrix<double, Eigen::Dynamic, 6>& J,
-                                    const Eigen::VectorXd& r) {
-            const double w = huberWeight(r.norm());
-            H += w * J.transpose() * J;
-            g += w * J.transpose() * r;
-        };
-        for (const auto& pf : f.planar.points) {
-            const Eigen::Vector3d q = R * pf.cast<double>() + t;
-            const auto pl = planeNear(*planar_index_, q.cast<float>(), max_d2);
-            if (!pl) continue;
+        for (const auto& m : plane_matches) {
+            const Eigen::Vector3d q = R * f.planar.points[m.i].cast<double>() + t;
             Eigen::Matrix<double, 1, 6> J;
-            J.leftCols<3>() = pl->n.transpose();
-            J.rightCols<3>() = -pl->n.transpose() * skew(q);
-            Eigen::VectorXd r(1);
-            r(0) = pl->n.dot(q) + pl->d;
-            accumulate(J, r);
-            ++planes;
+            J.leftCols<3>() = m.pl.n.transpose();
+            J.rightCols<3>() = -m.pl.n.transpose() * skew(q);
+            const double r = m.pl.n.dot(q) + m.pl.d;
+            const double w = huberWeight(r);
+            H.selfadjointView<Eigen::Upper>().rankUpdate(J.transpose(), w);
+            g += (w * r) * J.transpose();
         }
-        if (edge_index_ && edge_index_->size() >= kNeighbours) {
-            for (const auto& pf : f.edges.points) {
-                const Eigen::Vector3d q = R * pf.cast<double>() + t;
-                const auto ln = lineNear(*edge_index_, q.cast<float>(), max_d2);
-                if (!ln) continue;
-                const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - ln->u * ln->u.transpose();
-                Eigen::Matrix<double, 3, 6> J;
-                J.leftCols<3>() = P;
-                J.rightCols<3>() = -P * skew(q);
-                accumulate(J, P * (q - ln->a));
-                ++edges;
-            }
+        for (const auto& m : line_matches) {
+            const Eigen::Vector3d q = R * f.edges.points[m.i].cast<double>() + t;
+            const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - m.ln.u * m.ln.u.transpose();
+            Eigen::Matrix<double, 3, 6> J;
+            J.leftCols<3>() = P;
+            J.rightCols<3>() = -P * skew(q);
+            const Eigen::Vector3d r = P * (q - m.ln.a);
+            const double w = huberWeight(r.norm());
+            H.selfadjointView<Eigen::Upper>().rankUpdate(J.transpose(), w);
+            g += w * J.transpose() * r;
         }
+        H.triangularView<Eigen::StrictlyLower>() = H.transpose();
+        const int planes = static_cast<int>(plane_matches.size());
+        const int edges = static_cast<int>(line_matches.size());
         out.plane_matches = planes;
         out.edge_matches = edges;
         out.iterations = it + 1;
@@ -348,6 +549,9 @@ MapMatch FeatureMap::refine(const FrameFeatures& f,
         R = dR * R;
         t = dR * t + d.head<3>();
         if (d.head<3>().norm() < 1e-4 && phi.norm() < 1e-5) break;
+        if ((t - t_assoc).norm() > kReassociateTranslation ||
+            Eigen::AngleAxisd(R * R_assoc.transpose()).angle() > kReassociateRotation)
+            associate = true;
     }
     // re-orthonormalise before handing the rotation to MRPT
     const Eigen::Quaterniond qn(R);

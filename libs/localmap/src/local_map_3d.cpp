@@ -7,7 +7,7 @@
 
 namespace coopmap::localmap {
 namespace {
-constexpr double kImuKeep = 1.0;  // [s] IMU history kept behind the latest frame
+constexpr double kImuKeep = 2.0;  // [s] IMU history kept behind the latest frame (bias window)
 
 Eigen::Vector3d translation(const mrpt::poses::CPose3D& T) { return {T.x(), T.y(), T.z()}; }
 
@@ -34,6 +34,7 @@ void LocalMapBuilder3D::addImu(const core::ImuSample& s) {
 const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& frame) {
     while (imu_.size() > 2 && imu_[1].timestamp < frame.timestamp - kImuKeep) imu_.pop_front();
     imu_scratch_.assign(imu_.begin(), imu_.end());
+    for (auto& s : imu_scratch_) s.gyro -= gyro_bias_;
     const bool have_imu = odometry_.use_imu && imu_scratch_.size() >= 2;
     Eigen::Matrix3d R_sensor_imu = Eigen::Matrix3d::Identity();
     if (have_imu)
@@ -111,7 +112,10 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
             last_insert_ = T_map_cur;
         }
     }
-    if (prev_) T_prev_cur_ = T_map_cur - T_map_prev_;  // refined motion: the next prior
+    // The next prior is the frame-to-frame motion, not the map-refined one: a refinement corrects
+    // the drift of several frames, and taken as velocity it overshoots (LOAM keeps odometry and
+    // mapping apart the same way).
+    if (prev_) T_prev_cur_ = last_.motion.T_prev_cur;
     last_.T_map_sensor = T_map_cur;
     trajectory_.push_back(frame.timestamp, T_map_cur);
     if (frames_ % static_cast<std::size_t>(mapping_.keyframe_every) == 0) {
@@ -123,11 +127,35 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
         k.data = deskew(frame, sweep);
         keyframes_.push_back(std::move(k));
     }
+    if (have_imu && odometry_.gyro_bias_window > 0)
+        updateGyroBias(frame.timestamp, T_map_cur, R_sensor_imu);
     prev_ = std::move(f);
     prev_time_ = frame.timestamp;
     T_map_prev_ = T_map_cur;
     ++frames_;
     return last_;
+}
+
+void LocalMapBuilder3D::updateGyroBias(double t,
+                                       const mrpt::poses::CPose3D& T_map_cur,
+                                       const Eigen::Matrix3d& R_sensor_imu) {
+    // Gyro bias from the LiDAR poses: over the last gyro_bias_window frames, the bias-corrected
+    // gyro rotation minus the (map-refined) LiDAR rotation is the remaining bias. A running mean
+    // at first (the start is usually a standstill), then an exponential average.
+    recent_.emplace_back(t, Eigen::Matrix3d(T_map_cur.getRotationMatrix().asEigen()));
+    const auto window = static_cast<std::size_t>(odometry_.gyro_bias_window);
+    while (recent_.size() > window + 1) recent_.pop_front();
+    if (recent_.size() <= window) return;
+    const auto& [ta, Ra] = recent_.front();
+    if (t - ta <= 0 || imu_scratch_.front().timestamp > ta) return;
+    const Eigen::Matrix3d R_lidar = Ra.transpose() * recent_.back().second;
+    const Eigen::Matrix3d R_imu =
+        integrateGyro(imu_scratch_, R_sensor_imu, ta, t).toRotationMatrix();
+    const Eigen::AngleAxisd e(R_lidar.transpose() * R_imu);  // sensor frame, remaining bias * dt
+    const Eigen::Vector3d rate = R_sensor_imu.transpose() * (e.angle() * e.axis()) / (t - ta);
+    ++bias_updates_;
+    const double a = std::max(1.0 / static_cast<double>(bias_updates_), odometry_.gyro_bias_gain);
+    gyro_bias_ += a * rate;
 }
 
 }  // namespace coopmap::localmap

@@ -46,14 +46,16 @@ struct RangeImage {
                                            const OdometryParams& params,
                                            int* num_segments = nullptr);
 
-/// Feature points with their time offsets (for deskewing).
+/// Feature points with their time offsets (for deskewing) and rings.
 struct FeatureCloud {
     std::vector<Eigen::Vector3f> points;  ///< [m] sensor frame
     std::vector<float> times;             ///< [s] offset from the frame timestamp
+    std::vector<std::uint16_t> rings;     ///< laser of each point (LidarPoint::ring)
 
     void add(const core::LidarPoint& p) {
         points.emplace_back(p.x, p.y, p.z);
         times.push_back(p.time);
+        rings.push_back(p.ring);
     }
     [[nodiscard]] std::size_t size() const { return points.size(); }
     [[nodiscard]] bool empty() const { return points.empty(); }

@@ -8,13 +8,8 @@
 #include <mrpt/poses/CPose3D.h>
 
 #include <memory>
-#include <unordered_map>
 
 namespace coopmap::localmap {
-
-namespace detail {
-class PointIndex;
-}
 
 /// Result of the frame-to-frame step.
 struct MotionEstimate {
@@ -58,20 +53,14 @@ public:
     [[nodiscard]] MapMatch refine(const FrameFeatures& f,
                                   const mrpt::poses::CPose3D& prior,
                                   const OdometryParams& odometry);
-    [[nodiscard]] std::size_t planarSize() const { return planar_.size(); }
-    [[nodiscard]] std::size_t edgeSize() const { return edges_.size(); }
+    [[nodiscard]] std::size_t planarSize() const;
+    [[nodiscard]] std::size_t edgeSize() const;
+
+    struct Layer;  ///< voxel centroids of one feature kind and their kd-trees
 
 private:
-    struct Voxel {
-        Eigen::Vector3f sum{0, 0, 0};
-        int n = 0;
-    };
-    void rebuild(const Eigen::Vector3f& center);
-
     MappingParams params_;
-    std::unordered_map<std::uint64_t, Voxel> planar_, edges_;
-    std::unique_ptr<detail::PointIndex> planar_index_, edge_index_;
-    bool dirty_ = true;
+    std::unique_ptr<Layer> planar_, edges_;
     Eigen::Vector3f built_at_{0, 0, 0};
 };
 

@@ -37,8 +37,14 @@ public:
     /// Mapping frames whose refinement was refused (the odometry pose was kept).
     [[nodiscard]] std::size_t priorOnlyFrames() const { return prior_only_; }
     [[nodiscard]] const FeatureMap& map() const { return map_; }
+    /// [rad/s] current gyro bias estimate (IMU frame), subtracted from every sample.
+    [[nodiscard]] const Eigen::Vector3d& gyroBias() const { return gyro_bias_; }
 
 private:
+    void updateGyroBias(double t,
+                        const mrpt::poses::CPose3D& T_map_cur,
+                        const Eigen::Matrix3d& R_sensor_imu);
+
     OdometryParams odometry_;
     MappingParams mapping_;
     std::deque<core::ImuSample> imu_;
@@ -53,6 +59,9 @@ private:
     std::vector<core::Keyframe> keyframes_;
     LidarOdometryStep last_;
     std::size_t frames_ = 0, prior_only_ = 0;
+    Eigen::Vector3d gyro_bias_ = Eigen::Vector3d::Zero();
+    std::deque<std::pair<double, Eigen::Matrix3d>> recent_;  // (time, R_map_sensor) for the bias
+    std::size_t bias_updates_ = 0;
 };
 
 }  // namespace coopmap::localmap

@@ -28,6 +28,8 @@ struct OdometryParams {
     bool deskew_translation = false;  ///< deskew the translation too (unstable on long featureless
                                       ///< corridors, doc/localmap.md)
     double planar_voxel = 0.2;        ///< [m] voxel of f_p (LeGO-LOAM downsampling)
+    int gyro_bias_window = 10;        ///< frames compared with the gyro for its bias (0: off)
+    double gyro_bias_gain = 0.02;     ///< exponential-average gain of the gyro bias per frame
     int lm_iterations = 10;           ///< iteration cap of each Levenberg-Marquardt step
     double max_correspondence = 1.0;  ///< [m] farther feature matches are ignored
     double measurement_sigma = 0.03;  ///< [m] point-to-feature residual sigma
@@ -58,6 +60,10 @@ struct OdometryParams {
                 deskew_translation,
                 "deskew the translation too (constant velocity from the previous motion)");
         v.field("planar_voxel", planar_voxel, "[m] voxel of the planar set f_p");
+        v.field("gyro_bias_window",
+                gyro_bias_window,
+                "frames over which LiDAR and gyro rotations are compared for the bias (0: off)");
+        v.field("gyro_bias_gain", gyro_bias_gain, "exponential-average gain of the bias per frame");
         v.field("lm_iterations", lm_iterations, "iteration cap of each Levenberg-Marquardt step");
         v.field(
             "max_correspondence", max_correspondence, "[m] farther feature matches are ignored");
@@ -91,6 +97,7 @@ struct MappingParams {
     double icp_alfa = 0.7;
     double icp_smallest_threshold_dist = 0.05;    ///< [m]
     double map_edge_voxel = 0.1;                  ///< [m] voxel of the edge map
+    double map_scan_voxel = 0.2;                  ///< [m] voxel of a turn's f_p in the refinement
     int map_iterations = 10;                      ///< scan-to-map Gauss-Newton iteration cap
     double map_insert_distance = 0.1;             ///< [m] features join the map after this motion
     double map_insert_rotation = 2 * M_PI / 180;  ///< [rad] ... or this rotation
@@ -111,6 +118,9 @@ struct MappingParams {
                 icp_smallest_threshold_dist,
                 "[m] CICP smallestThresholdDist");
         v.field("map_edge_voxel", map_edge_voxel, "[m] voxel of the edge map");
+        v.field("map_scan_voxel",
+                map_scan_voxel,
+                "[m] a turn's planar features are thinned to one per voxel for the refinement");
         v.field("map_iterations", map_iterations, "scan-to-map iteration cap");
         v.field(
             "map_insert_distance", map_insert_distance, "[m] motion before features join the map");
