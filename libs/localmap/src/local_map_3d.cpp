@@ -7,6 +7,7 @@
 
 namespace coopmap::localmap {
 namespace {
+constexpr double kStandstillTranslation = 0.05;  // [m] LiDAR poses this close: standing
 constexpr double kImuKeep = 2.0;  // [s] IMU history kept behind the latest frame (bias window)
 
 Eigen::Vector3d translation(const mrpt::poses::CPose3D& T) { return {T.x(), T.y(), T.z()}; }
@@ -139,23 +140,25 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
 void LocalMapBuilder3D::updateGyroBias(double t,
                                        const mrpt::poses::CPose3D& T_map_cur,
                                        const Eigen::Matrix3d& R_sensor_imu) {
-    // Gyro bias from the LiDAR poses: over the last gyro_bias_window frames, the bias-corrected
-    // gyro rotation minus the (map-refined) LiDAR rotation is the remaining bias. A running mean
-    // at first (the start is usually a standstill), then an exponential average.
-    recent_.emplace_back(t, Eigen::Matrix3d(T_map_cur.getRotationMatrix().asEigen()));
+    // Gyro bias while the robot stands (recordings usually start so): over the last
+    // gyro_bias_window frames the LiDAR poses have not moved, so the bias-corrected gyro rotation
+    // is the remaining bias; a running mean of it. Not while moving: there the difference holds
+    // the LiDAR's own drift too, which the gyro would then learn.
+    recent_.emplace_back(t, T_map_cur);
     const auto window = static_cast<std::size_t>(odometry_.gyro_bias_window);
     while (recent_.size() > window + 1) recent_.pop_front();
     if (recent_.size() <= window) return;
-    const auto& [ta, Ra] = recent_.front();
+    const auto& [ta, Ta] = recent_.front();
+    for (const auto& [tk, Tk] : recent_)
+        if ((Tk - Ta).norm() > kStandstillTranslation) return;
     if (t - ta <= 0 || imu_scratch_.front().timestamp > ta) return;
-    const Eigen::Matrix3d R_lidar = Ra.transpose() * recent_.back().second;
+    const Eigen::Matrix3d R_lidar = (recent_.back().second - Ta).getRotationMatrix().asEigen();
     const Eigen::Matrix3d R_imu =
         integrateGyro(imu_scratch_, R_sensor_imu, ta, t).toRotationMatrix();
     const Eigen::AngleAxisd e(R_lidar.transpose() * R_imu);  // sensor frame, remaining bias * dt
     const Eigen::Vector3d rate = R_sensor_imu.transpose() * (e.angle() * e.axis()) / (t - ta);
     ++bias_updates_;
-    const double a = std::max(1.0 / static_cast<double>(bias_updates_), odometry_.gyro_bias_gain);
-    gyro_bias_ += a * rate;
+    gyro_bias_ += rate / static_cast<double>(bias_updates_);
 }
 
 }  // namespace coopmap::localmap

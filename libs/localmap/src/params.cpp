@@ -24,10 +24,6 @@ void OdometryParams::validate() const {
     require(min_range >= 0, "min_range", min_range, "must be >= 0");
     require(planar_voxel > 0, "planar_voxel", planar_voxel, "must be > 0");
     require(gyro_bias_window >= 0, "gyro_bias_window", gyro_bias_window, "must be >= 0");
-    require(gyro_bias_gain > 0 && gyro_bias_gain <= 1,
-            "gyro_bias_gain",
-            gyro_bias_gain,
-            "must be in (0, 1]");
     require(lm_iterations >= 1, "lm_iterations", lm_iterations, "must be >= 1");
     require(max_correspondence > 0, "max_correspondence", max_correspondence, "must be > 0");
     require(max_motion_change > 0, "max_motion_change", max_motion_change, "must be > 0");

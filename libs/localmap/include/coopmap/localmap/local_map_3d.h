@@ -60,7 +60,7 @@ private:
     LidarOdometryStep last_;
     std::size_t frames_ = 0, prior_only_ = 0;
     Eigen::Vector3d gyro_bias_ = Eigen::Vector3d::Zero();
-    std::deque<std::pair<double, Eigen::Matrix3d>> recent_;  // (time, R_map_sensor) for the bias
+    std::deque<std::pair<double, mrpt::poses::CPose3D>> recent_;  // (time, T_map_sensor): bias
     std::size_t bias_updates_ = 0;
 };
 

@@ -28,8 +28,7 @@ struct OdometryParams {
     bool deskew_translation = false;  ///< deskew the translation too (unstable on long featureless
                                       ///< corridors, doc/localmap.md)
     double planar_voxel = 0.2;        ///< [m] voxel of f_p (LeGO-LOAM downsampling)
-    int gyro_bias_window = 10;        ///< frames compared with the gyro for its bias (0: off)
-    double gyro_bias_gain = 0.02;     ///< exponential-average gain of the gyro bias per frame
+    int gyro_bias_window = 0;         ///< standing frames compared with the gyro (0: no bias)
     int lm_iterations = 10;           ///< iteration cap of each Levenberg-Marquardt step
     double max_correspondence = 1.0;  ///< [m] farther feature matches are ignored
     double measurement_sigma = 0.03;  ///< [m] point-to-feature residual sigma
@@ -62,8 +61,7 @@ struct OdometryParams {
         v.field("planar_voxel", planar_voxel, "[m] voxel of the planar set f_p");
         v.field("gyro_bias_window",
                 gyro_bias_window,
-                "frames over which LiDAR and gyro rotations are compared for the bias (0: off)");
-        v.field("gyro_bias_gain", gyro_bias_gain, "exponential-average gain of the bias per frame");
+                "standing frames over which LiDAR and gyro rotations give the gyro bias (0: off)");
         v.field("lm_iterations", lm_iterations, "iteration cap of each Levenberg-Marquardt step");
         v.field(
             "max_correspondence", max_correspondence, "[m] farther feature matches are ignored");
