@@ -46,3 +46,28 @@ TEST(EstimateMotion, NoisyStaticPair) {
 }
 }  // namespace
 }  // namespace coopmap::localmap
+namespace coopmap::localmap {
+namespace {
+// Plane blocks on one ring arc are tilted by the beam elevation (range noise runs along the
+// beams); a forward motion then reads as pitch (about 0.6 deg for 13 cm with a weak prior).
+// Ground blocks over two rings do not.
+TEST(EstimateMotion, ForwardStepGivesNoPitch) {
+    const auto a = extractFeatures(
+        test::castTurn([](double) { return test::planarPose(0, 0, 0, 0, 0, 0); }, 0.0, 0.03, 3),
+        OdometryParams{});
+    const auto b = extractFeatures(
+        test::castTurn([](double) { return test::planarPose(0, 0.13, 0, 0, 0, 0); }, 0.0, 0.03, 4),
+        OdometryParams{});
+    ASSERT_EQ(b.flat_ground.rings.size(), b.flat_ground.size());
+    double pitch = 0, roll = 0;
+    const auto m =
+        estimateMotion(a, b, mrpt::poses::CPose3D(0.13, 0, 0, 0, 0, 0), OdometryParams{});
+    pitch = m.T_prev_cur.pitch();
+    roll = m.T_prev_cur.roll();
+    EXPECT_GT(m.plane_matches, 30);
+    EXPECT_LT(std::abs(pitch), 0.05 * M_PI / 180) << m.T_prev_cur;
+    EXPECT_LT(std::abs(roll), 0.05 * M_PI / 180) << m.T_prev_cur;
+    EXPECT_NEAR(m.T_prev_cur.z(), 0, 0.005);
+}
+}  // namespace
+}  // namespace coopmap::localmap
