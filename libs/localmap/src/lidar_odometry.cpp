@@ -437,7 +437,8 @@ MapMatch FeatureMap::refine(const FrameFeatures& f,
     // trees hold a large share of the map; otherwise only the (small) recent trees are rebuilt.
     const auto r2 = static_cast<float>(params_.map_radius * params_.map_radius);
     const bool full = !planar_->base || (c - built_at_).norm() > 0.2 * params_.map_radius ||
-                      planar_->recent_ids.size() > kRecentShare * planar_->base->size() + 1000;
+                      static_cast<double>(planar_->recent_ids.size()) >
+                          kRecentShare * static_cast<double>(planar_->base->size()) + 1000;
     if (full) {
         planar_->buildBase(c, r2);
         edges_->buildBase(c, r2);
