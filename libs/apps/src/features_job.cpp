@@ -20,6 +20,7 @@
 #include <sstream>
 
 #include "coopmap/apps/keyframe_source.h"
+#include "drawing_impl.h"
 
 namespace coopmap::apps {
 namespace fs = std::filesystem;
@@ -122,137 +123,13 @@ ordered_json keyframeJson(const core::Keyframe& k, const features::KeyframeFeatu
 }
 
 // ---- PNG ------------------------------------------------------------------------------------
-const cv::Scalar kTypeColour[6] = {
-    {200, 90, 20},   // l_w blue
-    {30, 160, 30},   // a_w green
-    {20, 110, 230},  // p_f orange
-    {160, 30, 160},  // p_F purple
-    {30, 30, 210},   // a_c red
-    {150, 150, 0},   // r_c teal
-};
-const cv::Scalar kNoiseColour(170, 170, 170);
-
 void saveKeyframePng(const fs::path& png,
                      const core::Keyframe& k,
                      const features::KeyframeFeatures& f,
                      const std::vector<features::Cluster>& clusters,
                      double window_half,
                      double canonical_size) {
-    const int side = 800, margin = 40, legend_w = 170;
-    const double s = side / (2 * window_half);
-    cv::Mat img(
-        side + 2 * margin, side + 2 * margin + legend_w, CV_8UC3, cv::Scalar(255, 255, 255));
-    const auto px = [&](const Eigen::Vector2d& p) {
-        return cv::Point(static_cast<int>(std::lround(margin + side / 2.0 + s * p.x())),
-                         static_cast<int>(std::lround(margin + side / 2.0 - s * p.y())));
-    };
-    cv::rectangle(img,
-                  px({-window_half, window_half}),
-                  px({window_half, -window_half}),
-                  cv::Scalar(220, 220, 220),
-                  1);
-    // The canonical 5 x 5 grid, drawn in the sensor frame.
-    const mrpt::poses::CPose2D T_sensor_canon = -f.T_canon_sensor;
-    const auto fromCanon = [&](double x, double y) {
-        double sx = 0, sy = 0;
-        T_sensor_canon.composePoint(x, y, sx, sy);
-        return px({sx, sy});
-    };
-    for (int i = 0; i <= 5; ++i) {
-        const double c = canonical_size * i / 5;
-        cv::line(img,
-                 fromCanon(c, 0),
-                 fromCanon(c, canonical_size),
-                 cv::Scalar(200, 230, 200),
-                 1,
-                 cv::LINE_AA);
-        cv::line(img,
-                 fromCanon(0, c),
-                 fromCanon(canonical_size, c),
-                 cv::Scalar(200, 230, 200),
-                 1,
-                 cv::LINE_AA);
-    }
-    // Clusters in the colour of their feature type (grey: noise).
-    std::vector<int> type_of(clusters.size(), -1);
-    for (const auto& ft : f.features)
-        if (ft.cluster >= 0 && static_cast<std::size_t>(ft.cluster) < clusters.size())
-            type_of[static_cast<std::size_t>(ft.cluster)] = static_cast<int>(ft.type);
-    for (std::size_t c = 0; c < clusters.size(); ++c) {
-        const cv::Scalar col = type_of[c] < 0 ? kNoiseColour : kTypeColour[type_of[c]];
-        for (const auto& p : clusters[c].points)
-            cv::circle(img, px(p), 2, col, cv::FILLED, cv::LINE_AA);
-    }
-    // Fitted geometry; the main line thick and black.
-    for (std::size_t i = 0; i < f.features.size(); ++i) {
-        const auto& ft = f.features[i];
-        const auto& g = ft.sensor;
-        const cv::Scalar col = kTypeColour[static_cast<int>(ft.type)];
-        if (ft.type == FeatureType::a_w || ft.type == FeatureType::a_c) {
-            if (g.vertices.empty()) continue;
-            const Eigen::Vector2d d0 = g.vertices[0] - g.centre;
-            const double a0 = std::atan2(d0.y(), d0.x());
-            std::vector<cv::Point> arc;
-            for (int q = 0; q <= 40; ++q) {
-                const double a = a0 + g.span * q / 40;
-                arc.push_back(px(g.centre + g.radius * Eigen::Vector2d(std::cos(a), std::sin(a))));
-            }
-            cv::polylines(img, arc, false, col, 2, cv::LINE_AA);
-            cv::drawMarker(img, px(g.centre), col, cv::MARKER_CROSS, 8, 1);
-        } else {
-            std::vector<cv::Point> line;
-            for (const auto& p : g.vertices) line.push_back(px(p));
-            cv::polylines(img, line, false, col, 2, cv::LINE_AA);
-            for (const auto& p : g.feet) cv::circle(img, px(p), 5, col, 2, cv::LINE_AA);
-        }
-        if (static_cast<int>(i) == f.main_feature && g.vertices.size() >= 2) {
-            const auto seg = static_cast<std::size_t>(std::max(0, f.main_segment));
-            if (seg + 1 < g.vertices.size())
-                cv::line(img,
-                         px(g.vertices[seg]),
-                         px(g.vertices[seg + 1]),
-                         cv::Scalar(0, 0, 0),
-                         4,
-                         cv::LINE_AA);
-        }
-    }
-    cv::drawMarker(img, px({0, 0}), cv::Scalar(0, 0, 0), cv::MARKER_TRIANGLE_UP, 12, 2);
-    const auto text = [&](const std::string& t, cv::Point p, double scale = 0.5) {
-        cv::putText(
-            img, t, p, cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    };
-    std::ostringstream title;
-    title << "keyframe " << k.index << " (frame " << k.frame_index << ")  G = [";
-    for (std::size_t t = 0; t < 6; ++t) title << (t ? " " : "") << f.G[t];
-    title << "]  ground: " << features::toString(f.ground_status);
-    text(title.str(), {margin, 25}, 0.55);
-    // Legend.
-    const int lx = side + 2 * margin;
-    int ly = margin + 10;
-    for (int t = 0; t < 6; ++t, ly += 24) {
-        cv::rectangle(img, {lx, ly - 12}, {lx + 16, ly + 2}, kTypeColour[t], cv::FILLED);
-        std::ostringstream os;
-        os << kTypeNames[t] << ": " << f.G[static_cast<std::size_t>(t)];
-        text(os.str(), {lx + 24, ly});
-    }
-    cv::rectangle(img, {lx, ly - 12}, {lx + 16, ly + 2}, kNoiseColour, cv::FILLED);
-    {
-        std::ostringstream os;
-        os << "noise: " << f.noise_clusters;
-        text(os.str(), {lx + 24, ly});
-    }
-    ly += 24;
-    cv::line(img, {lx, ly - 5}, {lx + 16, ly - 5}, cv::Scalar(0, 0, 0), 4);
-    text("main line", {lx + 24, ly});
-    ly += 24;
-    cv::line(img, {lx, ly - 5}, {lx + 16, ly - 5}, cv::Scalar(200, 230, 200), 2);
-    text("canonical 5x5", {lx + 24, ly});
-    ly += 24;
-    {
-        std::ostringstream os;
-        os << "1 m = " << static_cast<int>(s) << " px";
-        text(os.str(), {lx, ly});
-    }
+    const cv::Mat img = drawKeyframeFeaturesBgr(k, f, clusters, window_half, canonical_size);
     core::writeFileAtomically(png, [&](const fs::path& tmp) {
         if (!cv::imwrite(tmp.string() + ".png", img))
             throw std::runtime_error(png.string() + ": cannot write PNG");

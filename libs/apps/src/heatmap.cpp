@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "coopmap/apps/match_job.h"
+#include "drawing_impl.h"
 
 namespace coopmap::apps {
 
@@ -21,15 +22,7 @@ void saveHeatmap(const std::filesystem::path& png,
     const int W = cols * cell, H = rows * cell;
     const int left = 70, top = 40, bar_w = 20, right = 90, bottom = 50;
     cv::Mat img(H + top + bottom, W + left + right, CV_8UC3, cv::Scalar(255, 255, 255));
-    cv::Mat values(1, 256, CV_8UC1);
-    for (int k = 0; k < 256; ++k) values.at<std::uint8_t>(0, k) = static_cast<std::uint8_t>(k);
-    cv::Mat lut;
-    cv::applyColorMap(values, lut, cv::COLORMAP_VIRIDIS);
-    const auto colour = [&](float v) {
-        if (std::isnan(v)) return cv::Vec3b(200, 200, 200);
-        const float u = hi > lo ? std::clamp((v - lo) / (hi - lo), 0.f, 1.f) : 0.f;
-        return lut.at<cv::Vec3b>(0, static_cast<int>(std::lround(u * 255)));
-    };
+    const auto colour = [&](float v) { return heatmapColourBgr(v, lo, hi); };
     for (int r = 0; r < rows; ++r)
         for (int c = 0; c < cols; ++c)
             cv::rectangle(img,
