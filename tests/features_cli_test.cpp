@@ -3,19 +3,12 @@
 // local map, and bad input.
 #include <coopmap/test/helpers.h>
 #include <coopmap/test/room2d.h>
+#include <coopmap/test/room_rawlog.h>
 #include <gtest/gtest.h>
 #include <mrpt/poses/CPose2D.h>
 
 #include <fstream>
 #include <nlohmann/json.hpp>
-
-namespace coopmap::test {
-// tests/pipeline_cli_test.cpp
-void writeRoomRawlog(const std::filesystem::path& rawlog,
-                     const std::filesystem::path& gt_tum,
-                     const std::vector<mrpt::poses::CPose2D>& path,
-                     unsigned seed);
-}  // namespace coopmap::test
 
 namespace {
 namespace fs = std::filesystem;

@@ -7,3 +7,7 @@ target_compile_definitions(coopmap_test_helpers PRIVATE
   COOPMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   COOPMAP_BINARY_DIR="${PROJECT_BINARY_DIR}")
 coopmap_set_warnings(coopmap_test_helpers)
+# The synthetic room as a rawlog (needs io): for the e2e and viewer tests.
+add_library(coopmap_test_room_rawlog STATIC room_rawlog.cpp)
+target_link_libraries(coopmap_test_room_rawlog PUBLIC coopmap_test_helpers coopmap_io)
+coopmap_set_warnings(coopmap_test_room_rawlog)

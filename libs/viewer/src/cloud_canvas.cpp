@@ -58,7 +58,8 @@ void CloudCanvas::setContent(const std::vector<CloudLayer>& clouds,
     for (const auto& c : clouds) {
         const std::size_t step = std::max<std::size_t>(1, points_ / 20000);
         for (std::size_t i = 0; i < c.points.size(); i += step)
-            for (int k = 0; k < 3; ++k) axes[static_cast<std::size_t>(k)].push_back(c.points[i].p[k]);
+            for (int k = 0; k < 3; ++k)
+                axes[static_cast<std::size_t>(k)].push_back(c.points[i].p[k]);
     }
     for (int k = 0; k < 3; ++k) {
         auto& v = axes[static_cast<std::size_t>(k)];
@@ -83,7 +84,7 @@ void CloudCanvas::setContent(const std::vector<CloudLayer>& clouds,
     setOpenGLSceneRef(scene);
     if (fit_camera) {
         setCameraPointing(centre.x(), centre.y(), centre.z());
-        setZoomDistance(1.3f * extent);
+        setZoomDistance(1.9f * extent);
         setElevationDegrees(55.f);
         setAzimuthDegrees(-90.f);
     }

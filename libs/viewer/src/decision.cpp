@@ -56,8 +56,8 @@ std::optional<Decision> readDecision(const fs::path& dir) {
         d.a = j.at("pair").at("a").get<int>();
         d.b = j.at("pair").at("b").get<int>();
         const auto& t = j.at("T_a_b");
-        d.T_a_b = {t.at("x").get<double>(), t.at("y").get<double>(),
-                   t.at("yaw_deg").get<double>() / kDeg};
+        d.T_a_b = {
+            t.at("x").get<double>(), t.at("y").get<double>(), t.at("yaw_deg").get<double>() / kDeg};
         const auto& g = j.at("T_global_robot_b");
         d.T_global_b = {g.at("x").get<double>(),
                         g.at("y").get<double>(),
@@ -75,13 +75,9 @@ std::optional<Decision> readDecision(const fs::path& dir) {
     }
 }
 
-RecordStatus recordDecision(const fs::path& out_dir,
-                            Decision d,
-                            const RobotData& a,
-                            const RobotData& b,
-                            bool overwrite) {
-    if (!d.accepted && d.reason.empty())
-        throw std::invalid_argument("a rejection needs a reason");
+RecordStatus recordDecision(
+    const fs::path& out_dir, Decision d, const RobotData& a, const RobotData& b, bool overwrite) {
+    if (!d.accepted && d.reason.empty()) throw std::invalid_argument("a rejection needs a reason");
     if (const auto prev = readDecision(out_dir); prev && prev->accepted && !overwrite)
         return RecordStatus::WouldOverwrite;
     if (d.time.empty()) d.time = utcNow();

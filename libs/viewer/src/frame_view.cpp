@@ -9,7 +9,8 @@
 namespace coopmap::viewer {
 
 ImagePanel::ImagePanel(wxWindow* parent, const wxString& name)
-    : wxPanel(parent, wxID_ANY, wxDefaultPosition, wxSize(240, 200), wxFULL_REPAINT_ON_RESIZE, name) {
+    : wxPanel(
+          parent, wxID_ANY, wxDefaultPosition, wxSize(240, 200), wxFULL_REPAINT_ON_RESIZE, name) {
     SetBackgroundStyle(wxBG_STYLE_PAINT);
     Bind(wxEVT_PAINT, &ImagePanel::onPaint, this);
 }
@@ -35,7 +36,11 @@ void ImagePanel::onPaint(wxPaintEvent&) {
 }
 
 FrameView::FrameView(wxWindow* parent, const wxString& robot_label, const apps::AllParams& params)
-    : wxPanel(parent, wxID_ANY, wxDefaultPosition, wxDefaultSize, wxTAB_TRAVERSAL,
+    : wxPanel(parent,
+              wxID_ANY,
+              wxDefaultPosition,
+              wxDefaultSize,
+              wxTAB_TRAVERSAL,
               "frame_view_" + robot_label),
       label_(robot_label),
       params_(params) {
@@ -44,13 +49,32 @@ FrameView::FrameView(wxWindow* parent, const wxString& robot_label, const apps::
     title_->SetFont(title_->GetFont().Bold());
     top->Add(title_, 0, wxALL, 3);
     auto* row = new wxBoxSizer(wxHORIZONTAL);
-    prev_ = new wxButton(this, wxID_ANY, "<", wxDefaultPosition, wxSize(44, -1), 0,
-                         wxDefaultValidator, "prev_" + robot_label);
-    slider_ = new wxSlider(this, wxID_ANY, 0, 0, 1, wxDefaultPosition, wxDefaultSize,
-                           wxSL_HORIZONTAL | wxSL_LABELS, wxDefaultValidator,
+    prev_ = new wxButton(this,
+                         wxID_ANY,
+                         "<",
+                         wxDefaultPosition,
+                         wxSize(44, -1),
+                         0,
+                         wxDefaultValidator,
+                         "prev_" + robot_label);
+    slider_ = new wxSlider(this,
+                           wxID_ANY,
+                           0,
+                           0,
+                           1,
+                           wxDefaultPosition,
+                           wxDefaultSize,
+                           wxSL_HORIZONTAL | wxSL_LABELS,
+                           wxDefaultValidator,
                            "slider_" + robot_label);
-    next_ = new wxButton(this, wxID_ANY, ">", wxDefaultPosition, wxSize(44, -1), 0,
-                         wxDefaultValidator, "next_" + robot_label);
+    next_ = new wxButton(this,
+                         wxID_ANY,
+                         ">",
+                         wxDefaultPosition,
+                         wxSize(44, -1),
+                         0,
+                         wxDefaultValidator,
+                         "next_" + robot_label);
     row->Add(prev_, 0, wxALIGN_CENTER_VERTICAL);
     row->Add(slider_, 1, wxEXPAND);
     row->Add(next_, 0, wxALIGN_CENTER_VERTICAL);
@@ -102,8 +126,13 @@ void FrameView::showPosition(int position) {
     wxString g;
     for (std::size_t t = 0; t < f.G.size(); ++t) g << (t ? " " : "") << f.G[t];
     title_->SetLabel(wxString::Format("robot %s: %s  keyframe %d (frame %d, t = %.2f s)  G = [%s]",
-                                      label_, robot_->name, kf.index, kf.frame_index, kf.timestamp, g));
-    canvas_->setContent({CloudLayer{keyframeCloud(kf), 2.f}}, {}, true);
+                                      label_,
+                                      robot_->name,
+                                      kf.index,
+                                      kf.frame_index,
+                                      kf.timestamp,
+                                      g));
+    canvas_->setContent({CloudLayer{keyframeCloud(kf), kf.is3D() ? 2.f : 4.f}}, {}, true);
     const auto img = drawFrameAnalysis(kf, *analysis_, params_, 600);
     wxImage wimg(img.width, img.height);
     std::copy(img.rgb.begin(), img.rgb.end(), wimg.GetData());

@@ -14,7 +14,8 @@ constexpr int kLeft = 34, kTop = 22, kRight = 64, kBottom = 22;
 
 HeatmapPanel::HeatmapPanel(
     wxWindow* parent, const wxString& name, const wxString& title, float lo, float hi)
-    : wxPanel(parent, wxID_ANY, wxDefaultPosition, wxSize(260, 220), wxFULL_REPAINT_ON_RESIZE, name),
+    : wxPanel(
+          parent, wxID_ANY, wxDefaultPosition, wxSize(260, 220), wxFULL_REPAINT_ON_RESIZE, name),
       title_(title),
       lo_(lo),
       hi_(hi) {
@@ -67,7 +68,8 @@ std::optional<std::pair<int, int>> HeatmapPanel::cellAt(const wxPoint& p) const 
 
 wxPoint HeatmapPanel::cellCentre(int row, int col) const {
     const Layout l = layout();
-    return {static_cast<int>(l.x0 + (col + 0.5) * l.cw), static_cast<int>(l.y0 + (row + 0.5) * l.ch)};
+    return {static_cast<int>(l.x0 + (col + 0.5) * l.cw),
+            static_cast<int>(l.y0 + (row + 0.5) * l.ch)};
 }
 
 void HeatmapPanel::onMouse(wxMouseEvent& e) {
@@ -107,27 +109,32 @@ void HeatmapPanel::onPaint(wxPaintEvent&) {
                              px(l.x0 + static_cast<double>(c + 1) * l.cw) - x,
                              px(l.y0 + static_cast<double>(r + 1) * l.ch) - y);
         }
-    const int ring = std::max(3, px(l.cw));
+    const int ring = std::clamp(px(l.cw / 3), 2, 6);
     dc.SetBrush(*wxTRANSPARENT_BRUSH);
     dc.SetPen(wxPen(*wxWHITE, 1));
     for (const auto& [r, c] : survivors_) dc.DrawCircle(cellCentre(r, c), ring);
     if (best_) {
         dc.SetPen(wxPen(*wxRED, 2));
-        dc.DrawCircle(cellCentre(best_->first, best_->second), ring + 3);
+        dc.DrawCircle(cellCentre(best_->first, best_->second), ring + 4);
     }
     if (selected_) {
         dc.SetPen(wxPen(wxColour(255, 0, 255), 2));
         const wxPoint p = cellCentre(selected_->first, selected_->second);
-        const int s = std::max(4, px(l.cw)) + 5;
+        const int s = std::max(ring + 6, px(l.cw / 2) + 2);
         dc.DrawRectangle(p.x - s, p.y - s, 2 * s, 2 * s);
     }
     // Axes labels and the colour bar.
     const int H = px(static_cast<double>(m_.rows()) * l.ch);
     const int W = px(static_cast<double>(m_.cols()) * l.cw);
-    dc.DrawText(wxString::Format("B keyframe (%d) ->", static_cast<int>(m_.cols())), kLeft, kTop + H + 3);
-    dc.DrawRotatedText(wxString::Format("A keyframe (%d) ->", static_cast<int>(m_.rows())), 4, kTop + std::min(H, 140), 90);
+    dc.DrawText(
+        wxString::Format("B keyframe (%d) ->", static_cast<int>(m_.cols())), kLeft, kTop + H + 3);
+    dc.DrawRotatedText(wxString::Format("A keyframe (%d) ->", static_cast<int>(m_.rows())),
+                       4,
+                       kTop + std::min(H, 140),
+                       90);
     for (int y = 0; y < H; ++y) {
-        const float v = hi_ - (hi_ - lo_) * static_cast<float>(y) / static_cast<float>(std::max(1, H - 1));
+        const float v =
+            hi_ - (hi_ - lo_) * static_cast<float>(y) / static_cast<float>(std::max(1, H - 1));
         const auto rgb = apps::heatmapColour(v, lo_, hi_);
         dc.SetPen(wxPen(wxColour(rgb[0], rgb[1], rgb[2])));
         dc.DrawLine(l.bar_x, kTop + y, l.bar_x + 14, kTop + y);

@@ -15,10 +15,16 @@ namespace fs = std::filesystem;
 
 namespace {
 struct Cancelled {};
-}
+}  // namespace
 
 MainFrame::MainFrame(const apps::AllParams& params)
-    : wxFrame(nullptr, wxID_ANY, "coopmap-viewer", wxDefaultPosition, wxSize(1580, 960), wxDEFAULT_FRAME_STYLE, "coopmap_viewer"),
+    : wxFrame(nullptr,
+              wxID_ANY,
+              "coopmap-viewer",
+              wxDefaultPosition,
+              wxSize(1580, 960),
+              wxDEFAULT_FRAME_STYLE,
+              "coopmap_viewer"),
       params_(params),
       t0_(std::chrono::steady_clock::now()) {
     auto* file = new wxMenu;
@@ -29,12 +35,20 @@ MainFrame::MainFrame(const apps::AllParams& params)
     bar->Append(file, "&File");
     SetMenuBar(bar);
     Bind(wxEVT_MENU, &MainFrame::onOpen, this, wxID_OPEN);
-    Bind(wxEVT_MENU, [this](wxCommandEvent&) { Close(); }, wxID_EXIT);
+    Bind(
+        wxEVT_MENU, [this](wxCommandEvent&) { Close(); }, wxID_EXIT);
 
     auto* status = CreateStatusBar(2);
     const int widths[] = {-1, 260};
     status->SetStatusWidths(2, widths);
-    gauge_ = new wxGauge(status, wxID_ANY, 100, wxDefaultPosition, wxDefaultSize, wxGA_HORIZONTAL | wxGA_SMOOTH, wxDefaultValidator, "load_gauge");
+    gauge_ = new wxGauge(status,
+                         wxID_ANY,
+                         100,
+                         wxDefaultPosition,
+                         wxDefaultSize,
+                         wxGA_HORIZONTAL | wxGA_SMOOTH,
+                         wxDefaultValidator,
+                         "load_gauge");
     status->Bind(wxEVT_SIZE, [this, status](wxSizeEvent& e) {
         wxRect r;
         status->GetFieldRect(1, r);
@@ -129,12 +143,15 @@ void MainFrame::openFolder(const fs::path& folder) {
             std::shared_ptr<const RobotData> robots[2];
             const fs::path dirs[2] = {pa, pb};
             for (int k = 0; k < 2; ++k) {
-                robots[k] = std::make_shared<const RobotData>(loadRobot(
-                    dirs[k], every, [this, k](std::size_t done, std::size_t total, std::string_view) {
-                        if (cancel_) throw Cancelled{};
-                        const int pct = total ? static_cast<int>(50 * k + 50 * done / total) : 50 * k;
-                        CallAfter([this, pct] { gauge_->SetValue(std::min(100, pct)); });
-                    }));
+                robots[k] = std::make_shared<const RobotData>(
+                    loadRobot(dirs[k],
+                              every,
+                              [this, k](std::size_t done, std::size_t total, std::string_view) {
+                                  if (cancel_) throw Cancelled{};
+                                  const int pct =
+                                      total ? static_cast<int>(50 * k + 50 * done / total) : 50 * k;
+                                  CallAfter([this, pct] { gauge_->SetValue(std::min(100, pct)); });
+                              }));
             }
             CallAfter([this, a = robots[0], b = robots[1]] { onLoaded(a, b); });
         } catch (const Cancelled&) {
@@ -177,7 +194,10 @@ void MainFrame::onLoaded(std::shared_ptr<const RobotData> a, std::shared_ptr<con
     loaded_ = true;
     loaded_s_ = elapsed();
     SetStatusText(wxString::Format("loaded %zu + %zu keyframes in %.2f s (first paint at %.2f s)",
-                                   a->keyframes.size(), b->keyframes.size(), loaded_s_, first_paint_));
+                                   a->keyframes.size(),
+                                   b->keyframes.size(),
+                                   loaded_s_,
+                                   first_paint_));
     if (on_loaded) on_loaded();
 }
 

@@ -27,7 +27,8 @@ PathLayer trajectoryPath(const core::Trajectory& t, const CPose3D& T, apps::Rgb 
     p.colour = c;
     for (const auto& s : t) {
         const CPose3D q = T + s.pose;
-        p.vertices.emplace_back(static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z()));
+        p.vertices.emplace_back(
+            static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z()));
     }
     return p;
 }
@@ -45,8 +46,17 @@ MergePanel::MergePanel(wxWindow* parent, const apps::AllParams& params)
     auto* nudge = new wxBoxSizer(wxHORIZONTAL);
     const auto spin = [&](const char* label, const char* name, double range, double step) {
         nudge->Add(new wxStaticText(this, wxID_ANY, label), 0, wxALIGN_CENTER_VERTICAL | wxLEFT, 4);
-        auto* s = new wxSpinCtrlDouble(this, wxID_ANY, "0", wxDefaultPosition, wxSize(130, -1),
-                                       wxSP_ARROW_KEYS, -range, range, 0, step, name);
+        auto* s = new wxSpinCtrlDouble(this,
+                                       wxID_ANY,
+                                       "0",
+                                       wxDefaultPosition,
+                                       wxSize(130, -1),
+                                       wxSP_ARROW_KEYS,
+                                       -range,
+                                       range,
+                                       0,
+                                       step,
+                                       name);
         s->SetDigits(2);
         nudge->Add(s, 0, wxALIGN_CENTER_VERTICAL);
         s->Bind(wxEVT_SPINCTRLDOUBLE, [this](wxSpinDoubleEvent&) { updateOverlay(false); });
@@ -55,23 +65,42 @@ MergePanel::MergePanel(wxWindow* parent, const apps::AllParams& params)
     dx_ = spin("dx [m]", "nudge_dx", 20, 0.05);
     dy_ = spin("dy [m]", "nudge_dy", 20, 0.05);
     dyaw_ = spin("dyaw [deg]", "nudge_dyaw", 180, 0.5);
-    refine_ = new wxButton(this, wxID_ANY, "Re-run ICP", wxDefaultPosition, wxDefaultSize, 0,
-                           wxDefaultValidator, "refine");
+    refine_ = new wxButton(this,
+                           wxID_ANY,
+                           "Re-run ICP",
+                           wxDefaultPosition,
+                           wxDefaultSize,
+                           0,
+                           wxDefaultValidator,
+                           "refine");
     nudge->Add(refine_, 0, wxLEFT, 6);
     top->Add(nudge, 0, wxALL, 2);
     auto* act = new wxBoxSizer(wxHORIZONTAL);
-    accept_ = new wxButton(this, wxID_ANY, "Accept", wxDefaultPosition, wxDefaultSize, 0,
-                           wxDefaultValidator, "accept");
-    reject_ = new wxButton(this, wxID_ANY, "Reject", wxDefaultPosition, wxDefaultSize, 0,
-                           wxDefaultValidator, "reject");
-    reason_ = new wxTextCtrl(this, wxID_ANY, "", wxDefaultPosition, wxDefaultSize, 0,
-                             wxDefaultValidator, "reason");
+    accept_ = new wxButton(this,
+                           wxID_ANY,
+                           "Accept",
+                           wxDefaultPosition,
+                           wxDefaultSize,
+                           0,
+                           wxDefaultValidator,
+                           "accept");
+    reject_ = new wxButton(this,
+                           wxID_ANY,
+                           "Reject",
+                           wxDefaultPosition,
+                           wxDefaultSize,
+                           0,
+                           wxDefaultValidator,
+                           "reject");
+    reason_ = new wxTextCtrl(
+        this, wxID_ANY, "", wxDefaultPosition, wxDefaultSize, 0, wxDefaultValidator, "reason");
     reason_->SetHint("reason (required to reject)");
     act->Add(accept_, 0, wxALL, 2);
     act->Add(reject_, 0, wxALL, 2);
     act->Add(reason_, 1, wxALL | wxEXPAND, 2);
     top->Add(act, 0, wxEXPAND);
-    status_ = new wxStaticText(this, wxID_ANY, "", wxDefaultPosition, wxDefaultSize, 0, "merge_status");
+    status_ =
+        new wxStaticText(this, wxID_ANY, "", wxDefaultPosition, wxDefaultSize, 0, "merge_status");
     top->Add(status_, 0, wxALL, 3);
     SetSizer(top);
     refine_->Bind(wxEVT_BUTTON, [this](wxCommandEvent&) { refine(); });
@@ -157,8 +186,12 @@ void MergePanel::updateOverlay(bool fit_camera) {
         pair_text_->SetLabel("merge: merge.json's T_global_robot (pick a pair to review it)");
     else if (pair_)
         pair_text_->SetLabel(wxString::Format(
-            "merge: pair A %d x B %d   T_a_b = (%.3f m, %.3f m, %.2f deg)%s%s", pair_->first,
-            pair_->second, t.x(), t.y(), t.phi() / kDeg,
+            "merge: pair A %d x B %d   T_a_b = (%.3f m, %.3f m, %.2f deg)%s%s",
+            pair_->first,
+            pair_->second,
+            t.x(),
+            t.y(),
+            t.phi() / kDeg,
             score_ ? wxString::Format("  ICP score %.4f m^2", *score_) : wxString(),
             refined_ ? wxString("  (ICP re-run)") : wxString()));
 }
@@ -182,7 +215,9 @@ void MergePanel::refine() {
     dyaw_->SetValue(0);
     updateOverlay(false);
     message(wxString::Format("ICP re-run: %d iterations, score %.4f m^2, matched %.0f %%%s",
-                             r.icp.iterations, r.score, 100 * r.matched_fraction,
+                             r.icp.iterations,
+                             r.score,
+                             100 * r.matched_fraction,
                              r.icp.converged ? "" : " (not converged)"));
 }
 
@@ -211,7 +246,9 @@ bool MergePanel::record(bool accepted) {
         auto st = recordDecision(out_dir_, d, *a_, *b_, policy_ == OverwritePolicy::Always);
         if (st == RecordStatus::WouldOverwrite && policy_ == OverwritePolicy::Ask &&
             wxMessageBox("An accepted merge is already in " + out_dir_.string() + ". Replace it?",
-                         "coopmap-viewer", wxYES_NO | wxNO_DEFAULT | wxICON_QUESTION, this) == wxYES)
+                         "coopmap-viewer",
+                         wxYES_NO | wxNO_DEFAULT | wxICON_QUESTION,
+                         this) == wxYES)
             st = recordDecision(out_dir_, d, *a_, *b_, true);
         if (st == RecordStatus::WouldOverwrite) {
             message("not written: an accepted merge is already in " + out_dir_.string());
@@ -221,8 +258,11 @@ bool MergePanel::record(bool accepted) {
         message(wxString("cannot write the decision: ") + e.what());
         return false;
     }
-    message(wxString::Format("%s pair A %d x B %d: written to %s", accepted ? "accepted" : "rejected",
-                             d.a, d.b, out_dir_.string()));
+    message(wxString::Format("%s pair A %d x B %d: written to %s",
+                             accepted ? "accepted" : "rejected",
+                             d.a,
+                             d.b,
+                             out_dir_.string()));
     return true;
 }
 

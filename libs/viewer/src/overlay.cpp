@@ -25,8 +25,9 @@ std::vector<io::ColoredPoint> transformCloud(const std::vector<io::ColoredPoint>
     for (const auto& p : points) {
         double x = 0, y = 0, z = 0;
         T_new_old.composePoint(p.p.x(), p.p.y(), p.p.z(), x, y, z);
-        out.push_back({Eigen::Vector3f(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)),
-                       colour ? *colour : p.rgb});
+        out.push_back(
+            {Eigen::Vector3f(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)),
+             colour ? *colour : p.rgb});
     }
     return out;
 }

@@ -45,7 +45,8 @@ RefineResult refineTransform(std::span<const Eigen::Vector2d> points_a,
     RefineResult r;
     r.icp = registration::alignPointToLine(map_a, points_b, initial, s);
     r.T_a_b = r.icp.pose;
-    const auto ab = registration::scoreAlignment(map_a, points_b, r.T_a_b, params.score_match_distance);
+    const auto ab =
+        registration::scoreAlignment(map_a, points_b, r.T_a_b, params.score_match_distance);
     const auto ba =
         registration::scoreAlignment(map_b, points_a, -r.T_a_b, params.score_match_distance);
     r.score = 0.5 * (ab.mean_squared + ba.mean_squared);

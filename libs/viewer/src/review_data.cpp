@@ -175,8 +175,7 @@ std::optional<MergeSummary> loadMergeSummary(const fs::path& file) {
 }
 
 ReviewInput resolveReviewInput(const fs::path& folder) {
-    if (!fs::is_directory(folder))
-        throw std::runtime_error(folder.string() + ": not a folder");
+    if (!fs::is_directory(folder)) throw std::runtime_error(folder.string() + ": not a folder");
     ReviewInput in;
     in.root = fs::absolute(folder);
     if (fs::exists(folder / "merge.json")) in.merge_json = in.root / "merge.json";

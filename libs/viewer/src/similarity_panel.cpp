@@ -8,11 +8,14 @@
 
 namespace coopmap::viewer {
 namespace {
-const char* const kStageNames[] = {
-    "excluded", "dropped by P_av", "dropped by direction", "dropped by P_dv", "rejected by ICP",
-    "accepted"};
-const char* const kColumns[] = {"A", "B", "P_av", "P_dv", "ICP score", "submap", "matched",
-                                "accepted"};
+const char* const kStageNames[] = {"excluded",
+                                   "dropped by P_av",
+                                   "dropped by direction",
+                                   "dropped by P_dv",
+                                   "rejected by ICP",
+                                   "accepted"};
+const char* const kColumns[] = {
+    "A", "B", "P_av", "P_dv", "ICP score", "submap", "matched", "accepted"};
 
 wxString num(double v, const char* fmt = "%.3f") {
     return std::isfinite(v) ? wxString::Format(fmt, v) : wxString("-");
@@ -31,12 +34,18 @@ SimilarityPanel::SimilarityPanel(wxWindow* parent)
     maps->Add(pav_, 1, wxEXPAND | wxALL, 2);
     maps->Add(pdv_, 1, wxEXPAND | wxALL, 2);
     top->Add(maps, 3, wxEXPAND);
-    funnel_ = new wxStaticText(this, wxID_ANY, "funnel: -", wxDefaultPosition, wxDefaultSize, 0,
-                               "funnel");
+    funnel_ = new wxStaticText(
+        this, wxID_ANY, "funnel: -", wxDefaultPosition, wxDefaultSize, 0, "funnel");
     top->Add(funnel_, 0, wxALL, 3);
-    list_ = new wxListCtrl(this, wxID_ANY, wxDefaultPosition, wxSize(-1, 120),
-                           wxLC_REPORT | wxLC_SINGLE_SEL, wxDefaultValidator, "candidates");
-    for (int c = 0; c < 8; ++c) list_->AppendColumn(kColumns[c], wxLIST_FORMAT_LEFT, c < 2 ? 40 : 70);
+    list_ = new wxListCtrl(this,
+                           wxID_ANY,
+                           wxDefaultPosition,
+                           wxSize(-1, 120),
+                           wxLC_REPORT | wxLC_SINGLE_SEL,
+                           wxDefaultValidator,
+                           "candidates");
+    for (int c = 0; c < 8; ++c)
+        list_->AppendColumn(kColumns[c], wxLIST_FORMAT_LEFT, c < 2 ? 40 : 70);
     top->Add(list_, 2, wxEXPAND | wxALL, 2);
     SetSizer(top);
 
@@ -53,21 +62,25 @@ SimilarityPanel::SimilarityPanel(wxWindow* parent)
     list_->Bind(wxEVT_LIST_COL_CLICK, &SimilarityPanel::onColumn, this);
     list_->Bind(wxEVT_LIST_ITEM_SELECTED, [this](wxListEvent& e) {
         if (filling_ || !match_) return;
-        const auto& c = match_->candidates[static_cast<std::size_t>(order_[static_cast<std::size_t>(e.GetIndex())])];
+        const auto& c = match_->candidates[static_cast<std::size_t>(
+            order_[static_cast<std::size_t>(e.GetIndex())])];
         if (on_select) on_select(c.a, c.b);
     });
 }
 
 wxString SimilarityPanel::describePair(int a, int b) const {
     if (!match_) return {};
-    wxString s = wxString::Format("A %d x B %d: P_av %s, P_dv %s", a, b,
-                                  num(at(match_->P_av, a, b)), num(at(match_->P_dv, a, b)));
+    wxString s = wxString::Format("A %d x B %d: P_av %s, P_dv %s",
+                                  a,
+                                  b,
+                                  num(at(match_->P_av, a, b)),
+                                  num(at(match_->P_dv, a, b)));
     const float st = at(match_->stage, a, b);
     if (std::isfinite(st) && st >= 0 && st <= 5) s << ", " << kStageNames[static_cast<int>(st)];
     if (const int k = match_->findCandidate(a, b); k >= 0) {
         const auto& c = match_->candidates[static_cast<std::size_t>(k)];
-        s << ", ICP score " << num(c.score, "%.4f") << " m^2, submap " << num(c.submap_score, "%.4f")
-          << ", matched " << num(c.matched_fraction, "%.2f");
+        s << ", ICP score " << num(c.score, "%.4f") << " m^2, submap "
+          << num(c.submap_score, "%.4f") << ", matched " << num(c.matched_fraction, "%.2f");
     }
     return s;
 }
@@ -91,11 +104,16 @@ void SimilarityPanel::setMatch(std::shared_ptr<const MatchSummary> match) {
     funnel_->SetLabel(wxString::Format(
         "funnel: %zu pairs -> %zu by P_av -> %zu by direction -> %zu by P_dv -> %zu accepted by "
         "ICP%s",
-        f.pairs, f.attribute, f.direction, f.distribution, f.icp,
+        f.pairs,
+        f.attribute,
+        f.direction,
+        f.distribution,
+        f.icp,
         match_->best < 0 ? wxString("  (no overlap: " + match_->no_overlap_reason + ")")
                          : wxString()));
     order_.clear();
-    for (std::size_t i = 0; i < match_->candidates.size(); ++i) order_.push_back(static_cast<int>(i));
+    for (std::size_t i = 0; i < match_->candidates.size(); ++i)
+        order_.push_back(static_cast<int>(i));
     fillList();
 }
 
@@ -114,8 +132,14 @@ void SimilarityPanel::fillList() {
     if (!match_) return;
     const auto key = [this](int i) -> double {
         const auto& c = match_->candidates[static_cast<std::size_t>(i)];
-        const double v[] = {double(c.a), double(c.b), c.p_av, c.p_dv, c.score,
-                            c.submap_score, c.matched_fraction, double(c.accepted)};
+        const double v[] = {double(c.a),
+                            double(c.b),
+                            c.p_av,
+                            c.p_dv,
+                            c.score,
+                            c.submap_score,
+                            c.matched_fraction,
+                            double(c.accepted)};
         const double k = v[std::clamp(sort_column_, 0, 7)];
         return std::isfinite(k) ? k : 1e300;
     };

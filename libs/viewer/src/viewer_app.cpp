@@ -22,20 +22,23 @@ ViewerOptions parseViewerOptions(const std::vector<std::string>& args) {
     TCLAP::CmdLine cmd(
         "coopmap-viewer: review the keyframes, fitted features and similarity of two robots, and "
         "accept or reject their merge. OUT is a `coopmap match` or `coopmap run` output folder.",
-        ' ', "", true);
-    TCLAP::UnlabeledValueArg<std::string> in("OUT", "match or run output folder", false, "", "OUT", cmd);
-    TCLAP::ValueArg<std::string> select("", "select", "select keyframe pair A,B", false, "", "A,B", cmd);
-    TCLAP::ValueArg<std::string> shot("", "screenshot", "save the window as PNG once loaded", false, "",
-                                      "FILE.png", cmd);
+        ' ',
+        "",
+        true);
+    TCLAP::UnlabeledValueArg<std::string> in(
+        "OUT", "match or run output folder", false, "", "OUT", cmd);
+    TCLAP::ValueArg<std::string> select(
+        "", "select", "select keyframe pair A,B", false, "", "A,B", cmd);
+    TCLAP::ValueArg<std::string> shot(
+        "", "screenshot", "save the window as PNG once loaded", false, "", "FILE.png", cmd);
     TCLAP::SwitchArg exit_("", "exit", "quit once loaded (after --screenshot)", cmd);
-    TCLAP::ValueArg<std::string> out("o", "output",
-                                     "where Accept/Reject write (default OUT/review)", false, "",
-                                     "DIR", cmd);
+    TCLAP::ValueArg<std::string> out(
+        "o", "output", "where Accept/Reject write (default OUT/review)", false, "", "DIR", cmd);
     TCLAP::SwitchArg overwrite("", "overwrite", "Accept replaces an earlier accepted merge", cmd);
-    TCLAP::SwitchArg no_overwrite("", "no-overwrite",
-                                  "Accept never replaces an earlier accepted merge (default: ask)",
-                                  cmd);
-    TCLAP::ValueArg<std::string> config("c", "config", "INI file with parameters", false, "", "INI", cmd);
+    TCLAP::SwitchArg no_overwrite(
+        "", "no-overwrite", "Accept never replaces an earlier accepted merge (default: ask)", cmd);
+    TCLAP::ValueArg<std::string> config(
+        "c", "config", "INI file with parameters", false, "", "INI", cmd);
     TCLAP::SwitchArg timing("", "timing", "print first-paint and load times to stderr", cmd);
     std::vector<std::string> a = args;
     cmd.setExceptionHandling(false);
@@ -45,7 +48,8 @@ ViewerOptions parseViewerOptions(const std::vector<std::string>& args) {
     if (select.isSet()) {
         int x = 0, y = 0;
         char extra = 0;
-        if (std::sscanf(select.getValue().c_str(), "%d,%d%c", &x, &y, &extra) != 2 || x < 0 || y < 0)
+        if (std::sscanf(select.getValue().c_str(), "%d,%d%c", &x, &y, &extra) != 2 || x < 0 ||
+            y < 0)
             throw std::invalid_argument("--select wants two keyframe indices A,B, got '" +
                                         select.getValue() + "'");
         o.select = std::pair{x, y};
@@ -74,10 +78,10 @@ public:
     bool OnInit() override {
         wxInitAllImageHandlers();
         frame_ = new MainFrame(params_);
-        const OverwritePolicy policy = !options_.overwrite ? (options_.exit ? OverwritePolicy::Never
-                                                                             : OverwritePolicy::Ask)
-                                       : *options_.overwrite ? OverwritePolicy::Always
-                                                             : OverwritePolicy::Never;
+        const OverwritePolicy policy =
+            !options_.overwrite   ? (options_.exit ? OverwritePolicy::Never : OverwritePolicy::Ask)
+            : *options_.overwrite ? OverwritePolicy::Always
+                                  : OverwritePolicy::Never;
         frame_->setOutput(options_.output, policy);
         frame_->on_loaded = [this] { loaded(); };
         frame_->Show();

@@ -16,15 +16,15 @@ namespace coopmap::viewer {
 /// What the operator decided about one pair and transform.
 struct Decision {
     bool accepted = false;
-    std::string reason;                   ///< why (required for a rejection)
-    std::filesystem::path match_dir;      ///< the match reviewed
-    int a = 0, b = 0;                     ///< the keyframe pair
-    mrpt::poses::CPose2D T_a_b;           ///< the transform decided on (after nudges and ICP)
-    mrpt::poses::CPose3D T_global_b;      ///< robot B's map frame in the global (A's map) frame
-    bool nudged = false;                  ///< the operator moved the transform by hand
-    bool refined = false;                 ///< the final ICP was re-run
-    std::optional<double> score;          ///< [m^2] the ICP score of the decided transform
-    std::string time;                     ///< UTC, ISO 8601 (filled in by writeDecision if empty)
+    std::string reason;               ///< why (required for a rejection)
+    std::filesystem::path match_dir;  ///< the match reviewed
+    int a = 0, b = 0;                 ///< the keyframe pair
+    mrpt::poses::CPose2D T_a_b;       ///< the transform decided on (after nudges and ICP)
+    mrpt::poses::CPose3D T_global_b;  ///< robot B's map frame in the global (A's map) frame
+    bool nudged = false;              ///< the operator moved the transform by hand
+    bool refined = false;             ///< the final ICP was re-run
+    std::optional<double> score;      ///< [m^2] the ICP score of the decided transform
+    std::string time;                 ///< UTC, ISO 8601 (filled in by writeDecision if empty)
 };
 
 /// The decision recorded in `dir`/decision.json, if any. Throws naming the file if unreadable.
@@ -32,8 +32,8 @@ struct Decision {
 
 /// Outcome of recordDecision.
 enum class RecordStatus {
-    Written,          ///< decision.json (and for an acceptance the merged outputs) written
-    WouldOverwrite,   ///< an accepted decision is already in the folder; nothing written
+    Written,         ///< decision.json (and for an acceptance the merged outputs) written
+    WouldOverwrite,  ///< an accepted decision is already in the folder; nothing written
 };
 
 /// Writes the decision (and, when it is an acceptance, the merged outputs: global_map.ply with A

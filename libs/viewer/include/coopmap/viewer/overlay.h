@@ -28,13 +28,14 @@ namespace coopmap::viewer {
                                           double dyaw);
 
 /// `points` mapped by T_new_old, recoloured with `colour` when given.
-[[nodiscard]] std::vector<io::ColoredPoint> transformCloud(const std::vector<io::ColoredPoint>& points,
-                                                           const mrpt::poses::CPose3D& T_new_old,
-                                                           std::optional<apps::Rgb> colour = {});
+[[nodiscard]] std::vector<io::ColoredPoint> transformCloud(
+    const std::vector<io::ColoredPoint>& points,
+    const mrpt::poses::CPose3D& T_new_old,
+    std::optional<apps::Rgb> colour = {});
 
 /// The points more than `margin` above the ground, taken as the 2nd percentile of z (a map's
 /// floor hides its walls when two maps are overlaid). Clouds without height spread are kept.
-[[nodiscard]] std::vector<io::ColoredPoint> withoutGround(const std::vector<io::ColoredPoint>& points,
-                                                          double margin = 0.4);
+[[nodiscard]] std::vector<io::ColoredPoint> withoutGround(
+    const std::vector<io::ColoredPoint>& points, double margin = 0.4);
 
 }  // namespace coopmap::viewer

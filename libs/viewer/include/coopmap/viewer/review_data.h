@@ -87,9 +87,9 @@ struct RobotData {
     std::filesystem::path dir;
     std::string name;  ///< folder name
     apps::KeyframeSourceInfo source;
-    std::vector<core::Keyframe> keyframes;  ///< in order; keyframes[i].index == i normally
-    core::Trajectory trajectory;            ///< T_map_sensor of every frame (trajectory.tum)
-    std::vector<io::ColoredPoint> map;      ///< map.ply (empty if absent)
+    std::vector<core::Keyframe> keyframes;        ///< in order; keyframes[i].index == i normally
+    core::Trajectory trajectory;                  ///< T_map_sensor of every frame (trajectory.tum)
+    std::vector<io::ColoredPoint> map;            ///< map.ply (empty if absent)
     std::optional<std::filesystem::path> rawlog;  ///< stats.json "input", when it exists
 
     /// Position in `keyframes` of keyframe `index`, or -1.

@@ -17,7 +17,7 @@ struct ViewerOptions {
     std::optional<std::filesystem::path> screenshot;
     bool exit = false;  ///< --exit: quit once loaded (after the screenshot)
     std::optional<std::filesystem::path> output;  ///< --output: where Accept writes
-    std::optional<bool> overwrite;  ///< --overwrite / --no-overwrite (default: ask)
+    std::optional<bool> overwrite;                ///< --overwrite / --no-overwrite (default: ask)
     std::optional<std::filesystem::path> config;  ///< --config INI
     bool timing = false;  ///< --timing: print first-paint and load times to stderr
 };
