@@ -5,6 +5,8 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -131,16 +133,30 @@ struct Icp2DSolver {
         const double c = std::cos(x.z()), sn = std::sin(x.z());
         int inliers = 0;
         double sum2 = 0;
+        Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
         for (const auto& p : scan) {
             const Eigen::Vector2d q(c * p.x() - sn * p.y() + x.x(), sn * p.x() + c * p.y() + x.y());
             const auto nn = map.nearest(q);
             if (!nn || nn->second > s.max_distance_end * s.max_distance_end) continue;
-            const double e = map.normals_[nn->first].dot(q - map.points_[nn->first]);
+            const auto j = nn->first;
+            const Eigen::Vector2d& n = map.normals_[j];
+            const double e = n.dot(q - map.points_[j]);
             sum2 += e * e;
             ++inliers;
+            const Eigen::Vector2d dq(-sn * p.x() - c * p.y(), c * p.x() - sn * p.y());
+            const Eigen::Vector3d J(n.x(), n.y(), n.dot(dq));
+            H += map.weights_[j] * J * J.transpose();
         }
         r.inlier_fraction = static_cast<double>(inliers) / static_cast<double>(scan.size());
         r.rms = inliers ? std::sqrt(sum2 / inliers) : 0.0;
+        // Gauss-Newton covariance of the pose from the final correspondences: sigma^2 H^-1, with
+        // sigma the residual RMS (floored at 1 mm so that a perfect fit stays invertible).
+        if (inliers >= 3) {
+            const double sigma2 = std::max(r.rms * r.rms, 1e-6);
+            const Eigen::FullPivLU<Eigen::Matrix3d> lu(H);
+            r.covariance = lu.isInvertible() ? Eigen::Matrix3d(sigma2 * lu.inverse())
+                                             : Eigen::Matrix3d(Eigen::Matrix3d::Identity() * 1e6);
+        }
         r.pose = CPose2D(x.x(), x.y(), x.z());
         r.pose.normalizePhi();
         return r;
@@ -173,6 +189,22 @@ AlignmentScore scoreAlignment(const LineMap2D& map,
     r.matched_fraction = static_cast<double>(r.matched) / static_cast<double>(scan.size());
     r.mean_squared = r.matched ? sum / static_cast<double>(r.matched) : 0.0;
     return r;
+}
+
+TwoWayScore twoWayScore(const LineMap2D& map_a,
+                        const LineMap2D& map_b,
+                        const mrpt::poses::CPose2D& T_a_b,
+                        double gate) {
+    const auto ab = scoreAlignment(map_a, map_b.points(), T_a_b, gate);
+    const auto ba = scoreAlignment(map_b, map_a.points(), -T_a_b, gate);
+    const double n_ab = static_cast<double>(map_b.size()), n_ba = static_cast<double>(map_a.size());
+    const double unmatched =
+        (n_ab - static_cast<double>(ab.matched)) + (n_ba - static_cast<double>(ba.matched));
+    const double score =
+        (ab.mean_squared * static_cast<double>(ab.matched) +
+         ba.mean_squared * static_cast<double>(ba.matched) + unmatched * gate * gate) /
+        std::max(1.0, n_ab + n_ba);
+    return {score, std::min(ab.matched_fraction, ba.matched_fraction)};
 }
 
 }  // namespace coopmap::registration

@@ -60,6 +60,12 @@ struct Icp2DResult {
     double inlier_fraction = 0;  ///< share of scan points matched within max_distance_end
     double rms = 0;              ///< [m] RMS point-to-line residual of those inliers
     bool converged = false;
+    /// Covariance of `pose` (x, y, phi) from the final correspondences: sigma^2 (J^T W J)^-1 with
+    /// sigma the inlier residual RMS; directions the scan does not constrain (a corridor's
+    /// axis) get a large variance (1e6 when singular). Treats points as independent, so it is
+    /// optimistic by the correlation of neighbouring points, and noise that tilts the PCA normals
+    /// makes a corridor look slightly constrained along its axis (see the test).
+    Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity() * 1e6;
 };
 
 /// Aligns `scan` (points in its own frame) to `map`, starting from `initial` = T_map_scan, which is
@@ -82,5 +88,19 @@ struct AlignmentScore {
                                             std::span<const Eigen::Vector2d> scan,
                                             const mrpt::poses::CPose2D& T_map_scan,
                                             double max_distance);
+
+/// Agreement of two clouds both ways (the similarity and merge stages' ICP score).
+struct TwoWayScore {
+    /// [m^2] mean squared nearest-neighbour distance over the points of both clouds, each looked
+    /// up in the other; unmatched points (farther than the gate) count at the gate.
+    double score = 0;
+    double matched_fraction = 0;  ///< the smaller share of either cloud matched within the gate
+};
+
+/// Scores cloud B placed at `T_a_b` against cloud A, both ways, with distance gate `gate`.
+[[nodiscard]] TwoWayScore twoWayScore(const LineMap2D& map_a,
+                                      const LineMap2D& map_b,
+                                      const mrpt::poses::CPose2D& T_a_b,
+                                      double gate);
 
 }  // namespace coopmap::registration
