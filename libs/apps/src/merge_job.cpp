@@ -6,15 +6,14 @@
 #include <coopmap/io/ply.h>
 #include <coopmap/io/tum.h>
 
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 #include <stdexcept>
 
@@ -34,13 +33,13 @@ double secondsSince(Clock::time_point t0) {
 
 /// Colours of robots 0, 1, ... (RGB), distinct on white and on each other.
 constexpr std::array<std::array<std::uint8_t, 3>, 8> kPalette{{{230, 25, 75},
-                                                                {0, 130, 200},
-                                                                {60, 180, 75},
-                                                                {245, 130, 48},
-                                                                {145, 30, 180},
-                                                                {70, 170, 170},
-                                                                {240, 50, 230},
-                                                                {128, 128, 0}}};
+                                                               {0, 130, 200},
+                                                               {60, 180, 75},
+                                                               {245, 130, 48},
+                                                               {145, 30, 180},
+                                                               {70, 170, 170},
+                                                               {240, 50, 230},
+                                                               {128, 128, 0}}};
 std::array<std::uint8_t, 3> robotColour(std::size_t k) { return kPalette[k % kPalette.size()]; }
 
 CPose3D lift(const CPose2D& T, double z) { return CPose3D(T.x(), T.y(), z, T.phi(), 0, 0); }
@@ -79,7 +78,9 @@ double zOffset(const LocalMapData& a, const LocalMapData& b, const merge::PairMe
     return sum / static_cast<double>(m.pairs_used);
 }
 
-std::string pairName(int a, int b) { return "match_" + std::to_string(a) + "_" + std::to_string(b); }
+std::string pairName(int a, int b) {
+    return "match_" + std::to_string(a) + "_" + std::to_string(b);
+}
 
 /// The top view of the merged map: points coloured by robot, trajectories, starts and ends.
 void saveTopView(const fs::path& png,
@@ -122,19 +123,34 @@ void saveTopView(const fs::path& png,
         for (const auto& s : *trajectories[k]) line.push_back(px(s.pose.x(), s.pose.y()));
         cv::polylines(img, line, false, col, 2, cv::LINE_AA);
         cv::circle(img, line.front(), 6, col, cv::FILLED, cv::LINE_AA);
-        cv::rectangle(img, line.back() - cv::Point(6, 6), line.back() + cv::Point(6, 6), col,
-                      cv::FILLED);
+        cv::rectangle(
+            img, line.back() - cv::Point(6, 6), line.back() + cv::Point(6, 6), col, cv::FILLED);
         const cv::Point legend(10 + static_cast<int>(k) * 110, 25);
-        cv::rectangle(img, legend - cv::Point(0, 12), legend + cv::Point(14, 2),
-                      cv::Scalar(c[2], c[1], c[0]), cv::FILLED);
-        cv::putText(img, "robot " + std::to_string(k), legend + cv::Point(20, 0),
-                    cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+        cv::rectangle(img,
+                      legend - cv::Point(0, 12),
+                      legend + cv::Point(14, 2),
+                      cv::Scalar(c[2], c[1], c[0]),
+                      cv::FILLED);
+        cv::putText(img,
+                    "robot " + std::to_string(k),
+                    legend + cv::Point(20, 0),
+                    cv::FONT_HERSHEY_SIMPLEX,
+                    0.5,
+                    cv::Scalar(0, 0, 0),
+                    1,
+                    cv::LINE_AA);
     }
     // Scale bar: 5 m.
     const int bar = static_cast<int>(5.0 / res);
     cv::line(img, cv::Point(w - bar - 20, 25), cv::Point(w - 20, 25), cv::Scalar(0, 0, 0), 2);
-    cv::putText(img, "5 m", cv::Point(w - bar / 2 - 35, 18), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    cv::putText(img,
+                "5 m",
+                cv::Point(w - bar / 2 - 35, 18),
+                cv::FONT_HERSHEY_SIMPLEX,
+                0.45,
+                cv::Scalar(0, 0, 0),
+                1,
+                cv::LINE_AA);
     savePng(png, img);
 }
 
@@ -219,12 +235,19 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
         po.a = ia;
         po.b = ib;
         auto t = Clock::now();
-        po.match = similarity::matchKeyframes(A.keyframes, B.keyframes, mp,
+        po.match = similarity::matchKeyframes(A.keyframes,
+                                              B.keyframes,
+                                              mp,
                                               /*full_distribution=*/options.write_match_folders);
         po.match_time = secondsSince(t);
         if (options.write_match_folders)
-            writeMatchOutputs(out_dir / pairName(ia, ib), A.dir, B.dir, A.keyframes, B.keyframes,
-                              po.match, A.features_time + B.features_time);
+            writeMatchOutputs(out_dir / pairName(ia, ib),
+                              A.dir,
+                              B.dir,
+                              A.keyframes,
+                              B.keyframes,
+                              po.match,
+                              A.features_time + B.features_time);
         t = Clock::now();
         if (options.keyframe_pair) {
             const auto [ka, kb] = *options.keyframe_pair;
@@ -239,16 +262,19 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
                 // pair's canonical-frame hypothesis.
                 CPose2D T_a_b = similarity::hypothesis(A.keyframes[static_cast<std::size_t>(ka)],
                                                        B.keyframes[static_cast<std::size_t>(kb)],
-                                                       0, 0, 0);
+                                                       0,
+                                                       0,
+                                                       0);
                 for (const auto& c : po.match.candidates)
                     if (c.a == ka && c.b == kb) T_a_b = c.T_a_b;
                 T0 = *A.keyframes[static_cast<std::size_t>(ka)].T_map_sensor + T_a_b +
                      (-*B.keyframes[static_cast<std::size_t>(kb)].T_map_sensor);
             }
-            po.merge = merge::mergePairFrom(A.keyframes, B.keyframes, po.match, ka, kb, T0,
-                                            params.merge, params.icp);
+            po.merge = merge::mergePairFrom(
+                A.keyframes, B.keyframes, po.match, ka, kb, T0, params.merge, params.icp);
         } else {
-            po.merge = merge::mergePair(A.keyframes, B.keyframes, po.match, params.merge, params.icp);
+            po.merge =
+                merge::mergePair(A.keyframes, B.keyframes, po.match, params.merge, params.icp);
         }
         po.merge_time = secondsSince(t);
         po.z_offset = zOffset(A, B, po.merge);
@@ -293,8 +319,8 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
             const auto colour = robotColour(static_cast<std::size_t>(k));
             for (auto p : io::loadPly(R.dir / "map.ply")) {
                 const auto q = T.composePoint(mrpt::math::TPoint3D(p.p.x(), p.p.y(), p.p.z()));
-                p.p = Eigen::Vector3f(static_cast<float>(q.x), static_cast<float>(q.y),
-                                      static_cast<float>(q.z));
+                p.p = Eigen::Vector3f(
+                    static_cast<float>(q.x), static_cast<float>(q.y), static_cast<float>(q.z));
                 p.rgb = colour;
                 cloud.push_back(p);
             }

@@ -4,7 +4,6 @@
 #include <coopmap/core/atomic_file.h>
 
 #include <opencv2/imgcodecs.hpp>
-
 #include <stdexcept>
 #include <string_view>
 #include <vector>

@@ -2,9 +2,8 @@
 // Writing OpenCV images as PNG, atomically.
 #pragma once
 
-#include <opencv2/core.hpp>
-
 #include <filesystem>
+#include <opencv2/core.hpp>
 
 namespace coopmap::apps {
 

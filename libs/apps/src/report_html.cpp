@@ -15,11 +15,20 @@ std::string escape(const std::string& s) {
     std::string out;
     for (const char c : s) {
         switch (c) {
-            case '<': out += "&lt;"; break;
-            case '>': out += "&gt;"; break;
-            case '&': out += "&amp;"; break;
-            case '"': out += "&quot;"; break;
-            default: out += c;
+            case '<':
+                out += "&lt;";
+                break;
+            case '>':
+                out += "&gt;";
+                break;
+            case '&':
+                out += "&amp;";
+                break;
+            case '"':
+                out += "&quot;";
+                break;
+            default:
+                out += c;
         }
     }
     return out;
@@ -70,7 +79,8 @@ void writeReportHtml(const std::filesystem::path& out_dir, const nlohmann::order
          ".pair{display:flex;gap:1em}.pair img{max-width:48%}</style></head><body>\n"
       << "<h1>coopmap merge report</h1>\n<p>Global frame: " << escape(m["global_frame"])
       << ". Mode: " << escape(m["mode"]) << ".</p>\n";
-    h << "<h2>Robots</h2>\n<table><tr><th>robot</th><th>local map</th><th>T_global_robot</th></tr>\n";
+    h << "<h2>Robots</h2>\n<table><tr><th>robot</th><th>local "
+         "map</th><th>T_global_robot</th></tr>\n";
     for (const auto& r : m["robots"])
         h << "<tr><td>" << r["index"].get<int>() << "</td><td>"
           << escape(r["localmap"].get<std::string>()) << "</td><td>"
@@ -88,11 +98,13 @@ void writeReportHtml(const std::filesystem::path& out_dir, const nlohmann::order
         for (const auto& e : m["rejected"]) h << edgeRow(e, true);
         h << "</table>\n";
     }
-    for (const auto& u : m["unconnected"]) h << "<p><b>" << escape(u.get<std::string>()) << "</b></p>\n";
+    for (const auto& u : m["unconnected"])
+        h << "<p><b>" << escape(u.get<std::string>()) << "</b></p>\n";
     h << "<h2>Timing</h2>\n<table><tr><th>stage</th><th>seconds</th></tr>\n";
     for (const auto& [k, v] : m["timing_s"].items())
         h << "<tr><td>" << escape(k) << "</td><td>" << num(v) << "</td></tr>\n";
-    h << "</table>\n<h2>Global map (top view)</h2>\n<img src=\"global_map.png\" alt=\"global map\">\n";
+    h << "</table>\n<h2>Global map (top view)</h2>\n<img src=\"global_map.png\" alt=\"global "
+         "map\">\n";
     for (const auto* list : {&m["edges"], &m["rejected"]})
         for (const auto& e : *list) {
             const auto dir = e["match"].get<std::string>();
@@ -100,7 +112,8 @@ void writeReportHtml(const std::filesystem::path& out_dir, const nlohmann::order
             h << "<h3>Robots " << e["robots"][0].get<int>() << " and " << e["robots"][1].get<int>()
               << ": similarity (rows robot " << e["robots"][0].get<int>() << ", columns robot "
               << e["robots"][1].get<int>() << ")</h3>\n<div class=\"pair\"><img src=\"" << dir
-              << "/P_av.png\" alt=\"P_av\"><img src=\"" << dir << "/P_dv.png\" alt=\"P_dv\"></div>\n";
+              << "/P_av.png\" alt=\"P_av\"><img src=\"" << dir
+              << "/P_dv.png\" alt=\"P_dv\"></div>\n";
         }
     h << "</body></html>\n";
     core::writeTextFileAtomically(out_dir / "report.html", h.str());

@@ -141,12 +141,14 @@ TEST(ViewerWindow, SliderHeatmapClickAndAcceptWriteTheMerge) {
     EXPECT_EQ(d["pair"]["b"].get<int>(), best.b);
     EXPECT_NEAR(d["T_a_b"]["x"].get<double>(), best.T_a_b.x(), 1e-9);
     EXPECT_FALSE(d["time"].get<std::string>().empty());
-    for (const char* f : {"global_map.ply", "robot_1.global.tum", "robot_2.global.tum"})
+    for (const char* f :
+         {"merge.json", "global_map.ply", "robot_0.global.tum", "robot_1.global.tum"})
         EXPECT_TRUE(fs::exists(out / f)) << f;
-    // The merged map holds both robots' maps.
-    const auto robot_a = loadRobot(summary.localmap_a, 10), robot_b = loadRobot(summary.localmap_b, 10);
-    EXPECT_EQ(coopmap::io::loadPly(out / "global_map.ply").size(),
-              robot_a.map.size() + robot_b.map.size());
+    // The merge placed robot B (merge.json, written by apps::runMerge from the accepted pair).
+    const auto m = readJson(out / "merge.json");
+    ASSERT_EQ(m["robots"].size(), 2u);
+    EXPECT_TRUE(m["robots"][1]["connected"].get<bool>());
+    EXPECT_TRUE(d["merge"]["joined"].get<bool>());
 
     // A second Accept of another pair must not replace the accepted result (policy Never).
     clickAt(pav, pav->cellCentre(pick.a, pick.b));
@@ -160,12 +162,15 @@ TEST(ViewerWindow, SliderHeatmapClickAndAcceptWriteTheMerge) {
 /// Share of pixels in a rectangle (fractions of the image) that differ from its commonest
 /// colour by more than 40 in some channel.
 double contentShare(const wxImage& img, double x0, double y0, double x1, double y1) {
-    const int X0 = static_cast<int>(x0 * img.GetWidth()), X1 = static_cast<int>(x1 * img.GetWidth());
-    const int Y0 = static_cast<int>(y0 * img.GetHeight()), Y1 = static_cast<int>(y1 * img.GetHeight());
+    const int X0 = static_cast<int>(x0 * img.GetWidth()),
+              X1 = static_cast<int>(x1 * img.GetWidth());
+    const int Y0 = static_cast<int>(y0 * img.GetHeight()),
+              Y1 = static_cast<int>(y1 * img.GetHeight());
     std::map<std::uint32_t, int> counts;
     for (int y = Y0; y < Y1; ++y)
         for (int x = X0; x < X1; ++x)
-            ++counts[(std::uint32_t(img.GetRed(x, y)) << 16) | (img.GetGreen(x, y) << 8) | img.GetBlue(x, y)];
+            ++counts[(std::uint32_t(img.GetRed(x, y)) << 16) | (img.GetGreen(x, y) << 8) |
+                     img.GetBlue(x, y)];
     std::uint32_t bg = 0;
     int most = -1;
     for (const auto& [c, n] : counts)
@@ -177,7 +182,8 @@ double contentShare(const wxImage& img, double x0, double y0, double x1, double 
     int differ = 0;
     for (int y = Y0; y < Y1; ++y)
         for (int x = X0; x < X1; ++x)
-            differ += std::abs(img.GetRed(x, y) - br) > 40 || std::abs(img.GetGreen(x, y) - bgr) > 40 ||
+            differ += std::abs(img.GetRed(x, y) - br) > 40 ||
+                      std::abs(img.GetGreen(x, y) - bgr) > 40 ||
                       std::abs(img.GetBlue(x, y) - bb) > 40;
     return static_cast<double>(differ) / std::max(1, (X1 - X0) * (Y1 - Y0));
 }

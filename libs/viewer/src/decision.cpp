@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "coopmap/viewer/decision.h"
 
+#include <coopmap/apps/merge_job.h>
 #include <coopmap/core/atomic_file.h>
-#include <coopmap/io/tum.h>
 
 #include <chrono>
 #include <cmath>
@@ -11,15 +11,13 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
-#include "coopmap/viewer/overlay.h"
-
 namespace coopmap::viewer {
 namespace fs = std::filesystem;
 using nlohmann::ordered_json;
 
 namespace {
 constexpr double kDeg = 180.0 / M_PI;
-const apps::Rgb kColourA{40, 110, 220}, kColourB{240, 140, 30};
+using mrpt::poses::CPose3D;
 
 ordered_json pose2Json(const mrpt::poses::CPose2D& p) {
     return {{"x", p.x()}, {"y", p.y()}, {"yaw_deg", p.phi() * kDeg}};
@@ -75,11 +73,15 @@ std::optional<Decision> readDecision(const fs::path& dir) {
     }
 }
 
-RecordStatus recordDecision(
-    const fs::path& out_dir, Decision d, const RobotData& a, const RobotData& b, bool overwrite) {
+RecordResult recordDecision(const fs::path& out_dir,
+                            Decision d,
+                            const RobotData& a,
+                            const RobotData& b,
+                            const apps::AllParams& params,
+                            bool overwrite) {
     if (!d.accepted && d.reason.empty()) throw std::invalid_argument("a rejection needs a reason");
     if (const auto prev = readDecision(out_dir); prev && prev->accepted && !overwrite)
-        return RecordStatus::WouldOverwrite;
+        return {RecordStatus::WouldOverwrite, std::nullopt};
     if (d.time.empty()) d.time = utcNow();
     fs::create_directories(out_dir);
 
@@ -95,19 +97,45 @@ RecordStatus recordDecision(
     j["nudged"] = d.nudged;
     j["refined"] = d.refined;
     j["score"] = d.score ? ordered_json(*d.score) : ordered_json(nullptr);
+    RecordResult res;
     if (d.accepted) {
-        j["outputs"] = {"global_map.ply", "robot_1.global.tum", "robot_2.global.tum"};
-        // Robot A's map frame is the global frame.
-        auto cloud = transformCloud(a.map, mrpt::poses::CPose3D(), kColourA);
-        const auto cb = transformCloud(b.map, d.T_global_b, kColourB);
-        cloud.insert(cloud.end(), cb.begin(), cb.end());
-        io::savePly(out_dir / "global_map.ply", cloud);
-        io::saveTum(out_dir / "robot_1.global.tum", a.trajectory);
-        io::saveTum(out_dir / "robot_2.global.tum", b.trajectory.transformed(d.T_global_b));
+        const int pa = a.positionOf(d.a), pb = b.positionOf(d.b);
+        if (pa < 0 || pb < 0)
+            throw std::invalid_argument("keyframe pair " + std::to_string(d.a) + "," +
+                                        std::to_string(d.b) + " is not in the local maps");
+        apps::MergeOptions o;
+        o.keyframe_pair = std::pair{pa, pb};
+        o.initial_T_mapa_mapb = mrpt::poses::CPose2D(d.T_global_b);
+        o.write_match_folders = false;
+        const auto rep = apps::runMerge({a.dir, b.dir}, out_dir, params, o);
+        MergeOutcome m;
+        if (!rep.pairs.empty()) {
+            m.joined = rep.pairs.front().merge.merged;
+            m.reason = rep.pairs.front().merge.reason;
+            m.score = rep.pairs.front().merge.final_score;
+        }
+        const auto& T = rep.frames.T_global_robot;
+        if (T.size() == 2 && T[0] && T[1]) {
+            const CPose3D g0(T[0]->x(), T[0]->y(), rep.frames.z_global_robot[0], T[0]->phi(), 0, 0);
+            const CPose3D g1(T[1]->x(), T[1]->y(), rep.frames.z_global_robot[1], T[1]->phi(), 0, 0);
+            m.T_global_b = -g0 + g1;  // B in A's map frame
+        }
+        j["merge"] = {
+            {"joined", m.joined},
+            {"reason", m.reason},
+            {"score", m.score},
+            {"T_global_robot_b", m.T_global_b ? pose3Json(*m.T_global_b) : ordered_json(nullptr)},
+            {"outputs",
+             {"merge.json",
+              "global_map.ply",
+              "global_map.png",
+              "robot_0.global.tum",
+              "robot_1.global.tum"}}};
+        res.merge = m;
     }
     // The decision last: an accepted decision.json means its outputs are complete.
     core::writeTextFileAtomically(out_dir / "decision.json", j.dump(2) + "\n");
-    return RecordStatus::Written;
+    return res;
 }
 
 }  // namespace coopmap::viewer

@@ -4,6 +4,7 @@
 #include <coopmap/io/ply.h>
 #include <wx/msgdlg.h>
 #include <wx/sizer.h>
+#include <wx/utils.h>
 
 #include <cmath>
 
@@ -242,21 +243,31 @@ bool MergePanel::record(bool accepted) {
     d.nudged = dx_->GetValue() != 0 || dy_->GetValue() != 0 || dyaw_->GetValue() != 0;
     d.refined = refined_;
     d.score = d.nudged ? std::nullopt : score_;
+    RecordResult res;
     try {
-        auto st = recordDecision(out_dir_, d, *a_, *b_, policy_ == OverwritePolicy::Always);
-        if (st == RecordStatus::WouldOverwrite && policy_ == OverwritePolicy::Ask &&
+        wxBusyCursor busy;
+        res = recordDecision(out_dir_, d, *a_, *b_, params_, policy_ == OverwritePolicy::Always);
+        if (res.status == RecordStatus::WouldOverwrite && policy_ == OverwritePolicy::Ask &&
             wxMessageBox("An accepted merge is already in " + out_dir_.string() + ". Replace it?",
                          "coopmap-viewer",
                          wxYES_NO | wxNO_DEFAULT | wxICON_QUESTION,
                          this) == wxYES)
-            st = recordDecision(out_dir_, d, *a_, *b_, true);
-        if (st == RecordStatus::WouldOverwrite) {
+            res = recordDecision(out_dir_, d, *a_, *b_, params_, true);
+        if (res.status == RecordStatus::WouldOverwrite) {
             message("not written: an accepted merge is already in " + out_dir_.string());
             return false;
         }
     } catch (const std::exception& e) {
         message(wxString("cannot write the decision: ") + e.what());
         return false;
+    }
+    if (res.merge && !res.merge->joined) {
+        message(wxString::Format("accepted pair A %d x B %d, but the merge did not join B: %s (%s)",
+                                 d.a,
+                                 d.b,
+                                 res.merge->reason,
+                                 out_dir_.string()));
+        return true;
     }
     message(wxString::Format("%s pair A %d x B %d: written to %s",
                              accepted ? "accepted" : "rejected",

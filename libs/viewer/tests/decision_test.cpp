@@ -9,94 +9,131 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "coopmap/viewer/overlay.h"
+#include "review_fixture.h"
+
 namespace {
 namespace fs = std::filesystem;
 using namespace coopmap::viewer;
+using mrpt::poses::CPose2D;
 using mrpt::poses::CPose3D;
 
-RobotData robot(const std::string& name, float x0) {
-    RobotData r;
-    r.dir = "/robots/" + name;
-    r.name = name;
-    for (int i = 0; i < 10; ++i) {
-        r.map.push_back({Eigen::Vector3f(x0 + float(i), 0, 0), {}});
-        r.trajectory.push_back(100.0 + i, CPose3D(0.1 * i, 0, 0, 0, 0, 0));
-    }
+struct Robots {
+    RobotData a, b;
+    MatchSummary match;
+};
+const Robots& robots() {
+    static const Robots r = [] {
+        const auto dir = test::reviewFixture();
+        return Robots{loadRobot(dir / "a.localmap", 10),
+                      loadRobot(dir / "b.localmap", 10),
+                      loadMatchSummary(dir / "match")};
+    }();
     return r;
 }
 
+/// The operator accepts match.json's best pair as proposed.
 Decision acceptance() {
+    const auto& r = robots();
+    const auto& c = r.match.candidates.at(static_cast<std::size_t>(r.match.best));
     Decision d;
     d.accepted = true;
-    d.a = 3;
-    d.b = 7;
-    d.T_a_b = mrpt::poses::CPose2D(0.5, 0.1, 0.2);
-    d.T_global_b = CPose3D(10, 0, 0, M_PI / 2, 0, 0);
-    d.score = 0.01;
+    d.match_dir = r.match.dir;
+    d.a = c.a;
+    d.b = c.b;
+    d.T_a_b = c.T_a_b;
+    d.T_global_b =
+        mapTransform(r.a.keyframes[static_cast<std::size_t>(r.a.positionOf(c.a))].T_map_sensor,
+                     r.b.keyframes[static_cast<std::size_t>(r.b.positionOf(c.b))].T_map_sensor,
+                     c.T_a_b);
+    d.score = c.score;
     return d;
 }
 
 TEST(RecordDecision, AcceptWritesTheMergedOutputsAndTheRecord) {
     const auto dir = coopmap::test::scratchDir("viewer_decision") / "review";
-    const auto a = robot("a", 0), b = robot("b", 100);
-    ASSERT_EQ(recordDecision(dir, acceptance(), a, b, false), RecordStatus::Written);
-    for (const char* f : {"decision.json", "global_map.ply", "robot_1.global.tum", "robot_2.global.tum"})
+    const auto& r = robots();
+    ASSERT_GE(r.match.best, 0);
+    const coopmap::apps::AllParams params;
+    const auto res = recordDecision(dir, acceptance(), r.a, r.b, params, false);
+    ASSERT_EQ(res.status, RecordStatus::Written);
+    for (const char* f : {"decision.json",
+                          "merge.json",
+                          "global_map.ply",
+                          "global_map.png",
+                          "robot_0.global.tum",
+                          "robot_1.global.tum"})
         EXPECT_TRUE(fs::exists(dir / f)) << f;
-    const auto map = coopmap::io::loadPly(dir / "global_map.ply");
-    ASSERT_EQ(map.size(), 20u);
-    EXPECT_NEAR(map[10].p.x(), 10, 1e-4);  // B's (100, 0, 0) turned by 90 deg and moved by 10
-    EXPECT_NEAR(map[10].p.y(), 100, 1e-4);
-    EXPECT_NE(map[0].rgb, map[10].rgb);  // one colour per robot
-    const auto t2 = coopmap::io::loadTum(dir / "robot_2.global.tum");
-    ASSERT_EQ(t2.size(), 10u);
-    EXPECT_NEAR(t2[5].pose.x(), 10, 1e-9);
-    EXPECT_NEAR(t2[5].pose.y(), 0.5, 1e-9);
-    EXPECT_NEAR(coopmap::io::loadTum(dir / "robot_1.global.tum")[5].pose.x(), 0.5, 1e-9);
+    ASSERT_TRUE(res.merge);
+    ASSERT_TRUE(res.merge->joined) << res.merge->reason;
+    ASSERT_TRUE(res.merge->T_global_b);
+    // The fixture's truth: A starts at (0, 0, 0.05), B at (3, 0.4, -0.15), both in one world.
+    const CPose2D truth = CPose2D(3, 0.4, -0.15) - CPose2D(0, 0, 0.05);
+    const CPose2D merged(*res.merge->T_global_b);
+    EXPECT_LT(merged.distanceTo(truth), 0.1);
+    EXPECT_NEAR(std::remainder(merged.phi() - truth.phi(), 2 * M_PI), 0, 0.02);
+    // B's trajectory in the global frame starts where the merge put B's map.
+    const auto t1 = coopmap::io::loadTum(dir / "robot_1.global.tum");
+    ASSERT_EQ(t1.size(), r.b.trajectory.size());
+    EXPECT_NEAR(t1[0].pose.x(), res.merge->T_global_b->x(), 1e-6);
 
     const auto d = readDecision(dir);
     ASSERT_TRUE(d);
     EXPECT_TRUE(d->accepted);
-    EXPECT_EQ(d->a, 3);
-    EXPECT_EQ(d->b, 7);
-    EXPECT_NEAR(d->T_a_b.phi(), 0.2, 1e-12);
-    EXPECT_NEAR(d->T_global_b.yaw(), M_PI / 2, 1e-12);
+    EXPECT_EQ(d->a, acceptance().a);
+    EXPECT_EQ(d->b, acceptance().b);
+    EXPECT_NEAR(d->T_a_b.phi(), acceptance().T_a_b.phi(), 1e-12);
+    EXPECT_NEAR(d->T_global_b.x(), acceptance().T_global_b.x(), 1e-9);
     ASSERT_TRUE(d->score);
-    EXPECT_DOUBLE_EQ(*d->score, 0.01);
     EXPECT_EQ(d->time.size(), 20u) << d->time;  // 2026-01-02T03:04:05Z
     EXPECT_EQ(d->time.back(), 'Z');
+    std::ifstream in(dir / "decision.json");
+    const auto j = nlohmann::json::parse(in);
+    EXPECT_TRUE(j["merge"]["joined"].get<bool>());
 }
 
 TEST(RecordDecision, NeverReplacesAnAcceptedResultUnlessAllowed) {
     const auto dir = coopmap::test::scratchDir("viewer_decision_again");
-    const auto a = robot("a", 0), b = robot("b", 100);
-    ASSERT_EQ(recordDecision(dir, acceptance(), a, b, false), RecordStatus::Written);
+    const auto& r = robots();
+    const coopmap::apps::AllParams params;
+    ASSERT_EQ(recordDecision(dir, acceptance(), r.a, r.b, params, false).status,
+              RecordStatus::Written);
     const auto before = fs::last_write_time(dir / "global_map.ply");
     auto second = acceptance();
-    second.a = 4;
-    EXPECT_EQ(recordDecision(dir, second, a, b, false), RecordStatus::WouldOverwrite);
-    Decision rej;
+    second.T_global_b = CPose3D(
+        second.T_global_b.x() + 0.1, second.T_global_b.y(), 0, second.T_global_b.yaw(), 0, 0);
+    second.nudged = true;
+    EXPECT_EQ(recordDecision(dir, second, r.a, r.b, params, false).status,
+              RecordStatus::WouldOverwrite);
+    Decision rej = acceptance();
+    rej.accepted = false;
     rej.reason = "walls do not line up";
-    EXPECT_EQ(recordDecision(dir, rej, a, b, false), RecordStatus::WouldOverwrite);
-    EXPECT_EQ(readDecision(dir)->a, 3);
+    EXPECT_EQ(recordDecision(dir, rej, r.a, r.b, params, false).status,
+              RecordStatus::WouldOverwrite);
+    EXPECT_FALSE(readDecision(dir)->nudged);
     EXPECT_EQ(fs::last_write_time(dir / "global_map.ply"), before);
-    EXPECT_EQ(recordDecision(dir, second, a, b, true), RecordStatus::Written);
-    EXPECT_EQ(readDecision(dir)->a, 4);
+    EXPECT_EQ(recordDecision(dir, second, r.a, r.b, params, true).status, RecordStatus::Written);
+    EXPECT_TRUE(readDecision(dir)->nudged);
 }
 
 TEST(RecordDecision, RejectionRecordsTheReasonAndWritesNoMap) {
     const auto dir = coopmap::test::scratchDir("viewer_decision_reject");
-    const auto a = robot("a", 0), b = robot("b", 100);
-    Decision d;
-    EXPECT_THROW((void)recordDecision(dir, d, a, b, false), std::invalid_argument);
+    const auto& r = robots();
+    const coopmap::apps::AllParams params;
+    Decision d = acceptance();
+    d.accepted = false;
+    EXPECT_THROW((void)recordDecision(dir, d, r.a, r.b, params, false), std::invalid_argument);
     d.reason = "the corridor is ambiguous";
-    ASSERT_EQ(recordDecision(dir, d, a, b, false), RecordStatus::Written);
+    ASSERT_EQ(recordDecision(dir, d, r.a, r.b, params, false).status, RecordStatus::Written);
     EXPECT_FALSE(fs::exists(dir / "global_map.ply"));
-    const auto r = readDecision(dir);
-    ASSERT_TRUE(r);
-    EXPECT_FALSE(r->accepted);
-    EXPECT_EQ(r->reason, "the corridor is ambiguous");
+    EXPECT_FALSE(fs::exists(dir / "merge.json"));
+    const auto rd = readDecision(dir);
+    ASSERT_TRUE(rd);
+    EXPECT_FALSE(rd->accepted);
+    EXPECT_EQ(rd->reason, "the corridor is ambiguous");
     // A rejection may be replaced by a later decision.
-    EXPECT_EQ(recordDecision(dir, acceptance(), a, b, false), RecordStatus::Written);
+    EXPECT_EQ(recordDecision(dir, acceptance(), r.a, r.b, params, false).status,
+              RecordStatus::Written);
 }
 
 TEST(ReadDecision, BrokenFileNamesIt) {

@@ -50,7 +50,8 @@ TEST(Nudged, ZeroIsIdentityAndMovesInASensorFrame) {
 
 TEST(TransformCloud, MovesAndRecolours) {
     std::vector<coopmap::io::ColoredPoint> pts{{Eigen::Vector3f(1, 0, 0), {1, 2, 3}}};
-    const auto out = transformCloud(pts, CPose3D(0, 0, 1, M_PI / 2, 0, 0), coopmap::apps::Rgb{9, 8, 7});
+    const auto out =
+        transformCloud(pts, CPose3D(0, 0, 1, M_PI / 2, 0, 0), coopmap::apps::Rgb{9, 8, 7});
     ASSERT_EQ(out.size(), 1u);
     EXPECT_NEAR(out[0].p.x(), 0, 1e-6);
     EXPECT_NEAR(out[0].p.y(), 1, 1e-6);

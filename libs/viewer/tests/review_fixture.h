@@ -7,7 +7,6 @@
 #include <coopmap/apps/match_job.h>
 #include <coopmap/test/helpers.h>
 #include <coopmap/test/room_rawlog.h>
-
 #include <unistd.h>
 
 #include <filesystem>

@@ -51,7 +51,7 @@ struct PairOutcome {
     int a = 0, b = 0;
     similarity::MatchResult match;
     merge::PairMerge merge;
-    double z_offset = 0;  ///< [m] height of B's map origin in A's map
+    double z_offset = 0;                    ///< [m] height of B's map origin in A's map
     double match_time = 0, merge_time = 0;  ///< [s]
 };
 

@@ -2,6 +2,7 @@
 // The operator's decision on a merge and the outputs an accepted merge writes.
 #pragma once
 
+#include <coopmap/apps/all_params.h>
 #include <mrpt/poses/CPose2D.h>
 #include <mrpt/poses/CPose3D.h>
 
@@ -30,21 +31,38 @@ struct Decision {
 /// The decision recorded in `dir`/decision.json, if any. Throws naming the file if unreadable.
 [[nodiscard]] std::optional<Decision> readDecision(const std::filesystem::path& dir);
 
-/// Outcome of recordDecision.
+/// Whether recordDecision wrote anything.
 enum class RecordStatus {
     Written,         ///< decision.json (and for an acceptance the merged outputs) written
     WouldOverwrite,  ///< an accepted decision is already in the folder; nothing written
 };
 
-/// Writes the decision (and, when it is an acceptance, the merged outputs: global_map.ply with A
-/// blue and B orange, robot_1.global.tum and robot_2.global.tum, the robots' trajectories in the
-/// global frame) into `out_dir`, each file atomically. A previous accepted decision in out_dir is
-/// only replaced when `overwrite`; otherwise nothing is written and WouldOverwrite is returned.
-/// A rejection without a reason throws std::invalid_argument.
-[[nodiscard]] RecordStatus recordDecision(const std::filesystem::path& out_dir,
+/// What `coopmap merge` (apps::runMerge) made of an accepted pair and transform.
+struct MergeOutcome {
+    bool joined = false;                             ///< robot B was placed in the global frame
+    std::string reason;                              ///< why not, when not joined
+    std::optional<mrpt::poses::CPose3D> T_global_b;  ///< B's map frame after merging
+    double score = 0;                                ///< [m^2] final submap score
+};
+
+/// Outcome of recordDecision.
+struct RecordResult {
+    RecordStatus status = RecordStatus::Written;
+    std::optional<MergeOutcome> merge;  ///< for a written acceptance
+};
+
+/// Records the decision in `out_dir`. An acceptance first writes the merged outputs with
+/// apps::runMerge from the decided keyframe pair and T_global_b (merge.json, global_map.ply,
+/// global_map.png, robot_0.global.tum, robot_1.global.tum, timing.json, report.html; each file
+/// atomically), then decision.json with the merge's outcome; decision.json is always written
+/// last. A previous accepted decision in out_dir is only replaced when `overwrite`; otherwise
+/// nothing is written and the status is WouldOverwrite. A rejection without a reason throws
+/// std::invalid_argument; a merge that fails throws (decision.json is then not written).
+[[nodiscard]] RecordResult recordDecision(const std::filesystem::path& out_dir,
                                           Decision decision,
                                           const RobotData& a,
                                           const RobotData& b,
+                                          const apps::AllParams& params,
                                           bool overwrite);
 
 /// Current UTC time as ISO 8601 ("2026-01-02T03:04:05Z").
