@@ -10,7 +10,11 @@
 #include <wx/image.h>
 #include <wx/timer.h>
 
+#include <unistd.h>
+
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 #include <iostream>
 
 #include "coopmap/viewer/main_frame.h"
@@ -71,12 +75,31 @@ ViewerOptions parseViewerOptions(const std::vector<std::string>& args) {
 namespace {
 int g_exit_code = 0;
 
+/// [s] since this process started (/proc/self/stat's start time against /proc/uptime): includes
+/// loading the shared libraries before main. -1 if unknown.
+double processAge() {
+    std::ifstream stat("/proc/self/stat"), up("/proc/uptime");
+    std::string s;
+    std::getline(stat, s);
+    const auto close = s.rfind(')');
+    double uptime = 0;
+    if (close == std::string::npos || !(up >> uptime)) return -1;
+    std::istringstream rest(s.substr(close + 2));
+    std::string field;
+    for (int i = 3; i < 22 && rest >> field; ++i) {
+    }
+    unsigned long long start = 0;
+    if (!(rest >> start)) return -1;
+    return uptime - static_cast<double>(start) / static_cast<double>(sysconf(_SC_CLK_TCK));
+}
+
 class ViewerApp : public wxApp {
 public:
     ViewerApp(ViewerOptions o, apps::AllParams p) : options_(std::move(o)), params_(std::move(p)) {}
 
     bool OnInit() override {
         wxInitAllImageHandlers();
+        age_at_frame_ = processAge();
         frame_ = new MainFrame(params_);
         const OverwritePolicy policy =
             !options_.overwrite   ? (options_.exit ? OverwritePolicy::Never : OverwritePolicy::Ask)
@@ -101,8 +124,12 @@ public:
 private:
     void loaded() {
         if (options_.timing)
-            std::cerr << "coopmap-viewer: first paint " << frame_->firstPaintSeconds()
-                      << " s, local maps loaded " << frame_->loadedSeconds() << " s\n";
+            std::cerr << "coopmap-viewer: window created " << age_at_frame_
+                      << " s after the process started; first paint " << frame_->firstPaintSeconds()
+                      << " s and local maps loaded " << frame_->loadedSeconds()
+                      << " s after that (first paint " << age_at_frame_ + frame_->firstPaintSeconds()
+                      << " s, loaded " << age_at_frame_ + frame_->loadedSeconds()
+                      << " s after the start)\n";
         if (!frame_->loadError().empty()) {
             std::cerr << "coopmap-viewer: error: " << frame_->loadError() << '\n';
             g_exit_code = 1;
@@ -137,6 +164,7 @@ private:
     apps::AllParams params_;
     MainFrame* frame_ = nullptr;
     wxTimer timer_;
+    double age_at_frame_ = 0;
 };
 }  // namespace
 

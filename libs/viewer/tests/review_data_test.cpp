@@ -8,6 +8,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include <coopmap/apps/merge_job.h>
+
 #include "review_fixture.h"
 
 namespace {
@@ -130,4 +132,23 @@ TEST(LoadRobot, KeyframesTrajectoryAndMapOfALocalMap) {
     EXPECT_THROW((void)loadRobot(dir / "missing.localmap", 10), std::runtime_error);
 }
 
+}  // namespace
+
+namespace {
+TEST(ResolveReviewInput, ARealMergeFolderGivesItsMatchAndTheRobotsGlobalPoses) {
+    const auto fixture = coopmap::viewer::test::reviewFixture();
+    const auto out = coopmap::test::scratchDir("viewer_run_folder");
+    const coopmap::apps::AllParams params;
+    (void)coopmap::apps::runMerge({fixture / "a.localmap", fixture / "b.localmap"}, out, params);
+    const auto in = coopmap::viewer::resolveReviewInput(out);
+    EXPECT_TRUE(std::filesystem::exists(in.match_dir / "match.json"));
+    ASSERT_TRUE(in.merge_json);
+    const auto m = coopmap::viewer::loadMergeSummary(*in.merge_json);
+    ASSERT_TRUE(m);
+    const auto key = std::filesystem::weakly_canonical(fixture / "b.localmap");
+    ASSERT_EQ(m->T_global_map.count(key), 1u);
+    // The match folder of the run names the same local maps.
+    const auto s = coopmap::viewer::loadMatchSummary(in.match_dir);
+    EXPECT_EQ(std::filesystem::weakly_canonical(s.localmap_b), key);
+}
 }  // namespace
