@@ -134,6 +134,7 @@ TEST(ViewerWindow, SliderHeatmapClickAndAcceptWriteTheMerge) {
     clickAt(pav, pav->cellCentre(best.a, best.b));
     ASSERT_EQ(*frame->merge()->pair(), std::make_pair(best.a, best.b));
     clickCentre(frame->merge()->acceptButton());
+    ASSERT_TRUE(pump(60, [&] { return !frame->merge()->busy(); }));
     ASSERT_TRUE(fs::exists(out / "decision.json")) << "Accept wrote no decision";
     const auto d = readJson(out / "decision.json");
     EXPECT_TRUE(d["accepted"].get<bool>());
@@ -153,6 +154,7 @@ TEST(ViewerWindow, SliderHeatmapClickAndAcceptWriteTheMerge) {
     // A second Accept of another pair must not replace the accepted result (policy Never).
     clickAt(pav, pav->cellCentre(pick.a, pick.b));
     clickCentre(frame->merge()->acceptButton());
+    ASSERT_TRUE(pump(60, [&] { return !frame->merge()->busy(); }));
     EXPECT_EQ(readJson(out / "decision.json")["pair"]["a"].get<int>(), best.a);
     EXPECT_NE(frame->merge()->statusText()->GetLabel().Find("not written"), wxNOT_FOUND);
     frame->Destroy();

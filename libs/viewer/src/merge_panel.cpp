@@ -226,7 +226,7 @@ bool MergePanel::accept() { return record(true); }
 bool MergePanel::reject() { return record(false); }
 
 bool MergePanel::record(bool accepted) {
-    if (!pair_ || !a_ || !b_ || out_dir_.empty()) return false;
+    if (!pair_ || !a_ || !b_ || out_dir_.empty() || busy_) return false;
     Decision d;
     d.accepted = accepted;
     d.reason = reason_->GetValue().ToStdString();
@@ -243,38 +243,77 @@ bool MergePanel::record(bool accepted) {
     d.nudged = dx_->GetValue() != 0 || dy_->GetValue() != 0 || dyaw_->GetValue() != 0;
     d.refined = refined_;
     d.score = d.nudged ? std::nullopt : score_;
-    RecordResult res;
-    try {
-        wxBusyCursor busy;
-        res = recordDecision(out_dir_, d, *a_, *b_, params_, policy_ == OverwritePolicy::Always);
-        if (res.status == RecordStatus::WouldOverwrite && policy_ == OverwritePolicy::Ask &&
-            wxMessageBox("An accepted merge is already in " + out_dir_.string() + ". Replace it?",
-                         "coopmap-viewer",
-                         wxYES_NO | wxNO_DEFAULT | wxICON_QUESTION,
-                         this) == wxYES)
-            res = recordDecision(out_dir_, d, *a_, *b_, params_, true);
-        if (res.status == RecordStatus::WouldOverwrite) {
-            message("not written: an accepted merge is already in " + out_dir_.string());
+    bool overwrite = policy_ == OverwritePolicy::Always;
+    if (!overwrite) {
+        std::optional<Decision> prev;
+        try {
+            prev = readDecision(out_dir_);
+        } catch (const std::exception& e) {
+            message(wxString("cannot read the earlier decision: ") + e.what());
             return false;
         }
-    } catch (const std::exception& e) {
-        message(wxString("cannot write the decision: ") + e.what());
-        return false;
+        if (prev && prev->accepted) {
+            if (policy_ == OverwritePolicy::Ask &&
+                wxMessageBox(
+                    "An accepted merge is already in " + out_dir_.string() + ". Replace it?",
+                    "coopmap-viewer",
+                    wxYES_NO | wxNO_DEFAULT | wxICON_QUESTION,
+                    this) == wxYES) {
+                overwrite = true;
+            } else {
+                message("not written: an accepted merge is already in " + out_dir_.string());
+                return false;
+            }
+        }
     }
-    if (res.merge && !res.merge->joined) {
+    // The merge (apps::runMerge) takes seconds on 3D maps: run it off the GUI thread.
+    setBusy(true);
+    message(accepted ? "merging and writing..." : "writing...");
+    worker_ = std::thread([this, d, overwrite, a = a_, b = b_, out = out_dir_, p = params_] {
+        RecordResult res;
+        std::string error;
+        try {
+            res = recordDecision(out, d, *a, *b, p, overwrite);
+        } catch (const std::exception& e) {
+            error = e.what();
+        }
+        CallAfter([this, res, error, d] { finishRecord(d, res, error); });
+    });
+    return true;
+}
+
+void MergePanel::setBusy(bool busy) {
+    busy_ = busy;
+    for (auto* btn : {refine_, accept_, reject_}) btn->Enable(!busy && pair_.has_value());
+}
+
+void MergePanel::finishRecord(const Decision& d,
+                              const RecordResult& res,
+                              const std::string& error) {
+    if (worker_.joinable()) worker_.join();
+    setBusy(false);
+    if (!error.empty()) {
+        message("cannot write the decision: " + error);
+    } else if (res.status == RecordStatus::WouldOverwrite) {
+        message("not written: an accepted merge is already in " + out_dir_.string());
+    } else if (res.merge && !res.merge->joined) {
         message(wxString::Format("accepted pair A %d x B %d, but the merge did not join B: %s (%s)",
                                  d.a,
                                  d.b,
                                  res.merge->reason,
                                  out_dir_.string()));
-        return true;
+    } else {
+        message(wxString::Format("%s pair A %d x B %d: written to %s",
+                                 d.accepted ? "accepted" : "rejected",
+                                 d.a,
+                                 d.b,
+                                 out_dir_.string()));
     }
-    message(wxString::Format("%s pair A %d x B %d: written to %s",
-                             accepted ? "accepted" : "rejected",
-                             d.a,
-                             d.b,
-                             out_dir_.string()));
-    return true;
+    if (on_recorded) on_recorded();
+}
+
+MergePanel::~MergePanel() {
+    if (worker_.joinable()) worker_.join();
 }
 
 void MergePanel::message(const wxString& m) {

@@ -6,16 +6,15 @@
 #include <mrpt/maps/registerAllClasses.h>
 #include <mrpt/obs/registerAllClasses.h>
 #include <tclap/CmdLine.h>
+#include <unistd.h>
 #include <wx/app.h>
 #include <wx/image.h>
 #include <wx/timer.h>
 
-#include <unistd.h>
-
 #include <cstdio>
 #include <fstream>
-#include <sstream>
 #include <iostream>
+#include <sstream>
 
 #include "coopmap/viewer/main_frame.h"
 
@@ -127,9 +126,9 @@ private:
             std::cerr << "coopmap-viewer: window created " << age_at_frame_
                       << " s after the process started; first paint " << frame_->firstPaintSeconds()
                       << " s and local maps loaded " << frame_->loadedSeconds()
-                      << " s after that (first paint " << age_at_frame_ + frame_->firstPaintSeconds()
-                      << " s, loaded " << age_at_frame_ + frame_->loadedSeconds()
-                      << " s after the start)\n";
+                      << " s after that (first paint "
+                      << age_at_frame_ + frame_->firstPaintSeconds() << " s, loaded "
+                      << age_at_frame_ + frame_->loadedSeconds() << " s after the start)\n";
         if (!frame_->loadError().empty()) {
             std::cerr << "coopmap-viewer: error: " << frame_->loadError() << '\n';
             g_exit_code = 1;

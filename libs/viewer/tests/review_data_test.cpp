@@ -1,14 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "coopmap/viewer/review_data.h"
 
+#include <coopmap/apps/merge_job.h>
 #include <coopmap/test/helpers.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
-
-#include <coopmap/apps/merge_job.h>
 
 #include "review_fixture.h"
 

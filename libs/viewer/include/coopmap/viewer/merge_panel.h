@@ -14,6 +14,8 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <string>
+#include <thread>
 
 #include "coopmap/viewer/cloud_canvas.h"
 #include "coopmap/viewer/decision.h"
@@ -28,6 +30,7 @@ enum class OverwritePolicy { Ask, Always, Never };
 class MergePanel : public wxPanel {
 public:
     MergePanel(wxWindow* parent, const apps::AllParams& params);
+    ~MergePanel() override;
 
     /// Where decision.json and the merged outputs go, and the overwrite policy.
     void setOutput(const std::filesystem::path& out_dir, OverwritePolicy policy);
@@ -47,9 +50,12 @@ public:
     /// Re-runs the final ICP from the nudged transform (point-to-line ICP on the keyframes'
     /// 2D structure points around the pair).
     void refine();
-    /// Records an acceptance / a rejection (with the reason box's text); true if written.
+    /// Records an acceptance / a rejection (with the reason box's text) in a background thread;
+    /// true if started. on_recorded is called (GUI thread) when it is done.
     bool accept();
     bool reject();
+    /// A decision is being written.
+    [[nodiscard]] bool busy() const { return busy_; }
 
     [[nodiscard]] CloudCanvas* canvas() const { return canvas_; }
     [[nodiscard]] wxButton* acceptButton() const { return accept_; }
@@ -57,11 +63,15 @@ public:
 
     /// Called with a one-line message after each action.
     std::function<void(const wxString&)> on_message;
+    /// Called when a started accept() / reject() has finished.
+    std::function<void()> on_recorded;
 
 private:
     void updateOverlay(bool fit_camera);
     void message(const wxString& m);
     bool record(bool accepted);
+    void setBusy(bool busy);
+    void finishRecord(const Decision& d, const RecordResult& res, const std::string& error);
     [[nodiscard]] mrpt::poses::CPose2D nudgedT() const;
 
     const apps::AllParams& params_;
@@ -74,7 +84,9 @@ private:
     mrpt::poses::CPose2D T_a_b_;  ///< the pair's transform, after the last ICP
     std::optional<double> score_;
     bool refined_ = false;
-    bool use_merge_ = false;  ///< showing merge.json's transform (until a pair is picked)
+    bool use_merge_ = false;
+    bool busy_ = false;
+    std::thread worker_;  ///< showing merge.json's transform (until a pair is picked)
     CloudCanvas* canvas_ = nullptr;
     wxStaticText *pair_text_ = nullptr, *status_ = nullptr;
     wxSpinCtrlDouble *dx_ = nullptr, *dy_ = nullptr, *dyaw_ = nullptr;
