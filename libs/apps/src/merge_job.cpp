@@ -3,6 +3,7 @@
 
 #include <coopmap/apps/match_job.h>
 #include <coopmap/core/atomic_file.h>
+#include <coopmap/features/extraction.h>
 #include <coopmap/io/ply.h>
 #include <coopmap/io/tum.h>
 
@@ -72,8 +73,8 @@ double zOffset(const LocalMapData& a, const LocalMapData& b, const merge::PairMe
     double sum = 0;
     for (std::size_t k = 0; k < m.pairs_used; ++k) {
         const auto& p = m.pairs[k];
-        sum += a.keyframe_poses[static_cast<std::size_t>(p.a)].pose.z() -
-               b.keyframe_poses[static_cast<std::size_t>(p.b)].pose.z();
+        sum += (a.T_level_map + a.keyframe_poses[static_cast<std::size_t>(p.a)].pose).z() -
+               (b.T_level_map + b.keyframe_poses[static_cast<std::size_t>(p.b)].pose).z();
     }
     return sum / static_cast<double>(m.pairs_used);
 }
@@ -160,8 +161,26 @@ LocalMapData loadLocalMap(const fs::path& dir, const AllParams& params) {
     LocalMapData d;
     d.dir = fs::absolute(dir);
     const auto t0 = Clock::now();
-    d.keyframes = loadKeyframeDescriptors(dir, params);
+    std::vector<Eigen::Vector3d> ups;
+    d.keyframes = loadKeyframeDescriptors(dir, params, &ups);
     d.features_time = secondsSince(t0);
+    // The map's up direction: the mean floor normal, recomputed without the normals more than
+    // 2 deg off (ramps, a table top taken for the floor).
+    Eigen::Vector3d up = Eigen::Vector3d::Zero();
+    for (const auto& u : ups) up += u.normalized();
+    if (up.norm() > 0) {
+        up.normalize();
+        Eigen::Vector3d robust = Eigen::Vector3d::Zero();
+        for (const auto& u : ups)
+            if (u.normalized().dot(up) > std::cos(2 * M_PI / 180)) {
+                robust += u.normalized();
+                ++d.floor_normals;
+            }
+        if (d.floor_normals > 0) {
+            const Eigen::Matrix3d R = features::levelingRotation(robust.normalized());
+            d.T_level_map = CPose3D(mrpt::math::CMatrixDouble33(R), mrpt::math::TPoint3D(0, 0, 0));
+        }
+    }
     d.trajectory = io::loadTum(dir / "trajectory.tum");
     d.keyframe_poses = io::loadTum(dir / "keyframes.tum");
     if (d.keyframes.empty()) throw std::runtime_error(dir.string() + ": no keyframes");
@@ -216,7 +235,7 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
                      const std::vector<std::pair<std::string, double>>& extra_timing) {
     const auto t_start = Clock::now();
     const int n = static_cast<int>(robots.size());
-    if (n < 2) throw std::invalid_argument("merge: at least two local maps are needed");
+    if (n < 1) throw std::invalid_argument("merge: no local maps");
     if ((options.keyframe_pair || options.initial_T_mapa_mapb) && n != 2)
         throw std::invalid_argument("merge: a given keyframe pair needs exactly two robots");
     MergeReport rep;
@@ -305,13 +324,14 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
     t = Clock::now();
     std::vector<std::optional<CPose3D>> T_global(static_cast<std::size_t>(n));
     std::vector<std::optional<core::Trajectory>> global_tr(static_cast<std::size_t>(n));
-    std::vector<io::ColoredPoint> cloud;
+    std::vector<io::ColoredPoint> cloud, walls;  // walls: the top view's height band
     for (int k = 0; k < n; ++k) {
         const auto& T2 = rep.frames.T_global_robot[static_cast<std::size_t>(k)];
         if (!T2) continue;
-        const CPose3D T = lift(*T2, rep.frames.z_global_robot[static_cast<std::size_t>(k)]);
-        T_global[static_cast<std::size_t>(k)] = T;
         const auto& R = robots[static_cast<std::size_t>(k)];
+        const CPose3D T =
+            lift(*T2, rep.frames.z_global_robot[static_cast<std::size_t>(k)]) + R.T_level_map;
+        T_global[static_cast<std::size_t>(k)] = T;
         global_tr[static_cast<std::size_t>(k)] = R.trajectory.transformed(T);
         io::saveTum(out_dir / ("robot_" + std::to_string(k) + ".global.tum"),
                     *global_tr[static_cast<std::size_t>(k)]);
@@ -323,27 +343,35 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
                     static_cast<float>(q.x), static_cast<float>(q.y), static_cast<float>(q.z));
                 p.rgb = colour;
                 cloud.push_back(p);
+                // The top view shows what stands 0.25 m .. 2 m over the floor (the sensor is
+                // ~0.85 m up), not the floor rings; a 2D map (z = 0) passes whole.
+                if (q.z - T.z() > -0.6 && q.z - T.z() < 1.2) walls.push_back(p);
             }
         }
     }
     cloud = io::voxelDownsample(cloud, params.merge.map_voxel);
     io::savePly(out_dir / "global_map.ply", cloud);
-    saveTopView(out_dir / "global_map.png", cloud, global_tr, params.merge.image_resolution);
+    saveTopView(out_dir / "global_map.png",
+                io::voxelDownsample(walls, params.merge.map_voxel),
+                global_tr,
+                params.merge.image_resolution);
 
     nlohmann::ordered_json j;
     j["global_frame"] = "the local-map frame of robot " + std::to_string(rep.frames.root);
     j["mode"] = options.pairs.empty() ? "all pairs (case 2)" : "given pairs (case 1)";
-    auto& jr = j["robots"] = nlohmann::ordered_json::array();
+    // (Arrays are filled before insertion: ordered_json's references move when keys are added.)
+    auto jr = nlohmann::ordered_json::array();
     for (int k = 0; k < n; ++k) {
         const auto& T = T_global[static_cast<std::size_t>(k)];
         jr.push_back({{"index", k},
                       {"localmap", robots[static_cast<std::size_t>(k)].dir.string()},
                       {"connected", T.has_value()},
+                      {"floor_normals", robots[static_cast<std::size_t>(k)].floor_normals},
                       {"component", rep.frames.component[static_cast<std::size_t>(k)]},
                       {"T_global_robot", T ? pose3dJson(*T) : nlohmann::ordered_json(nullptr)}});
     }
-    auto& ja = j["edges"] = nlohmann::ordered_json::array();
-    auto& jx = j["rejected"] = nlohmann::ordered_json::array();
+    j["robots"] = jr;
+    auto ja = nlohmann::ordered_json::array(), jx = nlohmann::ordered_json::array();
     std::vector<std::string> unconnected;
     for (std::size_t k = 0; k < rep.pairs.size(); ++k) {
         const auto& po = rep.pairs[k];
@@ -359,7 +387,7 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
                           {"score", po.merge.best_score}};
         else
             je["best"] = nullptr;
-        auto& used = je["pairs_used"] = nlohmann::ordered_json::array();
+        auto used = nlohmann::ordered_json::array();
         for (std::size_t p = 0; p < po.merge.pairs_used; ++p) {
             const auto& pt = po.merge.pairs[p];
             used.push_back({{"a", A.keyframes[static_cast<std::size_t>(pt.a)].keyframe},
@@ -367,12 +395,15 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
                             {"score", pt.score},
                             {"T_mapa_mapb", pose2dJson(pt.T_mapa_mapb)}});
         }
+        je["pairs_used"] = used;
         je["pairs_checked"] = po.merge.pairs.size();
         je["consistent_pairs"] = po.merge.consistent_pairs;
         je["error_by_count"] = po.merge.error_by_count;
         je["score"] = po.merge.final_score;
         je["matched_fraction"] = po.merge.final_matched_fraction;
-        je["T_a_b"] = pose3dJson(lift(po.merge.T_mapa_mapb, po.z_offset));
+        // B's map frame in A's (both as the local maps store them, i.e. not levelled).
+        je["T_a_b"] =
+            pose3dJson((-A.T_level_map) + lift(po.merge.T_mapa_mapb, po.z_offset) + B.T_level_map);
         je["covariance"] = matrixJson(po.merge.covariance);
         je["covariance_order"] = "x [m], y [m], yaw [rad] of T_a_b in robot a's map frame";
         je["time_s"] = {{"match", po.match_time}, {"merge", po.merge_time}};
@@ -388,6 +419,8 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
             unconnected.push_back("robot " + std::to_string(k) + " (" +
                                   robots[static_cast<std::size_t>(k)].dir.filename().string() +
                                   "): no accepted overlap with the global component");
+    j["edges"] = ja;
+    j["rejected"] = jx;
     j["unconnected"] = unconnected;
     j["pose_graph_iterations"] = rep.frames.graph_iterations;
     rep.write_time = secondsSince(t);
