@@ -114,11 +114,12 @@ RecordResult recordDecision(const fs::path& out_dir,
             m.reason = rep.pairs.front().merge.reason;
             m.score = rep.pairs.front().merge.final_score;
         }
-        const auto& T = rep.frames.T_global_robot;
-        if (T.size() == 2 && T[0] && T[1]) {
-            const CPose3D g0(T[0]->x(), T[0]->y(), rep.frames.z_global_robot[0], T[0]->phi(), 0, 0);
-            const CPose3D g1(T[1]->x(), T[1]->y(), rep.frames.z_global_robot[1], T[1]->phi(), 0, 0);
-            m.T_global_b = -g0 + g1;  // B in A's map frame
+        // B's map in A's map frame as merge.json states it (3D: the merge levels each map).
+        if (const auto ms = loadMergeSummary(out_dir / "merge.json")) {
+            const auto ta = ms->T_global_map.find(fs::weakly_canonical(a.dir));
+            const auto tb = ms->T_global_map.find(fs::weakly_canonical(b.dir));
+            if (ta != ms->T_global_map.end() && tb != ms->T_global_map.end())
+                m.T_global_b = -ta->second + tb->second;
         }
         j["merge"] = {
             {"joined", m.joined},

@@ -163,7 +163,9 @@ std::optional<MergeSummary> loadMergeSummary(const fs::path& file) {
     try {
         // "robots": [{"localmap": DIR, "T_global_robot": {x, y, z, yaw_deg, ...}}, ...]
         for (const auto& r : j.value("robots", json::array())) {
-            if (!r.contains("T_global_robot") || !r.contains("localmap")) continue;
+            if (!r.contains("T_global_robot") || r["T_global_robot"].is_null() ||
+                !r.contains("localmap"))
+                continue;
             fs::path dir = r["localmap"].get<std::string>();
             if (dir.is_relative()) dir = file.parent_path() / dir;
             m.T_global_map[fs::weakly_canonical(dir)] = pose3D(r["T_global_robot"]);

@@ -106,7 +106,8 @@ TEST(LoadMergeSummary, ReadsTheRobotsGlobalPoses) {
     const auto dir = coopmap::test::scratchDir("viewer_merge_json");
     std::ofstream(dir / "merge.json")
         << R"({"robots": [{"localmap": "a.localmap", "T_global_robot": {"x": 1, "y": 2,
-              "yaw_deg": 90}}, {"localmap": "b.localmap"}]})";
+              "yaw_deg": 90}}, {"localmap": "b.localmap"},
+              {"localmap": "c.localmap", "T_global_robot": null}]})";
     const auto m = loadMergeSummary(dir / "merge.json");
     ASSERT_TRUE(m);
     ASSERT_EQ(m->T_global_map.size(), 1u);
@@ -137,7 +138,8 @@ namespace {
 TEST(ResolveReviewInput, ARealMergeFolderGivesItsMatchAndTheRobotsGlobalPoses) {
     const auto fixture = coopmap::viewer::test::reviewFixture();
     const auto out = coopmap::test::scratchDir("viewer_run_folder");
-    const coopmap::apps::AllParams params;
+    coopmap::apps::AllParams params;
+    params.attribute.keep_fraction = 1;  // as the fixture's match
     (void)coopmap::apps::runMerge({fixture / "a.localmap", fixture / "b.localmap"}, out, params);
     const auto in = coopmap::viewer::resolveReviewInput(out);
     EXPECT_TRUE(std::filesystem::exists(in.match_dir / "match.json"));
