@@ -235,6 +235,15 @@ TEST(ViewerScripted, BadFolderFailsNamingIt) {
     const std::string bad = std::string(bin) + "/coopmap-viewer --select 1 x 2>/dev/null";
     const int rc2 = std::system(bad.c_str());
     EXPECT_EQ(WEXITSTATUS(rc2), 2);
+    // A pair that is not in the local maps.
+    const std::string none = std::string(bin) + "/coopmap-viewer " +
+                             (test::reviewFixture() / "match").string() +
+                             " --select 999,0 --exit 2>" + (dir / "err2.txt").string();
+    const int rc3 = std::system(none.c_str());
+    EXPECT_EQ(WEXITSTATUS(rc3), 2);
+    std::ifstream in2(dir / "err2.txt");
+    const std::string err2((std::istreambuf_iterator<char>(in2)), {});
+    EXPECT_NE(err2.find("999,0"), std::string::npos) << err2;
 }
 
 }  // namespace

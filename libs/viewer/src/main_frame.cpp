@@ -210,6 +210,10 @@ void MainFrame::selectPair(int a, int b) {
     SetStatusText(similarity_->describePair(a, b));
 }
 
+bool MainFrame::hasKeyframes(int a, int b) const {
+    return robot_a_ && robot_b_ && robot_a_->positionOf(a) >= 0 && robot_b_->positionOf(b) >= 0;
+}
+
 wxImage MainFrame::capture() {
     Raise();
     Update();

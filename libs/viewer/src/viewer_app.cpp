@@ -135,7 +135,17 @@ private:
             if (options_.exit || options_.screenshot) frame_->Close(true);
             return;
         }
-        if (options_.select) frame_->selectPair(options_.select->first, options_.select->second);
+        if (options_.select) {
+            const auto [a, b] = *options_.select;
+            if (!frame_->hasKeyframes(a, b)) {
+                std::cerr << "coopmap-viewer: --select " << a << ',' << b
+                          << ": no such keyframe pair in the local maps\n";
+                g_exit_code = 2;
+                if (options_.exit || options_.screenshot) frame_->Close(true);
+                return;
+            }
+            frame_->selectPair(a, b);
+        }
         if (!options_.screenshot && !options_.exit) return;
         // Give the window a moment to lay out and paint everything before the capture.
         timer_.Bind(wxEVT_TIMER, [this](wxTimerEvent&) { finish(); });

@@ -33,6 +33,8 @@ public:
     void setOutput(std::optional<std::filesystem::path> out_dir, OverwritePolicy policy);
     /// Selects pair (a, b): both frame views show it, heatmaps and list mark it, merge uses it.
     void selectPair(int a, int b);
+    /// Both robots are loaded and have keyframes a and b.
+    [[nodiscard]] bool hasKeyframes(int a, int b) const;
 
     [[nodiscard]] bool loaded() const { return loaded_; }
     /// Set when the background load failed.
