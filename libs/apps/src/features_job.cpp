@@ -174,15 +174,26 @@ void saveKeyframePng(const fs::path& png,
                  cv::LINE_AA);
     }
     // Clusters in the colour of their feature type (grey: noise).
-    std::vector<int> type_of(clusters.size(), -1);
-    for (const auto& ft : f.features)
-        if (ft.cluster >= 0 && static_cast<std::size_t>(ft.cluster) < clusters.size())
-            type_of[static_cast<std::size_t>(ft.cluster)] = static_cast<int>(ft.type);
-    for (std::size_t c = 0; c < clusters.size(); ++c) {
-        const cv::Scalar col = type_of[c] < 0 ? kNoiseColour : kTypeColour[type_of[c]];
-        for (const auto& p : clusters[c].points)
-            cv::circle(img, px(p), 2, col, cv::FILLED, cv::LINE_AA);
+    std::vector<std::vector<int>> type_of(clusters.size());
+    for (std::size_t c = 0; c < clusters.size(); ++c)
+        type_of[c].assign(clusters[c].points.size(), -1);
+    for (const auto& ft : f.features) {
+        if (ft.cluster < 0 || static_cast<std::size_t>(ft.cluster) >= clusters.size()) continue;
+        auto& t = type_of[static_cast<std::size_t>(ft.cluster)];
+        for (const int i : ft.points)
+            if (i >= 0 && static_cast<std::size_t>(i) < t.size())
+                t[static_cast<std::size_t>(i)] = static_cast<int>(ft.type);
     }
+    for (std::size_t c = 0; c < clusters.size(); ++c)
+        for (std::size_t i = 0; i < clusters[c].points.size(); ++i) {
+            const int t = type_of[c][i];
+            cv::circle(img,
+                       px(clusters[c].points[i]),
+                       2,
+                       t < 0 ? kNoiseColour : kTypeColour[t],
+                       cv::FILLED,
+                       cv::LINE_AA);
+        }
     // Fitted geometry; the main line thick and black.
     for (std::size_t i = 0; i < f.features.size(); ++i) {
         const auto& ft = f.features[i];

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <span>
 
 namespace coopmap::eval {
 const char* toString(MissReason r) {
@@ -106,49 +107,63 @@ KeyframeFitScore scoreKeyframe(const features::KeyframeFeatures& kf,
     };
     std::map<int, int> item_of_prim;
     std::vector<int> item_points(items.size(), 0);  // most points of one cluster on each item
-    const auto clusterItem = [&](const std::vector<Eigen::Vector2d>& pts) -> std::pair<int, int> {
-        std::map<int, int> votes;
-        for (const auto& q : pts) {
+    // Item of each point of each cluster (-1: none).
+    std::vector<std::vector<int>> point_item(clusters.size());
+    for (std::size_t c = 0; c < clusters.size(); ++c) {
+        point_item[c].assign(clusters[c].size(), -1);
+        for (std::size_t i = 0; i < clusters[c].size(); ++i) {
+            const auto& q = clusters[c][i];
             int best = -1;
             double bd = p.point_tolerance;
-            for (int i : prims) {
+            for (const int pi : prims) {
                 const double d =
-                    distanceToPrimitive(g.primitives()[static_cast<std::size_t>(i)], q);
+                    distanceToPrimitive(g.primitives()[static_cast<std::size_t>(pi)], q);
                 if (d <= bd) {
                     bd = d;
-                    best = i;
+                    best = pi;
                 }
             }
             if (best < 0) continue;
             auto it = item_of_prim.find(best);
             if (it == item_of_prim.end()) it = item_of_prim.emplace(best, itemOf(best)).first;
-            if (it->second >= 0) ++votes[it->second];
+            point_item[c][i] = it->second;
         }
+    }
+    // The item holding most of a set of points (cluster or feature), if min_point_share.
+    const auto voteItem = [&](std::size_t c, std::span<const int> idx) -> std::pair<int, int> {
+        std::map<int, int> votes;
+        const auto vote = [&](std::size_t i) {
+            if (point_item[c][i] >= 0) ++votes[point_item[c][i]];
+        };
+        if (idx.empty())
+            for (std::size_t i = 0; i < point_item[c].size(); ++i) vote(i);
+        else
+            for (const int i : idx)
+                if (i >= 0 && static_cast<std::size_t>(i) < point_item[c].size())
+                    vote(static_cast<std::size_t>(i));
+        const double total = static_cast<double>(idx.empty() ? point_item[c].size() : idx.size());
         int item = -1, n = 0;
-        for (const auto& [k, v] : votes) {
-            auto& m = item_points[static_cast<std::size_t>(k)];
-            m = std::max(m, v);
-        }
+        if (idx.empty())
+            for (const auto& [k, v] : votes) {
+                auto& m = item_points[static_cast<std::size_t>(k)];
+                m = std::max(m, v);
+            }
         for (const auto& [k, v] : votes)
             if (v > n) {
                 item = k;
                 n = v;
             }
-        if (item >= 0 &&
-            static_cast<double>(n) < p.min_point_share * static_cast<double>(pts.size()))
-            return {-1, 0};
+        if (item >= 0 && static_cast<double>(n) < p.min_point_share * total) return {-1, 0};
         return {item, n};
     };
 
     KeyframeFitScore s;
     s.cluster_item.assign(clusters.size(), -1);
-    std::vector<int> cluster_votes(clusters.size(), 0);
-    for (std::size_t c = 0; c < clusters.size(); ++c) {
-        const auto [item, n] = clusterItem(clusters[c]);
-        s.cluster_item[c] = item;
-        cluster_votes[c] = n;
-    }
+    for (std::size_t c = 0; c < clusters.size(); ++c) s.cluster_item[c] = voteItem(c, {}).first;
     const auto nf = kf.features.size();
+    // A feature belongs to the item holding most of its own points (a segmented cluster gives
+    // several features, each on its own structure).
+    std::vector<int> feature_votes(nf, 0);
     s.feature_item.assign(nf, -1);
     s.feature_correct.assign(nf, false);
     s.item_feature.assign(items.size(), -1);
@@ -162,7 +177,9 @@ KeyframeFitScore scoreKeyframe(const features::KeyframeFeatures& kf,
     for (std::size_t f = 0; f < nf; ++f) {
         const int c = kf.features[f].cluster;
         if (c < 0 || static_cast<std::size_t>(c) >= clusters.size()) continue;
-        s.feature_item[f] = s.cluster_item[static_cast<std::size_t>(c)];
+        const auto [item, n] = voteItem(static_cast<std::size_t>(c), kf.features[f].points);
+        s.feature_item[f] = item;
+        feature_votes[f] = n;
     }
     // The right-typed feature with most points on each item is its correct fit.
     for (std::size_t f = 0; f < nf; ++f) {
@@ -172,20 +189,14 @@ KeyframeFitScore scoreKeyframe(const features::KeyframeFeatures& kf,
             static_cast<int>(items[static_cast<std::size_t>(k)].type))
             continue;
         int& best = s.item_feature[static_cast<std::size_t>(k)];
-        const auto votes = [&](std::size_t ff) {
-            return cluster_votes[static_cast<std::size_t>(kf.features[ff].cluster)];
-        };
-        if (best < 0 || votes(f) > votes(static_cast<std::size_t>(best)))
+        if (best < 0 || feature_votes[f] > feature_votes[static_cast<std::size_t>(best)])
             best = static_cast<int>(f);
     }
     for (std::size_t k = 0; k < items.size(); ++k)
         if (s.item_feature[k] >= 0)
             s.feature_correct[static_cast<std::size_t>(s.item_feature[k])] = true;
-    // Why the others were missed: a cluster on them fitted another type, or no type.
-    std::vector<bool> is_feature_cluster(clusters.size(), false);
-    for (const auto& f : kf.features)
-        if (f.cluster >= 0 && static_cast<std::size_t>(f.cluster) < clusters.size())
-            is_feature_cluster[static_cast<std::size_t>(f.cluster)] = true;
+    // Why the others were missed: a feature on them has another type; a cluster mostly on them
+    // fitted no type there; their points are in clusters mostly on something else; too few.
     for (std::size_t k = 0; k < items.size(); ++k) {
         if (!scored[k]) continue;
         if (s.item_feature[k] >= 0) {
@@ -193,14 +204,10 @@ KeyframeFitScore scoreKeyframe(const features::KeyframeFeatures& kf,
             continue;
         }
         if (item_points[k] >= kMergedMinPoints) s.item_miss[k] = MissReason::Merged;
-        for (std::size_t c = 0; c < clusters.size(); ++c) {
-            if (s.cluster_item[c] != static_cast<int>(k)) continue;
-            if (is_feature_cluster[c]) {
-                s.item_miss[k] = MissReason::OtherType;
-                break;
-            }
-            s.item_miss[k] = MissReason::Noise;
-        }
+        for (std::size_t c = 0; c < clusters.size(); ++c)
+            if (s.cluster_item[c] == static_cast<int>(k)) s.item_miss[k] = MissReason::Noise;
+        for (std::size_t f = 0; f < nf; ++f)
+            if (s.feature_item[f] == static_cast<int>(k)) s.item_miss[k] = MissReason::OtherType;
     }
     for (std::size_t k = 0; k < items.size(); ++k) {
         if (!scored[k] || !sim::isFeatureType(items[k].type)) continue;

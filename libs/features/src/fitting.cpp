@@ -11,12 +11,137 @@ namespace coopmap::features {
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-/// Interior angle at the joint of two consecutive segments (pi = straight on).
+/// Prefix moments of ordered points: the TLS residual of any run in O(1).
+class RunMoments {
+public:
+    explicit RunMoments(std::span<const Eigen::Vector2d> pts)
+        : o_(pts.empty() ? Eigen::Vector2d::Zero() : pts.front()), pre_(pts.size() + 1) {
+        for (std::size_t i = 0; i < pts.size(); ++i) {
+            const Eigen::Vector2d q = pts[i] - o_;  // centred for precision
+            M a = pre_[i];
+            a.n += 1;
+            a.x += q.x();
+            a.y += q.y();
+            a.xx += q.x() * q.x();
+            a.xy += q.x() * q.y();
+            a.yy += q.y() * q.y();
+            pre_[i + 1] = a;
+        }
+    }
+    /// Sum of squared orthogonal residuals of points a..b (inclusive) about their TLS line.
+    [[nodiscard]] double sse(int a, int b) const {
+        const M& u = pre_[static_cast<std::size_t>(b) + 1];
+        const M& l = pre_[static_cast<std::size_t>(a)];
+        const double k = u.n - l.n, mx = (u.x - l.x) / k, my = (u.y - l.y) / k;
+        const double sxx = (u.xx - l.xx) - k * mx * mx, syy = (u.yy - l.yy) - k * my * my;
+        const double sxy = (u.xy - l.xy) - k * mx * my;
+        const double tr = sxx + syy, det = sxx * syy - sxy * sxy;
+        return std::max(0.0, tr / 2 - std::sqrt(std::max(0.0, tr * tr / 4 - det)));
+    }
+    /// error_l of points a..b.
+    [[nodiscard]] double rms(int a, int b) const {
+        return b > a ? std::sqrt(sse(a, b) / static_cast<double>(b - a)) : kInf;
+    }
+
+private:
+    struct M {
+        double n = 0, x = 0, y = 0, xx = 0, xy = 0, yy = 0;
+    };
+    Eigen::Vector2d o_;
+    std::vector<M> pre_;
+};
+}  // namespace
+
 double interiorAngle(const LineFit& a, const LineFit& b) {
     const double c = std::clamp(a.direction.dot(b.direction), -1.0, 1.0);
     return M_PI - std::acos(c);
 }
-}  // namespace
+
+bool convexCorner(const LineFit& into,
+                  const LineFit& out_of,
+                  const Eigen::Vector2d& foot,
+                  const Eigen::Vector2d& viewpoint) {
+    const Eigen::Vector2d u = -into.direction, v = out_of.direction;  // the arms from the foot
+    const Eigen::Vector2d o = viewpoint - foot;
+    const Eigen::Vector2d n_u = v - v.dot(u) * u, n_v = u - u.dot(v) * v;  // towards the inside
+    return o.dot(n_u) < 0 && o.dot(n_v) < 0;
+}
+
+std::vector<Piece> segmentOrdered(std::span<const Eigen::Vector2d> ordered,
+                                  const FittingParams& p) {
+    std::vector<Piece> out;
+    const int n = static_cast<int>(ordered.size());
+    const int m = std::max(2, p.min_segment_points);
+    if (n < m) return out;
+    const RunMoments mom(ordered);
+    const auto at = [&](int i) -> const Eigen::Vector2d& {
+        return ordered[static_cast<std::size_t>(i)];
+    };
+    std::vector<std::pair<int, int>> runs;
+    int start = 0;
+    for (int i = 1; i <= n; ++i)
+        if (i == n || (at(i) - at(i - 1)).norm() > p.segment_gap) {
+            if (i - start >= m) runs.emplace_back(start, i - 1);
+            start = i;
+        }
+    for (const auto& [ra, rb] : runs) {
+        // Recursive split at the best two-piece split point.
+        std::vector<int> br{ra, rb};
+        for (std::size_t k = 0; k + 1 < br.size();) {
+            const int a = br[k], b = br[k + 1];
+            if (mom.rms(a, b) < p.segment_error || b - a + 1 < 2 * m - 1) {
+                ++k;
+                continue;
+            }
+            int best_j = -1;
+            double best = kInf;
+            for (int j = a + m - 1; j <= b - m + 1; ++j) {
+                const double e = mom.sse(a, j) + mom.sse(j, b);
+                if (e < best) {
+                    best = e;
+                    best_j = j;
+                }
+            }
+            br.insert(br.begin() + static_cast<std::ptrdiff_t>(k) + 1, best_j);
+        }
+        // Merge adjacent pieces whose union is straight, best first.
+        while (br.size() > 2) {
+            int arg = -1;
+            double best = p.segment_error;
+            for (std::size_t k = 1; k + 1 < br.size(); ++k) {
+                const double e = mom.rms(br[k - 1], br[k + 1]);
+                if (e < best) {
+                    best = e;
+                    arg = static_cast<int>(k);
+                }
+            }
+            if (arg < 0) break;
+            br.erase(br.begin() + arg);
+        }
+        // Move each joint by up to two points to where its two pieces fit best.
+        for (std::size_t k = 1; k + 1 < br.size(); ++k) {
+            const int lo = std::max(br[k - 1] + m - 1, br[k] - 2);
+            const int hi = std::min(br[k + 1] - m + 1, br[k] + 2);
+            double best = kInf;
+            for (int c = lo; c <= hi; ++c) {
+                const double e = mom.sse(br[k - 1], c) + mom.sse(c, br[k + 1]);
+                if (e < best - 1e-12) {
+                    best = e;
+                    br[k] = c;
+                }
+            }
+        }
+        for (std::size_t k = 0; k + 1 < br.size(); ++k) {
+            Piece pc;
+            pc.first = br[k];
+            pc.last = br[k + 1];
+            pc.line = fitLine(ordered.subspan(static_cast<std::size_t>(pc.first),
+                                              static_cast<std::size_t>(pc.last - pc.first + 1)));
+            out.push_back(pc);
+        }
+    }
+    return out;
+}
 
 LineFit fitLine(std::span<const Eigen::Vector2d> pts) {
     LineFit f;
@@ -139,8 +264,8 @@ double sharpness(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen
     return std::abs(std::atan2(u.x() * v.y() - u.y() * v.x(), u.dot(v)));
 }
 
-std::vector<Eigen::Vector2d> orderByBearing(std::span<const Eigen::Vector2d> pts,
-                                            const Eigen::Vector2d& viewpoint) {
+std::vector<int> bearingOrder(std::span<const Eigen::Vector2d> pts,
+                              const Eigen::Vector2d& viewpoint) {
     const auto n = pts.size();
     std::vector<std::pair<double, std::size_t>> b(n);
     for (std::size_t i = 0; i < n; ++i) {
@@ -163,9 +288,18 @@ std::vector<Eigen::Vector2d> orderByBearing(std::span<const Eigen::Vector2d> pts
             }
         }
     }
-    std::vector<Eigen::Vector2d> out;
+    std::vector<int> out;
     out.reserve(n);
-    for (std::size_t k = 0; k < n; ++k) out.push_back(pts[b[(first + k) % n].second]);
+    for (std::size_t k = 0; k < n; ++k) out.push_back(static_cast<int>(b[(first + k) % n].second));
+    return out;
+}
+
+std::vector<Eigen::Vector2d> orderByBearing(std::span<const Eigen::Vector2d> pts,
+                                            const Eigen::Vector2d& viewpoint) {
+    std::vector<Eigen::Vector2d> out;
+    out.reserve(pts.size());
+    for (const int i : bearingOrder(pts, viewpoint))
+        out.push_back(pts[static_cast<std::size_t>(i)]);
     return out;
 }
 
@@ -173,34 +307,9 @@ double twoSegmentError(std::span<const Eigen::Vector2d> ordered, int min_points)
     const int n = static_cast<int>(ordered.size());
     const int m = std::max(min_points, 2);
     if (n < 2 * m - 1) return kInf;
-    // Prefix moments: the TLS error of any run is the smaller eigenvalue of its scatter matrix.
-    struct M {
-        double n = 0, x = 0, y = 0, xx = 0, xy = 0, yy = 0;
-    };
-    const Eigen::Vector2d o = ordered.front();  // centred for precision
-    std::vector<M> pre(static_cast<std::size_t>(n) + 1);
-    for (int i = 0; i < n; ++i) {
-        const Eigen::Vector2d q = ordered[static_cast<std::size_t>(i)] - o;
-        M a = pre[static_cast<std::size_t>(i)];
-        a.n += 1;
-        a.x += q.x();
-        a.y += q.y();
-        a.xx += q.x() * q.x();
-        a.xy += q.x() * q.y();
-        a.yy += q.y() * q.y();
-        pre[static_cast<std::size_t>(i) + 1] = a;
-    }
-    auto sse = [&](int a, int b) {  // points a..b inclusive
-        const M& u = pre[static_cast<std::size_t>(b) + 1];
-        const M& l = pre[static_cast<std::size_t>(a)];
-        const double k = u.n - l.n, mx = (u.x - l.x) / k, my = (u.y - l.y) / k;
-        const double sxx = (u.xx - l.xx) - k * mx * mx, syy = (u.yy - l.yy) - k * my * my;
-        const double sxy = (u.xy - l.xy) - k * mx * my;
-        const double tr = sxx + syy, det = sxx * syy - sxy * sxy;
-        return std::max(0.0, tr / 2 - std::sqrt(std::max(0.0, tr * tr / 4 - det)));
-    };
+    const RunMoments mom(ordered);
     double best = kInf;
-    for (int j = m - 1; j <= n - m; ++j) best = std::min(best, sse(0, j) + sse(j, n - 1));
+    for (int j = m - 1; j <= n - m; ++j) best = std::min(best, mom.sse(0, j) + mom.sse(j, n - 1));
     return std::sqrt(best / static_cast<double>(n - 1));
 }
 

@@ -107,39 +107,75 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
     std::vector<Work> found;
     struct Pending {
         int cluster;
-        std::vector<Eigen::Vector2d> ordered;
+        std::vector<int> order;                ///< bearing order: indices into the cluster
+        std::vector<Eigen::Vector2d> ordered;  ///< the points in that order
+        [[nodiscard]] std::vector<int> range(int a, int b) const {
+            return {order.begin() + a, order.begin() + b + 1};
+        }
+        [[nodiscard]] std::vector<int> all() const {
+            return range(0, static_cast<int>(order.size()) - 1);
+        }
     };
     std::vector<Pending> pending;
-    auto add = [&](Feature f, int ci, std::vector<LineFit> elements) {
+    std::vector<bool> has_feature(clusters.size(), false);
+    auto add = [&](Feature f, int ci, std::vector<LineFit> elements, std::vector<int> idx) {
         const auto& cl = clusters[static_cast<std::size_t>(ci)];
         f.cluster = ci;
-        f.num_points = static_cast<int>(cl.points.size());
+        f.points = std::move(idx);
+        f.num_points = static_cast<int>(f.points.size());
         f.max_height = cl.max_height;
+        has_feature[static_cast<std::size_t>(ci)] = true;
         found.push_back({std::move(f), std::move(elements)});
+    };
+    // A column faces the sensor: a round one is seen from outside, a rectangular one shows the
+    // corner nearest to it (beyond the paper: a room corner seen from inside is no column).
+    const auto circleFacesSensor = [](const CircleFit& c, std::span<const Eigen::Vector2d> pts) {
+        double mean = 0;
+        for (const auto& q : pts) mean += q.norm();
+        mean /= static_cast<double>(pts.size());
+        return c.centre.norm() > c.radius && mean < c.centre.norm();
+    };
+    const auto diameter = [](std::span<const Eigen::Vector2d> pts) {
+        // Two sweeps of farthest points: within a few percent of the diameter.
+        Eigen::Vector2d a = pts.front();
+        double d = 0;
+        for (int sweep = 0; sweep < 2; ++sweep) {
+            Eigen::Vector2d far = a;
+            d = 0;
+            for (const auto& q : pts)
+                if ((q - a).norm() > d) {
+                    d = (q - a).norm();
+                    far = q;
+                }
+            a = far;
+        }
+        return d;
     };
 
     // Step 1: TLS line on every cluster; error_l below line_error -> l_w.
     for (std::size_t ci = 0; ci < clusters.size(); ++ci) {
         const auto& pts = clusters[ci].points;
-        if (pts.size() < 3) {
-            ++out.noise_clusters;
-            continue;
-        }
-        auto ordered = orderByBearing(pts);
-        const LineFit line = fitLine(ordered);
+        if (pts.size() < 3) continue;
+        Pending pc{static_cast<int>(ci), bearingOrder(pts), {}};
+        pc.ordered.reserve(pts.size());
+        for (const int i : pc.order) pc.ordered.push_back(pts[static_cast<std::size_t>(i)]);
+        const LineFit line = fitLine(pc.ordered);
         if (line.error < p.line_error) {
-            add(makeLine(line), static_cast<int>(ci), {line});
+            add(makeLine(line), static_cast<int>(ci), {line}, pc.all());
         } else {
-            pending.push_back({static_cast<int>(ci), std::move(ordered)});
+            pending.push_back(std::move(pc));
         }
     }
 
     // Step 2: small clusters are column candidates: a_c (circle) or r_c (two legs at theta_thr).
     // Both tests run; when both pass, the lower RMS wins (a rectangle's corner also fits a
-    // circle within the paper's lax error_c). Failures go on to Step 4.
+    // circle within the paper's lax error_c). Failures go on to Step 4. Beyond the paper: a
+    // cluster no wider than column_max_extent is a candidate whatever its point count (with
+    // 3 cm noise a 0.8 m column spreads over more than num_thr voxels).
     std::vector<Pending> rest;
     for (auto& pc : pending) {
-        if (static_cast<int>(pc.ordered.size()) >= p.num_thr) {
+        const bool small = static_cast<int>(pc.ordered.size()) < p.num_thr;
+        if (!small && !(p.column_max_extent > 0 && diameter(pc.ordered) <= p.column_max_extent)) {
             rest.push_back(std::move(pc));
             continue;
         }
@@ -147,38 +183,185 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
         const bool circle_ok =
             c.ok && c.error < p.circle_error && c.error < p.circle_relative_error * c.radius &&
             c.radius >= p.column_radius_min && c.radius <= p.column_radius_max &&
-            c.span >= p.column_min_span &&
+            c.span >= p.column_min_span && circleFacesSensor(c, pc.ordered) &&
             (!p.arc_beats_two_segments || c.error < twoSegmentError(pc.ordered, 3));
-        const ColumnLegsFit legs = fitColumnLegs(pc.ordered, p);
+        ColumnLegsFit legs = fitColumnLegs(pc.ordered, p);
+        legs.ok = legs.ok && convexCorner(legs.leg1, legs.leg2, legs.foot);
         if (circle_ok && (!legs.ok || c.error <= legs.error)) {
-            add(makeArc(FeatureType::a_c, c), pc.cluster, {});
+            add(makeArc(FeatureType::a_c, c), pc.cluster, {}, pc.all());
         } else if (legs.ok) {
-            add(makeLegs(legs), pc.cluster, {legs.leg1, legs.leg2});
+            add(makeLegs(legs), pc.cluster, {legs.leg1, legs.leg2}, pc.all());
         } else {
             rest.push_back(std::move(pc));
         }
     }
+
+    const auto arcOk = [&](const CircleFit& c, std::span<const Eigen::Vector2d> pts) {
+        return c.ok && c.error < p.circle_error && c.error < p.circle_relative_error * c.radius &&
+               c.radius >= p.arc_radius_min && c.radius <= p.arc_radius_max &&
+               c.span >= p.arc_min_span && c.sagitta >= p.arc_min_sagitta &&
+               (!p.arc_beats_two_segments || c.error < twoSegmentError(pts, p.min_segment_points));
+    };
+    // A column's two faces inside a larger cluster: a convex corner at theta_thr of two short
+    // legs, each within column_leg_error.
+    const auto columnCorner = [&](const LineFit& a, const LineFit& b, const Eigen::Vector2d& foot) {
+        const double ang = interiorAngle(a, b);
+        return ang >= p.column_angle_min && ang <= p.column_angle_max &&
+               a.length() <= p.column_max_side && b.length() <= p.column_max_side &&
+               a.error < p.column_leg_error && b.error < p.column_leg_error &&
+               convexCorner(a, b, foot);
+    };
+
+    // Beyond the paper: a cluster that fits no single type (or a polyline with a column's
+    // corner in it) is segmented into straight pieces; columns, arcs, polylines and lines are
+    // then read off the pieces (doc/features.md, "Segmentation").
+    const auto segmentCluster = [&](const Pending& pc) {
+        const auto pieces = segmentOrdered(pc.ordered, p);
+        const std::size_t k = pieces.size();
+        if (k == 0) return;
+        // The features are kept only if they explain most of the cluster (clutter of many
+        // small surfaces gives short straight bits everywhere: it stays noise).
+        struct Part {
+            Feature f;
+            std::vector<LineFit> elements;
+            int first, last;
+        };
+        std::vector<Part> parts;
+        const auto addPart = [&](Feature f, std::vector<LineFit> el, int first, int last) {
+            parts.push_back({std::move(f), std::move(el), first, last});
+        };
+        enum class Joint { Break, Corner, Smooth };
+        std::vector<Joint> joint(k > 0 ? k - 1 : 0, Joint::Break);
+        std::vector<Eigen::Vector2d> foot(joint.size());
+        for (std::size_t i = 0; i + 1 < k; ++i) {
+            const auto& A = pieces[i];
+            const auto& B = pieces[i + 1];
+            if (A.last != B.first) continue;  // a gap between them
+            const double ang = interiorAngle(A.line, B.line);
+            foot[i] = intersectLines(A.line, B.line);
+            const double off = (foot[i] - pc.ordered[static_cast<std::size_t>(A.last)]).norm();
+            if (ang >= p.polyline_angle_min && ang <= p.polyline_angle_max &&
+                off <= p.corner_max_gap)
+                joint[i] = Joint::Corner;
+            else if (ang > p.polyline_angle_max)
+                joint[i] = Joint::Smooth;
+        }
+        std::vector<bool> used(k, false);
+        // Columns.
+        for (std::size_t i = 0; i + 1 < k; ++i) {
+            if (joint[i] != Joint::Corner || used[i] || used[i + 1]) continue;
+            const auto& A = pieces[i].line;
+            const auto& B = pieces[i + 1].line;
+            if (!columnCorner(A, B, foot[i])) continue;
+            ColumnLegsFit legs;
+            legs.ok = true;
+            legs.foot = foot[i];
+            legs.leg1 = A;
+            legs.leg2 = B;
+            legs.angle = interiorAngle(A, B);
+            const double E1 = A.error * A.error * (A.num_points - 1);
+            const double E2 = B.error * B.error * (B.num_points - 1);
+            legs.error = std::sqrt((E1 + E2) / (A.num_points + B.num_points - 2));
+            std::size_t lo = i, hi = i + 1;
+            // A third face seen at a convex corner belongs to the column too.
+            if (lo > 0 && !used[lo - 1] && joint[lo - 1] == Joint::Corner &&
+                pieces[lo - 1].line.length() <= p.column_max_side &&
+                convexCorner(pieces[lo - 1].line, A, foot[lo - 1]))
+                --lo;
+            if (hi + 1 < k && !used[hi + 1] && joint[hi] == Joint::Corner &&
+                pieces[hi + 1].line.length() <= p.column_max_side &&
+                convexCorner(B, pieces[hi + 1].line, foot[hi]))
+                ++hi;
+            for (std::size_t q = lo; q <= hi; ++q) used[q] = true;
+            addPart(makeLegs(legs), {A, B}, pieces[lo].first, pieces[hi].last);
+        }
+        // Arcs: runs of gently bent pieces that fit a wall arc; shrunk from the ends until one
+        // fits.
+        for (std::size_t i = 0; i < k;) {
+            std::size_t j = i;
+            while (j + 1 < k && !used[j] && !used[j + 1] && joint[j] == Joint::Smooth) ++j;
+            bool done = false;
+            for (std::size_t len = j - i + 1; len >= 2 && !done; --len) {
+                for (std::size_t a = i; a + len - 1 <= j && !done; ++a) {
+                    const std::size_t b = a + len - 1;
+                    const int fa = pieces[a].first, fb = pieces[b].last;
+                    const auto pts = std::span<const Eigen::Vector2d>(pc.ordered)
+                                         .subspan(static_cast<std::size_t>(fa),
+                                                  static_cast<std::size_t>(fb - fa + 1));
+                    const CircleFit c = fitCircle(pts);
+                    if (!arcOk(c, pts)) continue;
+                    for (std::size_t q = a; q <= b; ++q) used[q] = true;
+                    addPart(makeArc(FeatureType::a_w, c), {}, fa, fb);
+                    done = true;
+                }
+            }
+            i = j + 1;
+        }
+        // Lines and polylines: runs of pieces joined at corners.
+        for (std::size_t i = 0; i < k;) {
+            if (used[i]) {
+                ++i;
+                continue;
+            }
+            std::size_t j = i;
+            while (j + 1 < k && !used[j + 1] && joint[j] == Joint::Corner) ++j;
+            if (i == j) {
+                const auto& L = pieces[i].line;
+                if (L.error < p.line_error)
+                    addPart(makeLine(L), {L}, pieces[i].first, pieces[i].last);
+            } else {
+                PolylineFit pl;
+                double E = 0;
+                int cnt = 0;
+                for (std::size_t q = i; q <= j; ++q) {
+                    const auto& L = pieces[q].line;
+                    pl.segments.push_back(L);
+                    E += L.error * L.error * (L.num_points - 1);
+                    cnt += L.num_points - 1;
+                }
+                pl.error = std::sqrt(E / std::max(1, cnt));
+                pl.vertices.push_back(pl.segments.front().start);
+                for (std::size_t q = i; q < j; ++q) {
+                    pl.feet.push_back(foot[q]);
+                    pl.foot_angles.push_back(interiorAngle(pieces[q].line, pieces[q + 1].line));
+                    pl.vertices.push_back(foot[q]);
+                }
+                pl.vertices.push_back(pl.segments.back().end);
+                pl.ok = true;
+                addPart(makePolyline(pl), pl.segments, pieces[i].first, pieces[j].last);
+            }
+            i = j + 1;
+        }
+        int covered = 0;  // points in straight pieces (features or not)
+        for (const auto& pce : pieces)
+            if (pce.line.error < p.segment_error) covered += pce.last - pce.first + 1;
+        if (covered < p.segment_min_coverage * static_cast<double>(pc.ordered.size())) return;
+        for (auto& q : parts)
+            add(std::move(q.f), pc.cluster, std::move(q.elements), pc.range(q.first, q.last));
+    };
 
     // Step 3 (main line) is computed below, once all features are known; Step 4 orders points
     // by bearing about the sensor, so it does not need the rotated frame (see doc/features.md).
     // Step 4: remaining clusters: wall arc a_w, else polyline p_f / p_F, else noise.
     for (auto& pc : rest) {
         const CircleFit c = fitCircle(pc.ordered);
-        const bool arc_ok = c.ok && c.error < p.circle_error &&
-                            c.error < p.circle_relative_error * c.radius &&
-                            c.radius >= p.arc_radius_min && c.radius <= p.arc_radius_max &&
-                            c.span >= p.arc_min_span && c.sagitta >= p.arc_min_sagitta &&
-                            (!p.arc_beats_two_segments ||
-                             c.error < twoSegmentError(pc.ordered, p.min_segment_points));
+        const bool arc_ok = arcOk(c, pc.ordered);
         const PolylineFit pl = fitPolyline(pc.ordered, p);
+        bool column_inside = false;
+        if (pl.ok && p.segment_clusters)
+            for (std::size_t q = 0; q < pl.feet.size(); ++q)
+                column_inside =
+                    column_inside || columnCorner(pl.segments[q], pl.segments[q + 1], pl.feet[q]);
         if (arc_ok && (!pl.ok || c.error <= pl.error)) {
-            add(makeArc(FeatureType::a_w, c), pc.cluster, {});
-        } else if (pl.ok) {
-            add(makePolyline(pl), pc.cluster, pl.segments);
-        } else {
-            ++out.noise_clusters;
+            add(makeArc(FeatureType::a_w, c), pc.cluster, {}, pc.all());
+        } else if (pl.ok && !column_inside) {
+            add(makePolyline(pl), pc.cluster, pl.segments, pc.all());
+        } else if (p.segment_clusters && static_cast<int>(pc.ordered.size()) >= p.num_thr) {
+            segmentCluster(pc);  // large clusters only: merged structures are large
         }
     }
+    for (std::size_t ci = 0; ci < clusters.size(); ++ci)
+        if (!has_feature[ci]) ++out.noise_clusters;
     std::stable_sort(found.begin(), found.end(), [](const Work& a, const Work& b) {
         return a.f.cluster < b.f.cluster;
     });
@@ -213,7 +396,9 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
     Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
     Eigen::Vector2d hi = -lo;
     for (const auto& w : found) {
-        for (const auto& q : clusters[static_cast<std::size_t>(w.f.cluster)].points) {
+        const auto& cpts = clusters[static_cast<std::size_t>(w.f.cluster)].points;
+        for (const int i : w.f.points) {
+            const auto& q = cpts[static_cast<std::size_t>(i)];
             const Eigen::Vector2d r(cp * q.x() - sp * q.y(), sp * q.x() + cp * q.y());
             lo = lo.cwiseMin(r);
             hi = hi.cwiseMax(r);

@@ -68,6 +68,14 @@ void FittingParams::validate() const {
     require(sharpness_span > 0, "sharpness_span", sharpness_span, "must be > 0");
     require(segment_error > 0, "segment_error", segment_error, "must be > 0");
     require(min_segment_points >= 2, "min_segment_points", min_segment_points, "must be >= 2");
+    require(segment_gap > 0, "segment_gap", segment_gap, "must be > 0");
+    require(corner_max_gap >= 0, "corner_max_gap", corner_max_gap, "must be >= 0");
+    require(column_max_extent >= 0, "column_max_extent", column_max_extent, "must be >= 0");
+    require(column_max_side > 0, "column_max_side", column_max_side, "must be > 0");
+    require(segment_min_coverage >= 0 && segment_min_coverage <= 1,
+            "segment_min_coverage",
+            segment_min_coverage,
+            "must be in [0, 1]");
     require(direction_tolerance > 0 && direction_tolerance < M_PI / 4,
             "direction_tolerance",
             direction_tolerance * 180 / M_PI,

@@ -50,7 +50,8 @@ struct KeyframeFitScore {
 /// Scores one keyframe. `cluster_points_world` holds every cluster's points (the extraction's
 /// clusters, in order) in the world's XY plane. Each point goes to the nearest primitive of the
 /// scene that reaches the 0.1-2.5 m band, if within point_tolerance, and through it to the truth
-/// item (wall run or structure) that contains it. A cluster belongs to the item holding at least
+/// item (wall run or structure) that contains it. A cluster, and a feature (through its own points,
+/// Feature::points; all of its cluster's if empty), belongs to the item holding at least
 /// min_point_share of its points. A true structure is correct when a feature of its type belongs
 /// to it (the one with most points if several); every other feature of a type is wrong for it
 /// (a spurious feature, a duplicate on a split structure, or a structure of another type).

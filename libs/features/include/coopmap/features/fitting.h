@@ -54,6 +54,11 @@ struct CircleFit {
     std::span<const Eigen::Vector2d> pts,
     const Eigen::Vector2d& viewpoint = Eigen::Vector2d::Zero());
 
+/// The same order as orderByBearing, as indices into `pts`.
+[[nodiscard]] std::vector<int> bearingOrder(
+    std::span<const Eigen::Vector2d> pts,
+    const Eigen::Vector2d& viewpoint = Eigen::Vector2d::Zero());
+
 /// Polyline of ordered points: segments joined at confirmed foot points (eq. 12 and theta_c).
 struct PolylineFit {
     bool ok = false;                        ///< >= 1 foot and every segment within segment_error
@@ -88,6 +93,33 @@ struct ColumnLegsFit {
 /// (each >= min_points points), over all split points; +inf if there are too few points. A
 /// meaningful arc must fit better than this (a bent wall or a blunt corner does not).
 [[nodiscard]] double twoSegmentError(std::span<const Eigen::Vector2d> ordered, int min_points);
+
+/// One straight piece of a segmentation: ordered points first..last (inclusive).
+struct Piece {
+    int first = 0, last = 0;
+    LineFit line;
+};
+
+/// Beyond the paper: split-and-merge segmentation of ordered points into straight pieces.
+/// The points are cut where consecutive points are more than segment_gap apart; each run is
+/// split recursively at the point that minimises the two parts' squared TLS residuals while a
+/// part's RMS is at least segment_error (parts keep >= min_segment_points points); adjacent
+/// pieces whose union fits within segment_error are merged again; each joint then moves by up
+/// to two points to where its two pieces fit best. Runs of fewer than min_segment_points points
+/// give no piece. Adjacent pieces of one run share their joint point.
+[[nodiscard]] std::vector<Piece> segmentOrdered(std::span<const Eigen::Vector2d> ordered,
+                                                const FittingParams& p);
+
+/// True when the corner of line `into` (ending at `foot`) and line `out_of` (starting there)
+/// points towards `viewpoint`: the viewpoint is on the outer side of both faces, as for a
+/// column seen from outside (a room corner seen from inside is not convex).
+[[nodiscard]] bool convexCorner(const LineFit& into,
+                                const LineFit& out_of,
+                                const Eigen::Vector2d& foot,
+                                const Eigen::Vector2d& viewpoint = Eigen::Vector2d::Zero());
+
+/// Interior angle at the joint of two consecutive lines (pi = straight on), in [0, pi].
+[[nodiscard]] double interiorAngle(const LineFit& a, const LineFit& b);
 
 /// Intersection of two lines (point + direction); the midpoint of the points if parallel.
 [[nodiscard]] Eigen::Vector2d intersectLines(const LineFit& a, const LineFit& b);

@@ -43,8 +43,11 @@ struct FeatureGeometry {
 /// One fitted feature.
 struct Feature {
     FeatureType type = FeatureType::l_w;
-    int cluster = -1;           ///< index into the extraction's clusters
-    int num_points = 0;         ///< 2D voxel points of the cluster
+    int cluster = -1;    ///< index into the extraction's clusters
+    int num_points = 0;  ///< 2D voxel points it was fitted to
+    /// Indices into the cluster's points of the points it was fitted to: all of them, unless
+    /// the cluster was segmented into several features (doc/features.md, "Segmentation").
+    std::vector<int> points;
     double fit_error = 0;       ///< [m] error_l, error_c, or the polyline / legs RMS
     double max_height = 0;      ///< [m] tallest original point above ground (NaN for 2D input)
     FeatureGeometry sensor;     ///< in the z-corrected sensor frame

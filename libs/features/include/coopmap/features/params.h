@@ -79,6 +79,12 @@ struct FittingParams {
     double sharpness_span = 0.45;           ///< [m] arc length to the neighbours in eq. 12 (ours)
     double segment_error = 0.04;            ///< [m] RMS of every polyline segment (ours)
     int min_segment_points = 4;             ///< points of a polyline segment (ours)
+    bool segment_clusters = true;           ///< split a cluster into several features (ours)
+    double segment_gap = 0.45;          ///< [m] segmentation: cut where points are this far apart
+    double corner_max_gap = 0.3;        ///< [m] segmentation: foot to joint point for a corner
+    double column_max_extent = 1.3;     ///< [m] clusters this small are column candidates (ours)
+    double column_max_side = 0.95;      ///< [m] longest leg of an r_c found in a segmentation
+    double segment_min_coverage = 0.9;  ///< segmentation kept if its features hold this share
     double direction_tolerance = 10 * M_PI / 180;  ///< [rad] parallel/perpendicular band (ours)
 
     template <class V>
@@ -109,6 +115,22 @@ struct FittingParams {
         v.field("sharpness_span", sharpness_span, "[m] neighbour distance for sharpness (eq. 12)");
         v.field("segment_error", segment_error, "[m] max RMS of each polyline segment");
         v.field("min_segment_points", min_segment_points, "fewest points of a polyline segment");
+        v.field("segment_clusters",
+                segment_clusters,
+                "split a cluster that fits no single type into several features (0: the paper)");
+        v.field(
+            "segment_gap", segment_gap, "[m] segmentation cuts where points are this far apart");
+        v.field("corner_max_gap",
+                corner_max_gap,
+                "[m] segmentation: largest distance of a foot from the joint point");
+        v.field("column_max_extent",
+                column_max_extent,
+                "[m] clusters of this diameter or less are column candidates at any point count "
+                "(0: only num_thr)");
+        v.field("column_max_side", column_max_side, "[m] longest leg of an r_c inside a cluster");
+        v.field("segment_min_coverage",
+                segment_min_coverage,
+                "a segmentation is kept only if its features hold this share of the points");
         v.angle("direction_tolerance", direction_tolerance, "[deg] parallel/perpendicular band");
     }
     void validate() const;
