@@ -152,6 +152,16 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
         return d;
     };
 
+    // l_w: error_l below line_error (Table 2). Beyond the paper: with a few cm of range noise
+    // a wall's voxel centroids scatter by more than 0.02 m (doc/features.md, "What error_l
+    // means"); up to line_noise_error the points are still a line when the best split into
+    // two segments does not explain the residual (a bend, a blunt corner or an arc would).
+    const auto isLine = [&](const LineFit& l, std::span<const Eigen::Vector2d> pts) {
+        if (l.error < p.line_error) return true;
+        if (l.error >= p.line_noise_error) return false;
+        return twoSegmentError(pts, p.min_segment_points) > p.line_split_gain * l.error;
+    };
+
     // Step 1: TLS line on every cluster; error_l below line_error -> l_w.
     for (std::size_t ci = 0; ci < clusters.size(); ++ci) {
         const auto& pts = clusters[ci].points;
@@ -160,7 +170,7 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
         pc.ordered.reserve(pts.size());
         for (const int i : pc.order) pc.ordered.push_back(pts[static_cast<std::size_t>(i)]);
         const LineFit line = fitLine(pc.ordered);
-        if (line.error < p.line_error) {
+        if (isLine(line, pc.ordered)) {
             add(makeLine(line), static_cast<int>(ci), {line}, pc.all());
         } else {
             pending.push_back(std::move(pc));
@@ -307,7 +317,9 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
             while (j + 1 < k && !used[j + 1] && joint[j] == Joint::Corner) ++j;
             if (i == j) {
                 const auto& L = pieces[i].line;
-                if (L.error < p.line_error)
+                const auto first = static_cast<std::size_t>(pieces[i].first);
+                const auto count = static_cast<std::size_t>(pieces[i].last - pieces[i].first + 1);
+                if (isLine(L, std::span<const Eigen::Vector2d>(pc.ordered).subspan(first, count)))
                     addPart(makeLine(L), {L}, pieces[i].first, pieces[i].last);
             } else {
                 PolylineFit pl;

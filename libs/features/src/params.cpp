@@ -37,6 +37,11 @@ void ExtractionParams::validate() const {
 void FittingParams::validate() const {
     require(line_error > 0, "line_error", line_error, "must be > 0");
     require(num_thr >= 3, "num_thr", num_thr, "must be >= 3");
+    require(line_noise_error >= 0, "line_noise_error", line_noise_error, "must be >= 0");
+    require(line_split_gain > 0 && line_split_gain <= 1,
+            "line_split_gain",
+            line_split_gain,
+            "must be in (0, 1]");
     require(circle_error > 0, "circle_error", circle_error, "must be > 0");
     require(column_angle_min < column_angle_max,
             "column_angle_min",

@@ -99,22 +99,27 @@ INSTANTIATE_TEST_SUITE_P(Sigmas, ClassifyShape3D, testing::Values(0.01, 0.02));
 
 // What the paper's error_l = 0.02 m means after the 0.15 m voxel grid: a wall's centroids keep
 // ~0.6-0.9 sigma of the range noise (a wall near a cell border splits into two rows of
-// centroids offset by ~0.8 sigma), so at sigma = 3 cm most walls fail Step 1. This documents the
-// measured behaviour: the default keeps the paper's value, line_error = 0.04 restores walls.
-TEST(ClassifyShape, WallsAtThreeCmNoise_PaperThresholdFailsLooserOneWorks) {
+// centroids offset by ~0.8 sigma), so at sigma = 3 cm most walls fail the paper's Step 1. The
+// default also takes a line up to line_noise_error when two segments fit it no better
+// (line_split_gain): that restores the walls without turning the other shapes into lines.
+TEST(ClassifyShape, WallsAtThreeCmNoise_PaperThresholdFailsNoiseAwareTestWorks) {
     std::array<int, 7> confusion{};
-    const double paper = classificationRate(0, 0.03, FittingParams{}, 150, 200, &confusion);
-    EXPECT_LT(paper, 0.3);
+    FittingParams paper;
+    paper.line_noise_error = 0;
+    paper.segment_clusters = false;
+    EXPECT_LT(classificationRate(0, 0.03, paper, 150, 200, &confusion), 0.3);
     // The walls that fail Step 1 become noise, never a wall arc or a polyline.
     EXPECT_EQ(confusion[1], 0);
     EXPECT_EQ(confusion[2] + confusion[3], 0);
-    FittingParams loose;
-    loose.line_error = 0.04;
-    EXPECT_GE(classificationRate(0, 0.03, loose, 150, 200), 0.97);
-    // The looser threshold does not turn the other shapes into lines.
-    for (int t = 1; t < kNumFeatureTypes; ++t)
-        EXPECT_GE(classificationRate(t, 0.03, loose, 100, 300), t == 5 ? 0.7 : 0.85)
+    const FittingParams def;
+    EXPECT_GE(classificationRate(0, 0.03, def, 150, 200), 0.97);
+    // The noise-aware line test does not turn the other shapes into lines.
+    for (int t = 1; t < kNumFeatureTypes; ++t) {
+        std::array<int, 7> conf{};
+        EXPECT_GE(classificationRate(t, 0.03, def, 100, 300, &conf), t == 5 ? 0.7 : 0.85)
             << toString(static_cast<FeatureType>(t));
+        EXPECT_LE(conf[0], 5) << toString(static_cast<FeatureType>(t)) << " taken for l_w";
+    }
 }
 
 TEST(FitFeatures, EdgeCases_EmptyOnePointCollinear) {

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <set>
 #include <tuple>
 
 namespace coopmap::sim {
@@ -44,6 +45,7 @@ std::vector<VisibleStructure> visibleStructures(const LidarTurn& turn,
     // A cell on the edge between two faces counts for both: count cells once per primitive.
     std::map<int, int> cells_of_prim;
     std::map<std::pair<int, int>, int> cells_of_face;
+    std::set<int> near_start, near_end;
     {
         std::vector<std::tuple<int, int, int>> cells;
         for (const auto& [prim, face, cx, cy] : keys) {
@@ -53,6 +55,21 @@ std::vector<VisibleStructure> visibleStructures(const LidarTurn& turn,
         std::sort(cells.begin(), cells.end());
         cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
         for (const auto& c : cells) ++cells_of_prim[std::get<0>(c)];
+        // Wall segments with hit cells near their start / end vertex.
+        for (const auto& [prim, cx, cy] : cells) {
+            const Primitive& pr = g.primitives()[prim];
+            if (pr.kind != Primitive::Kind::Segment || pr.part < 0) continue;
+            const Eigen::Vector2d ctr((cx + 0.5) * p.cell_size, (cy + 0.5) * p.cell_size);
+            if ((ctr - pr.a).norm() <= p.corner_seen_distance) near_start.insert(prim);
+            if ((ctr - pr.b).norm() <= p.corner_seen_distance) near_end.insert(prim);
+        }
+    }
+    // (structure, piece, part) -> its primitive.
+    std::map<std::tuple<int, int, int>, int> prim_of_part;
+    for (const auto& [prim, n] : cells_of_prim) {
+        const Primitive& pr = g.primitives()[prim];
+        if (pr.kind == Primitive::Kind::Segment && pr.part >= 0)
+            prim_of_part[{pr.structure, pr.piece, pr.part}] = prim;
     }
     std::map<int, int> faces_of_structure;
     for (const auto& [key, n] : cells_of_face)
@@ -97,6 +114,14 @@ std::vector<VisibleStructure> visibleStructures(const LidarTurn& turn,
             return pts[((i % static_cast<int>(pts.size())) + static_cast<int>(pts.size())) %
                        static_cast<int>(pts.size())];
         };
+        const auto wrap = [&](int i) { return ((i % nparts) + nparts) % nparts; };
+        // Legs i and i + 1 join when their shared vertex is seen on both.
+        const auto joined = [&](int i) {
+            const auto a = prim_of_part.find({si, piece, wrap(i)});
+            const auto b = prim_of_part.find({si, piece, wrap(i + 1)});
+            return a != prim_of_part.end() && b != prim_of_part.end() &&
+                   near_end.count(a->second) > 0 && near_start.count(b->second) > 0;
+        };
         // Vertex between part i and part i + 1 is point i + 1.
         const auto isFoot = [&](int i) {
             const double a = interiorAngle(point(i), point(i + 1), point(i + 2));
@@ -110,7 +135,10 @@ std::vector<VisibleStructure> visibleStructures(const LidarTurn& turn,
                                  : StructureType::MultiCorner;
             out.push_back(v);
         };
-        if (st.closed && std::all_of(seen.begin(), seen.end(), [](bool b) { return b; })) {
+        bool all_joined = true;
+        for (int i = 0; i < nparts; ++i) all_joined = all_joined && joined(i);
+        if (st.closed && all_joined &&
+            std::all_of(seen.begin(), seen.end(), [](bool b) { return b; })) {
             int feet = 0;
             for (int i = 0; i < nparts; ++i) feet += isFoot(i) ? 1 : 0;
             emit(0, nparts - 1, feet);
@@ -119,7 +147,7 @@ std::vector<VisibleStructure> visibleStructures(const LidarTurn& turn,
         // Start after an unseen part when the polyline is closed, so that no run wraps unseen.
         int start = 0;
         if (st.closed) {
-            while (seen[start]) ++start;
+            while (seen[start] && joined(start)) ++start;
             start += 1;
         }
         for (int k = 0; k < nparts;) {
@@ -130,7 +158,8 @@ std::vector<VisibleStructure> visibleStructures(const LidarTurn& turn,
             }
             int j = k;
             int feet = 0;
-            while (j + 1 < nparts && seen[((start + j + 1) % nparts + nparts) % nparts]) {
+            while (j + 1 < nparts && seen[((start + j + 1) % nparts + nparts) % nparts] &&
+                   joined(start + j)) {
                 if (isFoot(start + j)) ++feet;
                 ++j;
             }

@@ -56,9 +56,11 @@ struct ExtractionParams {
 
 /// Cluster -> one of the six feature types (Sec. III-B.2, Table 2).
 struct FittingParams {
-    double line_error = 0.02;                      ///< [m] error_l = sqrt(E/(n-1)) for l_w
-    int num_thr = 15;                              ///< clusters below are column candidates
-    double circle_error = 0.1;                     ///< [m] error_c for a_c and a_w
+    double line_error = 0.02;        ///< [m] error_l = sqrt(E/(n-1)) for l_w
+    int num_thr = 15;                ///< clusters below are column candidates
+    double line_noise_error = 0.04;  ///< [m] l_w above line_error if splitting gains nothing (ours)
+    double line_split_gain = 0.8;    ///< ... i.e. two segments' RMS is above this x error_l (ours)
+    double circle_error = 0.1;       ///< [m] error_c for a_c and a_w
     double column_angle_min = 80 * M_PI / 180;     ///< [rad] theta_thr, r_c legs (eq. 11)
     double column_angle_max = 100 * M_PI / 180;    ///< [rad]
     double sharpness_min = 60 * M_PI / 180;        ///< [rad] s_thr, foot candidates (eq. 12)
@@ -68,7 +70,7 @@ struct FittingParams {
     double canonical_size = 10.0;                  ///< [m] side of the canonical area (Step 3)
     double column_radius_min = 0.05;               ///< [m] a_c radius range (ours)
     double column_radius_max = 1.0;                ///< [m] (ours)
-    double column_leg_error = 0.03;                ///< [m] RMS of each r_c leg line (ours)
+    double column_leg_error = 0.04;                ///< [m] RMS of each r_c leg line (ours)
     double column_min_span = 90 * M_PI / 180;      ///< [rad] a_c arc seen from its centre (ours)
     double circle_relative_error = 0.1;     ///< a_c, a_w: error_c / R must be below this (ours)
     bool arc_beats_two_segments = true;     ///< a_c, a_w: circle fits better than 2 segments (ours)
@@ -91,6 +93,13 @@ struct FittingParams {
     void visit(V& v) {
         v.field("line_error", line_error, "[m] max RMS line error for l_w (error_l)");
         v.field("num_thr", num_thr, "clusters with fewer points are column candidates");
+        v.field("line_noise_error",
+                line_noise_error,
+                "[m] l_w also up to this error_l when the best two segments fit no better than "
+                "line_split_gain x error_l (0: only line_error, the paper)");
+        v.field("line_split_gain",
+                line_split_gain,
+                "two-segment RMS / error_l above which the residual is noise, not a bend");
         v.field("circle_error", circle_error, "[m] max RMS circle error for a_c, a_w (error_c)");
         v.angle("column_angle_min", column_angle_min, "[deg] r_c leg angle lower bound");
         v.angle("column_angle_max", column_angle_max, "[deg] r_c leg angle upper bound");

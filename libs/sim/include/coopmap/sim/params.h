@@ -106,6 +106,10 @@ struct TruthParams {
     double corner_angle_min =
         60 * M_PI / 180;  ///< [rad] a polyline vertex is a foot in 60..120 deg
     double corner_angle_max = 120 * M_PI / 180;  ///< [rad]
+    /// [m] two seen legs of a wall join into one feature only if both have hit cells this close
+    /// to their shared vertex (a corner hidden behind a column or outside the window is not
+    /// seen: the legs are separate lines)
+    double corner_seen_distance = 0.45;
 
     template <class V>
     void visit(V& v) {
@@ -121,6 +125,9 @@ struct TruthParams {
             "feature_min_height", h_min, "[m] structures lower than this are not features (H_min)");
         v.angle("corner_angle_min", corner_angle_min, "[deg] foot angle lower bound");
         v.angle("corner_angle_max", corner_angle_max, "[deg] foot angle upper bound");
+        v.field("corner_seen_distance",
+                corner_seen_distance,
+                "[m] wall legs join only if both have hits this close to their vertex");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()
