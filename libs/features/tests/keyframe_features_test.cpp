@@ -316,6 +316,46 @@ TEST(ComputeFeatures, OfficeRoom_ExpectedFeatures) {
     }
 }
 
+// Beyond the paper (segmentation): a pier standing against a wall is one cluster with the wall;
+// it yields an r_c at the pier's near corner and an l_w along the wall, not one polyline. Random
+// pier positions and scene rotations, 0-2 cm noise, planar scanner.
+TEST(FitFeatures, WallWithPierYieldsLineAndColumn_RandomPoses) {
+    std::mt19937 rng(41);
+    std::uniform_real_distribution<double> U(0, 1);
+    int ok = 0, paper_polyline = 0;
+    const int trials = 40;
+    FittingParams paper;
+    paper.segment_clusters = false;
+    for (int i = 0; i < trials; ++i) {
+        const double px = 0.8 + 1.2 * U(rng), wall_y = 2.5 + 1.5 * U(rng), side = 0.6;
+        const double rot = (U(rng) * 2 - 1) * M_PI, sigma = 0.02 * U(rng);
+        const Eigen::Rotation2Dd R(rot);
+        syn::Scene sc;
+        sc.walls.push_back({R * V2(-5, wall_y), R * V2(5, wall_y), 3});
+        sc.addBox(R * V2(px, wall_y - side / 2), side, side, rot);
+        const auto pts = syn::scan2D(sc, V2::Zero(), 0, sigma, rng);
+        // The corner of the pier nearest the sensor (its front face and the side facing x = 0).
+        const V2 corner = R * V2(px - side / 2, wall_y - side);
+        const auto kf = computeFeatures2D(pts, ExtractionParams{}, FittingParams{});
+        bool column = false, wall = false;
+        for (const auto& f : kf.features) {
+            if (f.type == FeatureType::r_c && (f.sensor.feet.at(0) - corner).norm() < 0.15)
+                column = true;
+            if (f.type == FeatureType::l_w && f.length() > 1.0) {
+                const V2 a = R.inverse() * f.sensor.vertices[0];
+                const V2 b = R.inverse() * f.sensor.vertices[1];
+                wall = wall || (std::abs(a.y() - wall_y) < 0.1 && std::abs(b.y() - wall_y) < 0.1);
+            }
+        }
+        ok += column && wall;
+        // The paper's one feature per cluster: the wall and the pier's faces are one polyline.
+        for (const auto& f : computeFeatures2D(pts, ExtractionParams{}, paper).features)
+            paper_polyline += f.type == FeatureType::p_F && (f.sensor.feet.size() >= 2);
+    }
+    EXPECT_GE(ok, trials * 95 / 100);
+    EXPECT_GE(paper_polyline, trials / 2);  // what the segmentation fixes
+}
+
 class FrameRotation : public testing::TestWithParam<double> {};
 // A constant rotation of the frame about the vertical changes the voxel grid's alignment but
 // should not change what is found. Measured: G is identical in ~85-95 % of (pose, rotation)
