@@ -197,6 +197,26 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
             (!p.arc_beats_two_segments || c.error < twoSegmentError(pc.ordered, 3));
         ColumnLegsFit legs = fitColumnLegs(pc.ordered, p);
         legs.ok = legs.ok && convexCorner(legs.leg1, legs.leg2, legs.foot);
+        // Beyond the paper: a few stray voxels off the faces (edge returns near the corner)
+        // spoil the legs' RMS; points more than 2 x column_leg_error off both legs, at most a
+        // fifth of them, are left out and the legs refitted (twice).
+        std::vector<Eigen::Vector2d> kept = pc.ordered;
+        for (int round = 0; round < 2 && !legs.ok && !circle_ok; ++round) {
+            const auto off = [](const LineFit& l, const Eigen::Vector2d& q) {
+                return std::abs(
+                    (q - l.centroid).dot(Eigen::Vector2d(-l.direction.y(), l.direction.x())));
+            };
+            std::vector<Eigen::Vector2d> next;
+            for (const auto& q : kept)
+                if (std::min(off(legs.leg1, q), off(legs.leg2, q)) <= 2 * p.column_leg_error)
+                    next.push_back(q);
+            if (next.size() == kept.size() || next.size() < 5 ||
+                5 * (pc.ordered.size() - next.size()) > pc.ordered.size())
+                break;
+            kept = std::move(next);
+            legs = fitColumnLegs(kept, p);
+            legs.ok = legs.ok && convexCorner(legs.leg1, legs.leg2, legs.foot);
+        }
         if (circle_ok && (!legs.ok || c.error <= legs.error)) {
             add(makeArc(FeatureType::a_c, c), pc.cluster, {}, pc.all());
         } else if (legs.ok) {
