@@ -159,7 +159,9 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
     const auto isLine = [&](const LineFit& l, std::span<const Eigen::Vector2d> pts) {
         if (l.error < p.line_error) return true;
         if (l.error >= p.line_noise_error) return false;
-        return twoSegmentError(pts, p.min_segment_points) > p.line_split_gain * l.error;
+        // Too few points to tell noise from a bend: the paper's threshold alone.
+        const double two = twoSegmentError(pts, p.min_segment_points);
+        return std::isfinite(two) && two > p.line_split_gain * l.error;
     };
 
     // Step 1: TLS line on every cluster; error_l below line_error -> l_w.

@@ -56,11 +56,14 @@ struct ExtractionParams {
 
 /// Cluster -> one of the six feature types (Sec. III-B.2, Table 2).
 struct FittingParams {
-    double line_error = 0.02;        ///< [m] error_l = sqrt(E/(n-1)) for l_w
-    int num_thr = 15;                ///< clusters below are column candidates
-    double line_noise_error = 0.04;  ///< [m] l_w above line_error if splitting gains nothing (ours)
-    double line_split_gain = 0.8;    ///< ... i.e. two segments' RMS is above this x error_l (ours)
-    double circle_error = 0.1;       ///< [m] error_c for a_c and a_w
+    double line_error = 0.02;  ///< [m] error_l = sqrt(E/(n-1)) for l_w
+    int num_thr = 15;          ///< clusters below are column candidates
+    /// [m] beyond the paper: l_w also up to this error_l when splitting gains nothing (3 cm
+    /// range noise puts a wall's voxel centroids at error_l ~ 0.025 m, over Table 2's 0.02)
+    double line_noise_error = 0.04;
+    double line_split_gain =
+        0.8;  ///< beyond the paper: "gains nothing": 2-segment RMS > this x error_l
+    double circle_error = 0.1;                     ///< [m] error_c for a_c and a_w
     double column_angle_min = 80 * M_PI / 180;     ///< [rad] theta_thr, r_c legs (eq. 11)
     double column_angle_max = 100 * M_PI / 180;    ///< [rad]
     double sharpness_min = 60 * M_PI / 180;        ///< [rad] s_thr, foot candidates (eq. 12)
@@ -81,12 +84,16 @@ struct FittingParams {
     double sharpness_span = 0.45;           ///< [m] arc length to the neighbours in eq. 12 (ours)
     double segment_error = 0.04;            ///< [m] RMS of every polyline segment (ours)
     int min_segment_points = 4;             ///< points of a polyline segment (ours)
-    bool segment_clusters = true;           ///< split a cluster into several features (ours)
-    double segment_gap = 0.45;          ///< [m] segmentation: cut where points are this far apart
-    double corner_max_gap = 0.3;        ///< [m] segmentation: foot to joint point for a corner
-    double column_max_extent = 1.3;     ///< [m] clusters this small are column candidates (ours)
-    double column_max_side = 0.95;      ///< [m] longest leg of an r_c found in a segmentation
-    double segment_min_coverage = 0.9;  ///< segmentation kept if its features hold this share
+    /// Beyond the paper: a large cluster that fits no single type (or a polyline with a
+    /// column's corner in it) is segmented into several features (doc/features.md).
+    bool segment_clusters = true;
+    double segment_gap = 0.45;    ///< [m] beyond the paper: segmentation cuts at this gap
+    double corner_max_gap = 0.3;  ///< [m] beyond the paper: foot to joint point for a corner
+    /// [m] beyond the paper: clusters this small are column candidates at any point count
+    double column_max_extent = 1.3;
+    double column_max_side = 0.95;  ///< [m] beyond the paper: longest r_c leg inside a cluster
+    /// Beyond the paper: a segmentation is kept only if its straight pieces hold this share
+    double segment_min_coverage = 0.9;
     double direction_tolerance = 10 * M_PI / 180;  ///< [rad] parallel/perpendicular band (ours)
 
     template <class V>
@@ -139,7 +146,7 @@ struct FittingParams {
         v.field("column_max_side", column_max_side, "[m] longest leg of an r_c inside a cluster");
         v.field("segment_min_coverage",
                 segment_min_coverage,
-                "a segmentation is kept only if its features hold this share of the points");
+                "a segmentation is kept only if its straight pieces hold this share of the points");
         v.angle("direction_tolerance", direction_tolerance, "[deg] parallel/perpendicular band");
     }
     void validate() const;
