@@ -99,22 +99,27 @@ INSTANTIATE_TEST_SUITE_P(Sigmas, ClassifyShape3D, testing::Values(0.01, 0.02));
 
 // What the paper's error_l = 0.02 m means after the 0.15 m voxel grid: a wall's centroids keep
 // ~0.6-0.9 sigma of the range noise (a wall near a cell border splits into two rows of
-// centroids offset by ~0.8 sigma), so at sigma = 3 cm most walls fail Step 1. This documents the
-// measured behaviour: the default keeps the paper's value, line_error = 0.04 restores walls.
-TEST(ClassifyShape, WallsAtThreeCmNoise_PaperThresholdFailsLooserOneWorks) {
+// centroids offset by ~0.8 sigma), so at sigma = 3 cm most walls fail the paper's Step 1. The
+// default also takes a line up to line_noise_error when two segments fit it no better
+// (line_split_gain): that restores the walls without turning the other shapes into lines.
+TEST(ClassifyShape, WallsAtThreeCmNoise_PaperThresholdFailsNoiseAwareTestWorks) {
     std::array<int, 7> confusion{};
-    const double paper = classificationRate(0, 0.03, FittingParams{}, 150, 200, &confusion);
-    EXPECT_LT(paper, 0.3);
+    FittingParams paper;
+    paper.line_noise_error = 0;
+    paper.segment_clusters = false;
+    EXPECT_LT(classificationRate(0, 0.03, paper, 150, 200, &confusion), 0.3);
     // The walls that fail Step 1 become noise, never a wall arc or a polyline.
     EXPECT_EQ(confusion[1], 0);
     EXPECT_EQ(confusion[2] + confusion[3], 0);
-    FittingParams loose;
-    loose.line_error = 0.04;
-    EXPECT_GE(classificationRate(0, 0.03, loose, 150, 200), 0.97);
-    // The looser threshold does not turn the other shapes into lines.
-    for (int t = 1; t < kNumFeatureTypes; ++t)
-        EXPECT_GE(classificationRate(t, 0.03, loose, 100, 300), t == 5 ? 0.7 : 0.85)
+    const FittingParams def;
+    EXPECT_GE(classificationRate(0, 0.03, def, 150, 200), 0.97);
+    // The noise-aware line test does not turn the other shapes into lines.
+    for (int t = 1; t < kNumFeatureTypes; ++t) {
+        std::array<int, 7> conf{};
+        EXPECT_GE(classificationRate(t, 0.03, def, 100, 300, &conf), t == 5 ? 0.7 : 0.85)
             << toString(static_cast<FeatureType>(t));
+        EXPECT_LE(conf[0], 5) << toString(static_cast<FeatureType>(t)) << " taken for l_w";
+    }
 }
 
 TEST(FitFeatures, EdgeCases_EmptyOnePointCollinear) {
@@ -309,6 +314,46 @@ TEST(ComputeFeatures, OfficeRoom_ExpectedFeatures) {
             EXPECT_NEAR(f.sensor.radius, 0.25, 0.04);
         }
     }
+}
+
+// Beyond the paper (segmentation): a pier standing against a wall is one cluster with the wall;
+// it yields an r_c at the pier's near corner and an l_w along the wall, not one polyline. Random
+// pier positions and scene rotations, 0-2 cm noise, planar scanner.
+TEST(FitFeatures, WallWithPierYieldsLineAndColumn_RandomPoses) {
+    std::mt19937 rng(41);
+    std::uniform_real_distribution<double> U(0, 1);
+    int ok = 0, paper_polyline = 0;
+    const int trials = 40;
+    FittingParams paper;
+    paper.segment_clusters = false;
+    for (int i = 0; i < trials; ++i) {
+        const double px = 0.8 + 1.2 * U(rng), wall_y = 2.5 + 1.5 * U(rng), side = 0.6;
+        const double rot = (U(rng) * 2 - 1) * M_PI, sigma = 0.02 * U(rng);
+        const Eigen::Rotation2Dd R(rot);
+        syn::Scene sc;
+        sc.walls.push_back({R * V2(-5, wall_y), R * V2(5, wall_y), 3});
+        sc.addBox(R * V2(px, wall_y - side / 2), side, side, rot);
+        const auto pts = syn::scan2D(sc, V2::Zero(), 0, sigma, rng);
+        // The corner of the pier nearest the sensor (its front face and the side facing x = 0).
+        const V2 corner = R * V2(px - side / 2, wall_y - side);
+        const auto kf = computeFeatures2D(pts, ExtractionParams{}, FittingParams{});
+        bool column = false, wall = false;
+        for (const auto& f : kf.features) {
+            if (f.type == FeatureType::r_c && (f.sensor.feet.at(0) - corner).norm() < 0.15)
+                column = true;
+            if (f.type == FeatureType::l_w && f.length() > 1.0) {
+                const V2 a = R.inverse() * f.sensor.vertices[0];
+                const V2 b = R.inverse() * f.sensor.vertices[1];
+                wall = wall || (std::abs(a.y() - wall_y) < 0.1 && std::abs(b.y() - wall_y) < 0.1);
+            }
+        }
+        ok += column && wall;
+        // The paper's one feature per cluster: the wall and the pier's faces are one polyline.
+        for (const auto& f : computeFeatures2D(pts, ExtractionParams{}, paper).features)
+            paper_polyline += f.type == FeatureType::p_F && (f.sensor.feet.size() >= 2);
+    }
+    EXPECT_GE(ok, trials * 95 / 100);
+    EXPECT_GE(paper_polyline, trials / 2);  // what the segmentation fixes
 }
 
 class FrameRotation : public testing::TestWithParam<double> {};

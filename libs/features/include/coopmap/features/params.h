@@ -56,8 +56,13 @@ struct ExtractionParams {
 
 /// Cluster -> one of the six feature types (Sec. III-B.2, Table 2).
 struct FittingParams {
-    double line_error = 0.02;                      ///< [m] error_l = sqrt(E/(n-1)) for l_w
-    int num_thr = 15;                              ///< clusters below are column candidates
+    double line_error = 0.02;  ///< [m] error_l = sqrt(E/(n-1)) for l_w
+    int num_thr = 15;          ///< clusters below are column candidates
+    /// [m] beyond the paper: l_w also up to this error_l when splitting gains nothing (3 cm
+    /// range noise puts a wall's voxel centroids at error_l ~ 0.025 m, over Table 2's 0.02)
+    double line_noise_error = 0.04;
+    double line_split_gain =
+        0.8;  ///< beyond the paper: "gains nothing": 2-segment RMS > this x error_l
     double circle_error = 0.1;                     ///< [m] error_c for a_c and a_w
     double column_angle_min = 80 * M_PI / 180;     ///< [rad] theta_thr, r_c legs (eq. 11)
     double column_angle_max = 100 * M_PI / 180;    ///< [rad]
@@ -68,7 +73,7 @@ struct FittingParams {
     double canonical_size = 10.0;                  ///< [m] side of the canonical area (Step 3)
     double column_radius_min = 0.05;               ///< [m] a_c radius range (ours)
     double column_radius_max = 1.0;                ///< [m] (ours)
-    double column_leg_error = 0.03;                ///< [m] RMS of each r_c leg line (ours)
+    double column_leg_error = 0.04;                ///< [m] RMS of each r_c leg line (ours)
     double column_min_span = 90 * M_PI / 180;      ///< [rad] a_c arc seen from its centre (ours)
     double circle_relative_error = 0.1;     ///< a_c, a_w: error_c / R must be below this (ours)
     bool arc_beats_two_segments = true;     ///< a_c, a_w: circle fits better than 2 segments (ours)
@@ -79,12 +84,29 @@ struct FittingParams {
     double sharpness_span = 0.45;           ///< [m] arc length to the neighbours in eq. 12 (ours)
     double segment_error = 0.04;            ///< [m] RMS of every polyline segment (ours)
     int min_segment_points = 4;             ///< points of a polyline segment (ours)
+    /// Beyond the paper: a large cluster that fits no single type (or a polyline with a
+    /// column's corner in it) is segmented into several features (doc/features.md).
+    bool segment_clusters = true;
+    double segment_gap = 0.45;    ///< [m] beyond the paper: segmentation cuts at this gap
+    double corner_max_gap = 0.3;  ///< [m] beyond the paper: foot to joint point for a corner
+    /// [m] beyond the paper: clusters this small are column candidates at any point count
+    double column_max_extent = 1.3;
+    double column_max_side = 0.95;  ///< [m] beyond the paper: longest r_c leg inside a cluster
+    /// Beyond the paper: a segmentation is kept only if its straight pieces hold this share
+    double segment_min_coverage = 0.9;
     double direction_tolerance = 10 * M_PI / 180;  ///< [rad] parallel/perpendicular band (ours)
 
     template <class V>
     void visit(V& v) {
         v.field("line_error", line_error, "[m] max RMS line error for l_w (error_l)");
         v.field("num_thr", num_thr, "clusters with fewer points are column candidates");
+        v.field("line_noise_error",
+                line_noise_error,
+                "[m] l_w also up to this error_l when the best two segments fit no better than "
+                "line_split_gain x error_l (0: only line_error, the paper)");
+        v.field("line_split_gain",
+                line_split_gain,
+                "two-segment RMS / error_l above which the residual is noise, not a bend");
         v.field("circle_error", circle_error, "[m] max RMS circle error for a_c, a_w (error_c)");
         v.angle("column_angle_min", column_angle_min, "[deg] r_c leg angle lower bound");
         v.angle("column_angle_max", column_angle_max, "[deg] r_c leg angle upper bound");
@@ -109,6 +131,22 @@ struct FittingParams {
         v.field("sharpness_span", sharpness_span, "[m] neighbour distance for sharpness (eq. 12)");
         v.field("segment_error", segment_error, "[m] max RMS of each polyline segment");
         v.field("min_segment_points", min_segment_points, "fewest points of a polyline segment");
+        v.field("segment_clusters",
+                segment_clusters,
+                "split a cluster that fits no single type into several features (0: the paper)");
+        v.field(
+            "segment_gap", segment_gap, "[m] segmentation cuts where points are this far apart");
+        v.field("corner_max_gap",
+                corner_max_gap,
+                "[m] segmentation: largest distance of a foot from the joint point");
+        v.field("column_max_extent",
+                column_max_extent,
+                "[m] clusters of this diameter or less are column candidates at any point count "
+                "(0: only num_thr)");
+        v.field("column_max_side", column_max_side, "[m] longest leg of an r_c inside a cluster");
+        v.field("segment_min_coverage",
+                segment_min_coverage,
+                "a segmentation is kept only if its straight pieces hold this share of the points");
         v.angle("direction_tolerance", direction_tolerance, "[deg] parallel/perpendicular band");
     }
     void validate() const;
