@@ -128,7 +128,13 @@ TEST(CoopmapRun, ThreeRobotsMergeIntoOneGlobalMapAtTheTruth) {
     }
     EXPECT_EQ(j["false_merges"], 0);
     EXPECT_EQ(j["missed_merges"], 0);
-    EXPECT_GT(j["path_length_m"].get<double>(), 5.0);
+    // The chain's true path: positive, at most every robot's whole path (8 + 6.5 + 6 m), and the
+    // relative accuracy is the end-point error over it.
+    EXPECT_GT(j["path_length_m"].get<double>(), 0.5);
+    EXPECT_LT(j["path_length_m"].get<double>(), 20.6);
+    EXPECT_NEAR(j["relative_accuracy_pct"].get<double>(),
+                100 * j["end_point_error_m"].get<double>() / j["path_length_m"].get<double>(),
+                1e-9);
     for (const char* k : {"end_point_error_m", "relative_accuracy_pct", "ate_rmse_m"})
         EXPECT_TRUE(j.contains(k)) << k;
     EXPECT_LT(j["ate_rmse_m"].get<double>(), 0.2);
