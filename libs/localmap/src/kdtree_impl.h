@@ -12,6 +12,24 @@
 
 namespace coopmap::localmap::detail {
 
+/// nanoflann's view of a point vector (shared by the trees below).
+struct PointsAdaptor {
+    std::vector<Eigen::Vector3f> pts;
+    [[nodiscard]] std::size_t kdtree_get_point_count() const { return pts.size(); }
+    [[nodiscard]] float kdtree_get_pt(std::size_t i, std::size_t d) const {
+        return pts[i][static_cast<Eigen::Index>(d)];
+    }
+    template <class B>
+    bool kdtree_get_bbox(B&) const {
+        return false;
+    }
+};
+using PointsTree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointsAdaptor>,
+                                        PointsAdaptor,
+                                        3,
+                                        std::uint32_t>;
+
 /// A kd-tree over its own copy of the points.
 class PointIndex {
 public:
@@ -30,21 +48,8 @@ public:
     [[nodiscard]] std::size_t size() const { return adaptor_.pts.size(); }
 
 private:
-    struct Adaptor {
-        std::vector<Eigen::Vector3f> pts;
-        [[nodiscard]] std::size_t kdtree_get_point_count() const { return pts.size(); }
-        [[nodiscard]] float kdtree_get_pt(std::size_t i, std::size_t d) const {
-            return pts[i][static_cast<Eigen::Index>(d)];
-        }
-        template <class B>
-        bool kdtree_get_bbox(B&) const {
-            return false;
-        }
-    };
-    using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Adaptor>,
-                                                     Adaptor,
-                                                     3,
-                                                     std::uint32_t>;
+    using Adaptor = PointsAdaptor;
+    using Tree = PointsTree;
     Adaptor adaptor_;
     std::unique_ptr<Tree> tree_;
 };
@@ -75,21 +80,8 @@ public:
     [[nodiscard]] std::size_t size() const { return ids_.size(); }
 
 private:
-    struct Adaptor {
-        std::vector<Eigen::Vector3f> pts;
-        [[nodiscard]] std::size_t kdtree_get_point_count() const { return pts.size(); }
-        [[nodiscard]] float kdtree_get_pt(std::size_t i, std::size_t d) const {
-            return pts[i][static_cast<Eigen::Index>(d)];
-        }
-        template <class B>
-        bool kdtree_get_bbox(B&) const {
-            return false;
-        }
-    };
-    using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Adaptor>,
-                                                     Adaptor,
-                                                     3,
-                                                     std::uint32_t>;
+    using Adaptor = PointsAdaptor;
+    using Tree = PointsTree;
     std::vector<std::uint32_t> ids_;
     Adaptor adaptor_;
     std::unique_ptr<Tree> tree_;

@@ -6,6 +6,8 @@
 #include <numeric>
 #include <unordered_set>
 
+#include "voxel_key.h"
+
 namespace coopmap::localmap {
 namespace {
 constexpr int kNeighbours = 5;  // smoothness neighbours on each side (LeGO-LOAM)
@@ -13,14 +15,7 @@ constexpr int kNeighbours = 5;  // smoothness neighbours on each side (LeGO-LOAM
 // of view for any ring count.
 constexpr double kVerticalFov = 30.0 * M_PI / 180.0;
 
-std::uint64_t voxelKey(const Eigen::Vector3f& p, float inv) {
-    const auto q = [inv](float v) {
-        return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v * inv)) +
-                                          (1 << 20)) &
-               0x1FFFFF;
-    };
-    return (q(p.x()) << 42) | (q(p.y()) << 21) | q(p.z());
-}
+using detail::voxelKey;
 }  // namespace
 
 RangeImage projectToRangeImage(const core::LidarFrame& frame, const OdometryParams& params) {

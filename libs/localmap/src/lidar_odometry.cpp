@@ -12,6 +12,7 @@
 #include <unordered_set>
 
 #include "kdtree_impl.h"
+#include "voxel_key.h"
 
 namespace coopmap::localmap {
 namespace {
@@ -30,14 +31,7 @@ constexpr double kReassociateRotation = 0.1 * M_PI / 180.0;  // [rad]
 // Scan-to-map: the base kd-trees are rebuilt once the recent ones hold this share of them.
 constexpr double kRecentShare = 0.15;
 
-std::uint64_t voxelKey(const Eigen::Vector3f& p, float inv) {
-    const auto q = [inv](float v) {
-        return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v * inv)) +
-                                          (1 << 20)) &
-               0x1FFFFF;
-    };
-    return (q(p.x()) << 42) | (q(p.y()) << 21) | q(p.z());
-}
+using detail::voxelKey;
 
 struct Plane {
     Eigen::Vector3d n;
