@@ -19,6 +19,22 @@ namespace coopmap::apps {
 namespace {
 namespace fs = std::filesystem;
 
+nlohmann::json readJson(const fs::path& f) {
+    std::ifstream in(f);
+    if (!in) throw std::runtime_error(f.string() + ": cannot open");
+    try {
+        return nlohmann::json::parse(in);
+    } catch (const std::exception& e) {
+        throw std::runtime_error(f.string() + ": not valid JSON (" + e.what() + ")");
+    }
+}
+
+/// A local map built from 2D laser scans (narrower than 360 deg: overlap also needs the heading).
+bool isScanMap(const fs::path& localmap) {
+    return fs::exists(localmap / "stats.json") &&
+           readJson(localmap / "stats.json").value("path", "") == "2d";
+}
+
 std::vector<double> keyframeTimes(const fs::path& localmap) {
     std::vector<double> t;
     for (const auto& p : io::loadTum(localmap / "keyframes.tum")) t.push_back(p.t);
@@ -52,8 +68,7 @@ int evalMatchDir(const fs::path& dir,
                  const fs::path& truth_dir,
                  const std::string& out,
                  const eval::EvalParams& params) {
-    std::ifstream mf(dir / "match.json");
-    const auto mj = nlohmann::json::parse(mf);
+    const auto mj = readJson(dir / "match.json");
     const fs::path lm_a = mj["a"].get<std::string>(), lm_b = mj["b"].get<std::string>();
     eval::MatchOutcome m;
     m.times_a = keyframeTimes(lm_a);
@@ -71,8 +86,7 @@ int evalMatchDir(const fs::path& dir,
                                        0,
                                        0);
     }
-    std::ifstream sf(lm_a / "stats.json");
-    m.narrow_fov = sf && nlohmann::json::parse(sf).value("path", "") == "2d";
+    m.narrow_fov = isScanMap(lm_a);
     const auto truth = eval::loadGroundTruth(truth_dir);
     if (truth.size() < 2) throw std::runtime_error(truth_dir.string() + ": fewer than two robots");
     const auto e = eval::evaluateMatch(m, truth[0], truth[1], params);
@@ -110,16 +124,6 @@ int evalMatchDir(const fs::path& dir,
     return 0;
 }
 
-nlohmann::json readJson(const fs::path& f) {
-    std::ifstream in(f);
-    if (!in) throw std::runtime_error(f.string() + ": cannot open");
-    try {
-        return nlohmann::json::parse(in);
-    } catch (const std::exception& e) {
-        throw std::runtime_error(f.string() + ": not valid JSON (" + e.what() + ")");
-    }
-}
-
 int evalMergeDir(const fs::path& dir,
                  const fs::path& truth_dir,
                  const std::string& out,
@@ -140,8 +144,7 @@ int evalMergeDir(const fs::path& dir,
                                                   t.at("yaw_deg").get<double>() * M_PI / 180,
                                                   t.at("pitch_deg").get<double>() * M_PI / 180,
                                                   t.at("roll_deg").get<double>() * M_PI / 180);
-        std::ifstream sf(lm / "stats.json");
-        narrow_fov |= sf && nlohmann::json::parse(sf).value("path", "") == "2d";
+        narrow_fov |= isScanMap(lm);
         robots.push_back(std::move(e));
     }
     std::vector<eval::MergedEdge> edges;

@@ -2,6 +2,7 @@
 // coopmap merge A.localmap B.localmap [...] -o OUT, and coopmap run IN0.rawlog IN1.rawlog [...]
 #include <coopmap/apps/localmap_job.h>
 #include <coopmap/apps/merge_job.h>
+#include <coopmap/core/stopwatch.h>
 
 #include <atomic>
 #include <chrono>
@@ -138,8 +139,7 @@ int cmdRun(int argc, char** argv) {
     }
     for (const auto& e : errors)
         if (e) std::rethrow_exception(e);
-    const double localmap_wall =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double localmap_wall = core::secondsSince(t0);
     std::vector<std::pair<std::string, double>> timing{{"localmap_wall", localmap_wall}};
     for (int k = 0; k < n; ++k) {
         const auto& r = reports[static_cast<std::size_t>(k)];

@@ -2,6 +2,7 @@
 #include "coopmap/apps/match_job.h"
 
 #include <coopmap/core/atomic_file.h>
+#include <coopmap/core/stopwatch.h>
 #include <coopmap/features/extraction.h>
 #include <coopmap/features/keyframe_features.h>
 #include <coopmap/io/rawlog.h>
@@ -13,32 +14,43 @@
 #include <sstream>
 
 #include "coopmap/apps/keyframe_source.h"
+#include "json_pose.h"
 
 namespace coopmap::apps {
 namespace fs = std::filesystem;
+
+KeyframeAnalysis analyzeKeyframe(const core::Keyframe& kf, const AllParams& params) {
+    KeyframeAnalysis a;
+    if (const auto* scan = std::get_if<core::ScanFrame>(&kf.data)) {
+        const auto pts = scan->points();
+        a.extraction = features::extractClusters2D(pts, params.extraction);
+    } else {
+        a.extraction = features::extractClusters(std::get<core::LidarFrame>(kf.data).points,
+                                                 params.extraction);
+    }
+    a.features = features::fitFeatures(a.extraction.clusters, params.fitting);
+    a.features.ground_status = a.extraction.ground_status;
+    a.features.ground = a.extraction.ground;
+    a.features.counts = a.extraction.counts;
+    a.descriptor = similarity::describeKeyframe(
+        kf.index, a.features, a.extraction.clusters, params.fitting.canonical_size);
+    // The keyframe's sensor pose in its local map, projected to the plane (submap check).
+    a.descriptor.T_map_sensor = mrpt::poses::CPose2D(kf.T_map_sensor);
+    return a;
+}
 
 std::vector<similarity::KeyframeDescriptor> loadKeyframeDescriptors(
     const fs::path& dir, const AllParams& params, std::vector<Eigen::Vector3d>* up_in_map) {
     if (!fs::is_directory(dir)) throw std::runtime_error(dir.string() + ": not a local-map folder");
     std::vector<similarity::KeyframeDescriptor> out;
     forEachKeyframe(dir, params.mapping.keyframe_every, [&](core::Keyframe&& kf) {
-        features::ExtractionResult ex;
-        if (const auto* scan = std::get_if<core::ScanFrame>(&kf.data)) {
-            const auto pts = scan->points();
-            ex = features::extractClusters2D(pts, params.extraction);
-        } else {
-            ex = features::extractClusters(std::get<core::LidarFrame>(kf.data).points,
-                                           params.extraction);
-            // The floor's normal seen from this keyframe, in the local map's frame.
-            if (up_in_map && ex.ground_status == features::GroundStatus::Fitted)
-                up_in_map->push_back(kf.T_map_sensor.getRotationMatrix().asEigen() *
-                                     ex.ground.normal);
-        }
-        const auto f = features::fitFeatures(ex.clusters, params.fitting);
-        out.push_back(
-            similarity::describeKeyframe(kf.index, f, ex.clusters, params.fitting.canonical_size));
-        // The keyframe's sensor pose in its local map, projected to the plane (submap check).
-        out.back().T_map_sensor = mrpt::poses::CPose2D(kf.T_map_sensor);
+        auto a = analyzeKeyframe(kf, params);
+        // The floor's normal seen from this keyframe, in the local map's frame.
+        if (up_in_map && std::holds_alternative<core::LidarFrame>(kf.data) &&
+            a.extraction.ground_status == features::GroundStatus::Fitted)
+            up_in_map->push_back(kf.T_map_sensor.getRotationMatrix().asEigen() *
+                                 a.extraction.ground.normal);
+        out.push_back(std::move(a.descriptor));
     });
     return out;
 }
@@ -55,10 +67,6 @@ std::string matrixCsv(const Eigen::MatrixXf& m) {
         os << '\n';
     }
     return os.str();
-}
-
-nlohmann::ordered_json poseJson(const mrpt::poses::CPose2D& p) {
-    return {{"x", p.x()}, {"y", p.y()}, {"yaw_deg", p.phi() * 180 / M_PI}};
 }
 
 nlohmann::ordered_json candidateJson(const similarity::Candidate& c,
@@ -79,7 +87,7 @@ nlohmann::ordered_json candidateJson(const similarity::Candidate& c,
     j["submap_score"] =
         std::isfinite(c.submap_score) ? nlohmann::ordered_json(c.submap_score) : nullptr;
     j["accepted"] = c.accepted;
-    j["T_a_b"] = poseJson(c.T_a_b);
+    j["T_a_b"] = pose2dJson(c.T_a_b);
     return j;
 }
 }  // namespace
@@ -92,8 +100,7 @@ MatchReport runMatch(const fs::path& localmap_a,
     const auto t0 = std::chrono::steady_clock::now();
     const auto a = loadKeyframeDescriptors(localmap_a, params);
     const auto b = loadKeyframeDescriptors(localmap_b, params);
-    rep.features_time =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    rep.features_time = core::secondsSince(t0);
     rep.keyframes_a = a.size();
     rep.keyframes_b = b.size();
     const similarity::MatchParams mp{params.attribute, params.topology, params.icp};

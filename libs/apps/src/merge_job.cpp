@@ -3,6 +3,7 @@
 
 #include <coopmap/apps/match_job.h>
 #include <coopmap/core/atomic_file.h>
+#include <coopmap/core/stopwatch.h>
 #include <coopmap/features/extraction.h>
 #include <coopmap/io/ply.h>
 #include <coopmap/io/tum.h>
@@ -18,6 +19,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "json_pose.h"
 #include "png.h"
 #include "report_html.h"
 
@@ -28,9 +30,7 @@ using mrpt::poses::CPose3D;
 
 namespace {
 using Clock = std::chrono::steady_clock;
-double secondsSince(Clock::time_point t0) {
-    return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+using core::secondsSince;
 
 /// Colours of robots 0, 1, ... (RGB), distinct on white and on each other.
 constexpr std::array<std::array<std::uint8_t, 3>, 8> kPalette{{{230, 25, 75},
@@ -44,19 +44,6 @@ constexpr std::array<std::array<std::uint8_t, 3>, 8> kPalette{{{230, 25, 75},
 std::array<std::uint8_t, 3> robotColour(std::size_t k) { return kPalette[k % kPalette.size()]; }
 
 CPose3D lift(const CPose2D& T, double z) { return CPose3D(T.x(), T.y(), z, T.phi(), 0, 0); }
-
-nlohmann::ordered_json pose2dJson(const CPose2D& p) {
-    return {{"x", p.x()}, {"y", p.y()}, {"yaw_deg", p.phi() * 180 / M_PI}};
-}
-
-nlohmann::ordered_json pose3dJson(const CPose3D& p) {
-    return {{"x", p.x()},
-            {"y", p.y()},
-            {"z", p.z()},
-            {"yaw_deg", p.yaw() * 180 / M_PI},
-            {"pitch_deg", p.pitch() * 180 / M_PI},
-            {"roll_deg", p.roll() * 180 / M_PI}};
-}
 
 nlohmann::ordered_json matrixJson(const Eigen::Matrix3d& m) {
     auto j = nlohmann::ordered_json::array();

@@ -26,6 +26,12 @@ std::optional<CPose3D> truePoseAt(const RobotTruth& truth,
     return nearest->pose + (*e_t - *e_k);
 }
 
+bool isTrueOverlap(const CPose3D& x, const CPose3D& y, bool narrow_fov, const EvalParams& params) {
+    if (x.translation().distanceTo(y.translation()) >= params.overlap_distance) return false;
+    return !narrow_fov ||
+           std::abs(std::remainder(x.yaw() - y.yaw(), 2 * M_PI)) <= params.overlap_max_heading;
+}
+
 MatchEvaluation evaluateMatch(const MatchOutcome& m,
                               const RobotTruth& a,
                               const RobotTruth& b,
@@ -39,9 +45,7 @@ MatchEvaluation evaluateMatch(const MatchOutcome& m,
         };
     const auto pa = truthAt(a, m.est_a, m.times_a), pb = truthAt(b, m.est_b, m.times_b);
     const auto overlap = [&](const CPose3D& x, const CPose3D& y) {
-        if (x.translation().distanceTo(y.translation()) >= params.overlap_distance) return false;
-        if (!m.narrow_fov) return true;
-        return std::abs(std::remainder(x.yaw() - y.yaw(), 2 * M_PI)) <= params.overlap_max_heading;
+        return isTrueOverlap(x, y, m.narrow_fov, params);
     };
     MatchEvaluation e;
     std::array<std::size_t, 4> entered{}, agreed{};

@@ -63,9 +63,7 @@ MergeMetrics evaluateMerge(const std::vector<RobotEstimate>& robots,
         }
     }
     const auto overlap = [&](const CPose3D& x, const CPose3D& y) {
-        if (x.translation().distanceTo(y.translation()) >= params.overlap_distance) return false;
-        return !narrow_fov ||
-               std::abs(std::remainder(x.yaw() - y.yaw(), 2 * M_PI)) <= params.overlap_max_heading;
+        return isTrueOverlap(x, y, narrow_fov, params);
     };
     const auto firstPose =
         [&](std::size_t r, bool last) -> std::pair<std::optional<CPose3D>, std::optional<CPose3D>> {

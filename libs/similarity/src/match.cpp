@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "coopmap/similarity/match.h"
 
+#include <coopmap/core/stopwatch.h>
 #include <coopmap/registration/icp_2d.h>
 
 #include <algorithm>
@@ -14,9 +15,7 @@ namespace coopmap::similarity {
 using mrpt::poses::CPose2D;
 
 namespace {
-double secondsSince(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
+using core::secondsSince;
 
 }  // namespace
 

@@ -6,25 +6,6 @@
 
 namespace coopmap::viewer {
 
-FrameAnalysis analyzeKeyframe(const core::Keyframe& kf, const apps::AllParams& params) {
-    FrameAnalysis a;
-    if (const auto* scan = std::get_if<core::ScanFrame>(&kf.data)) {
-        const auto pts = scan->points();
-        a.extraction = features::extractClusters2D(pts, params.extraction);
-    } else {
-        a.extraction = features::extractClusters(std::get<core::LidarFrame>(kf.data).points,
-                                                 params.extraction);
-    }
-    a.features = features::fitFeatures(a.extraction.clusters, params.fitting);
-    a.features.ground_status = a.extraction.ground_status;
-    a.features.ground = a.extraction.ground;
-    a.features.counts = a.extraction.counts;
-    a.descriptor = similarity::describeKeyframe(
-        kf.index, a.features, a.extraction.clusters, params.fitting.canonical_size);
-    a.descriptor.T_map_sensor = mrpt::poses::CPose2D(kf.T_map_sensor);
-    return a;
-}
-
 std::vector<io::ColoredPoint> keyframeCloud(const core::Keyframe& kf) {
     std::vector<io::ColoredPoint> out;
     if (const auto* scan = std::get_if<core::ScanFrame>(&kf.data)) {

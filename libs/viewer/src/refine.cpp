@@ -37,13 +37,8 @@ RefineResult refineTransform(std::span<const Eigen::Vector2d> points_a,
         throw std::invalid_argument("refineTransform: a keyframe has no structure points");
     const registration::LineMap2D map_a({points_a.begin(), points_a.end()});
     const registration::LineMap2D map_b({points_b.begin(), points_b.end()});
-    registration::Icp2DSettings s;
-    s.max_iterations = params.max_iterations;
-    s.max_distance_start = params.max_distance_start;
-    s.max_distance_end = params.max_distance_end;
-    s.huber = params.huber;
     RefineResult r;
-    r.icp = registration::alignPointToLine(map_a, points_b, initial, s);
+    r.icp = registration::alignPointToLine(map_a, points_b, initial, params.settings());
     r.T_a_b = r.icp.pose;
     const auto ab =
         registration::scoreAlignment(map_a, points_b, r.T_a_b, params.score_match_distance);

@@ -3,13 +3,27 @@
 #pragma once
 
 #include <coopmap/apps/all_params.h>
+#include <coopmap/core/keyframe.h>
 #include <coopmap/core/progress.h>
+#include <coopmap/features/extraction.h>
+#include <coopmap/features/keyframe_features.h>
 #include <coopmap/similarity/match.h>
 
 #include <filesystem>
 #include <vector>
 
 namespace coopmap::apps {
+
+/// What the feature and similarity stages make of one keyframe.
+struct KeyframeAnalysis {
+    features::ExtractionResult extraction;
+    features::KeyframeFeatures features;        ///< with the extraction's ground status and counts
+    similarity::KeyframeDescriptor descriptor;  ///< T_map_sensor: the keyframe's, projected
+};
+
+/// Extraction, fitting and describeKeyframe of one keyframe (a LiDAR turn or a laser scan),
+/// exactly as `coopmap match` computes them.
+[[nodiscard]] KeyframeAnalysis analyzeKeyframe(const core::Keyframe& kf, const AllParams& params);
 
 /// The similarity descriptors of every keyframe of a local-map folder (features computed from
 /// keyframes.simplemap). Throws std::runtime_error naming the folder or file on bad input.

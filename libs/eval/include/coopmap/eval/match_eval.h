@@ -50,6 +50,13 @@ struct MatchEvaluation {
                                                              double t,
                                                              const EvalParams& params);
 
+/// Whether two true sensor poses overlap: closer than overlap_distance and, for scans narrower
+/// than 360 deg (`narrow_fov`), headings within overlap_max_heading.
+[[nodiscard]] bool isTrueOverlap(const mrpt::poses::CPose3D& x,
+                                 const mrpt::poses::CPose3D& y,
+                                 bool narrow_fov,
+                                 const EvalParams& params);
+
 /// Scores `m` against the truth of robots `a` and `b` (keyframes without a true pose, see
 /// truePoseAt, are left out).
 [[nodiscard]] MatchEvaluation evaluateMatch(const MatchOutcome& m,

@@ -5,6 +5,7 @@
 
 #include <coopmap/apps/all_params.h>
 #include <coopmap/apps/drawing.h>
+#include <coopmap/apps/match_job.h>
 #include <coopmap/core/keyframe.h>
 #include <coopmap/features/extraction.h>
 #include <coopmap/features/keyframe_features.h>
@@ -15,16 +16,10 @@
 
 namespace coopmap::viewer {
 
-/// Extraction, fitting and similarity descriptor of one keyframe.
-struct FrameAnalysis {
-    features::ExtractionResult extraction;
-    features::KeyframeFeatures features;
-    similarity::KeyframeDescriptor descriptor;
-};
-
-/// Runs extraction, fitting and describeKeyframe on `kf` with `params`.
-[[nodiscard]] FrameAnalysis analyzeKeyframe(const core::Keyframe& kf,
-                                            const apps::AllParams& params);
+/// A keyframe as the feature and similarity stages see it (the same computation as
+/// `coopmap match`, apps::analyzeKeyframe).
+using FrameAnalysis = apps::KeyframeAnalysis;
+using apps::analyzeKeyframe;
 
 /// The keyframe's points in its sensor frame, coloured by height (3D turns; blue low, red
 /// high) or in one colour (2D scans, at z = 0).
