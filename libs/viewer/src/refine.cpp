@@ -13,20 +13,15 @@ std::vector<Eigen::Vector2d> submapPoints2D(const RobotData& robot,
                                             int centre,
                                             int radius,
                                             const apps::AllParams& params) {
-    std::vector<Eigen::Vector2d> out;
     const int n = static_cast<int>(robot.keyframes.size());
-    if (centre < 0 || centre >= n) return out;
-    const CPose2D T_map_c(robot.keyframes[static_cast<std::size_t>(centre)].T_map_sensor);
-    for (int k = std::max(0, centre - radius); k <= std::min(n - 1, centre + radius); ++k) {
-        const auto& kf = robot.keyframes[static_cast<std::size_t>(k)];
-        const auto a = analyzeKeyframe(kf, params);
-        const CPose2D T_c_k = CPose2D(kf.T_map_sensor) - T_map_c;
-        for (const auto& p : a.descriptor.points) {
-            const auto q = T_c_k.composePoint(mrpt::math::TPoint2D(p.x(), p.y()));
-            out.emplace_back(q.x, q.y);
-        }
-    }
-    return out;
+    if (centre < 0 || centre >= n) return {};
+    // The window's descriptors, then the same submap as the merge builds.
+    const int lo = std::max(0, centre - radius), hi = std::min(n - 1, centre + radius);
+    std::vector<similarity::KeyframeDescriptor> window;
+    for (int k = lo; k <= hi; ++k)
+        window.push_back(
+            analyzeKeyframe(robot.keyframes[static_cast<std::size_t>(k)], params).descriptor);
+    return similarity::submapPoints(window, static_cast<std::size_t>(centre - lo), radius);
 }
 
 RefineResult refineTransform(std::span<const Eigen::Vector2d> points_a,
