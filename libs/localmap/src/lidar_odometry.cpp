@@ -500,12 +500,14 @@ MapMatch FeatureMap::refine(const FrameFeatures& f,
         }
         Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
         Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
-        // Left perturbation T <- Exp(delta) T: dq/d(rho, phi) = [I, -[q]x].
+        // Perturbation about the sensor, R <- Exp(phi) R, t <- t + rho: dq/d(rho, phi) =
+        // [I, -[q - t]x]. (About the map origin, T <- Exp(delta) T, a rotation also moves t by
+        // phi x t, tens of metres of lever arm that the translation prior below would not see.)
         for (const auto& m : plane_matches) {
             const Eigen::Vector3d q = R * f.planar.points[m.i].cast<double>() + t;
             Eigen::Matrix<double, 1, 6> J;
             J.leftCols<3>() = m.pl.n.transpose();
-            J.rightCols<3>() = -m.pl.n.transpose() * skew(q);
+            J.rightCols<3>() = -m.pl.n.transpose() * skew(q - t);
             const double r = m.pl.n.dot(q) + m.pl.d;
             const double w = huberWeight(r);
             H.selfadjointView<Eigen::Upper>().rankUpdate(J.transpose(), w);
@@ -516,7 +518,7 @@ MapMatch FeatureMap::refine(const FrameFeatures& f,
             const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - m.ln.u * m.ln.u.transpose();
             Eigen::Matrix<double, 3, 6> J;
             J.leftCols<3>() = P;
-            J.rightCols<3>() = -P * skew(q);
+            J.rightCols<3>() = -P * skew(q - t);
             const Eigen::Vector3d r = P * (q - m.ln.a);
             const double w = huberWeight(r.norm());
             H.selfadjointView<Eigen::Upper>().rankUpdate(J.transpose(), w);
@@ -542,7 +544,7 @@ MapMatch FeatureMap::refine(const FrameFeatures& f,
             phi.norm() > 1e-12 ? Eigen::AngleAxisd(phi.norm(), phi.normalized()).toRotationMatrix()
                                : Eigen::Matrix3d::Identity();
         R = dR * R;
-        t = dR * t + d.head<3>();
+        t += d.head<3>();
         if (d.head<3>().norm() < 1e-4 && phi.norm() < 1e-5) break;
         if ((t - t_assoc).norm() > kReassociateTranslation ||
             Eigen::AngleAxisd(R * R_assoc.transpose()).angle() > kReassociateRotation)

@@ -54,14 +54,31 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
     // motion. Matching the prior-deskewed turn against a turn deskewed with its own estimate
     // damps velocity errors (factor -1/2 a frame); deskewing both with their priors oscillates.
     const double duration = frame.duration();
-    const auto sweepFor = [&](const mrpt::poses::CPose3D& T_motion) {
-        if (!odometry_.deskew || duration <= 0) return SweepMotion();
+    // The translation within the turn: the velocity of the map poses over the last
+    // deskew_velocity_window frames (anchored to the map, so a weak frame-to-frame estimate on
+    // a featureless stretch does not feed back through the deskew), or the motion given.
+    const auto sweepTranslation = [&](const mrpt::poses::CPose3D& T_motion,
+                                      const mrpt::poses::CPose3D& T_map_start) {
+        if (!prev_ || !odometry_.deskew_translation) return Eigen::Vector3d::Zero().eval();
+        if (odometry_.deskew_velocity_window > 0) {
+            if (map_poses_.size() < 2) return Eigen::Vector3d::Zero().eval();
+            const auto& [ta, Ta] = map_poses_.front();
+            const auto& [tb, Tb] = map_poses_.back();
+            if (tb - ta <= 0) return Eigen::Vector3d::Zero().eval();
+            const Eigen::Vector3d v_map = (translation(Tb) - translation(Ta)) / (tb - ta);
+            return (duration * T_map_start.getRotationMatrix().asEigen().transpose() * v_map)
+                .eval();
+        }
         const double f = dt_frames > 0 ? duration / dt_frames : 1.0;
-        const Eigen::Vector3d t_sweep = prev_ && odometry_.deskew_translation
-                                            ? Eigen::Vector3d(f * translation(T_motion))
-                                            : Eigen::Vector3d::Zero();
+        return Eigen::Vector3d(f * translation(T_motion));
+    };
+    const auto sweepFor = [&](const mrpt::poses::CPose3D& T_motion,
+                              const mrpt::poses::CPose3D& T_map_start) {
+        if (!odometry_.deskew || duration <= 0) return SweepMotion();
+        const Eigen::Vector3d t_sweep = sweepTranslation(T_motion, T_map_start);
         if (have_imu)
             return SweepMotion(imu_scratch_, R_sensor_imu, frame.timestamp, duration, t_sweep);
+        const double f = dt_frames > 0 ? duration / dt_frames : 1.0;
         const Eigen::Quaterniond q(T_motion.getRotationMatrix().asEigen());
         return SweepMotion(Eigen::Quaterniond::Identity().slerp(f, q), t_sweep, duration);
     };
@@ -75,7 +92,7 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
         return f;
     };
     const FrameFeatures raw = extractFeatures(frame, odometry_);
-    SweepMotion sweep = sweepFor(T_prev_cur_);
+    SweepMotion sweep = sweepFor(T_prev_cur_, T_map_prev_ + prior);
     FrameFeatures f = deskewAll(raw, sweep);
 
     last_ = LidarOdometryStep{};
@@ -89,7 +106,7 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
                      odometry_.max_motion_change;
         T_map_cur = T_map_prev_ + last_.motion.T_prev_cur;
         if (odometry_.deskew) {
-            sweep = sweepFor(last_.motion.T_prev_cur);
+            sweep = sweepFor(last_.motion.T_prev_cur, T_map_cur);
             f = deskewAll(raw, sweep);
         }
     }
@@ -130,6 +147,9 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
     }
     if (have_imu && odometry_.gyro_bias_window > 0)
         updateGyroBias(frame.timestamp, T_map_cur, R_sensor_imu);
+    map_poses_.emplace_back(frame.timestamp, T_map_cur);
+    while (map_poses_.size() > static_cast<std::size_t>(odometry_.deskew_velocity_window) + 1)
+        map_poses_.pop_front();
     prev_ = std::move(f);
     prev_time_ = frame.timestamp;
     T_map_prev_ = T_map_cur;

@@ -24,6 +24,10 @@ void OdometryParams::validate() const {
     require(min_range >= 0, "min_range", min_range, "must be >= 0");
     require(planar_voxel > 0, "planar_voxel", planar_voxel, "must be > 0");
     require(gyro_bias_window >= 0, "gyro_bias_window", gyro_bias_window, "must be >= 0");
+    require(deskew_velocity_window >= 0,
+            "deskew_velocity_window",
+            deskew_velocity_window,
+            "must be >= 0");
     require(lm_iterations >= 1, "lm_iterations", lm_iterations, "must be >= 1");
     require(max_correspondence > 0, "max_correspondence", max_correspondence, "must be > 0");
     require(max_motion_change > 0, "max_motion_change", max_motion_change, "must be > 0");

@@ -62,6 +62,7 @@ private:
     Eigen::Vector3d gyro_bias_ = Eigen::Vector3d::Zero();
     std::deque<std::pair<double, mrpt::poses::CPose3D>> recent_;  // (time, T_map_sensor): bias
     std::size_t bias_updates_ = 0;
+    std::deque<std::pair<double, mrpt::poses::CPose3D>> map_poses_;  // deskew velocity window
 };
 
 }  // namespace coopmap::localmap

@@ -15,26 +15,28 @@ struct OdometryParams {
     /// 0.2 deg column spacing (1.7 cm at 5 m); with 3 cm noise (VLP-16 spec, our simulator) it
     /// cuts every wall into slivers under 30 points and the features vanish: 10 deg measured.
     double segment_theta = 10 * M_PI / 180;
-    int min_segment_points = 30;      ///< smaller clusters are noise
-    int num_sectors = 6;              ///< 6 sub-images of 300 columns
-    double edge_threshold = 0.1;      ///< smoothness C above: edge candidate
-    double surf_threshold = 0.1;      ///< smoothness C below: planar candidate
-    int sharp_edges_per_sector = 2;   ///< |F_e| per ring and sector
-    int edges_per_sector = 20;        ///< |f_e| per ring and sector
-    int flat_per_sector = 4;          ///< |F_p| per ring and sector
-    double min_range = 0.4;           ///< [m] closer returns are dropped
-    bool use_imu = true;              ///< IMU deskew and rotation prior
-    bool deskew = true;               ///< remove the motion distortion of each point
-    bool deskew_translation = false;  ///< deskew the translation too (unstable on long featureless
-                                      ///< corridors, doc/localmap.md)
-    double planar_voxel = 0.2;        ///< [m] voxel of f_p (LeGO-LOAM downsampling)
-    int gyro_bias_window = 0;         ///< standing frames compared with the gyro (0: no bias)
-    int lm_iterations = 10;           ///< iteration cap of each Levenberg-Marquardt step
-    double max_correspondence = 1.0;  ///< [m] farther feature matches are ignored
-    double measurement_sigma = 0.03;  ///< [m] point-to-feature residual sigma
-    double max_motion_change = 0.05;  ///< [m] per frame off the prior: refine on the map now
-    double prior_sigma_translation = 0.05;         ///< [m] constant-velocity prior, per frame
-    double prior_sigma_rotation = 1 * M_PI / 180;  ///< [rad] rotation prior without IMU
+    int min_segment_points = 30;     ///< smaller clusters are noise
+    int num_sectors = 6;             ///< 6 sub-images of 300 columns
+    double edge_threshold = 0.1;     ///< smoothness C above: edge candidate
+    double surf_threshold = 0.1;     ///< smoothness C below: planar candidate
+    int sharp_edges_per_sector = 2;  ///< |F_e| per ring and sector
+    int edges_per_sector = 20;       ///< |f_e| per ring and sector
+    int flat_per_sector = 4;         ///< |F_p| per ring and sector
+    double min_range = 0.4;          ///< [m] closer returns are dropped
+    bool use_imu = true;             ///< IMU deskew and rotation prior
+    bool deskew = true;              ///< remove the motion distortion of each point
+    bool deskew_translation = true;  ///< deskew the translation too (doc/localmap.md)
+    /// Frames over which the map poses give the translation-deskew velocity (0: the
+    /// frame-to-frame motion, which feeds back through the deskew on featureless stretches).
+    int deskew_velocity_window = 5;
+    double planar_voxel = 0.2;              ///< [m] voxel of f_p (LeGO-LOAM downsampling)
+    int gyro_bias_window = 0;               ///< standing frames compared with the gyro (0: no bias)
+    int lm_iterations = 10;                 ///< iteration cap of each Levenberg-Marquardt step
+    double max_correspondence = 1.0;        ///< [m] farther feature matches are ignored
+    double measurement_sigma = 0.03;        ///< [m] point-to-feature residual sigma
+    double max_motion_change = 0.05;        ///< [m] per frame off the prior: refine on the map now
+    double prior_sigma_translation = 0.05;  ///< [m] constant-velocity prior, per frame
+    double prior_sigma_rotation = 1 * M_PI / 180;         ///< [rad] rotation prior without IMU
     double prior_sigma_rotation_imu = 0.05 * M_PI / 180;  ///< [rad] IMU rotation prior, per frame
 
     template <class V>
@@ -57,7 +59,10 @@ struct OdometryParams {
         v.field("deskew", deskew, "deskew every point by its own time");
         v.field("deskew_translation",
                 deskew_translation,
-                "deskew the translation too (constant velocity from the previous motion)");
+                "deskew the translation too (constant velocity, see deskew_velocity_window)");
+        v.field("deskew_velocity_window",
+                deskew_velocity_window,
+                "frames of map poses giving the translation-deskew velocity (0: frame-to-frame)");
         v.field("planar_voxel", planar_voxel, "[m] voxel of the planar set f_p");
         v.field("gyro_bias_window",
                 gyro_bias_window,
