@@ -154,4 +154,31 @@ TEST(CoopmapLocalmap, SimulatedVlp16GivesAnAccurateLocalMap) {
     EXPECT_GT(coopmap::io::loadPly(dir / "lm" / "map.ply").size(), 1000u);
 }
 
+// On a flat floor (no bumps) the map refinement used to pitch the lab run by up to 2.7 deg within
+// its first 50 turns (a 0.5 deg rotation prior about every axis); the tilt prior holds it.
+TEST(CoopmapLocalmap, FlatFloorRunDoesNotPitch) {
+    const auto dir = coopmap::test::scratchDir("localmap_cli_flat");
+    std::ofstream(dir / "flat.ini") << "[sim.motion]\nbump_roll = 0\nbump_pitch = 0\n";
+    auto r = runCoopmap("simulate --scene lab --max-turns 60 --no-top-view -c " +
+                        (dir / "flat.ini").string() + " --out " + (dir / "sim").string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    r = runCoopmap("localmap " + (dir / "sim" / "robot_1.rawlog").string() + " -o " +
+                   (dir / "lm").string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto est = coopmap::io::loadTum(dir / "lm" / "trajectory.tum");
+    const auto gt = coopmap::io::loadTum(dir / "sim" / "robot_1.gt.tum");
+    ASSERT_EQ(est.size(), 60u);
+    const auto g0 = gt.interpolate(est[0].t);
+    ASSERT_TRUE(g0);
+    double worst = 0;
+    for (const auto& e : est) {
+        const auto g = gt.interpolate(e.t);
+        ASSERT_TRUE(g);
+        const Eigen::Vector3d up_e = e.pose.getRotationMatrix().asEigen().col(2);
+        const Eigen::Vector3d up_g = (*g - *g0).getRotationMatrix().asEigen().col(2);
+        worst = std::max(worst, std::acos(std::min(1.0, up_e.dot(up_g))) * 180 / M_PI);
+    }
+    EXPECT_LT(worst, 1.0);  // measured 0.46 deg; 2.74 deg with map_prior_sigma_tilt = 0
+}
+
 }  // namespace

@@ -448,7 +448,12 @@ MapMatch FeatureMap::refine(const FrameFeatures& f,
     const Eigen::Vector3d t0 = t;
     const double w_t =
         std::pow(odometry.measurement_sigma / params_.map_prior_sigma_translation, 2);
-    const double w_r = std::pow(odometry.measurement_sigma / params_.map_prior_sigma_rotation, 2);
+    const double w_yaw = std::pow(odometry.measurement_sigma / params_.map_prior_sigma_rotation, 2);
+    const double w_tilt =
+        params_.map_prior_sigma_tilt > 0
+            ? std::pow(odometry.measurement_sigma / params_.map_prior_sigma_tilt, 2)
+            : w_yaw;
+    const Eigen::Vector3d w_r(w_tilt, w_tilt, w_yaw);
     const double max_d2 = odometry.max_correspondence * odometry.max_correspondence;
     // Data association (the k nearest map points and their plane or line) is the costly part.
     // It is redone only when the pose has moved more than kReassociate* since the last one:
@@ -534,9 +539,9 @@ MapMatch FeatureMap::refine(const FrameFeatures& f,
         // soft prior: e = [t - t0, log(R R0^T)], de/d(delta) ~ I
         const Eigen::AngleAxisd e_rot(R * R0.transpose());
         H.diagonal().head<3>().array() += w_t;
-        H.diagonal().tail<3>().array() += w_r;
+        H.diagonal().tail<3>() += w_r;
         g.head<3>() += w_t * (t - t0);
-        g.tail<3>() += w_r * e_rot.angle() * e_rot.axis();
+        g.tail<3>() += w_r.cwiseProduct(e_rot.angle() * e_rot.axis());
         H.diagonal() += Eigen::Matrix<double, 6, 1>::Constant(1e-6 * (H.trace() + 1));
         const Eigen::Matrix<double, 6, 1> d = H.ldlt().solve(-g);
         const Eigen::Vector3d phi = d.tail<3>();

@@ -68,6 +68,10 @@ void MappingParams::validate() const {
             "map_prior_sigma_rotation",
             map_prior_sigma_rotation * 180 / M_PI,
             "must be > 0");
+    require(map_prior_sigma_tilt >= 0,
+            "map_prior_sigma_tilt",
+            map_prior_sigma_tilt * 180 / M_PI,
+            "must be >= 0");
     require(map_iterations >= 1, "map_iterations", map_iterations, "must be >= 1");
     require(map_insert_distance >= 0, "map_insert_distance", map_insert_distance, "must be >= 0");
     require(map_insert_rotation >= 0,

@@ -7,8 +7,8 @@
 
 namespace coopmap::localmap {
 namespace {
-constexpr double kMoveAt = 0.5;         // [s] the sensor stands, then drives
-constexpr double kV = 1.3, kW = 0.3;    // [m/s], [rad/s]
+constexpr double kMoveAt = 0.5;       // [s] the sensor stands, then drives
+constexpr double kV = 1.3, kW = 0.3;  // [m/s], [rad/s]
 constexpr int kTurns = 20;
 
 Eigen::Isometry3d truePose(double t) {
@@ -51,7 +51,7 @@ TEST(LocalMapBuilder3D, TranslationDeskewRemovesTheHalfSweepLag) {
     on.deskew_translation = true;
     on.deskew_velocity_window = 5;
     const double e_off = meanMovingError(off), e_on = meanMovingError(on);
-    EXPECT_GT(e_off, 0.04);  // measured 5.3 cm
+    EXPECT_GT(e_off, 0.04);        // measured 5.3 cm
     EXPECT_LT(e_on, 0.5 * e_off);  // measured 2.3 cm
 }
 }  // namespace

@@ -106,6 +106,10 @@ struct MappingParams {
     double map_insert_rotation = 2 * M_PI / 180;  ///< [rad] ... or this rotation
     double map_prior_sigma_translation = 0.1;     ///< [m] odometry prior of the refinement
     double map_prior_sigma_rotation = 0.5 * M_PI / 180;  ///< [rad] odometry prior of the refinement
+    /// [rad] the same prior about the map's horizontal axes (roll, pitch), where the odometry
+    /// is IMU-aided and the map's floor and walls constrain weakly (a looser prior let the
+    /// refinement pitch a flat-floor run by 2.7 deg, doc/localmap.md). 0: as yaw.
+    double map_prior_sigma_tilt = 0.05 * M_PI / 180;
 
     template <class V>
     void visit(V& v) {
@@ -135,7 +139,10 @@ struct MappingParams {
                 "[m] odometry translation prior sigma of the refinement");
         v.angle("map_prior_sigma_rotation",
                 map_prior_sigma_rotation,
-                "[deg] odometry rotation prior sigma of the refinement");
+                "[deg] odometry rotation prior sigma of the refinement (about the vertical)");
+        v.angle("map_prior_sigma_tilt",
+                map_prior_sigma_tilt,
+                "[deg] odometry rotation prior sigma about the horizontal axes (0: as yaw)");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()
