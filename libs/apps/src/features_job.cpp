@@ -242,6 +242,17 @@ Truth loadTruth(const fs::path& dir,
                     it.last_part = v.at("segments").at(1).get<int>();
                 }
                 if (v.contains("faces")) it.faces = v["faces"].get<int>();
+                if (v.contains("joined"))
+                    for (const auto& w : v["joined"]) {
+                        const auto fw = index_of.find(w.at("id").get<std::string>());
+                        if (fw == index_of.end())
+                            throw std::runtime_error("unknown structure '" +
+                                                     w.at("id").get<std::string>() + "'");
+                        it.joined.push_back({fw->second,
+                                             w.at("piece").get<int>(),
+                                             w.at("segments").at(0).get<int>(),
+                                             w.at("segments").at(1).get<int>()});
+                    }
                 tk.items.push_back(std::move(it));
             }
             tr.keyframes.push_back(std::move(tk));
@@ -416,6 +427,13 @@ FeaturesReport runFeatures(const fs::path& input,
                     }
                     ordered_json ij = {{"id", it.id}, {"type", kTypeNames[t]}};
                     if (it.piece >= 0) ij["segments"] = {it.first_part, it.last_part};
+                    if (!it.joined.empty()) {
+                        auto& jj = ij["joined"] = ordered_json::array();
+                        for (const auto& w : it.joined)
+                            jj.push_back(
+                                truth->geometry->structures()[static_cast<std::size_t>(w.structure)]
+                                    .id);
+                    }
                     ij["feature"] =
                         s.item_feature[i] >= 0 ? ordered_json(s.item_feature[i]) : nullptr;
                     ij["miss"] = eval::toString(s.item_miss[i]);

@@ -63,9 +63,9 @@ double distanceToPrimitive(const sim::Primitive& pr, const Eigen::Vector2d& p) {
 namespace {
 constexpr int kMergedMinPoints = 5;  // the extraction's smallest cluster
 
-bool partInRun(int part, const TruthItem& it) {
-    if (it.first_part <= it.last_part) return part >= it.first_part && part <= it.last_part;
-    return part >= it.first_part || part <= it.last_part;  // a closed wall's run wraps
+bool partInRun(int part, int first, int last) {
+    if (first <= last) return part >= first && part <= last;
+    return part >= first || part <= last;  // a closed wall's run wraps
 }
 }  // namespace
 
@@ -98,9 +98,14 @@ KeyframeFitScore scoreKeyframe(const features::KeyframeFeatures& kf,
         const auto& pr = g.primitives()[static_cast<std::size_t>(prim)];
         for (std::size_t k = 0; k < items.size(); ++k) {
             const auto& it = items[k];
+            for (const auto& o : it.joined)  // runs of other walls joined to this one
+                if (o.structure == pr.structure && pr.part >= 0 && o.piece == pr.piece &&
+                    partInRun(pr.part, o.first_part, o.last_part))
+                    return static_cast<int>(k);
             if (it.structure != pr.structure) continue;
             if (pr.kind != sim::Primitive::Kind::Segment) return static_cast<int>(k);
-            if (pr.part >= 0 && it.piece == pr.piece && partInRun(pr.part, it))
+            if (pr.part >= 0 && it.piece == pr.piece &&
+                partInRun(pr.part, it.first_part, it.last_part))
                 return static_cast<int>(k);
         }
         return -1;

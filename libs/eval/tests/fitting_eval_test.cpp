@@ -64,13 +64,14 @@ features::Feature feature(FeatureType t, int cluster) {
 struct Fixture {
     sim::SceneGeometry g{scene()};
     eval::TruthItem wallRun(StructureType t, int first, int last) const {
-        return {"wall", structureIndex(g, "wall"), t, 0, first, last, 0};
+        return {"wall", structureIndex(g, "wall"), t, 0, first, last, 0, {}};
     }
     eval::TruthItem round() const {
-        return {"round", structureIndex(g, "round"), StructureType::RoundColumn};
+        return {"round", structureIndex(g, "round"), StructureType::RoundColumn, -1, -1, -1, 0, {}};
     }
     eval::TruthItem rect(int faces) const {
-        return {"rect", structureIndex(g, "rect"), StructureType::RectColumn, -1, -1, -1, faces};
+        return {
+            "rect", structureIndex(g, "rect"), StructureType::RectColumn, -1, -1, -1, faces, {}};
     }
     // The rectangular column's faces towards -x and -y (0.6 m sides around (1, 2)).
     static std::vector<Eigen::Vector2d> rectPoints() {
@@ -228,4 +229,36 @@ TEST(ScoreKeyframe, FeatureOnUnlistedClutterIsWrong) {
     EXPECT_EQ(s.wrong[4], 1);
 }
 
+}  // namespace
+
+namespace {
+// An L of two wall polylines (truth joins their runs at the seen vertex, sim::visibleStructures):
+// the corner's points on both walls belong to the one joined item.
+TEST(ScoreKeyframe, JoinedRunsOfTwoWallsAreOneItem) {
+    sim::Scene s;
+    s.name = "l";
+    sim::WallPolyline a, b;
+    a.id = "a";
+    a.points = {{0, 0}, {4, 0}};
+    b.id = "b";
+    b.points = {{4, 0}, {4, 3}};
+    s.walls = {a, b};
+    const sim::SceneGeometry g(s);
+    features::KeyframeFeatures kf;
+    kf.features = {feature(FeatureType::p_f, 0)};
+    eval::TruthItem corner{"a", structureIndex(g, "a"), StructureType::Corner, 0, 0, 0, 0, {}};
+    corner.joined.push_back({structureIndex(g, "b"), 0, 0, 0});
+    const auto sc = eval::scoreKeyframe(
+        kf, {Fixture::cornerPoints()}, g, std::vector<eval::TruthItem>{corner}, {});
+    EXPECT_EQ(sc.correct[2], 1);
+    EXPECT_EQ(sc.wrong, (std::array<int, 6>{}));
+    // Without the join the points of b are on nothing listed, and those of a are only 57 % of
+    // the cluster: the p_f still belongs to a's item but a is a line, so the p_f is wrong.
+    corner.joined.clear();
+    corner.type = StructureType::WallLine;
+    const auto s2 = eval::scoreKeyframe(
+        kf, {Fixture::cornerPoints()}, g, std::vector<eval::TruthItem>{corner}, {});
+    EXPECT_EQ(s2.correct[0], 0);
+    EXPECT_EQ(s2.wrong[2], 1);
+}
 }  // namespace

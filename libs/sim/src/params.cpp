@@ -56,6 +56,7 @@ void TruthParams::validate() const {
             "corner_angle_min",
             corner_angle_min,
             "must be < corner_angle_max");
+    require(wall_join_distance >= 0, "wall_join_distance", wall_join_distance, "must be >= 0");
 }
 
 }  // namespace coopmap::sim

@@ -221,6 +221,14 @@ SimulateResult simulate(const Scene& scene,
                             e["piece"] = v.piece;
                             e["segments"] = json::array({v.first_part, v.last_part});
                         }
+                        if (!v.joined.empty()) {
+                            json j = json::array();
+                            for (const auto& w : v.joined)
+                                j.push_back({{"id", geometry.structures()[w.structure].id},
+                                             {"piece", w.piece},
+                                             {"segments", {w.first_part, w.last_part}}});
+                            e["joined"] = j;
+                        }
                         vis.push_back(e);
                     }
                     const auto G = attributeVector(visible);

@@ -99,8 +99,21 @@ std::vector<VisibleStructure> visibleStructures(const LidarTurn& turn,
              -1,
              -1,
              n,
-             g.structures()[si].type == StructureType::RectColumn ? faces_of_structure[si] : 0});
+             g.structures()[si].type == StructureType::RectColumn ? faces_of_structure[si] : 0,
+             {}});
     }
+    // Runs of seen, joined legs of each wall, with their open ends (for joins across walls).
+    struct End {
+        Eigen::Vector2d at, towards;  ///< the end vertex and a point of its leg
+        bool seen = false;            ///< hit cells within corner_seen_distance of the vertex
+    };
+    struct Run {
+        VisibleStructure v;
+        int feet = 0;
+        bool open = false;  ///< false: a closed wall seen all round (no ends)
+        End start, end;
+    };
+    std::vector<Run> runs;
     for (const auto& [key, parts] : wall_parts) {
         const auto [si, piece] = key;
         const StructureInfo& st = g.structures()[si];
@@ -127,13 +140,21 @@ std::vector<VisibleStructure> visibleStructures(const LidarTurn& turn,
             const double a = interiorAngle(point(i), point(i + 1), point(i + 2));
             return a >= p.corner_angle_min && a <= p.corner_angle_max;
         };
-        const auto emit = [&](int first, int last, int feet) {
-            VisibleStructure v{si, StructureType::WallLine, piece, first, last, 0, 0};
-            for (int i = first; i <= last; ++i) v.cells += cells[((i % nparts) + nparts) % nparts];
-            v.type = feet == 0   ? StructureType::WallLine
-                     : feet == 1 ? StructureType::Corner
-                                 : StructureType::MultiCorner;
-            out.push_back(v);
+        const auto emit = [&](int first, int last, int feet, bool open) {
+            Run r;
+            r.v = VisibleStructure{si, StructureType::WallLine, piece, first, last, 0, 0, {}};
+            for (int i = first; i <= last; ++i) r.v.cells += cells[wrap(i)];
+            r.v.last_part = wrap(last);
+            r.feet = feet;
+            r.open = open;
+            if (open) {
+                const Primitive& a = g.primitives()[prim_of_part.at({si, piece, wrap(first)})];
+                const Primitive& b = g.primitives()[prim_of_part.at({si, piece, wrap(last)})];
+                r.start = {
+                    a.a, a.b, near_start.count(prim_of_part.at({si, piece, wrap(first)})) > 0};
+                r.end = {b.b, b.a, near_end.count(prim_of_part.at({si, piece, wrap(last)})) > 0};
+            }
+            runs.push_back(r);
         };
         bool all_joined = true;
         for (int i = 0; i < nparts; ++i) all_joined = all_joined && joined(i);
@@ -141,7 +162,7 @@ std::vector<VisibleStructure> visibleStructures(const LidarTurn& turn,
             std::all_of(seen.begin(), seen.end(), [](bool b) { return b; })) {
             int feet = 0;
             for (int i = 0; i < nparts; ++i) feet += isFoot(i) ? 1 : 0;
-            emit(0, nparts - 1, feet);
+            emit(0, nparts - 1, feet, false);
             continue;
         }
         // Start after an unseen part when the polyline is closed, so that no run wraps unseen.
@@ -152,22 +173,71 @@ std::vector<VisibleStructure> visibleStructures(const LidarTurn& turn,
         }
         for (int k = 0; k < nparts;) {
             const int i = start + k;
-            if (!seen[((i % nparts) + nparts) % nparts]) {
+            if (!seen[wrap(i)]) {
                 ++k;
                 continue;
             }
             int j = k;
             int feet = 0;
-            while (j + 1 < nparts && seen[((start + j + 1) % nparts + nparts) % nparts] &&
-                   joined(start + j)) {
+            while (j + 1 < nparts && seen[wrap(start + j + 1)] && joined(start + j)) {
                 if (isFoot(start + j)) ++feet;
                 ++j;
             }
-            const int first = (start + k) % nparts, last = (start + j) % nparts;
-            emit(first, last < first ? last + nparts : last, feet);
-            out.back().last_part = last;
+            const int first = wrap(start + k), last = wrap(start + j);
+            emit(first, last < first ? last + nparts : last, feet, true);
             k = j + 1;
         }
+    }
+    // Runs of different walls whose ends meet at a vertex seen on both are one feature (an L
+    // modelled as two polylines); chains of them join transitively.
+    std::vector<int> root(runs.size());
+    for (std::size_t i = 0; i < runs.size(); ++i) root[i] = static_cast<int>(i);
+    const auto find = [&](int i) {
+        while (root[static_cast<std::size_t>(i)] != i) i = root[static_cast<std::size_t>(i)];
+        return i;
+    };
+    std::vector<int> join_feet(runs.size(), 0);
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+        for (std::size_t j = i + 1; j < runs.size(); ++j) {
+            if (!runs[i].open || !runs[j].open || runs[i].v.structure == runs[j].v.structure)
+                continue;
+            for (const End* a : {&runs[i].start, &runs[i].end})
+                for (const End* b : {&runs[j].start, &runs[j].end}) {
+                    if (!a->seen || !b->seen || (a->at - b->at).norm() > p.wall_join_distance)
+                        continue;
+                    const int ri = find(static_cast<int>(i)), rj = find(static_cast<int>(j));
+                    if (ri == rj) continue;
+                    root[static_cast<std::size_t>(rj)] = ri;
+                    const double ang = interiorAngle(a->towards, a->at, b->towards);
+                    join_feet[static_cast<std::size_t>(ri)] +=
+                        join_feet[static_cast<std::size_t>(rj)] +
+                        (ang >= p.corner_angle_min && ang <= p.corner_angle_max ? 1 : 0);
+                }
+        }
+    }
+    // Each group is reported as its run with most cells, the others listed in `joined`.
+    std::map<int, std::vector<int>> groups;
+    for (std::size_t i = 0; i < runs.size(); ++i)
+        groups[find(static_cast<int>(i))].push_back(static_cast<int>(i));
+    for (const auto& [r, members] : groups) {
+        int best = members.front(), feet = join_feet[static_cast<std::size_t>(r)], cells = 0;
+        for (const int m : members) {
+            const auto& run = runs[static_cast<std::size_t>(m)];
+            feet += run.feet;
+            cells += run.v.cells;
+            if (run.v.cells > runs[static_cast<std::size_t>(best)].v.cells) best = m;
+        }
+        VisibleStructure v = runs[static_cast<std::size_t>(best)].v;
+        v.cells = cells;
+        v.type = feet == 0   ? StructureType::WallLine
+                 : feet == 1 ? StructureType::Corner
+                             : StructureType::MultiCorner;
+        for (const int m : members)
+            if (m != best) {
+                const auto& o = runs[static_cast<std::size_t>(m)].v;
+                v.joined.push_back({o.structure, o.piece, o.first_part, o.last_part});
+            }
+        out.push_back(std::move(v));
     }
     return out;
 }

@@ -101,6 +101,71 @@ TEST(VisibleStructures, SeenLegsDecideLineCornerOrMultiCorner) {
     EXPECT_TRUE(visibleStructures(high, g, T, TruthParams{}).empty());
 }
 
+/// Hits every 5 cm along the parts of several walls.
+LidarTurn hitsAlongAll(const SceneGeometry& g,
+                       const std::vector<std::pair<std::string, std::vector<int>>>& walls) {
+    LidarTurn turn;
+    for (const auto& [id, parts] : walls) {
+        const LidarTurn t = hitsAlong(g, id, parts);
+        turn.returns.insert(turn.returns.end(), t.returns.begin(), t.returns.end());
+    }
+    return turn;
+}
+
+// The scene files model an L of walls as two polylines (teaching's north_wing and open_end):
+// a keyframe that sees both legs and the vertex they share sees one corner, as a human labels
+// it and as the points show it; with the vertex unseen they stay two lines.
+TEST(VisibleStructures, TwoWallsMeetingAtASeenVertexAreOneFeature) {
+    const Scene s = parseScene(
+        R"({"walls": [{"id": "west", "points": [[0, 6], [0, 0]]},
+                      {"id": "south", "points": [[0, 0], [8, 0]]},
+                      {"id": "south2", "points": [[8, 0], [12, 0], [12, 3]]},
+                      {"id": "alone", "points": [[3, 3], [5, 3]]}],
+      "robots": [{"waypoints": [[4, 4], [5, 4]]}]})",
+        "l.json");
+    const SceneGeometry g(s);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() = Eigen::Vector3d(4, 4, 0.85);
+    const auto idOf = [&](int si) { return g.structures()[static_cast<std::size_t>(si)].id; };
+    // west + south: one p_f, the other wall listed as joined.
+    auto v = visibleStructures(hitsAlongAll(g, {{"west", {0}}, {"south", {0}}}), g, T, {});
+    ASSERT_EQ(v.size(), 1u);
+    EXPECT_EQ(v[0].type, StructureType::Corner);
+    ASSERT_EQ(v[0].joined.size(), 1u);
+    EXPECT_EQ(idOf(v[0].structure), "south");  // the run with more cells reports the item
+    EXPECT_EQ(idOf(v[0].joined[0].structure), "west");
+    // All three walls and their two L vertices: a straight join at (8, 0) adds no foot; with
+    // south2's corner at (12, 0) the chain has two feet (p_F). "alone" touches nothing.
+    v = visibleStructures(
+        hitsAlongAll(g, {{"west", {0}}, {"south", {0}}, {"south2", {0, 1}}, {"alone", {0}}}),
+        g,
+        T,
+        {});
+    ASSERT_EQ(v.size(), 2u);
+    const auto chain = std::find_if(v.begin(), v.end(), [&](const VisibleStructure& x) {
+        return idOf(x.structure) != "alone";
+    });
+    ASSERT_NE(chain, v.end());
+    EXPECT_EQ(chain->type, StructureType::MultiCorner);
+    EXPECT_EQ(chain->joined.size(), 2u);
+    // The vertex (0, 0) unseen (no hits within corner_seen_distance of it): two lines.
+    LidarTurn far = hitsAlongAll(g, {{"west", {0}}, {"south", {0}}});
+    std::erase_if(far.returns,
+                  [](const LidarReturn& r) { return r.world.head<2>().norm() < 1.0f; });
+    v = visibleStructures(far, g, T, {});
+    ASSERT_EQ(v.size(), 2u);
+    EXPECT_EQ(v[0].type, StructureType::WallLine);
+    EXPECT_EQ(v[1].type, StructureType::WallLine);
+    EXPECT_TRUE(v[0].joined.empty());
+    // wall_join_distance = 0 with the vertices 0 m apart still joins; ends 1 m apart never do.
+    TruthParams tp;
+    tp.wall_join_distance = 0;
+    EXPECT_EQ(visibleStructures(hitsAlongAll(g, {{"west", {0}}, {"south", {0}}}), g, T, tp).size(),
+              1u);
+    EXPECT_EQ(visibleStructures(hitsAlongAll(g, {{"alone", {0}}, {"south", {0}}}), g, T, {}).size(),
+              2u);
+}
+
 TEST(VisibleStructures, ClosedRoomSeenWholeCountsEveryCorner) {
     const Scene s = parseScene(
         R"({"walls": [{"id": "room", "closed": true, "points": [[0,0],[6,0],[6,4],[0,4]]}],

@@ -23,6 +23,11 @@ struct TruthItem {
     int piece = -1;  ///< walls: the piece and its segments first..last (last < first: wraps)
     int first_part = -1, last_part = -1;
     int faces = 0;  ///< rectangular columns: vertical faces seen
+    /// walls: runs of other walls joined to this one at a seen common vertex (one feature)
+    struct Run {
+        int structure = -1, piece = -1, first_part = -1, last_part = -1;
+    };
+    std::vector<Run> joined;
 };
 
 /// Why a true structure was not fitted with its type.

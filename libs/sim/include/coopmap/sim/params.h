@@ -110,6 +110,10 @@ struct TruthParams {
     /// to their shared vertex (a corner hidden behind a column or outside the window is not
     /// seen: the legs are separate lines)
     double corner_seen_distance = 0.45;
+    /// [m] the ends of two different wall structures closer than this are one vertex: the scene
+    /// files model an L of walls as two polylines, but a keyframe that sees both legs and their
+    /// common vertex sees one corner (one feature), as within one polyline
+    double wall_join_distance = 0.05;
 
     template <class V>
     void visit(V& v) {
@@ -128,6 +132,9 @@ struct TruthParams {
         v.field("corner_seen_distance",
                 corner_seen_distance,
                 "[m] wall legs join only if both have hits this close to their vertex");
+        v.field("wall_join_distance",
+                wall_join_distance,
+                "[m] ends of two walls this close are one vertex (their seen legs join)");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()

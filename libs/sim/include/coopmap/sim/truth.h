@@ -13,6 +13,12 @@
 
 namespace coopmap::sim {
 
+/// Consecutive segments first..last of one piece of a wall (last < first: a closed wall's run
+/// wraps).
+struct WallRun {
+    int structure = -1, piece = -1, first_part = -1, last_part = -1;
+};
+
 /// A structure (or, for a wall, one run of consecutive segments) that a keyframe sees.
 struct VisibleStructure {
     int structure = -1;  ///< index into SceneGeometry::structures
@@ -22,12 +28,16 @@ struct VisibleStructure {
     int cells = 0;  ///< 2D cells of hits (TruthParams::cell_size) on it
     int faces = 0;  ///< rectangular columns: vertical faces seen (>= 2 cells each); one
                     ///< face alone looks like a short line to the fitting
+    /// walls: runs of other walls joined to this one at a seen common vertex (one feature)
+    std::vector<WallRun> joined;
 };
 
 /// The structures a turn sees: hits between z_min and z_max above the floor and within the x/y
 /// window around the sensor (in its yaw frame, as eq. 7), counted in 2D cells. A wall segment is
 /// seen with min_cells cells; consecutive seen segments of a wall form one feature whose type is
-/// l_w (no foot), p_f (one vertex with an angle in the corner range) or p_F (several). Beams and
+/// l_w (no foot), p_f (one vertex with an angle in the corner range) or p_F (several). Runs of
+/// two different walls whose ends meet (within wall_join_distance) join the same way when both
+/// are seen near that vertex: the scene's files model an L as two polylines. Beams and
 /// clutter are not listed (the method must ignore them).
 [[nodiscard]] std::vector<VisibleStructure> visibleStructures(
     const LidarTurn& turn,
