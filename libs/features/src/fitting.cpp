@@ -71,7 +71,7 @@ std::vector<Piece> segmentOrdered(std::span<const Eigen::Vector2d> ordered,
                                   const FittingParams& p) {
     std::vector<Piece> out;
     const int n = static_cast<int>(ordered.size());
-    const int m = std::max(2, p.min_segment_points);
+    const int m = std::max(2, p.piece_min_points);
     if (n < m) return out;
     const RunMoments mom(ordered);
     const auto at = [&](int i) -> const Eigen::Vector2d& {

@@ -335,8 +335,16 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
                 ++i;
                 continue;
             }
+            // Pieces shorter than a polyline segment are only a column's faces.
+            const auto big = [&](std::size_t q) {
+                return pieces[q].last - pieces[q].first + 1 >= p.min_segment_points;
+            };
+            if (!big(i)) {
+                ++i;
+                continue;
+            }
             std::size_t j = i;
-            while (j + 1 < k && !used[j + 1] && joint[j] == Joint::Corner) ++j;
+            while (j + 1 < k && !used[j + 1] && big(j + 1) && joint[j] == Joint::Corner) ++j;
             if (i == j) {
                 const auto& L = pieces[i].line;
                 const auto first = static_cast<std::size_t>(pieces[i].first);

@@ -74,6 +74,7 @@ void FittingParams::validate() const {
     require(segment_error > 0, "segment_error", segment_error, "must be > 0");
     require(min_segment_points >= 2, "min_segment_points", min_segment_points, "must be >= 2");
     require(segment_gap > 0, "segment_gap", segment_gap, "must be > 0");
+    require(piece_min_points >= 2, "piece_min_points", piece_min_points, "must be >= 2");
     require(corner_max_gap >= 0, "corner_max_gap", corner_max_gap, "must be >= 0");
     require(column_max_extent >= 0, "column_max_extent", column_max_extent, "must be >= 0");
     require(column_max_side > 0, "column_max_side", column_max_side, "must be > 0");

@@ -356,6 +356,42 @@ TEST(FitFeatures, WallWithPierYieldsLineAndColumn_RandomPoses) {
     EXPECT_GE(paper_polyline, trials / 2);  // what the segmentation fixes
 }
 
+// A 0.6 m column centred on a wall line (the lab's columns in the parapet) stands out by 0.3 m:
+// its side faces are 2-3 voxels. Pieces of piece_min_points = 3 let the segmentation see its
+// corner; with 4 (a polyline segment's size) it is lost in the wall. Measured on these planar
+// scans: 4 of 40 with 3, 0 with 4 -- a small gain, not a reliable detector of such columns (on
+// the simulator's VLP-16 keyframes the lab's open_col* misses went from 60 to 34).
+TEST(FitFeatures, ColumnHalfInAWallSometimesYieldsColumn_RandomPoses) {
+    std::mt19937 rng(43);
+    std::uniform_real_distribution<double> U(0, 1);
+    int ok = 0, ok4 = 0;
+    const int trials = 40;
+    FittingParams four;
+    four.piece_min_points = 4;
+    for (int i = 0; i < trials; ++i) {
+        const double px = 0.8 + 1.2 * U(rng), wall_y = 2.5 + 1.5 * U(rng), side = 0.6;
+        const double rot = (U(rng) * 2 - 1) * M_PI, sigma = 0.02 * U(rng);
+        const Eigen::Rotation2Dd R(rot);
+        syn::Scene sc;
+        sc.walls.push_back({R * V2(-5, wall_y), R * V2(5, wall_y), 3});
+        sc.addBox(R * V2(px, wall_y), side, side, rot);
+        const auto pts = syn::scan2D(sc, V2::Zero(), 0, sigma, rng);
+        const V2 corner = R * V2(px - side / 2, wall_y - side / 2);
+        const auto hasColumn = [&](const FittingParams& fp) {
+            for (const auto& f : computeFeatures2D(pts, ExtractionParams{}, fp).features)
+                if (f.type == FeatureType::r_c && (f.sensor.feet.at(0) - corner).norm() < 0.15)
+                    return true;
+            return false;
+        };
+        ok += hasColumn(FittingParams{});
+        ok4 += hasColumn(four);
+    }
+    std::cout << "column in a wall: r_c " << ok << " / " << trials
+              << " (piece_min_points 4: " << ok4 << ")\n";
+    EXPECT_GT(ok, ok4);
+    EXPECT_GE(ok, 3);
+}
+
 class FrameRotation : public testing::TestWithParam<double> {};
 // A constant rotation of the frame about the vertical changes the voxel grid's alignment but
 // should not change what is found. Measured: G is identical in ~85-95 % of (pose, rotation)

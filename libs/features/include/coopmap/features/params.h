@@ -87,7 +87,10 @@ struct FittingParams {
     /// Beyond the paper: a large cluster that fits no single type (or a polyline with a
     /// column's corner in it) is segmented into several features (doc/features.md).
     bool segment_clusters = true;
-    double segment_gap = 0.45;    ///< [m] beyond the paper: segmentation cuts at this gap
+    double segment_gap = 0.45;  ///< [m] beyond the paper: segmentation cuts at this gap
+    /// Beyond the paper: fewest points of a straight piece of the segmentation (a pier's or a
+    /// column's 0.3-0.6 m side face is 2-4 voxels; polylines still need min_segment_points)
+    int piece_min_points = 3;
     double corner_max_gap = 0.3;  ///< [m] beyond the paper: foot to joint point for a corner
     /// [m] beyond the paper: clusters this small are column candidates at any point count
     double column_max_extent = 1.3;
@@ -136,6 +139,9 @@ struct FittingParams {
                 "split a cluster that fits no single type into several features (0: the paper)");
         v.field(
             "segment_gap", segment_gap, "[m] segmentation cuts where points are this far apart");
+        v.field("piece_min_points",
+                piece_min_points,
+                "fewest points of a straight piece of the segmentation");
         v.field("corner_max_gap",
                 corner_max_gap,
                 "[m] segmentation: largest distance of a foot from the joint point");
