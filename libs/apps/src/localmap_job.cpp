@@ -16,6 +16,8 @@
 #include <mrpt/system/datetime.h>
 
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 
 namespace coopmap::apps {
@@ -115,6 +117,10 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
     LocalMapReport rep;
     std::string sensor;  // the laser in use (first seen, or the one asked for)
     bool is3d = false;
+    // scans.csv: one line per 2D scan (what the ICP did), for diagnosing the odometry.
+    std::string scan_log =
+        "t,icp_used,inliers,iterations,min_constraint,degenerate,keyscan,correction_m,"
+        "correction_deg,odometry_scale,odometry_yaw_scale\n";
     while (auto s = reader.next()) {
         if (auto* imu = std::get_if<core::ImuSample>(&s->data)) {
             builder3d.addImu(*imu);
@@ -139,7 +145,24 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
                 continue;
             if (sensor.empty()) sensor = s->sensor_label;
             if (s->sensor_label != sensor || is3d) continue;
-            builder.addScan(*scan);
+            const auto& st = builder.addScan(*scan);
+            char line[256];
+            std::snprintf(
+                line,
+                sizeof line,
+                "%.6f,%d,%.3f,%d,%.1f,%d,%d,%.4f,%.3f,%.4f,%.4f\n",
+                scan->timestamp,
+                st.icp_used ? 1 : 0,
+                st.goodness,
+                st.iterations,
+                st.min_constraint,
+                st.degenerate ? 1 : 0,
+                st.keyscan ? 1 : 0,
+                st.T_map_robot.distanceTo(st.prior),
+                std::remainder(st.T_map_robot.phi() - st.prior.phi(), 2 * M_PI) * 180 / M_PI,
+                st.odometry_scale,
+                st.odometry_yaw_scale);
+            scan_log += line;
             if (builder.frames() % 200 == 0) core::report(progress, builder.frames(), 0, "scans");
         }
     }
@@ -172,6 +195,7 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
         rep.processing_time > 0 ? static_cast<double>(rep.frames) / rep.processing_time : 0;
     fs::create_directories(out_dir);
     writeOutputs(out_dir, builder.trajectory(), builder.keyframes(), params, rep, rawlog);
+    core::writeTextFileAtomically(out_dir / "scans.csv", scan_log);
     return rep;
 }
 

@@ -97,6 +97,34 @@ void ScanOdometry2DParams::validate() const {
             min_inlier_fraction,
             "must be in [0, 1]");
     require(max_correction > 0, "max_correction", max_correction, "must be > 0");
+    require(
+        prior_sigma_xy_per_m >= 0, "prior_sigma_xy_per_m", prior_sigma_xy_per_m, "must be >= 0");
+    require(prior_sigma_yaw_per_rad >= 0,
+            "prior_sigma_yaw_per_rad",
+            prior_sigma_yaw_per_rad,
+            "must be >= 0");
+    require(
+        degenerate_min_points >= 0, "degenerate_min_points", degenerate_min_points, "must be >= 0");
+    require(calibration_window > 0, "calibration_window", calibration_window, "must be > 0");
+    require(calibration_min_points >= 0,
+            "calibration_min_points",
+            calibration_min_points,
+            "must be >= 0");
+    require(calibration_max_factor >= 1,
+            "calibration_max_factor",
+            calibration_max_factor,
+            "must be >= 1");
+    require(hypothesis_min_distance >= 0,
+            "hypothesis_min_distance",
+            hypothesis_min_distance,
+            "must be >= 0");
+    require(hypothesis_min_angle >= 0,
+            "hypothesis_min_angle",
+            hypothesis_min_angle * 180 / M_PI,
+            "must be >= 0");
+    require(map_path_length >= 0, "map_path_length", map_path_length, "must be >= 0");
+    require(jitter_xy >= 0, "jitter_xy", jitter_xy, "must be >= 0");
+    require(jitter_yaw >= 0, "jitter_yaw", jitter_yaw * 180 / M_PI, "must be >= 0");
 }
 
 }  // namespace coopmap::localmap

@@ -3,6 +3,7 @@
 
 #include <coopmap/registration/icp_2d.h>
 
+#include <algorithm>
 #include <cmath>
 #include <deque>
 #include <unordered_map>
@@ -63,25 +64,81 @@ struct ScanOdometry2D::Impl {
     struct Keyscan {
         CPose2D T_map_robot;
         std::vector<Eigen::Vector2d> points_map;
+        double path = 0;  // [m] travelled when it was taken
     };
+    double path = 0;  // [m] travelled so far (estimate)
     std::deque<Keyscan> keyscans;
     LineMap2D map{{}};
     bool started = false;
     CPose2D pose;            // T_map_robot of the last scan
     CPose2D last_increment;  // robot motion between the last two scans (constant-velocity prior)
     std::optional<CPose2D> last_odom;
+    // Online odometry calibration: least-squares sums with forgetting (odometry^2, odometry x ICP).
+    double cal_t_oo = 0, cal_t_oi = 0, cal_r_oo = 0, cal_r_oi = 0;
+    double cal_t_seen = 0, cal_r_seen = 0;  // [m], [rad] of odometry that fed the fit
+
+    double factor(double oo, double oi, double seen, double min_seen) const {
+        if (seen < min_seen || oo <= 0) return 1.0;
+        const double m = params.calibration_max_factor;
+        return std::clamp(oi / oo, 1.0 / m, m);
+    }
+    [[nodiscard]] double translationFactor() const {
+        return factor(cal_t_oo, cal_t_oi, cal_t_seen, 2.0);
+    }
+    [[nodiscard]] double yawFactor() const { return factor(cal_r_oo, cal_r_oi, cal_r_seen, M_PI); }
+
+    // Odometry and ICP motion accumulated since the last calibration checkpoint. Learning from
+    // single scans would dilute the fit (regression towards 0: the per-scan odometry increments
+    // are noisy from the reading-to-scan timing), so pairs of ~0.5 m / 20 deg chunks are used.
+    CPose2D chunk_odo, chunk_icp;
+    double chunk_len = 0, chunk_turn = 0;
+
+    void learn(const CPose2D& odo, const CPose2D& icp, bool usable) {
+        if (!usable) {  // a poorly constrained scan spoils the chunk
+            chunk_odo = chunk_icp = CPose2D();
+            chunk_len = chunk_turn = 0;
+            return;
+        }
+        chunk_odo = chunk_odo + odo;
+        chunk_icp = chunk_icp + icp;
+        chunk_len += std::hypot(odo.x(), odo.y());
+        chunk_turn += std::abs(odo.phi());
+        if (chunk_len < 0.5 && chunk_turn < 20 * M_PI / 180) return;
+        const double w = params.calibration_window;
+        const double len = std::hypot(chunk_odo.x(), chunk_odo.y());
+        if (len > 0.2) {
+            const double f = std::exp(-len / w);
+            cal_t_oo = f * cal_t_oo + len * len;
+            cal_t_oi = f * cal_t_oi + chunk_odo.x() * chunk_icp.x() + chunk_odo.y() * chunk_icp.y();
+            cal_t_seen += len;
+        }
+        const double turn = std::abs(chunk_odo.phi());
+        if (turn > 10 * M_PI / 180) {
+            const double f = std::exp(-turn / w);
+            cal_r_oo = f * cal_r_oo + chunk_odo.phi() * chunk_odo.phi();
+            cal_r_oi = f * cal_r_oi + chunk_odo.phi() * chunk_icp.phi();
+            cal_r_seen += turn;
+        }
+        chunk_odo = chunk_icp = CPose2D();
+        chunk_len = chunk_turn = 0;
+    }
 
     explicit Impl(const ScanOdometry2DParams& p) : params(p) {}
 
     void addKeyscan(const std::vector<Eigen::Vector2d>& pts_robot) {
-        Keyscan k{pose, {}};
+        Keyscan k{pose, {}, path};
         k.points_map.reserve(pts_robot.size());
         for (const auto& p : pts_robot) {
             const auto q = pose.composePoint(mrpt::math::TPoint2D(p.x(), p.y()));
             k.points_map.emplace_back(q.x, q.y);
         }
         keyscans.push_back(std::move(k));
-        while (static_cast<int>(keyscans.size()) > params.max_map_keyscans) keyscans.pop_front();
+        // Keyscans leave the map by count and by the path travelled since (so that turning
+        // on the spot, which adds a keyscan every keyscan_rotation, does not push out the map).
+        while (
+            static_cast<int>(keyscans.size()) > params.max_map_keyscans ||
+            (params.map_path_length > 0 && path - keyscans.front().path > params.map_path_length))
+            keyscans.pop_front();
         std::vector<Eigen::Vector2d> all;
         for (const auto& ks : keyscans) {
             if (ks.T_map_robot.distance2DTo(pose.x(), pose.y()) > params.map_radius) continue;
@@ -103,7 +160,15 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
 
     // Prior: the wheel-odometry increment, else constant velocity.
     CPose2D increment = s.last_increment;
-    if (T_odom_robot && s.last_odom) increment = *T_odom_robot - *s.last_odom;
+    std::optional<CPose2D> odo_increment;
+    if (T_odom_robot && s.last_odom) {
+        odo_increment = *T_odom_robot - *s.last_odom;
+        increment = *odo_increment;
+        if (s.params.odometry_calibration) {
+            const double kt = s.translationFactor(), kr = s.yawFactor();
+            increment = CPose2D(kt * increment.x(), kt * increment.y(), kr * increment.phi());
+        }
+    }
     if (T_odom_robot) s.last_odom = T_odom_robot;
 
     if (!s.started) {
@@ -117,27 +182,62 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
 
     const CPose2D prior = s.pose + increment;
     CPose2D estimate = prior;
+    step.prior = prior;
+    step.odometry_scale = s.translationFactor();
+    step.odometry_yaw_scale = s.yawFactor();
     if (pts.size() >= 10 && s.map.size() >= 10) {
         // The prior's sigma is given in the robot frame; rotate it into the map frame.
         const double scale = T_odom_robot ? 1.0 : s.params.no_odometry_prior_scale;
-        const double sxy = s.params.prior_sigma_xy * scale, syaw = s.params.prior_sigma_yaw * scale;
+        const double step_len = std::hypot(increment.x(), increment.y());
+        const double sxy =
+            (s.params.prior_sigma_xy + s.params.prior_sigma_xy_per_m * step_len) * scale;
+        const double syaw = (s.params.prior_sigma_yaw +
+                             s.params.prior_sigma_yaw_per_rad * std::abs(increment.phi())) *
+                            scale;
         Icp2DSettings settings;
         settings.max_iterations = s.params.icp_max_iterations;
         settings.max_distance_start = s.params.icp_max_distance_start;
         settings.max_distance_end = s.params.icp_max_distance_end;
         settings.huber = s.params.icp_huber;
+        settings.degenerate_min_points = s.params.degenerate_min_points;
         settings.prior_information.diagonal() << 1 / (sxy * sxy), 1 / (sxy * sxy),
             1 / (syaw * syaw);
-        const auto r = alignPointToLine(s.map, pts, prior, settings);
+        auto r = alignPointToLine(s.map, pts, prior, settings);
+        // Second hypothesis: constant velocity (the last ICP motion), when the wheels disagree
+        // with it. Wheel odometry can be wrong outright (fr079: reversing reads as forward
+        // motion, 3 m over 7 s); the better-fitting result wins.
+        const CPose2D cv_prior = s.pose + s.last_increment;
+        if (s.params.constant_velocity_hypothesis && T_odom_robot &&
+            (cv_prior.distanceTo(prior) > s.params.hypothesis_min_distance ||
+             std::abs(angleDiff(cv_prior.phi(), prior.phi())) > s.params.hypothesis_min_angle)) {
+            Icp2DSettings cv = settings;
+            const double k = s.params.no_odometry_prior_scale;
+            cv.prior_information /= k * k;
+            const auto r2 = alignPointToLine(s.map, pts, cv_prior, cv);
+            const bool better = r2.inlier_fraction > r.inlier_fraction + 0.01 ||
+                                (r2.inlier_fraction >= r.inlier_fraction - 0.01 && r2.rms < r.rms);
+            if (better) {
+                r = r2;
+                step.hypothesis = 1;
+            }
+        }
         step.goodness = r.inlier_fraction;
+        step.degenerate = r.degenerate;
+        step.min_constraint = r.min_constraint;
         step.iterations = r.iterations;
-        const bool plausible = r.pose.distanceTo(prior) <= s.params.max_correction &&
-                               std::abs(angleDiff(r.pose.phi(), prior.phi())) <= 0.35;
+        const CPose2D& start = step.hypothesis == 1 ? cv_prior : prior;
+        const bool plausible = r.pose.distanceTo(start) <= s.params.max_correction &&
+                               std::abs(angleDiff(r.pose.phi(), start.phi())) <= 0.35;
         if (r.inlier_fraction >= s.params.min_inlier_fraction && plausible) {
             estimate = r.pose;
             step.icp_used = true;
         }
+        if (s.params.odometry_calibration && odo_increment)
+            s.learn(*odo_increment,
+                    estimate - s.pose,
+                    step.icp_used && r.min_constraint >= s.params.calibration_min_points);
     }
+    s.path += estimate.distanceTo(s.pose);
     s.last_increment = estimate - s.pose;
     s.pose = estimate;
     step.T_map_robot = estimate;

@@ -58,6 +58,26 @@ std::optional<std::pair<std::size_t, double>> LineMap2D::nearest(const Eigen::Ve
 }
 
 struct Icp2DSolver {
+    /// Projection that removes the data's pull along weakly constrained translation directions
+    /// (eigenvectors of C with eigenvalue below `min_points`); the heading is always kept. The
+    /// Jacobian rows are (n, n . dq): the projection acts on the first two (translation)
+    /// coordinates of the gradient and Hessian.
+    static Eigen::Matrix3d remapping(const Eigen::Matrix2d& C, double min_points, Icp2DResult& r) {
+        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(C);
+        Eigen::Matrix2d P2 = Eigen::Matrix2d::Zero();
+        r.degenerate = false;
+        for (int k = 0; k < 2; ++k) {
+            if (es.eigenvalues()(k) >= min_points) {
+                P2 += es.eigenvectors().col(k) * es.eigenvectors().col(k).transpose();
+            } else {
+                r.degenerate = true;
+            }
+        }
+        Eigen::Matrix3d P = Eigen::Matrix3d::Identity();
+        P.topLeftCorner<2, 2>() = P2;
+        return P;
+    }
+
     static Icp2DResult solve(const LineMap2D& map,
                              std::span<const Eigen::Vector2d> scan,
                              const CPose2D& initial,
@@ -79,10 +99,11 @@ struct Icp2DSolver {
             const double gate =
                 s.max_distance_start * std::pow(s.max_distance_end / s.max_distance_start, f);
             const double c = std::cos(x.z()), sn = std::sin(x.z());
-            Eigen::Matrix3d H = s.prior_information;
+            Eigen::Matrix3d H = Eigen::Matrix3d::Zero();  // data part
             Eigen::Vector3d dx = x - x0;
             dx.z() = std::remainder(dx.z(), 2 * M_PI);
-            Eigen::Vector3d g = s.prior_information * dx;
+            Eigen::Vector3d g = Eigen::Vector3d::Zero();
+            Eigen::Matrix2d C = Eigen::Matrix2d::Zero();  // translational constraint, unitless
             int used = 0;
             double cost = dx.dot(s.prior_information * dx);
             for (const auto& p : scan) {
@@ -102,10 +123,18 @@ struct Icp2DSolver {
                 const Eigen::Vector3d J(n.x(), n.y(), n.dot(dq));
                 H += w * J * J.transpose();
                 g += w * J * e;
+                C += w_line * n * n.transpose();
                 cost += w * e * e;
                 ++used;
             }
             if (used < 3) break;
+            if (s.degenerate_min_points > 0) {
+                const auto P = remapping(C, s.degenerate_min_points, r);
+                H = P * H * P.transpose();
+                g = P * g;
+            }
+            H += s.prior_information;
+            g += s.prior_information * dx;
             const Eigen::Vector3d step = -H.ldlt().solve(g);
             if (!step.allFinite()) break;
             x += step;
@@ -134,6 +163,7 @@ struct Icp2DSolver {
         int inliers = 0;
         double sum2 = 0;
         Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+        Eigen::Matrix2d C = Eigen::Matrix2d::Zero();
         for (const auto& p : scan) {
             const Eigen::Vector2d q(c * p.x() - sn * p.y() + x.x(), sn * p.x() + c * p.y() + x.y());
             const auto nn = map.nearest(q);
@@ -146,7 +176,9 @@ struct Icp2DSolver {
             const Eigen::Vector2d dq(-sn * p.x() - c * p.y(), c * p.x() - sn * p.y());
             const Eigen::Vector3d J(n.x(), n.y(), n.dot(dq));
             H += map.weights_[j] * J * J.transpose();
+            C += map.weights_[j] * n * n.transpose();
         }
+        r.min_constraint = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(C).eigenvalues()(0);
         r.inlier_fraction = static_cast<double>(inliers) / static_cast<double>(scan.size());
         r.rms = inliers ? std::sqrt(sum2 / inliers) : 0.0;
         // Gauss-Newton covariance of the pose from the final correspondences: sigma^2 H^-1, with

@@ -105,3 +105,38 @@ TEST(AlignPointToLine, CovarianceIsLargeAlongACorridorAndSmallAcrossIt) {
     }
     EXPECT_LT(rr.pose.distanceTo(T_a_b), 0.02);
 }
+
+TEST(AlignPointToLine, DegenerateDirectionIsLeftToThePrior) {
+    // A corridor along x and one short stub across it (9 points, e.g. a person's legs), seen
+    // in the map at x = 5 and in the scan at x = 5.3: that stub drags the unremapped estimate
+    // 0.3 m along the corridor away from a (correct) prior at 0.
+    std::mt19937 rng(7);
+    std::normal_distribution<double> noise(0, 0.003);
+    std::vector<Eigen::Vector2d> walls, scan;
+    for (double x = -10; x <= 10; x += 0.05) {
+        walls.emplace_back(x, 1.5 + noise(rng));
+        walls.emplace_back(x, -1.5 + noise(rng));
+    }
+    for (double x = -8; x <= 8; x += 0.07) {
+        scan.emplace_back(x, 1.5 + noise(rng));
+        scan.emplace_back(x, -1.5 + noise(rng));
+    }
+    for (double y = -0.2; y <= 0.201; y += 0.05) {
+        walls.emplace_back(5.0 + noise(rng), y);
+        scan.emplace_back(5.3 + noise(rng), y);
+    }
+    const LineMap2D map(walls);
+    Icp2DSettings s;
+    s.prior_information.diagonal() << 1 / (0.05 * 0.05), 1 / (0.05 * 0.05), 1 / (0.02 * 0.02);
+    const CPose2D start(0, 0.05, 0.0);
+    const auto plain = alignPointToLine(map, scan, start, s);
+    s.degenerate_min_points = 15;
+    const auto remapped = alignPointToLine(map, scan, start, s);
+    EXPECT_LT(plain.min_constraint, 15);  // only the stub and the normals' noise face x
+    EXPECT_TRUE(remapped.degenerate);
+    EXPECT_FALSE(plain.degenerate);
+    EXPECT_LT(plain.pose.x(), -0.1);                 // pulled along the corridor by the stub
+    EXPECT_LT(std::abs(remapped.pose.x()), 0.01);    // x stays at the prior
+    EXPECT_LT(std::abs(remapped.pose.y()), 0.005);   // y still comes from the walls
+    EXPECT_LT(std::abs(plain.pose.y()), 0.005);
+}

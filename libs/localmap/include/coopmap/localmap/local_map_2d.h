@@ -9,6 +9,7 @@
 #include <coopmap/localmap/scan_odometry_2d.h>
 
 #include <optional>
+#include <random>
 #include <vector>
 
 namespace coopmap::localmap {
@@ -19,7 +20,8 @@ class LocalMapBuilder2D {
 public:
     LocalMapBuilder2D(const ScanOdometry2DParams& odometry, const MappingParams& mapping);
 
-    /// Wheel odometry; the latest sample at or before a scan's time is its prior.
+    /// Wheel odometry; the latest sample at or before a scan's time is its prior. With
+    /// `jitter_xy`/`jitter_yaw` set, each reading is perturbed first (stability checks).
     void addOdometry(const core::OdometrySample& odo);
     /// One scan: aligned, appended to the trajectory, kept as a keyframe every N frames.
     const ScanOdometry2DStep& addScan(const core::ScanFrame& scan);
@@ -34,8 +36,10 @@ public:
 
 private:
     MappingParams mapping_;
+    ScanOdometry2DParams odometry_params_;
     ScanOdometry2D odometry_;
-    std::optional<core::OdometrySample> last_odo_;
+    std::mt19937 jitter_rng_;
+    std::optional<core::OdometrySample> last_odo_, prev_odo_;
     std::optional<mrpt::poses::CPose3D>
         T_sensor0_robot_;  // fixes the map frame at the first sensor
     core::Trajectory trajectory_;

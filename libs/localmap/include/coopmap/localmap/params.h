@@ -143,17 +143,45 @@ struct ScanOdometry2DParams {
     double keyscan_rotation = 5 * M_PI / 180;  ///< [rad] ... or this rotation
     double map_radius = 15.0;                  ///< [m] keyscans within this radius form the map
     int max_map_keyscans = 40;                 ///< most recent keyscans kept in the local map
-    double map_voxel = 0.1;                    ///< [m] voxel of the local map
-    double point_spacing = 0.03;               ///< [m] scan points closer than this are merged
+    double map_path_length = 0;   ///< [m] keyscans taken longer ago (path travelled) leave; 0 = off
+    double map_voxel = 0.1;       ///< [m] voxel of the local map
+    double point_spacing = 0.03;  ///< [m] scan points closer than this are merged
     int icp_max_iterations = 30;
     double icp_max_distance_start = 1.0;      ///< [m] correspondence gate, first iteration
     double icp_max_distance_end = 0.2;        ///< [m] correspondence gate after 5 iterations
     double icp_huber = 0.05;                  ///< [m] Huber threshold of the residuals
-    double prior_sigma_xy = 0.1;              ///< [m] wheel-odometry prior, per scan
+    double prior_sigma_xy = 0.02;             ///< [m] wheel-odometry prior, per scan
     double prior_sigma_yaw = 2 * M_PI / 180;  ///< [rad] wheel-odometry prior, per scan
+    double prior_sigma_xy_per_m = 0;          ///< translation prior sigma grows by this x |step|
+    double prior_sigma_yaw_per_rad = 0;       ///< yaw prior sigma grows by this x |turn|
     double no_odometry_prior_scale = 5.0;     ///< constant-velocity prior is this much weaker
     double min_inlier_fraction = 0.3;         ///< ICP below this: keep the prior
     double max_correction = 1.0;              ///< [m] ICP moving the prior further: keep it
+    /// Effective line-like points facing a translation direction below which that direction is
+    /// left to the prior (corridors); 0 = off. See registration::Icp2DSettings.
+    double degenerate_min_points = 10;
+    /// Stability check: every odometry reading is moved by N(0, jitter_xy) in x and y and
+    /// N(0, jitter_yaw) in yaw (independent per reading, seeded by jitter_seed); 0 = off.
+    /// Online odometry calibration: the wheel-odometry increments are scaled (translation and
+    /// yaw separately) by least-squares factors fitted to the ICP increments of well
+    /// constrained scans, forgetting over `calibration_window`. Wheel odometry of these logs is
+    /// off by -5 % in distance (fr079) and -10 % in turn (intel); in corridors, where the prior
+    /// alone carries the along-axis motion, that error would go straight into the map.
+    bool odometry_calibration = false;
+    double calibration_window = 50.0;      ///< [m] (and the same number of radians of turn)
+    double calibration_min_points = 30;    ///< ICP constraint (effective points) to learn from
+    double calibration_max_factor = 1.25;  ///< factors are clamped to [1/this, this]
+    /// Extrapolate the latest odometry reading to the scan's time (constant velocity from the
+    /// last two readings) instead of taking it as is.
+    bool odometry_extrapolate = false;
+    /// Also start the ICP from constant velocity (weaker prior) when it differs from the
+    /// odometry prediction by more than hypothesis_min_distance / _angle; the better fit wins.
+    bool constant_velocity_hypothesis = true;
+    double hypothesis_min_distance = 0.05;         ///< [m]
+    double hypothesis_min_angle = 2 * M_PI / 180;  ///< [rad]
+    double jitter_xy = 0;                          ///< [m]
+    double jitter_yaw = 0;                         ///< [rad]
+    int jitter_seed = 1;                           ///< random seed of the jitter
 
     template <class V>
     void visit(V& v) {
@@ -161,6 +189,9 @@ struct ScanOdometry2DParams {
         v.angle("keyscan_rotation", keyscan_rotation, "[deg] rotation before a scan joins the map");
         v.field("map_radius", map_radius, "[m] keyscans within this radius form the local map");
         v.field("max_map_keyscans", max_map_keyscans, "most recent keyscans in the local map");
+        v.field("map_path_length",
+                map_path_length,
+                "[m] keyscans taken more than this path ago leave the local map (0: off)");
         v.field("map_voxel", map_voxel, "[m] voxel of the local map");
         v.field("point_spacing", point_spacing, "[m] scan points closer than this are merged");
         v.field("icp_max_iterations", icp_max_iterations, "point-to-line ICP iteration cap");
@@ -169,6 +200,12 @@ struct ScanOdometry2DParams {
         v.field("icp_huber", icp_huber, "[m] Huber threshold of point-to-line residuals");
         v.field("prior_sigma_xy", prior_sigma_xy, "[m] wheel-odometry prior sigma per scan");
         v.angle("prior_sigma_yaw", prior_sigma_yaw, "[deg] wheel-odometry prior sigma per scan");
+        v.field("prior_sigma_xy_per_m",
+                prior_sigma_xy_per_m,
+                "the translation prior sigma grows by this times the step length");
+        v.field("prior_sigma_yaw_per_rad",
+                prior_sigma_yaw_per_rad,
+                "the yaw prior sigma grows by this times the step's turn");
         v.field("no_odometry_prior_scale",
                 no_odometry_prior_scale,
                 "without odometry the constant-velocity prior sigma is this many times larger");
@@ -178,6 +215,35 @@ struct ScanOdometry2DParams {
         v.field("max_correction",
                 max_correction,
                 "[m] larger ICP corrections of the prior are refused");
+        v.field("degenerate_min_points",
+                degenerate_min_points,
+                "translation directions constrained by fewer effective scan points are left to "
+                "the prior (corridors; 0: off)");
+        v.field("odometry_calibration",
+                odometry_calibration,
+                "scale the odometry by factors fitted online to the ICP increments");
+        v.field("calibration_window", calibration_window, "[m] forgetting distance of the fit");
+        v.field("calibration_min_points",
+                calibration_min_points,
+                "scans constrained by fewer effective points do not feed the fit");
+        v.field("calibration_max_factor",
+                calibration_max_factor,
+                "odometry factors are clamped to [1/this, this]");
+        v.field("odometry_extrapolate",
+                odometry_extrapolate,
+                "extrapolate the latest odometry reading to the scan time");
+        v.field("constant_velocity_hypothesis",
+                constant_velocity_hypothesis,
+                "also start the ICP from constant velocity when the odometry disagrees with it");
+        v.field("hypothesis_min_distance",
+                hypothesis_min_distance,
+                "[m] disagreement that triggers the second start");
+        v.angle("hypothesis_min_angle",
+                hypothesis_min_angle,
+                "[deg] disagreement that triggers the second start");
+        v.field("jitter_xy", jitter_xy, "[m] stability check: odometry jitter sigma (0: off)");
+        v.angle("jitter_yaw", jitter_yaw, "[deg] stability check: odometry jitter sigma");
+        v.field("jitter_seed", jitter_seed, "random seed of the odometry jitter");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()

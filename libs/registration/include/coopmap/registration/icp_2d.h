@@ -51,6 +51,12 @@ struct Icp2DSettings {
     double point_sigma = 0.03;        ///< [m] residual sigma: weighs the points against the prior
     /// Prior on the pose (information matrix over x, y, phi in the map frame); zero = none.
     Eigen::Matrix3d prior_information = Eigen::Matrix3d::Zero();
+    /// Degeneracy handling (0 = off): translation directions in which the scan's constraint,
+    /// sum over matches of w (n . u)^2 (an effective number of line-like points facing u), is
+    /// below this are left to the prior (solution remapping after Zhang et al., ICRA 2016).
+    /// Needs a prior. In a corridor the along-axis constraint comes only from the noise of the
+    /// map normals and pulls the estimate towards the map's own (lagging) copy of the walls.
+    double degenerate_min_points = 0;
 };
 
 /// Outcome of alignPointToLine.
@@ -60,6 +66,10 @@ struct Icp2DResult {
     double inlier_fraction = 0;  ///< share of scan points matched within max_distance_end
     double rms = 0;              ///< [m] RMS point-to-line residual of those inliers
     bool converged = false;
+    /// Smallest translational constraint of the final inliers (effective points, see
+    /// Icp2DSettings::degenerate_min_points); always computed.
+    double min_constraint = 0;
+    bool degenerate = false;  ///< a translation direction was left to the prior (last iteration)
     /// Covariance of `pose` (x, y, phi) from the final correspondences: sigma^2 (J^T W J)^-1 with
     /// sigma the inlier residual RMS; directions the scan does not constrain (a corridor's
     /// axis) get a large variance (1e6 when singular). Treats points as independent, so it is
