@@ -135,8 +135,8 @@ TEST(AlignPointToLine, DegenerateDirectionIsLeftToThePrior) {
     EXPECT_LT(plain.min_constraint, 15);  // only the stub and the normals' noise face x
     EXPECT_TRUE(remapped.degenerate);
     EXPECT_FALSE(plain.degenerate);
-    EXPECT_LT(plain.pose.x(), -0.1);                 // pulled along the corridor by the stub
-    EXPECT_LT(std::abs(remapped.pose.x()), 0.01);    // x stays at the prior
-    EXPECT_LT(std::abs(remapped.pose.y()), 0.005);   // y still comes from the walls
+    EXPECT_LT(plain.pose.x(), -0.1);                // pulled along the corridor by the stub
+    EXPECT_LT(std::abs(remapped.pose.x()), 0.01);   // x stays at the prior
+    EXPECT_LT(std::abs(remapped.pose.y()), 0.005);  // y still comes from the walls
     EXPECT_LT(std::abs(plain.pose.y()), 0.005);
 }
