@@ -21,7 +21,8 @@ namespace fs = std::filesystem;
 
 KeyframeAnalysis analyzeKeyframe(const core::Keyframe& kf, const AllParams& params) {
     KeyframeAnalysis a;
-    if (const auto* scan = std::get_if<core::ScanFrame>(&kf.data)) {
+    const auto* scan = std::get_if<core::ScanFrame>(&kf.data);
+    if (scan) {
         const auto pts = scan->points();
         a.extraction = features::extractClusters2D(pts, params.extraction);
     } else {
@@ -36,6 +37,18 @@ KeyframeAnalysis analyzeKeyframe(const core::Keyframe& kf, const AllParams& para
         kf.index, a.features, a.extraction.clusters, params.fitting.canonical_size);
     // The keyframe's sensor pose in its local map, projected to the plane (submap check).
     a.descriptor.T_map_sensor = mrpt::poses::CPose2D(kf.T_map_sensor);
+    // The verification's wider view: the same structure points over context_window.
+    if (params.icp.context_radius > 0 &&
+        params.icp.context_window > params.extraction.window_half_size) {
+        auto wide = params.extraction;
+        wide.window_half_size = params.icp.context_window;
+        const auto ext =
+            scan ? features::extractClusters2D(scan->points(), wide)
+                 : features::extractClusters(std::get<core::LidarFrame>(kf.data).points, wide);
+        for (const auto& c : ext.clusters)
+            a.descriptor.context_points.insert(
+                a.descriptor.context_points.end(), c.points.begin(), c.points.end());
+    }
     return a;
 }
 
@@ -86,6 +99,8 @@ nlohmann::ordered_json candidateJson(const similarity::Candidate& c,
     j["matched_fraction"] = c.matched_fraction;
     j["submap_score"] =
         std::isfinite(c.submap_score) ? nlohmann::ordered_json(c.submap_score) : nullptr;
+    j["context_conflict"] =
+        std::isfinite(c.context_conflict) ? nlohmann::ordered_json(c.context_conflict) : nullptr;
     j["accepted"] = c.accepted;
     j["T_a_b"] = pose2dJson(c.T_a_b);
     return j;
@@ -138,8 +153,10 @@ void writeMatchOutputs(const fs::path& out_dir,
     } else {
         j["best"] = nullptr;
         j["no_overlap_reason"] =
-            r.candidates.empty() ? "no pair survived the attribute and topology stages"
-                                 : "no surviving pair aligned with an ICP score under accept_score";
+            r.candidates.empty()
+                ? "no pair survived the attribute and topology stages"
+                : "no surviving pair aligned with an ICP score under accept_score and "
+                  "without free-space conflict";
     }
     auto& cands = j["candidates"] = nlohmann::ordered_json::array();
     for (const auto& c : r.candidates) cands.push_back(candidateJson(c, a, b));

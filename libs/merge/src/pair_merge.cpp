@@ -64,121 +64,6 @@ bool transformsAgree(const CPose2D& T1,
     return d <= translation_tolerance && dphi <= rotation_tolerance;
 }
 
-namespace {
-
-/// A's view in a grid: free (rays) and occupied (points) counts per cell.
-class ViewGrid {
-public:
-    ViewGrid(std::span<const KeyframeDescriptor> seq, std::size_t lo, std::size_t hi, double cell)
-        : cell_(cell) {
-        Eigen::Vector2d mn(1e18, 1e18), mx(-1e18, -1e18);
-        for (std::size_t k = lo; k <= hi; ++k) {
-            if (!seq[k].T_map_sensor) continue;
-            for (const auto& p : seq[k].points) {
-                const auto q =
-                    seq[k].T_map_sensor->composePoint(mrpt::math::TPoint2D(p.x(), p.y()));
-                mn = mn.cwiseMin(Eigen::Vector2d(q.x, q.y));
-                mx = mx.cwiseMax(Eigen::Vector2d(q.x, q.y));
-            }
-            mn = mn.cwiseMin(Eigen::Vector2d(seq[k].T_map_sensor->x(), seq[k].T_map_sensor->y()));
-            mx = mx.cwiseMax(Eigen::Vector2d(seq[k].T_map_sensor->x(), seq[k].T_map_sensor->y()));
-        }
-        if (!(mx.x() >= mn.x())) return;
-        // At most 2000 x 2000 cells: coarser cells for very large views.
-        cell_ = std::max(cell_, std::max(mx.x() - mn.x(), mx.y() - mn.y()) / 2000.0);
-        origin_ = mn - Eigen::Vector2d(cell_, cell_);
-        w_ = static_cast<int>((mx.x() - mn.x()) / cell_) + 3;
-        h_ = static_cast<int>((mx.y() - mn.y()) / cell_) + 3;
-        free_.assign(static_cast<std::size_t>(w_) * static_cast<std::size_t>(h_), 0);
-        occ_.assign(free_.size(), 0);
-        for (std::size_t k = lo; k <= hi; ++k) {
-            if (!seq[k].T_map_sensor) continue;
-            const auto& T = *seq[k].T_map_sensor;
-            const Eigen::Vector2d s(T.x(), T.y());
-            for (const auto& p : seq[k].points) {
-                const auto q = T.composePoint(mrpt::math::TPoint2D(p.x(), p.y()));
-                const Eigen::Vector2d e(q.x, q.y);
-                const double len = (e - s).norm();
-                // Free up to one cell short of the return; the return's cell is occupied.
-                const int steps = static_cast<int>((len - cell_) / (0.5 * cell_));
-                int last = -1;
-                for (int i = 0; i < steps; ++i) {
-                    const int c = index(s + (e - s) * (0.5 * cell_ * i / len));
-                    if (c >= 0 && c != last && free_[static_cast<std::size_t>(c)] < 65535)
-                        ++free_[static_cast<std::size_t>(c)];
-                    last = c;
-                }
-                if (const int c = index(e); c >= 0) occ_[static_cast<std::size_t>(c)] = 1;
-            }
-        }
-    }
-    /// -1 outside, else the cell index.
-    [[nodiscard]] int index(const Eigen::Vector2d& p) const {
-        const int x = static_cast<int>(std::floor((p.x() - origin_.x()) / cell_));
-        const int y = static_cast<int>(std::floor((p.y() - origin_.y()) / cell_));
-        return x < 0 || y < 0 || x >= w_ || y >= h_ ? -1 : y * w_ + x;
-    }
-    /// 0 unobserved, 1 consistent (occupied near or seen once), 2 in A's free space.
-    [[nodiscard]] int classify(const Eigen::Vector2d& p, double margin) const {
-        const int c = index(p);
-        if (c < 0) return 0;
-        const int r = static_cast<int>(std::ceil(margin / cell_));
-        const int cx = c % w_, cy = c / w_;
-        for (int y = std::max(0, cy - r); y <= std::min(h_ - 1, cy + r); ++y)
-            for (int x = std::max(0, cx - r); x <= std::min(w_ - 1, cx + r); ++x)
-                if (occ_[static_cast<std::size_t>(y * w_ + x)]) return 1;
-        const auto f = free_[static_cast<std::size_t>(c)];
-        return f >= 2 ? 2 : (f == 1 ? 1 : 0);
-    }
-
-private:
-    double cell_;
-    Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();
-    int w_ = 0, h_ = 0;
-    std::vector<std::uint16_t> free_;
-    std::vector<std::uint8_t> occ_;
-};
-
-double oneWayConflict(std::span<const KeyframeDescriptor> a,
-                      std::size_t centre_a,
-                      std::span<const KeyframeDescriptor> b,
-                      std::size_t centre_b,
-                      int radius,
-                      const CPose2D& T_mapa_mapb,
-                      double cell,
-                      double margin) {
-    const auto [a_lo, a_hi] = window(centre_a, a.size(), radius);
-    const auto [b_lo, b_hi] = window(centre_b, b.size(), radius);
-    const ViewGrid grid(a, a_lo, a_hi, cell);
-    std::size_t observed = 0, conflicts = 0;
-    for (std::size_t k = b_lo; k <= b_hi; ++k) {
-        if (!b[k].T_map_sensor) continue;
-        const CPose2D T = T_mapa_mapb + *b[k].T_map_sensor;
-        for (const auto& p : b[k].points) {
-            const auto q = T.composePoint(mrpt::math::TPoint2D(p.x(), p.y()));
-            const int c = grid.classify(Eigen::Vector2d(q.x, q.y), margin);
-            observed += c > 0;
-            conflicts += c == 2;
-        }
-    }
-    return observed ? static_cast<double>(conflicts) / static_cast<double>(observed) : 0.0;
-}
-
-}  // namespace
-
-double freeSpaceConflict(std::span<const KeyframeDescriptor> a,
-                         std::size_t centre_a,
-                         std::span<const KeyframeDescriptor> b,
-                         std::size_t centre_b,
-                         int radius,
-                         const CPose2D& T_mapa_mapb,
-                         double cell,
-                         double margin) {
-    if (a.empty() || b.empty()) return 0.0;
-    return std::max(oneWayConflict(a, centre_a, b, centre_b, radius, T_mapa_mapb, cell, margin),
-                    oneWayConflict(b, centre_b, a, centre_a, radius, -T_mapa_mapb, cell, margin));
-}
-
 PairMerge mergePairFrom(std::span<const KeyframeDescriptor> a,
                         std::span<const KeyframeDescriptor> b,
                         const similarity::MatchResult& match,
@@ -294,14 +179,14 @@ PairMerge mergePairFrom(std::span<const KeyframeDescriptor> a,
                      std::to_string(out.final_matched_fraction) + ")";
         return out;
     }
-    out.free_space_conflict = freeSpaceConflict(a,
-                                                ia,
-                                                b,
-                                                jb,
-                                                params.conflict_radius,
-                                                out.T_mapa_mapb,
-                                                params.conflict_cell,
-                                                params.conflict_margin);
+    out.free_space_conflict = similarity::freeSpaceConflict(a,
+                                                            ia,
+                                                            b,
+                                                            jb,
+                                                            params.conflict_radius,
+                                                            out.T_mapa_mapb,
+                                                            params.conflict_cell,
+                                                            params.conflict_margin);
     if (out.free_space_conflict > params.max_conflict) {
         out.reason = "the merged maps contradict each other: " +
                      std::to_string(100 * out.free_space_conflict) +

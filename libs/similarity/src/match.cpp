@@ -3,6 +3,7 @@
 
 #include <coopmap/core/stopwatch.h>
 #include <coopmap/registration/icp_2d.h>
+#include <coopmap/similarity/verification.h>
 
 #include <algorithm>
 #include <chrono>
@@ -188,12 +189,60 @@ MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
         out.funnel.icp += c.accepted;
         out.candidates.push_back(c);
     }
+    // Verification: the candidate's transform must not put either robot's context (wider than
+    // a keyframe's window) where the other saw free space.
+    if (params.icp.context_radius > 0) {
+        ConflictCheck check(
+            a, b, params.icp.context_radius, params.icp.conflict_cell, params.icp.conflict_margin);
+        for (auto& c : out.candidates) {
+            const auto i = static_cast<std::size_t>(c.a), j = static_cast<std::size_t>(c.b);
+            if (!c.accepted || !a[i].T_map_sensor || !b[j].T_map_sensor) continue;
+            c.context_conflict = check(i, j, *a[i].T_map_sensor + c.T_a_b + (-*b[j].T_map_sensor));
+            if (c.context_conflict > params.icp.max_conflict) {
+                c.accepted = false;
+                --out.funnel.icp;
+                out.stage(c.a, c.b) = static_cast<std::uint8_t>(Stage::RejectedIcp);
+            }
+        }
+    }
     std::stable_sort(
         out.candidates.begin(), out.candidates.end(), [](const Candidate& x, const Candidate& y) {
+            if (x.accepted != y.accepted) return x.accepted;
             return x.icp_score < y.icp_score;
         });
-    if (!out.candidates.empty() && out.candidates.front().accepted)
+    if (!out.candidates.empty() && out.candidates.front().accepted) {
         out.best = out.candidates.front();
+        // The overlap is where the sensors come closest under the verified transform (facing
+        // within overlap_heading): the best-scoring pair can be metres from it (a partial view).
+        auto& best = *out.best;
+        const auto ia = static_cast<std::size_t>(best.a), jb = static_cast<std::size_t>(best.b);
+        if (params.icp.recentre_best && a[ia].T_map_sensor && b[jb].T_map_sensor) {
+            const CPose2D T = *a[ia].T_map_sensor + best.T_a_b + (-*b[jb].T_map_sensor);
+            double d_min = std::numeric_limits<double>::infinity();
+            for (std::size_t i = 0; i < a.size(); ++i) {
+                if (!a[i].T_map_sensor || a[i].points.empty()) continue;
+                for (std::size_t j = 0; j < b.size(); ++j) {
+                    if (!b[j].T_map_sensor || b[j].points.empty()) continue;
+                    const CPose2D T_a_b = (-*a[i].T_map_sensor) + T + *b[j].T_map_sensor;
+                    const double d = std::hypot(T_a_b.x(), T_a_b.y());
+                    if (d < d_min && std::abs(T_a_b.phi()) <= params.icp.overlap_heading) {
+                        d_min = d;
+                        best.a = static_cast<int>(i);
+                        best.b = static_cast<int>(j);
+                        best.T_a_b = T_a_b;
+                    }
+                }
+            }
+            if (best.a != static_cast<int>(ia) || best.b != static_cast<int>(jb)) {
+                const registration::LineMap2D ma(a[static_cast<std::size_t>(best.a)].points);
+                const registration::LineMap2D mb(b[static_cast<std::size_t>(best.b)].points);
+                const auto s =
+                    registration::twoWayScore(ma, mb, best.T_a_b, params.icp.score_match_distance);
+                best.icp_score = s.score;
+                best.matched_fraction = s.matched_fraction;
+            }
+        }
+    }
     out.timing.icp = secondsSince(t0);
 
     if (full_distribution) {

@@ -41,6 +41,12 @@ void IcpEvalParams::validate() const {
             min_matched_fraction,
             "must be in [0, 1]");
     require(accept_score > 0, "accept_score", accept_score, "must be > 0");
+    require(context_radius >= 0, "context_radius", context_radius, "must be >= 0");
+    require(context_window >= 0, "context_window", context_window, "must be >= 0");
+    require(conflict_cell > 0, "conflict_cell", conflict_cell, "must be > 0");
+    require(conflict_margin >= 0, "conflict_margin", conflict_margin, "must be >= 0");
+    require(
+        max_conflict >= 0 && max_conflict <= 1, "max_conflict", max_conflict, "must be in [0, 1]");
 }
 
 }  // namespace coopmap::similarity

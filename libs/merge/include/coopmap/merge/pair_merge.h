@@ -5,6 +5,7 @@
 
 #include <coopmap/merge/params.h>
 #include <coopmap/similarity/match.h>
+#include <coopmap/similarity/verification.h>
 #include <mrpt/poses/CPose2D.h>
 
 #include <Eigen/Core>
@@ -50,21 +51,7 @@ struct PairMerge {
     bool widened = false;      ///< found only with the ICP stage widened (fallback_keep_best)
 };
 
-/// How much of cloud B contradicts robot A's view when B's map is placed at T_mapa_mapb: the
-/// keyframes of A within `radius` positions of `centre_a` are ray-cast into a grid (a cell that
-/// a ray crosses is free, a cell holding a point is occupied); the result is the share of B's
-/// points (keyframes within `radius` of `centre_b`) that land in cells A saw free at least
-/// twice, with no A point within `margin`, among B's points that land in cells A observed at all.
-/// A shift between repeated structures (a garage's bays, a corridor's doors) puts B's walls in
-/// A's free space; a right merge does not. 0 when A observed none of B's points.
-[[nodiscard]] double freeSpaceConflict(std::span<const similarity::KeyframeDescriptor> a,
-                                       std::size_t centre_a,
-                                       std::span<const similarity::KeyframeDescriptor> b,
-                                       std::size_t centre_b,
-                                       int radius,
-                                       const mrpt::poses::CPose2D& T_mapa_mapb,
-                                       double cell,
-                                       double margin);
+using similarity::freeSpaceConflict;
 
 /// Keyframe sequences of the two robots (descriptors with T_map_sensor) and their match. The
 /// match's accepted candidates are tried best first (skipping transforms that agree with one

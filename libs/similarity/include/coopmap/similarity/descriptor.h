@@ -38,6 +38,9 @@ struct KeyframeDescriptor {
     mrpt::poses::CPose2D T_canon_sensor;              ///< the canonical frame (posture adjustment)
     double canonical_size = 10.0;                     ///< [m] side of the canonical square
     std::vector<Eigen::Vector2d> points;  ///< 2D structure points (sensor frame) for ICP
+    /// The same structure points extracted over a wider window (IcpEvalParams::context_window),
+    /// for the free-space verification only; empty: `points` are used.
+    std::vector<Eigen::Vector2d> context_points;
     /// The keyframe's (levelled) sensor pose in its robot's local map, if known: enables the
     /// submap check of the ICP stage.
     std::optional<mrpt::poses::CPose2D> T_map_sensor;

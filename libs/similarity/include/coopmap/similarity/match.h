@@ -28,6 +28,9 @@ struct Candidate {
     /// [m^2] the same score on the submap pair (NaN: not checked). A candidate is accepted only
     /// if this is under accept_score too; T_a_b is then the submap alignment.
     double submap_score = std::numeric_limits<double>::quiet_NaN();
+    /// freeSpaceConflict of the robots' context around the pair with this transform (NaN: not
+    /// checked); over IcpEvalParams::max_conflict the candidate is rejected.
+    double context_conflict = std::numeric_limits<double>::quiet_NaN();
     int icp_quarter_turns = 0;   ///< the orientation hypothesis the best ICP started from
     bool accepted = false;       ///< score < accept_score and enough points matched
     mrpt::poses::CPose2D T_a_b;  ///< B's (levelled) sensor frame in A's, after ICP
@@ -49,8 +52,8 @@ enum class Stage : std::uint8_t {
     DroppedAttribute = 1,     ///< not in the top keep_fraction by P_av
     DroppedDirection = 2,     ///< different relation kinds
     DroppedDistribution = 3,  ///< not among the keep_best by P_dv
-    RejectedIcp = 4,          ///< ICP score over accept_score, or too little matched
-    Accepted = 5,             ///< an accepted overlap candidate
+    RejectedIcp = 4,  ///< ICP score over accept_score, too little matched, or free-space conflict
+    Accepted = 5,     ///< an accepted overlap candidate
 };
 
 /// Outcome of matchKeyframes. No accepted pair (no overlap) is an expected outcome: best is empty.
@@ -63,7 +66,8 @@ struct MatchResult {
     Eigen::MatrixXf P_dv;
     /// The stage each pair reached (a Stage value), rows A, columns B.
     Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic> stage;
-    std::vector<Candidate> candidates;  ///< the ICP stage's pairs, best (lowest score) first
+    /// The ICP stage's pairs: the accepted ones first, each group by score (lowest first).
+    std::vector<Candidate> candidates;
     std::optional<Candidate> best;
 };
 

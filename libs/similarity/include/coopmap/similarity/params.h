@@ -69,6 +69,11 @@ struct TopologyParams {
 /// submap_radius of each, in their local maps, joined by the candidate's transform, ICP-refined):
 /// it is accepted only if that score is under accept_score too. A single frame of a repetitive
 /// corridor can fit a wrong place; ten metres of map around it rarely do.
+/// Beyond the paper, the verification: an accepted candidate is also rejected when, with its
+/// transform, more than max_conflict of either robot's points (context_radius keyframes around
+/// the pair, extracted over a context_window wider than the descriptors') fall where the other
+/// robot saw free space (freeSpaceConflict). A keyframe of a garage's column grid fits a
+/// neighbouring bay as well as its own; the end walls and ramps seen from farther away do not.
 struct IcpEvalParams {
     int max_iterations = 30;            ///< point-to-line ICP iteration cap
     double max_distance_start = 1.0;    ///< [m] correspondence gate, first iteration
@@ -79,6 +84,13 @@ struct IcpEvalParams {
     double accept_score = 0.5;          ///< [m^2] overlap accepted below (Sec. IV-E)
     bool try_all_rotations = true;      ///< ICP from all four 90 deg hypotheses, keep the best
     int submap_radius = 5;              ///< [keyframes] submap check around each pair; 0 = off
+    int context_radius = 10;            ///< [keyframes] free-space verification window; 0 = off
+    double context_window = 30;         ///< [m] half side of the verification clouds' window
+    double conflict_cell = 0.2;         ///< [m] grid cell of the free-space verification
+    double conflict_margin = 0.3;       ///< [m] a point this close to the other's is no conflict
+    double max_conflict = 0.1;          ///< share of points in the other's free space: rejected
+    bool recentre_best = true;          ///< best pair: the closest under the verified transform
+    double overlap_heading = M_PI / 6;  ///< [rad] ... facing within this (narrow 2D scans)
 
     template <class V>
     void visit(V& v) {
@@ -99,6 +111,29 @@ struct IcpEvalParams {
                 submap_radius,
                 "[keyframes] score each candidate on the submaps of this many keyframes on either "
                 "side (needs keyframe poses); 0 scores the two keyframes alone");
+        v.field("context_radius",
+                context_radius,
+                "[keyframes] free-space verification of each accepted candidate over this many "
+                "keyframes on either side (needs keyframe poses); 0 = off");
+        v.field("context_window",
+                context_window,
+                "[m] half side of the window of the verification clouds (the descriptors use "
+                "features.extraction window_half_size); not larger: the descriptors' points");
+        v.field("conflict_cell", conflict_cell, "[m] grid cell of the free-space verification");
+        v.field("conflict_margin",
+                conflict_margin,
+                "[m] a point this close to one of the other robot's is not a conflict");
+        v.field("max_conflict",
+                max_conflict,
+                "share of either robot's context points in space the other saw free above which "
+                "a candidate is rejected");
+        v.field("recentre_best",
+                recentre_best,
+                "report as best pair the keyframe pair closest under the best candidate's "
+                "transform (the overlap), not the best-scoring pair itself");
+        v.angle("overlap_heading",
+                overlap_heading,
+                "[deg] recentre_best: the two keyframes face within this angle");
     }
     void validate() const;
     /// The point-to-line ICP settings these parameters give.
