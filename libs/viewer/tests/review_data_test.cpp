@@ -55,7 +55,12 @@ TEST(LoadMatchSummary, ReadsARealMatchFolder) {
     EXPECT_EQ(s.P_dv.rows(), s.P_av.rows());
     EXPECT_EQ(s.stage.cols(), s.P_av.cols());
     EXPECT_EQ(s.funnel.pairs, j["funnel"]["pairs"].get<std::size_t>());
-    ASSERT_EQ(s.candidates.size(), j["candidates"].size());
+    // The best pair (recentred on the closest keyframe pair) may be missing from the list: the
+    // summary then adds it.
+    bool listed = false;
+    for (const auto& c : j["candidates"])
+        listed |= c["a"] == j["best"]["a"] && c["b"] == j["best"]["b"];
+    ASSERT_EQ(s.candidates.size(), j["candidates"].size() + (listed ? 0 : 1));
     ASSERT_GE(s.best, 0);
     const auto& best = s.candidates[static_cast<std::size_t>(s.best)];
     EXPECT_EQ(best.a, j["best"]["a"].get<int>());
