@@ -139,6 +139,13 @@ TEST(CoopmapRun, ThreeRobotsMergeIntoOneGlobalMapAtTheTruth) {
         EXPECT_TRUE(j.contains(k)) << k;
     EXPECT_LT(j["ate_rmse_m"].get<double>(), 0.2);
 
+    // A pair's match folder is scored against its own robots' truth (robots 1 and 2 here, not
+    // the truth's first two): the same true overlaps as the merge's evaluation of that pair.
+    const auto em = runCoopmap("eval " + (out / "match_1_2").string() + " --truth " +
+                               R.dir.string() + " -o " + (out / "m12.json").string());
+    ASSERT_EQ(em.exit_code, 0) << em.err;
+    EXPECT_EQ(readJson(out / "m12.json")["true_overlaps"], j["pairs"][2]["true_overlaps"]);
+
     // Case 1 with a wrong pair list is refused before any work.
     const auto bad = runCoopmap("merge " + (out / "robot_0.localmap").string() + " " +
                                 (out / "robot_1.localmap").string() + " -o " +

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // coopmap eval: score an estimate against ground truth. Today: a trajectory (TUM) against a TUM
 // ground truth; the merge issue adds `coopmap eval OUT_DIR --truth DIR`.
+#include <coopmap/apps/keyframe_source.h>
 #include <coopmap/core/atomic_file.h>
 #include <coopmap/eval/match_eval.h>
 #include <coopmap/eval/merge_eval.h>
@@ -89,7 +90,18 @@ int evalMatchDir(const fs::path& dir,
     m.narrow_fov = isScanMap(lm_a);
     const auto truth = eval::loadGroundTruth(truth_dir);
     if (truth.size() < 2) throw std::runtime_error(truth_dir.string() + ": fewer than two robots");
-    const auto e = eval::evaluateMatch(m, truth[0], truth[1], params);
+    // Each local map's robot by its recording's name (a match_<a>_<b> of a merge of n robots):
+    // truth.json's `rawlog`, or without one the robot's name as the file stem; the truth's
+    // first two robots when neither is known.
+    const auto robotOf = [&](const fs::path& lm, std::size_t fallback) -> const eval::RobotTruth& {
+        const std::string name = recordingName(lm);
+        const std::string stem = fs::path(name).stem().string();
+        for (const auto& t : truth)
+            if (!name.empty() && (t.rawlog == name || (t.rawlog.empty() && t.name == stem)))
+                return t;
+        return truth[fallback];
+    };
+    const auto e = eval::evaluateMatch(m, robotOf(lm_a, 0), robotOf(lm_b, 1), params);
     nlohmann::ordered_json j;
     j["match"] = dir.string();
     j["truth"] = truth_dir.string();

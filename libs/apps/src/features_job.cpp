@@ -162,18 +162,6 @@ struct Truth {
     }
 };
 
-std::string inputRawlogName(const fs::path& input) {
-    if (!fs::is_directory(input)) return input.filename().string();
-    std::ifstream st(input / "stats.json");
-    if (!st) return {};
-    try {
-        const auto j = nlohmann::json::parse(st);
-        if (j.contains("input")) return fs::path(j["input"].get<std::string>()).filename().string();
-    } catch (const std::exception&) {
-    }
-    return {};
-}
-
 Truth loadTruth(const fs::path& dir,
                 const fs::path& input,
                 const AllParams& params,
@@ -205,7 +193,7 @@ Truth loadTruth(const fs::path& dir,
                                      "' (edited since the simulation? pass --scene FILE.json)");
         const auto& robots = j.at("robots");
         const nlohmann::json* robot = nullptr;
-        const std::string name = inputRawlogName(input);
+        const std::string name = recordingName(input);
         for (const auto& r : robots) {
             const int idx = r.at("index").get<int>();
             if (o.robot > 0 ? idx == o.robot : (r.at("rawlog").get<std::string>() == name))

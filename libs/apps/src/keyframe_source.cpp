@@ -125,4 +125,16 @@ KeyframeSourceInfo forEachKeyframe(const fs::path& input,
     return fromRawlog(input, keyframe_every, fn);
 }
 
+std::string recordingName(const fs::path& input) {
+    if (!fs::is_directory(input)) return input.filename().string();
+    std::ifstream st(input / "stats.json");
+    if (!st) return {};
+    try {
+        const auto j = nlohmann::json::parse(st);
+        if (j.contains("input")) return fs::path(j["input"].get<std::string>()).filename().string();
+    } catch (const std::exception&) {
+    }
+    return {};
+}
+
 }  // namespace coopmap::apps

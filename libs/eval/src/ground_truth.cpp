@@ -39,6 +39,7 @@ std::vector<RobotTruth> loadGroundTruth(const fs::path& dir) {
     for (const auto& r : j["robots"]) {
         RobotTruth t;
         t.name = r.value("name", "robot_" + std::to_string(out.size() + 1));
+        t.rawlog = r.value("rawlog", "");
         if (!r.contains("gt_tum") || !r.contains("T_world_map"))
             throw std::runtime_error(file.string() + ": robot '" + t.name +
                                      "' has no gt_tum / T_world_map (ground truth missing)");

@@ -31,4 +31,9 @@ KeyframeSourceInfo forEachKeyframe(const std::filesystem::path& input,
                                    int keyframe_every,
                                    const std::function<void(core::Keyframe&&)>& fn);
 
+/// The file name of the recording behind `input`: a rawlog's own name, or for a local-map folder
+/// the `input` of its stats.json; empty if unknown. Ties a keyframe source to its robot in a
+/// truth.json (`rawlog`).
+[[nodiscard]] std::string recordingName(const std::filesystem::path& input);
+
 }  // namespace coopmap::apps

@@ -13,6 +13,7 @@ namespace coopmap::eval {
 /// One robot's truth, re-expressed in the world frame.
 struct RobotTruth {
     std::string name;
+    std::string rawlog;  ///< file name of the robot's recording (truth.json `rawlog`), if given
     mrpt::poses::CPose3D T_world_map;  ///< the true pose of the robot's local-map frame
     core::Trajectory T_world_sensor;   ///< true sensor poses (may be sparse, e.g. Radish)
 };
