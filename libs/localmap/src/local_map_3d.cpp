@@ -54,6 +54,7 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
     // motion. Matching the prior-deskewed turn against a turn deskewed with its own estimate
     // damps velocity errors (factor -1/2 a frame); deskewing both with their priors oscillates.
     const double duration = frame.duration();
+    const double sweep_share = dt_frames > 0 ? duration / dt_frames : 1.0;  // of a frame's motion
     // The translation within the turn: the velocity of the map poses over the last
     // deskew_velocity_window frames (anchored to the map, so a weak frame-to-frame estimate on
     // a featureless stretch does not feed back through the deskew), or the motion given.
@@ -69,8 +70,7 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
             return (duration * T_map_start.getRotationMatrix().asEigen().transpose() * v_map)
                 .eval();
         }
-        const double f = dt_frames > 0 ? duration / dt_frames : 1.0;
-        return Eigen::Vector3d(f * translation(T_motion));
+        return Eigen::Vector3d(sweep_share * translation(T_motion));
     };
     const auto sweepFor = [&](const mrpt::poses::CPose3D& T_motion,
                               const mrpt::poses::CPose3D& T_map_start) {
@@ -78,9 +78,8 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
         const Eigen::Vector3d t_sweep = sweepTranslation(T_motion, T_map_start);
         if (have_imu)
             return SweepMotion(imu_scratch_, R_sensor_imu, frame.timestamp, duration, t_sweep);
-        const double f = dt_frames > 0 ? duration / dt_frames : 1.0;
         const Eigen::Quaterniond q(T_motion.getRotationMatrix().asEigen());
-        return SweepMotion(Eigen::Quaterniond::Identity().slerp(f, q), t_sweep, duration);
+        return SweepMotion(Eigen::Quaterniond::Identity().slerp(sweep_share, q), t_sweep, duration);
     };
     const auto deskewAll = [](const FrameFeatures& raw, const SweepMotion& sweep) {
         FrameFeatures f = raw;

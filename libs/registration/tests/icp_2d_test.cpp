@@ -11,6 +11,22 @@ using coopmap::registration::Icp2DSettings;
 using coopmap::registration::LineMap2D;
 using mrpt::poses::CPose2D;
 
+/// Two walls along x at y = +-1.5: the map's from x = -10 to 10 (5 cm spacing), the scan's from
+/// -8 to 8 (7 cm), with the given noise on y.
+void addCorridor(std::vector<Eigen::Vector2d>& walls,
+                 std::vector<Eigen::Vector2d>& scan,
+                 std::mt19937& rng,
+                 std::normal_distribution<double>& noise) {
+    for (double x = -10; x <= 10; x += 0.05) {
+        walls.emplace_back(x, 1.5 + noise(rng));
+        walls.emplace_back(x, -1.5 + noise(rng));
+    }
+    for (double x = -8; x <= 8; x += 0.07) {
+        scan.emplace_back(x, 1.5 + noise(rng));
+        scan.emplace_back(x, -1.5 + noise(rng));
+    }
+}
+
 std::vector<Eigen::Vector2d> scanPoints(const CPose2D& T_world_sensor, double sigma, int seed) {
     std::mt19937 rng(static_cast<unsigned>(seed));
     return coopmap::test::castScan2d(coopmap::test::room2d(), T_world_sensor, sigma, rng).points();
@@ -77,14 +93,7 @@ TEST(AlignPointToLine, CovarianceIsLargeAlongACorridorAndSmallAcrossIt) {
     // x deviation comes out ~1.4 cm, an artefact of the normals; 2 mm keeps it honest here.)
     std::normal_distribution<double> noise(0, 0.002);
     std::vector<Eigen::Vector2d> walls, scan;
-    for (double x = -10; x <= 10; x += 0.05) {
-        walls.emplace_back(x, 1.5 + noise(rng));
-        walls.emplace_back(x, -1.5 + noise(rng));
-    }
-    for (double x = -8; x <= 8; x += 0.07) {
-        scan.emplace_back(x, 1.5 + noise(rng));
-        scan.emplace_back(x, -1.5 + noise(rng));
-    }
+    addCorridor(walls, scan, rng, noise);
     const LineMap2D map(walls);
     const auto r = alignPointToLine(map, scan, CPose2D(0, 0.05, 0.01), Icp2DSettings{});
     EXPECT_LT(std::abs(r.pose.y()), 0.005);
@@ -113,14 +122,7 @@ TEST(AlignPointToLine, DegenerateDirectionIsLeftToThePrior) {
     std::mt19937 rng(7);
     std::normal_distribution<double> noise(0, 0.003);
     std::vector<Eigen::Vector2d> walls, scan;
-    for (double x = -10; x <= 10; x += 0.05) {
-        walls.emplace_back(x, 1.5 + noise(rng));
-        walls.emplace_back(x, -1.5 + noise(rng));
-    }
-    for (double x = -8; x <= 8; x += 0.07) {
-        scan.emplace_back(x, 1.5 + noise(rng));
-        scan.emplace_back(x, -1.5 + noise(rng));
-    }
+    addCorridor(walls, scan, rng, noise);
     for (double y = -0.2; y <= 0.201; y += 0.05) {
         walls.emplace_back(5.0 + noise(rng), y);
         scan.emplace_back(5.3 + noise(rng), y);
