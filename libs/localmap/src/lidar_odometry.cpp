@@ -6,8 +6,10 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -52,34 +54,86 @@ std::size_t knnPoints(const FeatureMap::Layer& layer,
                       const Eigen::Vector3f& q,
                       Eigen::Vector3f* pts,
                       float* d2);
-/// Ground points of one turn by ring, thinned along each ring to one per kGroundThin voxel.
-/// Plane blocks on the ground take 3 points of the query's ring and 2 of the nearer adjacent
-/// ring (LOAM's rule): the nearest points of a dense turn all lie on one ring arc, where range
-/// noise along the beams makes a "plane" tilted by the beam elevation, and the sensor's motion
-/// then reads as pitch (0.1 deg a frame at 1.3 m/s, measured on the simulator).
+/// Ground points of one turn by ring, sorted by azimuth and thinned along each ring to about one
+/// per kGroundThin of arc. Plane blocks on the ground take 3 points of the query's ring and 2 of
+/// the nearer adjacent ring (LOAM's rule): the nearest points of a dense turn all lie on one ring
+/// arc, where range noise along the beams makes a "plane" tilted by the beam elevation, and the
+/// sensor's motion then reads as pitch (0.1 deg a frame at 1.3 m/s, measured on the simulator).
+/// Neighbours are chosen by azimuth, not by distance: range noise moves a ground point along its
+/// beam (out and down, or in and up), so the points nearest to a query inside a ring are those
+/// whose noise pulled them in and up, and outside it those pulled out and down. Moving forward,
+/// the current turn's rings land inside the previous turn's in front and outside behind: a
+/// front-up / back-down plane bias, read as pitch (0.04 deg a frame at 0.13 m a frame).
 struct RingGround {
-    std::vector<std::unique_ptr<PointIndex>> rings;
+    struct Ring {
+        std::vector<float> azimuth;  ///< ascending, in (-pi, pi]
+        std::vector<Eigen::Vector3f> points;
+    };
+    std::vector<Ring> rings;
     explicit RingGround(const FeatureCloud& c) {
-        std::vector<std::vector<Eigen::Vector3f>> by_ring;
-        std::unordered_set<std::uint64_t> seen;
-        const auto inv = static_cast<float>(1.0 / kGroundThin);
+        std::vector<std::vector<std::pair<float, Eigen::Vector3f>>> by_ring;
         for (std::size_t i = 0; i < c.size(); ++i) {
             const std::uint16_t r = c.rings[i];
-            if (!seen.insert(voxelKey(c.points[i], inv) ^
-                             (std::uint64_t{r} * 0x9E3779B97F4A7C15ull))
-                     .second)
-                continue;
             if (r >= by_ring.size()) by_ring.resize(r + 1u);
-            by_ring[r].push_back(c.points[i]);
+            const Eigen::Vector3f& p = c.points[i];
+            by_ring[r].emplace_back(std::atan2(p.y(), p.x()), p);
         }
         rings.resize(by_ring.size());
-        for (std::size_t r = 0; r < by_ring.size(); ++r)
-            if (!by_ring[r].empty()) rings[r] = std::make_unique<PointIndex>(std::move(by_ring[r]));
+        for (std::size_t r = 0; r < by_ring.size(); ++r) {
+            auto& v = by_ring[r];
+            if (v.empty()) continue;
+            std::sort(
+                v.begin(), v.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+            // the ring's arc spacing from its median horizontal range (noise-free in effect)
+            std::vector<float> range;
+            range.reserve(v.size());
+            for (const auto& e : v) range.push_back(e.second.head<2>().norm());
+            std::nth_element(range.begin(), range.begin() + range.size() / 2, range.end());
+            const float step = static_cast<float>(kGroundThin) /
+                               std::max(range[range.size() / 2], static_cast<float>(kGroundThin));
+            Ring& out = rings[r];
+            float next = -std::numeric_limits<float>::infinity();
+            for (const auto& [az, p] : v) {
+                if (az < next) continue;
+                out.azimuth.push_back(az);
+                out.points.push_back(p);
+                next = az + step;
+            }
+        }
     }
-    [[nodiscard]] const PointIndex* ring(int r) const {
-        return r >= 0 && r < static_cast<int>(rings.size())
-                   ? rings[static_cast<std::size_t>(r)].get()
+    [[nodiscard]] const Ring* ring(int r) const {
+        return r >= 0 && r < static_cast<int>(rings.size()) &&
+                       !rings[static_cast<std::size_t>(r)].points.empty()
+                   ? &rings[static_cast<std::size_t>(r)]
                    : nullptr;
+    }
+    /// The k points of ring nearest to azimuth az (k <= ring size), into out.
+    static std::size_t nearestByAzimuth(const Ring& ring,
+                                        float az,
+                                        std::size_t k,
+                                        Eigen::Vector3f* out) {
+        const std::size_t n = ring.points.size();
+        if (n < k) return 0;
+        const auto gap = [&](std::size_t i) {
+            const float d = std::abs(ring.azimuth[i] - az);
+            return std::min(d, static_cast<float>(2 * M_PI) - d);
+        };
+        // lo walks down, hi walks up from the insertion point, both wrapping around
+        std::size_t hi = static_cast<std::size_t>(
+                             std::lower_bound(ring.azimuth.begin(), ring.azimuth.end(), az) -
+                             ring.azimuth.begin()) %
+                         n;
+        std::size_t lo = (hi + n - 1) % n;
+        for (std::size_t j = 0; j < k; ++j) {
+            if (gap(lo) <= gap(hi)) {
+                out[j] = ring.points[lo];
+                lo = (lo + n - 1) % n;
+            } else {
+                out[j] = ring.points[hi];
+                hi = (hi + 1) % n;
+            }
+        }
+        return k;
     }
 };
 struct RingQuery {
@@ -90,31 +144,31 @@ std::size_t knnPoints(const RingQuery& rq,
                       const Eigen::Vector3f& q,
                       Eigen::Vector3f* pts,
                       float* d2) {
-    const PointIndex* same = rq.ground.ring(rq.ring);
+    const RingGround::Ring* same = rq.ground.ring(rq.ring);
     if (!same) return 0;
-    std::array<std::uint32_t, 3> id{};
-    std::array<float, 3> dd{};
-    if (same->knn(q, 3, id.data(), dd.data()) < 3) return 0;
-    for (std::size_t i = 0; i < 3; ++i) pts[i] = (*same)[id[i]];
-    float worst = dd[2];
-    // the nearer of the two adjacent rings
-    std::array<std::uint32_t, 2> best_id{};
-    std::array<float, 2> best_d{};
-    const PointIndex* best = nullptr;
+    const float az = std::atan2(q.y(), q.x());
+    if (RingGround::nearestByAzimuth(*same, az, 3, pts) < 3) return 0;
+    // the adjacent ring whose points there lie nearer to q's horizontal range
+    const float range_q = q.head<2>().norm();
+    std::array<Eigen::Vector3f, 2> best{Eigen::Vector3f::Zero(), Eigen::Vector3f::Zero()};
+    float best_gap = std::numeric_limits<float>::infinity();
     for (const int r : {rq.ring - 1, rq.ring + 1}) {
-        const PointIndex* adj = rq.ground.ring(r);
-        std::array<std::uint32_t, 2> ia{};
-        std::array<float, 2> da{};
-        if (!adj || adj->knn(q, 2, ia.data(), da.data()) < 2) continue;
-        if (!best || da[1] < best_d[1]) {
-            best = adj;
-            best_id = ia;
-            best_d = da;
+        const RingGround::Ring* adj = rq.ground.ring(r);
+        std::array<Eigen::Vector3f, 2> a{Eigen::Vector3f::Zero(), Eigen::Vector3f::Zero()};
+        if (!adj || RingGround::nearestByAzimuth(*adj, az, 2, a.data()) < 2) continue;
+        const float gap =
+            std::abs(0.5f * (a[0].head<2>().norm() + a[1].head<2>().norm()) - range_q);
+        if (gap < best_gap) {
+            best_gap = gap;
+            best = a;
         }
     }
-    if (!best) return 0;
-    for (std::size_t i = 0; i < 2; ++i) pts[3 + i] = (*best)[best_id[i]];
-    worst = std::max(worst, best_d[1]);
+    if (!std::isfinite(best_gap)) return 0;
+    pts[3] = best[0];
+    pts[4] = best[1];
+    float worst = 0;
+    for (std::size_t i = 0; i < kNeighbours; ++i)
+        worst = std::max(worst, (pts[i] - q).squaredNorm());
     for (std::size_t i = 0; i < kNeighbours; ++i) d2[i] = worst;
     return kNeighbours;
 }

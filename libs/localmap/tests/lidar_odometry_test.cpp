@@ -71,3 +71,33 @@ TEST(EstimateMotion, ForwardStepGivesNoPitch) {
 }
 }  // namespace
 }  // namespace coopmap::localmap
+namespace coopmap::localmap {
+namespace {
+// Ground plane blocks take their neighbours by azimuth, not by distance: by distance, a query
+// inside a ring (ahead of a forward step) picks the points whose range noise pulled them in and
+// up, one outside it (behind) those pulled out and down; the front-up / back-down blocks read
+// as pitch, +0.042 deg a step on average (measured over 20 pairs), which the map refinement then
+// has to undo every few frames (a 0.1 m vertical drift over a 50 m run). Averaged over noise
+// draws, no pitch may remain.
+TEST(EstimateMotion, ForwardStepsGiveNoMeanPitch) {
+    constexpr int kPairs = 12;
+    double pitch = 0;
+    for (unsigned s = 0; s < kPairs; ++s) {
+        const auto a = extractFeatures(
+            test::castTurn(
+                [](double) { return test::planarPose(0, 0, 0, 0, 0, 0); }, 0.0, 0.03, 100 + 2 * s),
+            OdometryParams{});
+        const auto b = extractFeatures(
+            test::castTurn([](double) { return test::planarPose(0, 0.13, 0, 0, 0, 0); },
+                           0.0,
+                           0.03,
+                           101 + 2 * s),
+            OdometryParams{});
+        pitch += estimateMotion(a, b, mrpt::poses::CPose3D(0.13, 0, 0, 0, 0, 0), OdometryParams{})
+                     .T_prev_cur.pitch();
+    }
+    pitch *= 180 / M_PI / kPairs;
+    EXPECT_LT(std::abs(pitch), 0.015) << "mean pitch " << pitch << " deg";
+}
+}  // namespace
+}  // namespace coopmap::localmap
