@@ -12,8 +12,10 @@
 #include <mrpt/maps/CSimpleMap.h>
 #include <mrpt/obs/CObservationOdometry.h>
 
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <numeric>
 
 namespace {
 namespace fs = std::filesystem;
@@ -154,6 +156,26 @@ TEST(CoopmapLocalmap, SimulatedVlp16GivesAnAccurateLocalMap) {
     EXPECT_GT(coopmap::io::loadPly(dir / "lm" / "map.ply").size(), 1000u);
 }
 
+/// The tilt error (deg) of every frame of a local map against the simulator's truth (both
+/// relative to their first frame).
+std::vector<double> tiltErrors(const std::filesystem::path& lm,
+                               const std::filesystem::path& gt_tum) {
+    const auto est = coopmap::io::loadTum(lm / "trajectory.tum");
+    const auto gt = coopmap::io::loadTum(gt_tum);
+    std::vector<double> out;
+    if (est.empty()) return out;
+    const auto g0 = gt.interpolate(est[0].t);
+    if (!g0) return out;
+    for (const auto& e : est) {
+        const auto g = gt.interpolate(e.t);
+        if (!g) continue;
+        const Eigen::Vector3d up_e = e.pose.getRotationMatrix().asEigen().col(2);
+        const Eigen::Vector3d up_g = (*g - *g0).getRotationMatrix().asEigen().col(2);
+        out.push_back(std::acos(std::min(1.0, up_e.dot(up_g))) * 180 / M_PI);
+    }
+    return out;
+}
+
 // On a flat floor (no bumps) the map refinement used to pitch the lab run by up to 2.7 deg within
 // its first 50 turns (a 0.5 deg rotation prior about every axis); the tilt prior holds it.
 TEST(CoopmapLocalmap, FlatFloorRunDoesNotPitch) {
@@ -165,20 +187,36 @@ TEST(CoopmapLocalmap, FlatFloorRunDoesNotPitch) {
     r = runCoopmap("localmap " + (dir / "sim" / "robot_1.rawlog").string() + " -o " +
                    (dir / "lm").string());
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    const auto est = coopmap::io::loadTum(dir / "lm" / "trajectory.tum");
-    const auto gt = coopmap::io::loadTum(dir / "sim" / "robot_1.gt.tum");
-    ASSERT_EQ(est.size(), 60u);
-    const auto g0 = gt.interpolate(est[0].t);
-    ASSERT_TRUE(g0);
-    double worst = 0;
-    for (const auto& e : est) {
-        const auto g = gt.interpolate(e.t);
-        ASSERT_TRUE(g);
-        const Eigen::Vector3d up_e = e.pose.getRotationMatrix().asEigen().col(2);
-        const Eigen::Vector3d up_g = (*g - *g0).getRotationMatrix().asEigen().col(2);
-        worst = std::max(worst, std::acos(std::min(1.0, up_e.dot(up_g))) * 180 / M_PI);
-    }
-    EXPECT_LT(worst, 1.0);  // measured 0.46 deg; 2.74 deg with map_prior_sigma_tilt = 0
+    const auto tilt = tiltErrors(dir / "lm", dir / "sim" / "robot_1.gt.tum");
+    ASSERT_EQ(tilt.size(), 60u);
+    EXPECT_LT(*std::max_element(tilt.begin(), tilt.end()),
+              1.0);  // measured 0.46 deg; 2.74 deg with map_prior_sigma_tilt = 0
+}
+
+// On the bumpy floor the refinement pulled the tilt towards the map's (0.2-0.3 deg off for the
+// whole run, a vertical drift of the tilt times the distance); holding each turn's own floor
+// plane to the map's (level_floor) keeps it at the floor fit's noise. Lab robot 2's first 150
+// turns of the full run: mean tilt error 0.06 deg on, 0.18 deg off (robot 1's first 150 are
+// alike, 0.13 deg both: its drift builds later).
+TEST(CoopmapLocalmap, LevelFloorHoldsTheTilt) {
+    const auto dir = coopmap::test::scratchDir("localmap_cli_level");
+    std::ofstream(dir / "off.ini") << "[localmap.mapping]\nlevel_floor = false\n";
+    auto r = runCoopmap("simulate --scene lab --max-turns 150 --no-top-view --out " +
+                        (dir / "sim").string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto meanTilt = [&](const std::string& name, const std::string& options) {
+        const auto res = runCoopmap("localmap " + (dir / "sim" / "robot_2.rawlog").string() +
+                                    " -o " + (dir / name).string() + options);
+        EXPECT_EQ(res.exit_code, 0) << res.err;
+        const auto tilt = tiltErrors(dir / name, dir / "sim" / "robot_2.gt.tum");
+        EXPECT_EQ(tilt.size(), 150u);
+        return tilt.empty() ? 0.0
+                            : std::accumulate(tilt.begin(), tilt.end(), 0.0) /
+                                  static_cast<double>(tilt.size());
+    };
+    const double on = meanTilt("on", "");
+    const double off = meanTilt("off", " -c " + (dir / "off.ini").string());
+    EXPECT_LT(on, 0.6 * off) << "mean tilt error on " << on << " deg, off " << off << " deg";
 }
 
 }  // namespace

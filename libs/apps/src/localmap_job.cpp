@@ -96,6 +96,10 @@ void writeOutputs(const fs::path& out_dir,
     j["keyframe_every"] = params.mapping.keyframe_every;
     j["odometry_samples"] = rep.odometry_samples;
     j["prior_only_frames"] = rep.prior_only_frames;
+    if (rep.path_kind == "3d") {
+        j["level_floor_refinements"] = rep.level_floor_refinements;
+        j["level_floor_skipped"] = rep.level_floor_skipped;
+    }
     j["path_length_m"] = rep.path_length;
     j["processing_time_s"] = rep.processing_time;
     j["frames_per_s"] = rep.frames_per_second;
@@ -171,6 +175,8 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
         rep.frames = builder3d.frames();
         rep.keyframes = builder3d.keyframes().size();
         rep.prior_only_frames = builder3d.priorOnlyFrames();
+        rep.level_floor_refinements = builder3d.levelFloorRefinements();
+        rep.level_floor_skipped = builder3d.levelFloorSkipped();
         rep.path_length = builder3d.trajectory().pathLength();
         rep.processing_time =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -369,6 +369,69 @@ MotionEstimate estimateMotion(const FrameFeatures& prev,
     return out;
 }
 
+std::optional<FloorPlane> fitFloor(const FeatureCloud& ground, double range) {
+    constexpr int kMinInliers = 100;
+    constexpr double kMaxRms = 0.05, kMinBand = 0.02;
+    constexpr double kSeedRange = 6.0, kSeedBin = 0.05, kSeedBand = 0.15;  // [m]
+    std::vector<Eigen::Vector3d> pts;
+    pts.reserve(ground.size());
+    const double r2 = range * range;
+    for (const auto& p : ground.points)
+        if (p.head<2>().cast<double>().squaredNorm() <= r2) pts.push_back(p.cast<double>());
+    // Seed: the most populated height (5 cm bins) within 6 m, as a horizontal plane. Ground cells
+    // are every flat low surface (a bench, a platform); the floor is the largest of them.
+    std::unordered_map<long, int> bins;
+    for (const auto& p : pts)
+        if (p.head<2>().squaredNorm() <= kSeedRange * kSeedRange)
+            ++bins[std::lround(std::floor(p.z() / kSeedBin))];
+    if (bins.empty()) return std::nullopt;
+    const auto mode = std::max_element(
+        bins.begin(), bins.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
+    FloorPlane f;
+    f.n = Eigen::Vector3d::UnitZ();
+    f.d = -(static_cast<double>(mode->first) + 0.5) * kSeedBin;
+    double band = kSeedBand;
+    for (int round = 0; round < 4; ++round) {
+        Eigen::Vector3d c = Eigen::Vector3d::Zero();
+        int n = 0;
+        const auto inside = [&](const Eigen::Vector3d& p) {
+            return std::abs(f.n.dot(p) + f.d) <= band;
+        };
+        for (const auto& p : pts)
+            if (inside(p)) {
+                c += p;
+                ++n;
+            }
+        if (n < kMinInliers) return std::nullopt;
+        c /= n;
+        Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+        for (const auto& p : pts)
+            if (inside(p)) cov += (p - c) * (p - c).transpose();
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+        es.computeDirect(cov);
+        f.n = es.eigenvectors().col(0);
+        f.d = -f.n.dot(c);
+        if (f.d < 0) {  // the sensor (origin) on the positive side
+            f.n = -f.n;
+            f.d = -f.d;
+        }
+        f.inliers = n;
+        f.rms = std::sqrt(std::max(es.eigenvalues()(0), 0.0) / n);
+        band = std::max(3 * f.rms, kMinBand);
+    }
+    if (f.rms > kMaxRms) return std::nullopt;
+    return f;
+}
+
+FloorPlane toMap(const FloorPlane& floor, const mrpt::poses::CPose3D& T_map_sensor) {
+    const Eigen::Matrix3d R = T_map_sensor.getRotationMatrix().asEigen();
+    const Eigen::Vector3d t(T_map_sensor.x(), T_map_sensor.y(), T_map_sensor.z());
+    FloorPlane m = floor;
+    m.n = R * floor.n;
+    m.d = floor.d - m.n.dot(t);
+    return m;
+}
+
 namespace {
 
 Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
@@ -475,7 +538,9 @@ void FeatureMap::insert(const FrameFeatures& f, const mrpt::poses::CPose3D& T) {
 
 MapMatch FeatureMap::refine(const FrameFeatures& f,
                             const mrpt::poses::CPose3D& prior,
-                            const OdometryParams& odometry) {
+                            const OdometryParams& odometry,
+                            const FloorPlane* floor_sensor,
+                            const FloorPlane* floor_map) {
     MapMatch out;
     out.T_map_sensor = prior;
     const Eigen::Vector3f c(static_cast<float>(prior.x()),
@@ -532,6 +597,26 @@ MapMatch FeatureMap::refine(const FrameFeatures& f,
         for (std::uint32_t i = 0; i < f.planar.size(); ++i)
             if (seen.insert(voxelKey(f.planar.points[i], inv)).second) scan_planar.push_back(i);
     }
+    // The level floor: four points on the turn's floor plane, 5 m out, held to the map's floor
+    // (each with a quarter of level_floor_weight). Skipped where the two disagree by more than
+    // the gates under the prior (a ramp, a step, a wrong fit).
+    std::array<Eigen::Vector3d, 4> floor_points{};
+    double w_floor = 0;
+    if (params_.level_floor && params_.level_floor_weight > 0 && floor_sensor && floor_map) {
+        const Eigen::Vector3d n_prior = R * floor_sensor->n;
+        const Eigen::Vector3d foot = -floor_sensor->d * floor_sensor->n;
+        const double offset = floor_map->n.dot(R * foot + t) + floor_map->d;
+        const double tilt = std::acos(std::clamp(n_prior.dot(floor_map->n), -1.0, 1.0));
+        if (tilt <= params_.level_floor_max_tilt &&
+            std::abs(offset) <= params_.level_floor_max_offset) {
+            const Eigen::Vector3d u1 = floor_sensor->n.unitOrthogonal();
+            const Eigen::Vector3d u2 = floor_sensor->n.cross(u1);
+            constexpr double kArm = 5.0;  // [m]
+            floor_points = {foot + kArm * u1, foot - kArm * u1, foot + kArm * u2, foot - kArm * u2};
+            w_floor = params_.level_floor_weight / 4;
+            out.floor_used = true;
+        }
+    }
     plane_matches.reserve(scan_planar.size());
     line_matches.reserve(f.edges.size());
     Eigen::Matrix3d R_assoc = R;
@@ -583,6 +668,16 @@ MapMatch FeatureMap::refine(const FrameFeatures& f,
             H.selfadjointView<Eigen::Upper>().rankUpdate(J.transpose(), w);
             g += w * J.transpose() * r;
         }
+        if (w_floor > 0)
+            for (const auto& p : floor_points) {
+                const Eigen::Vector3d q = R * p + t;
+                Eigen::Matrix<double, 1, 6> J;
+                J.leftCols<3>() = floor_map->n.transpose();
+                J.rightCols<3>() = -floor_map->n.transpose() * skew(q - t);
+                const double r = floor_map->n.dot(q) + floor_map->d;
+                H.selfadjointView<Eigen::Upper>().rankUpdate(J.transpose(), w_floor);
+                g += (w_floor * r) * J.transpose();
+            }
         H.triangularView<Eigen::StrictlyLower>() = H.transpose();
         const int planes = static_cast<int>(plane_matches.size());
         const int edges = static_cast<int>(line_matches.size());

@@ -111,7 +111,18 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
     }
     if (frames_ > 0 &&
         (suspicious || frames_ % static_cast<std::size_t>(mapping_.mapping_every) == 0)) {
-        const MapMatch m = map_.refine(f, T_map_cur, odometry_);
+        const std::optional<FloorPlane> floor =
+            mapping_.level_floor ? fitFloor(f.planar_ground, mapping_.level_floor_range)
+                                 : std::nullopt;
+        const MapMatch m = map_.refine(f,
+                                       T_map_cur,
+                                       odometry_,
+                                       floor ? &*floor : nullptr,
+                                       floor_map_ ? &*floor_map_ : nullptr);
+        if (m.floor_used)
+            ++floor_used_;
+        else if (mapping_.level_floor)
+            ++floor_skipped_;
         if (m.ok) {
             T_map_cur = m.T_map_sensor;
             last_.mapped = true;
@@ -119,6 +130,9 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
             ++prior_only_;
         }
     }
+    if (mapping_.level_floor && !floor_map_)
+        if (const auto floor = fitFloor(f.planar_ground, mapping_.level_floor_range))
+            floor_map_ = toMap(*floor, T_map_cur);
     if (frames_ == 0 || last_.mapped) {
         const bool far =
             !last_insert_ || (T_map_cur - *last_insert_).norm() > mapping_.map_insert_distance ||

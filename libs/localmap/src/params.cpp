@@ -59,6 +59,13 @@ void MappingParams::validate() const {
             icp_smallest_threshold_dist,
             "must be > 0");
     require(map_edge_voxel > 0, "map_edge_voxel", map_edge_voxel, "must be > 0");
+    require(level_floor_weight >= 0, "level_floor_weight", level_floor_weight, "must be >= 0");
+    require(level_floor_range > 0, "level_floor_range", level_floor_range, "must be > 0");
+    require(level_floor_max_tilt > 0, "level_floor_max_tilt", level_floor_max_tilt, "must be > 0");
+    require(level_floor_max_offset > 0,
+            "level_floor_max_offset",
+            level_floor_max_offset,
+            "must be > 0");
     require(map_scan_voxel > 0, "map_scan_voxel", map_scan_voxel, "must be > 0");
     require(map_prior_sigma_translation > 0,
             "map_prior_sigma_translation",

@@ -16,7 +16,9 @@ struct LocalMapReport {
     std::string path_kind;  ///< "2d" (laser scans) or "3d" (LiDAR)
     std::size_t frames = 0;
     std::size_t keyframes = 0;
-    std::size_t prior_only_frames = 0;  ///< frames whose scan match was refused
+    std::size_t prior_only_frames = 0;        ///< frames whose scan match was refused
+    std::size_t level_floor_refinements = 0;  ///< 3D: refinements held to the level floor
+    std::size_t level_floor_skipped = 0;      ///< 3D: refinements the floor gates left out
     std::size_t odometry_samples = 0;
     double path_length = 0;      ///< [m]
     double processing_time = 0;  ///< [s] wall time of the odometry (reading included)

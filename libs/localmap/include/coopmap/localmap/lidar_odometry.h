@@ -8,6 +8,7 @@
 #include <mrpt/poses/CPose3D.h>
 
 #include <memory>
+#include <optional>
 
 namespace coopmap::localmap {
 
@@ -35,8 +36,25 @@ struct MapMatch {
     mrpt::poses::CPose3D T_map_sensor;
     int plane_matches = 0, edge_matches = 0;
     int iterations = 0;
-    bool ok = false;  ///< enough matches and converged; otherwise T_map_sensor is the prior
+    bool floor_used = false;  ///< the level-floor constraint took part
+    bool ok = false;          ///< enough matches and converged; otherwise T_map_sensor is the prior
 };
+
+/// A floor plane n.x + d = 0 (n unit, pointing up: the sensor side has n.x + d > 0).
+struct FloorPlane {
+    Eigen::Vector3d n = Eigen::Vector3d::UnitZ();
+    double d = 0;
+    int inliers = 0;
+    double rms = 0;  ///< [m]
+};
+
+/// The floor plane of a turn's ground points (sensor frame) within `range` of the sensor
+/// (horizontally): total least squares, trimmed twice to the points within 3 rms (at least 2 cm);
+/// none with fewer than 100 inliers or an rms over 5 cm.
+[[nodiscard]] std::optional<FloorPlane> fitFloor(const FeatureCloud& ground, double range);
+
+/// The floor plane seen from a pose: `floor` (in the sensor frame) in the map frame.
+[[nodiscard]] FloorPlane toMap(const FloorPlane& floor, const mrpt::poses::CPose3D& T_map_sensor);
 
 /// The surrounding map Q: voxelised planar and edge features in the map frame.
 class FeatureMap {
@@ -50,9 +68,13 @@ public:
     void insert(const FrameFeatures& f, const mrpt::poses::CPose3D& T_map_sensor);
     /// Point-to-plane (f_p) and point-to-line (f_e) Gauss-Newton against the features within
     /// map_radius of the prior's position; the prior is a soft constraint (map_prior_sigma_*).
+    /// With `floor_sensor` (the turn's floor, sensor frame) and `floor_map` (the map's level
+    /// floor), the turn's floor is also held to the map's (MappingParams::level_floor_*).
     [[nodiscard]] MapMatch refine(const FrameFeatures& f,
                                   const mrpt::poses::CPose3D& prior,
-                                  const OdometryParams& odometry);
+                                  const OdometryParams& odometry,
+                                  const FloorPlane* floor_sensor = nullptr,
+                                  const FloorPlane* floor_map = nullptr);
     [[nodiscard]] std::size_t planarSize() const;
     [[nodiscard]] std::size_t edgeSize() const;
 

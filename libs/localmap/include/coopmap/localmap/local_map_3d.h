@@ -36,6 +36,9 @@ public:
     [[nodiscard]] std::size_t frames() const { return frames_; }
     /// Mapping frames whose refinement was refused (the odometry pose was kept).
     [[nodiscard]] std::size_t priorOnlyFrames() const { return prior_only_; }
+    /// Refinements in which the level-floor constraint took part, and those it was gated out of.
+    [[nodiscard]] std::size_t levelFloorRefinements() const { return floor_used_; }
+    [[nodiscard]] std::size_t levelFloorSkipped() const { return floor_skipped_; }
     [[nodiscard]] const FeatureMap& map() const { return map_; }
     /// [rad/s] current gyro bias estimate (IMU frame), subtracted from every sample.
     [[nodiscard]] const Eigen::Vector3d& gyroBias() const { return gyro_bias_; }
@@ -55,10 +58,11 @@ private:
     mrpt::poses::CPose3D T_prev_cur_;  // last motion, the constant-velocity prior
     mrpt::poses::CPose3D T_map_prev_;
     std::optional<mrpt::poses::CPose3D> last_insert_;
+    std::optional<FloorPlane> floor_map_;  // the first turn's floor, map frame (level_floor)
     core::Trajectory trajectory_;
     std::vector<core::Keyframe> keyframes_;
     LidarOdometryStep last_;
-    std::size_t frames_ = 0, prior_only_ = 0;
+    std::size_t frames_ = 0, prior_only_ = 0, floor_used_ = 0, floor_skipped_ = 0;
     Eigen::Vector3d gyro_bias_ = Eigen::Vector3d::Zero();
     std::deque<std::pair<double, mrpt::poses::CPose3D>> recent_;  // (time, T_map_sensor): bias
     std::size_t bias_updates_ = 0;

@@ -110,6 +110,16 @@ struct MappingParams {
     /// is IMU-aided and the map's floor and walls constrain weakly (a looser prior let the
     /// refinement pitch a flat-floor run by 2.7 deg, doc/localmap.md). 0: as yaw.
     double map_prior_sigma_tilt = 0.05 * M_PI / 180;
+    /// Ours, beyond the paper: the floor is one level plane (a building's storey). The turn's own
+    /// floor plane, fitted to its ground points within level_floor_range, is held to the floor
+    /// of the map's first turn in the refinement, with the weight of level_floor_weight points;
+    /// not where they differ by more than level_floor_max_tilt or level_floor_max_offset (a ramp,
+    /// a step, a wrong fit). Bounds the tilt and height drift, doc/localmap.md round 4.
+    bool level_floor = true;
+    double level_floor_weight = 2000;                ///< [points]
+    double level_floor_range = 12.0;                 ///< [m]
+    double level_floor_max_tilt = 1.0 * M_PI / 180;  ///< [rad]
+    double level_floor_max_offset = 0.1;             ///< [m]
 
     template <class V>
     void visit(V& v) {
@@ -143,6 +153,21 @@ struct MappingParams {
         v.angle("map_prior_sigma_tilt",
                 map_prior_sigma_tilt,
                 "[deg] odometry rotation prior sigma about the horizontal axes (0: as yaw)");
+        v.field(
+            "level_floor",
+            level_floor,
+            "hold each turn's floor plane to the first turn's in the refinement (one level floor)");
+        v.field("level_floor_weight",
+                level_floor_weight,
+                "[points] weight of the level-floor constraint");
+        v.field(
+            "level_floor_range", level_floor_range, "[m] ground points fitted to the turn's floor");
+        v.angle("level_floor_max_tilt",
+                level_floor_max_tilt,
+                "[deg] the constraint is skipped where the turn's floor is tilted more than this");
+        v.field("level_floor_max_offset",
+                level_floor_max_offset,
+                "[m] ... or lies more than this above or below the map's floor");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()
