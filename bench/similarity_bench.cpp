@@ -2,9 +2,13 @@
 // Speed of the similarity funnel (issue 7 targets, one core): the three stages together under
 // 0.1 s for 5504 pairs (the paper: 6.8 s); attribute + topology for 10^6 pairs under 1 s.
 #include <benchmark/benchmark.h>
+#include <coopmap/apps/match_job.h>
 #include <coopmap/similarity/match.h>
 
+#include <cstdlib>
+#include <filesystem>
 #include <random>
+#include <stdexcept>
 
 namespace {
 using namespace coopmap::similarity;
@@ -47,7 +51,71 @@ void BM_MatchFunnel(benchmark::State& state) {
     state.counters["pairs"] = static_cast<double>(a.size() * b.size());
 }
 // 86 x 64 = 5504 pairs (the paper's scenario-sized problem), and 1000 x 1000 = 10^6 pairs.
+// These keyframes have no poses: the submap check and the free-space verification do not run.
 BENCHMARK(BM_MatchFunnel)->Args({86, 64})->Args({1000, 1000})->Unit(benchmark::kMillisecond);
+
+/// Real keyframes: the two robots of the simulated teaching scene (5588 pairs, the issue's
+/// scenario size), with their local-map poses and verification clouds, so that the ICP stage runs
+/// in full (keyframe and submap ICP, free-space verification), as in `coopmap match`. The local
+/// maps: COOPMAP_BENCH_LOCALMAPS="A.localmap:B.localmap" if set, else simulated and built once
+/// into a temporary folder (about a minute the first time).
+struct RealKeyframes {
+    std::vector<KeyframeDescriptor> a, b;
+};
+
+const RealKeyframes& realKeyframes() {
+    static const RealKeyframes data = [] {
+        namespace fs = std::filesystem;
+        fs::path la, lb;
+        if (const char* env = std::getenv("COOPMAP_BENCH_LOCALMAPS")) {
+            const std::string s(env);
+            const auto colon = s.find(':');
+            if (colon == std::string::npos)
+                throw std::runtime_error("COOPMAP_BENCH_LOCALMAPS: expected A.localmap:B.localmap");
+            la = s.substr(0, colon);
+            lb = s.substr(colon + 1);
+        } else {
+            const auto dir = fs::temp_directory_path() / "coopmap_similarity_bench";
+            la = dir / "lm_1";
+            lb = dir / "lm_2";
+            const std::string exe = COOPMAP_BENCH_COOPMAP_EXE;
+            const auto run = [](const std::string& cmd) {
+                if (std::system((cmd + " > /dev/null").c_str()) != 0)
+                    throw std::runtime_error("bench: failed: " + cmd);
+            };
+            if (!fs::exists(dir / "robot_2.rawlog"))
+                run(exe + " simulate --scene teaching --no-top-view --out " + dir.string());
+            for (const auto& [rawlog, lm] :
+                 {std::pair{dir / "robot_1.rawlog", la}, std::pair{dir / "robot_2.rawlog", lb}})
+                if (!fs::exists(lm / "keyframes.simplemap"))
+                    run(exe + " localmap " + rawlog.string() + " -o " + lm.string());
+        }
+        const coopmap::apps::AllParams params;
+        return RealKeyframes{coopmap::apps::loadKeyframeDescriptors(la, params),
+                             coopmap::apps::loadKeyframeDescriptors(lb, params)};
+    }();
+    return data;
+}
+
+void BM_MatchFunnelRealKeyframes(benchmark::State& state) {
+    const auto& d = realKeyframes();
+    const coopmap::apps::AllParams params;
+    const MatchParams p{params.attribute, params.topology, params.icp};
+    double attribute = 0, topology = 0, icp = 0;
+    for (auto _ : state) {
+        const auto r = matchKeyframes(d.a, d.b, p);
+        attribute += r.timing.attribute;
+        topology += r.timing.topology;
+        icp += r.timing.icp;
+        benchmark::DoNotOptimize(r);
+    }
+    const auto n = static_cast<double>(state.iterations());
+    state.counters["pairs"] = static_cast<double>(d.a.size() * d.b.size());
+    state.counters["attribute_ms"] = 1e3 * attribute / n;
+    state.counters["topology_ms"] = 1e3 * topology / n;
+    state.counters["icp_ms"] = 1e3 * icp / n;
+}
+BENCHMARK(BM_MatchFunnelRealKeyframes)->Unit(benchmark::kMillisecond);
 
 void BM_AttributeMatrix(benchmark::State& state) {
     const auto a = keyframes(1000, 1), b = keyframes(1000, 2);

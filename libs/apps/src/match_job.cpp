@@ -65,6 +65,10 @@ std::vector<similarity::KeyframeDescriptor> loadKeyframeDescriptors(
                                  a.extraction.ground.normal);
         out.push_back(std::move(a.descriptor));
     });
+    // Beyond the paper: features fitted on each keyframe's neighbourhood (DescriptorParams).
+    if (params.descriptor.neighbours > 0)
+        out = similarity::describeNeighbourhoods(
+            out, params.descriptor, params.extraction, params.fitting);
     return out;
 }
 

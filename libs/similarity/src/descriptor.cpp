@@ -112,14 +112,59 @@ KeyframeDescriptor describeKeyframe(int keyframe,
                                     double canonical_size) {
     KeyframeDescriptor d;
     d.keyframe = keyframe;
+    setFeatures(d, kf, canonical_size);
+    for (const auto& c : clusters)
+        d.points.insert(d.points.end(), c.points.begin(), c.points.end());
+    return d;
+}
+
+void setFeatures(KeyframeDescriptor& d,
+                 const features::KeyframeFeatures& kf,
+                 double canonical_size) {
     d.G = kf.G;
     d.relation_kinds = kf.relation_kinds;
     d.grid = distributionGrid(kf.features, canonical_size);
     d.T_canon_sensor = kf.T_canon_sensor;
     d.canonical_size = canonical_size;
-    for (const auto& c : clusters)
-        d.points.insert(d.points.end(), c.points.begin(), c.points.end());
-    return d;
+}
+
+std::vector<Eigen::Vector2d> neighbourhoodPoints(std::span<const KeyframeDescriptor> seq,
+                                                 std::size_t centre,
+                                                 int radius,
+                                                 double max_distance) {
+    const auto& c = seq[centre];
+    std::vector<Eigen::Vector2d> out(c.points.begin(), c.points.end());
+    if (!c.T_map_sensor) return out;
+    const auto r = static_cast<std::size_t>(std::max(0, radius));
+    const auto lo = centre >= r ? centre - r : 0;
+    const auto hi = std::min(seq.size() - 1, centre + r);
+    for (std::size_t k = lo; k <= hi; ++k) {
+        if (k == centre || !seq[k].T_map_sensor) continue;
+        const mrpt::poses::CPose2D T_c_k = *seq[k].T_map_sensor - *c.T_map_sensor;
+        if (std::hypot(T_c_k.x(), T_c_k.y()) > max_distance) continue;
+        for (const auto& p : seq[k].points) {
+            const auto q = T_c_k.composePoint(mrpt::math::TPoint2D(p.x(), p.y()));
+            out.emplace_back(q.x, q.y);
+        }
+    }
+    return out;
+}
+
+std::vector<KeyframeDescriptor> describeNeighbourhoods(std::span<const KeyframeDescriptor> seq,
+                                                       const DescriptorParams& p,
+                                                       const features::ExtractionParams& ep,
+                                                       const features::FittingParams& fp) {
+    std::vector<KeyframeDescriptor> out(seq.begin(), seq.end());
+    if (p.neighbours <= 0) return out;
+    for (std::size_t k = 0; k < seq.size(); ++k) {
+        const auto pts = neighbourhoodPoints(seq, k, p.neighbours, p.neighbour_distance);
+        const auto ext = features::extractClusters2D(pts, ep);
+        setFeatures(out[k], features::fitFeatures(ext.clusters, fp), fp.canonical_size);
+        auto& np = out[k].neighbourhood_points;
+        np.clear();
+        for (const auto& c : ext.clusters) np.insert(np.end(), c.points.begin(), c.points.end());
+    }
+    return out;
 }
 
 std::vector<Eigen::Vector2d> submapPoints(std::span<const KeyframeDescriptor> seq,

@@ -11,12 +11,40 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <unordered_map>
 
 namespace coopmap::similarity {
 using mrpt::poses::CPose2D;
 
 namespace {
 using core::secondsSince;
+
+/// The centroids of the points in each `voxel` x `voxel` cell, in order of the cells' first
+/// point; `voxel` <= 0: the points as they are.
+std::vector<Eigen::Vector2d> voxelCentroids(std::vector<Eigen::Vector2d> pts, double voxel) {
+    if (voxel <= 0 || pts.empty()) return pts;
+    std::unordered_map<std::uint64_t, std::size_t> cell_of;
+    cell_of.reserve(pts.size());
+    std::vector<Eigen::Vector2d> sum;
+    std::vector<int> count;
+    for (const auto& p : pts) {
+        const auto x = static_cast<std::int32_t>(std::floor(p.x() / voxel));
+        const auto y = static_cast<std::int32_t>(std::floor(p.y() / voxel));
+        const std::uint64_t key =
+            (static_cast<std::uint64_t>(static_cast<std::uint32_t>(x)) << 32) |
+            static_cast<std::uint32_t>(y);
+        const auto [it, fresh] = cell_of.try_emplace(key, sum.size());
+        if (fresh) {
+            sum.push_back(p);
+            count.push_back(1);
+        } else {
+            sum[it->second] += p;
+            ++count[it->second];
+        }
+    }
+    for (std::size_t k = 0; k < sum.size(); ++k) sum[k] /= count[k];
+    return sum;
+}
 
 }  // namespace
 
@@ -133,7 +161,9 @@ MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
     // Stage 3: ICP of the survivors from their canonical-frame hypotheses.
     t0 = std::chrono::steady_clock::now();
     const auto icp = params.icp.settings();
-    std::map<std::size_t, std::unique_ptr<registration::LineMap2D>> maps, maps_b;  // per keyframe
+    // Per keyframe, built once for all the candidates that share it.
+    std::map<std::size_t, std::unique_ptr<registration::LineMap2D>> maps, maps_b, submaps_a,
+        submaps_b;
     for (const auto& s : survivors) {
         const auto i = s.k % static_cast<std::uint32_t>(na),
                    j = s.k / static_cast<std::uint32_t>(na);
@@ -144,7 +174,7 @@ MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
         c.distribution = s.d;
         c.icp_score = std::numeric_limits<double>::infinity();
         auto& map = maps[i];
-        if (!map) map = std::make_unique<registration::LineMap2D>(a[i].points);
+        if (!map) map = std::make_unique<registration::LineMap2D>(icpPoints(a[i]));
         for (int q = 0; q < 4; ++q) {
             if (!params.icp.try_all_rotations && q != s.d.quarter_turns) continue;
             int sr = 0, sc = 0;
@@ -155,10 +185,10 @@ MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
                 sc = a[i].grid.main_cell % kGridSize - bq.main_cell % kGridSize;
             }
             const CPose2D init = hypothesis(a[i], b[j], q, sr, sc);
-            const auto r = registration::alignPointToLine(*map, b[j].points, init, icp);
+            const auto r = registration::alignPointToLine(*map, icpPoints(b[j]), init, icp);
             // Both directions, unmatched points counted at the gate (IcpEvalParams).
             auto& map_b = maps_b[j];
-            if (!map_b) map_b = std::make_unique<registration::LineMap2D>(b[j].points);
+            if (!map_b) map_b = std::make_unique<registration::LineMap2D>(icpPoints(b[j]));
             const auto [score, fraction] =
                 registration::twoWayScore(*map, *map_b, r.pose, params.icp.score_match_distance);
             if (score < c.icp_score) {
@@ -168,11 +198,21 @@ MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
                 c.T_a_b = r.pose;
             }
         }
-        // The submap check: the same transform must join the maps around both keyframes.
+        if (c.matched_fraction < params.icp.min_matched_fraction)
+            c.icp_score = std::numeric_limits<double>::infinity();
+        // The submap check: the same transform must join the maps around both keyframes. Only
+        // for the pairs the keyframes accept (the others are rejected whatever it gives).
         if (params.icp.submap_radius > 0 && a[i].T_map_sensor && b[j].T_map_sensor &&
-            std::isfinite(c.icp_score)) {
-            const registration::LineMap2D sa(submapPoints(a, i, params.icp.submap_radius));
-            const registration::LineMap2D sb(submapPoints(b, j, params.icp.submap_radius));
+            c.icp_score < params.icp.accept_score) {
+            const auto submap = [&params](auto& cache, auto seq, std::size_t k) -> auto& {
+                auto& m = cache[k];
+                if (!m)
+                    m = std::make_unique<registration::LineMap2D>(voxelCentroids(
+                        submapPoints(seq, k, params.icp.submap_radius), params.icp.submap_voxel));
+                return *m;
+            };
+            const auto& sa = submap(submaps_a, a, i);
+            const auto& sb = submap(submaps_b, b, j);
             const auto r = registration::alignPointToLine(sa, sb.points(), c.T_a_b, icp);
             const auto [score, fraction] =
                 registration::twoWayScore(sa, sb, r.pose, params.icp.score_match_distance);
@@ -181,8 +221,6 @@ MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
                                  : std::numeric_limits<double>::infinity();
             c.T_a_b = r.pose;  // the submaps constrain the transform better than two frames
         }
-        if (c.matched_fraction < params.icp.min_matched_fraction)
-            c.icp_score = std::numeric_limits<double>::infinity();
         c.accepted = std::isfinite(c.icp_score) && c.icp_score < params.icp.accept_score &&
                      !(c.submap_score >= params.icp.accept_score);
         mark(s.k, c.accepted ? Stage::Accepted : Stage::RejectedIcp);
@@ -197,7 +235,10 @@ MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
         for (auto& c : out.candidates) {
             const auto i = static_cast<std::size_t>(c.a), j = static_cast<std::size_t>(c.b);
             if (!c.accepted || !a[i].T_map_sensor || !b[j].T_map_sensor) continue;
-            c.context_conflict = check(i, j, *a[i].T_map_sensor + c.T_a_b + (-*b[j].T_map_sensor));
+            c.context_conflict = check(i,
+                                       j,
+                                       *a[i].T_map_sensor + c.T_a_b + (-*b[j].T_map_sensor),
+                                       params.icp.max_conflict);
             if (c.context_conflict > params.icp.max_conflict) {
                 c.accepted = false;
                 --out.funnel.icp;
@@ -234,8 +275,8 @@ MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
                 }
             }
             if (best.a != static_cast<int>(ia) || best.b != static_cast<int>(jb)) {
-                const registration::LineMap2D ma(a[static_cast<std::size_t>(best.a)].points);
-                const registration::LineMap2D mb(b[static_cast<std::size_t>(best.b)].points);
+                const registration::LineMap2D ma(icpPoints(a[static_cast<std::size_t>(best.a)]));
+                const registration::LineMap2D mb(icpPoints(b[static_cast<std::size_t>(best.b)]));
                 const auto s =
                     registration::twoWayScore(ma, mb, best.T_a_b, params.icp.score_match_distance);
                 best.icp_score = s.score;

@@ -6,6 +6,11 @@
 namespace coopmap::similarity {
 using core::require;
 
+void DescriptorParams::validate() const {
+    require(neighbours >= 0, "neighbours", neighbours, "must be >= 0");
+    require(neighbour_distance >= 0, "neighbour_distance", neighbour_distance, "must be >= 0");
+}
+
 void AttributeParams::validate() const {
     require(lambda >= 0 && mu >= 0, "lambda", lambda, "lambda and mu must be >= 0");
     require(std::abs(lambda + mu - 1.0) < 1e-9, "mu", mu, "lambda + mu must be 1");
@@ -41,6 +46,7 @@ void IcpEvalParams::validate() const {
             min_matched_fraction,
             "must be in [0, 1]");
     require(accept_score > 0, "accept_score", accept_score, "must be > 0");
+    require(submap_voxel >= 0, "submap_voxel", submap_voxel, "must be >= 0");
     require(context_radius >= 0, "context_radius", context_radius, "must be >= 0");
     require(context_window >= 0, "context_window", context_window, "must be >= 0");
     require(conflict_cell > 0, "conflict_cell", conflict_cell, "must be > 0");

@@ -46,29 +46,38 @@ public:
         for (std::size_t k = lo; k <= hi; ++k) {
             if (!seq[k].T_map_sensor) continue;
             const auto& T = *seq[k].T_map_sensor;
-            const Eigen::Vector2d s(T.x(), T.y());
+            // In grid units (one cell = 1): the rays start inside the grid and end in it.
+            const Eigen::Vector2d s = (Eigen::Vector2d(T.x(), T.y()) - origin_) / cell_;
+            const double c0 = std::cos(T.phi()), s0 = std::sin(T.phi());
             for (const auto& p : viewPoints(seq[k])) {
-                const auto q = T.composePoint(mrpt::math::TPoint2D(p.x(), p.y()));
-                const Eigen::Vector2d e(q.x, q.y);
+                const Eigen::Vector2d e(s.x() + (c0 * p.x() - s0 * p.y()) / cell_,
+                                        s.y() + (s0 * p.x() + c0 * p.y()) / cell_);
                 const double len = (e - s).norm();
-                // Free up to one cell short of the return; the return's cell is occupied.
-                const int steps = static_cast<int>((len - cell_) / cell_);
+                // Free up to one cell short of the return, one sample per cell length; the
+                // return's cell is occupied.
+                const int steps = static_cast<int>(len - 1.0);
+                const Eigen::Vector2d d = (e - s) / len;
                 int last = -1;
                 for (int i = 0; i < steps; ++i) {
-                    const int c = index(s + (e - s) * (cell_ * i / len));
-                    if (c >= 0 && c != last && free_[static_cast<std::size_t>(c)] < 65535)
+                    const int c = cellOf(s.x() + d.x() * i, s.y() + d.y() * i);
+                    if (c != last && c >= 0 && free_[static_cast<std::size_t>(c)] < 65535)
                         ++free_[static_cast<std::size_t>(c)];
                     last = c;
                 }
-                if (const int c = index(e); c >= 0) occ_[static_cast<std::size_t>(c)] = 1;
+                if (const int c = cellOf(e.x(), e.y()); c >= 0)
+                    occ_[static_cast<std::size_t>(c)] = 1;
             }
         }
     }
     /// -1 outside, else the cell index.
     [[nodiscard]] int index(const Eigen::Vector2d& p) const {
-        const int x = static_cast<int>(std::floor((p.x() - origin_.x()) / cell_));
-        const int y = static_cast<int>(std::floor((p.y() - origin_.y()) / cell_));
-        return x < 0 || y < 0 || x >= w_ || y >= h_ ? -1 : y * w_ + x;
+        return cellOf((p.x() - origin_.x()) / cell_, (p.y() - origin_.y()) / cell_);
+    }
+    /// The cell of grid coordinates (gx, gy) (map coordinates less the origin, in cells).
+    [[nodiscard]] int cellOf(double gx, double gy) const {
+        if (!(gx >= 0 && gy >= 0)) return -1;
+        const int x = static_cast<int>(gx), y = static_cast<int>(gy);
+        return x >= w_ || y >= h_ ? -1 : y * w_ + x;
     }
     /// 0 unobserved, 1 consistent (occupied near or seen once), 2 in A's free space.
     [[nodiscard]] int classify(const Eigen::Vector2d& p, double margin) const {
@@ -139,10 +148,14 @@ const ViewGrid& ConflictCheck::grid(bool of_a, std::size_t centre) {
     return *g;
 }
 
-double ConflictCheck::operator()(std::size_t i, std::size_t j, const CPose2D& T_mapa_mapb) {
+double ConflictCheck::operator()(std::size_t i,
+                                 std::size_t j,
+                                 const CPose2D& T_mapa_mapb,
+                                 double stop_above) {
     if (a_.empty() || b_.empty()) return 0.0;
-    return std::max(oneWayConflict(grid(true, i), b_, j, radius_, T_mapa_mapb, margin_),
-                    oneWayConflict(grid(false, j), a_, i, radius_, -T_mapa_mapb, margin_));
+    const double b_in_a = oneWayConflict(grid(true, i), b_, j, radius_, T_mapa_mapb, margin_);
+    if (b_in_a > stop_above) return b_in_a;
+    return std::max(b_in_a, oneWayConflict(grid(false, j), a_, i, radius_, -T_mapa_mapb, margin_));
 }
 
 double freeSpaceConflict(std::span<const KeyframeDescriptor> a,

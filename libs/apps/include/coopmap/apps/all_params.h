@@ -28,6 +28,7 @@ struct AllParams {
     localmap::ScanOdometry2DParams odometry_2d;
     features::ExtractionParams extraction;
     features::FittingParams fitting;
+    similarity::DescriptorParams descriptor;
     similarity::AttributeParams attribute;
     similarity::TopologyParams topology;
     similarity::IcpEvalParams icp;
@@ -49,6 +50,7 @@ struct AllParams {
         v("localmap.odometry_2d", odometry_2d);
         v("features.extraction", extraction);
         v("features.fitting", fitting);
+        v("similarity.descriptor", descriptor);
         v("similarity.attribute", attribute);
         v("similarity.topology", topology);
         v("similarity.icp", icp);

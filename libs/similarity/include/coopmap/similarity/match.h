@@ -25,11 +25,13 @@ struct Candidate {
     DistributionScore distribution;
     double icp_score = 0;         ///< [m^2] two-way truncated mean squared distance (IcpEvalParams)
     double matched_fraction = 0;  ///< the smaller share of either cloud matched within the gate
-    /// [m^2] the same score on the submap pair (NaN: not checked). A candidate is accepted only
-    /// if this is under accept_score too; T_a_b is then the submap alignment.
+    /// [m^2] the same score on the submap pair (NaN: not checked, e.g. the keyframes' own score
+    /// already rejects the pair). A candidate is accepted only if this is under accept_score
+    /// too; T_a_b is then the submap alignment.
     double submap_score = std::numeric_limits<double>::quiet_NaN();
     /// freeSpaceConflict of the robots' context around the pair with this transform (NaN: not
-    /// checked); over IcpEvalParams::max_conflict the candidate is rejected.
+    /// checked); over IcpEvalParams::max_conflict the candidate is rejected (the value is then
+    /// a lower bound: the second direction is not computed, ConflictCheck).
     double context_conflict = std::numeric_limits<double>::quiet_NaN();
     int icp_quarter_turns = 0;   ///< the orientation hypothesis the best ICP started from
     bool accepted = false;       ///< score < accept_score and enough points matched

@@ -7,6 +7,33 @@
 
 namespace coopmap::similarity {
 
+/// Beyond the paper: the descriptor of a keyframe built on several keyframes. The structure points
+/// of the keyframes within `neighbours` positions along the path whose sensors are within
+/// `neighbour_distance` of the keyframe's are moved into its sensor frame by the local map's
+/// keyframe poses and joined to its own; the features (G, relation kinds, distribution grid,
+/// canonical frame) are fitted on that. A single 180 deg scan at a revisit holds too little
+/// structure to rank among the top 15 % by P_av (the ACES split, the garage's parking3 / parking4
+/// pairs); a few metres of path around it do. The ICP and verification clouds stay the keyframe's
+/// own. neighbours = 0: the paper's single-keyframe descriptor.
+struct DescriptorParams {
+    int neighbours = 0;               ///< [keyframes] on either side joined; 0 = single keyframe
+    double neighbour_distance = 3.0;  ///< [m] only those whose sensor is this close
+
+    template <class V>
+    void visit(V& v) {
+        v.field("neighbours",
+                neighbours,
+                "[keyframes] the features of a keyframe are fitted on its structure points joined "
+                "with those of this many keyframes on either side (needs keyframe poses; beyond "
+                "the paper); 0 = the keyframe alone (the paper)");
+        v.field("neighbour_distance",
+                neighbour_distance,
+                "[m] only neighbours whose sensor is within this distance of the keyframe's");
+    }
+    void validate() const;
+    COOPMAP_PARAMS_IO()
+};
+
 /// Attribute similarity P_av = lambda * rho + mu * sigma (eq. 14-16).
 struct AttributeParams {
     double lambda = 0.5;  ///< weight of Pearson's rho (Table 2)
@@ -84,6 +111,7 @@ struct IcpEvalParams {
     double accept_score = 0.5;          ///< [m^2] overlap accepted below (Sec. IV-E)
     bool try_all_rotations = true;      ///< ICP from all four 90 deg hypotheses, keep the best
     int submap_radius = 5;              ///< [keyframes] submap check around each pair; 0 = off
+    double submap_voxel = 0.15;         ///< [m] submap clouds thinned to one point per cell
     int context_radius = 10;            ///< [keyframes] free-space verification window; 0 = off
     double context_window = 30;         ///< [m] half side of the verification clouds' window
     double conflict_cell = 0.2;         ///< [m] grid cell of the free-space verification
@@ -111,6 +139,11 @@ struct IcpEvalParams {
                 submap_radius,
                 "[keyframes] score each candidate on the submaps of this many keyframes on either "
                 "side (needs keyframe poses); 0 scores the two keyframes alone");
+        v.field("submap_voxel",
+                submap_voxel,
+                "[m] the submap clouds are thinned to the centroid of each cell of this size "
+                "(the keyframes of a submap see the same walls; as features.extraction voxel_2d); "
+                "0 = every point");
         v.field("context_radius",
                 context_radius,
                 "[keyframes] free-space verification of each accepted candidate over this many "

@@ -4,6 +4,7 @@
 
 #include <coopmap/similarity/descriptor.h>
 
+#include <limits>
 #include <map>
 #include <memory>
 
@@ -27,10 +28,13 @@ public:
     ~ConflictCheck();
     ConflictCheck(const ConflictCheck&) = delete;
     ConflictCheck& operator=(const ConflictCheck&) = delete;
-    /// freeSpaceConflict(a, i, b, j, radius, T_mapa_mapb, cell, margin).
+    /// freeSpaceConflict(a, i, b, j, radius, T_mapa_mapb, cell, margin). Early exit: when B's
+    /// points against A's view already conflict more than `stop_above`, that share is returned
+    /// (a lower bound of the result) and A's points against B's view are not looked at.
     [[nodiscard]] double operator()(std::size_t i,
                                     std::size_t j,
-                                    const mrpt::poses::CPose2D& T_mapa_mapb);
+                                    const mrpt::poses::CPose2D& T_mapa_mapb,
+                                    double stop_above = std::numeric_limits<double>::infinity());
 
 private:
     const ViewGrid& grid(bool of_a, std::size_t centre);
