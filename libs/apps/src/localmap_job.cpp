@@ -96,6 +96,10 @@ void writeOutputs(const fs::path& out_dir,
     j["keyframe_every"] = params.mapping.keyframe_every;
     j["odometry_samples"] = rep.odometry_samples;
     j["prior_only_frames"] = rep.prior_only_frames;
+    if (rep.path_kind == "2d") {
+        j["loop_closures"] = rep.loop_closures;
+        j["graph_optimisations"] = rep.graph_optimisations;
+    }
     j["path_length_m"] = rep.path_length;
     j["processing_time_s"] = rep.processing_time;
     j["frames_per_s"] = rep.frames_per_second;
@@ -188,6 +192,10 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
     rep.frames = builder.frames();
     rep.keyframes = builder.keyframes().size();
     rep.prior_only_frames = builder.priorOnlyFrames();
+    if (const auto* loop = builder.loopClosure()) {
+        rep.loop_closures = loop->stats().accepted;
+        rep.graph_optimisations = loop->stats().optimisations;
+    }
     rep.path_length = builder.trajectory().pathLength();
     rep.processing_time =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

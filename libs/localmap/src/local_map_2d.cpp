@@ -2,6 +2,7 @@
 #include "coopmap/localmap/local_map_2d.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace coopmap::localmap {
 using mrpt::poses::CPose3D;
@@ -11,7 +12,9 @@ LocalMapBuilder2D::LocalMapBuilder2D(const ScanOdometry2DParams& odometry,
     : mapping_(mapping),
       odometry_params_(odometry),
       odometry_(odometry),
-      jitter_rng_(static_cast<std::mt19937::result_type>(odometry.jitter_seed)) {}
+      jitter_rng_(static_cast<std::mt19937::result_type>(odometry.jitter_seed)) {
+    if (odometry.loop_closure) loop_ = std::make_unique<LoopClosure2D>(odometry);
+}
 
 void LocalMapBuilder2D::addOdometry(const core::OdometrySample& odo) {
     prev_odo_ = last_odo_;
@@ -45,20 +48,80 @@ const ScanOdometry2DStep& LocalMapBuilder2D::addScan(const core::ScanFrame& scan
     // The odometry works in the first robot pose's frame; re-express so that the first *sensor*
     // pose is the origin: T_map_sensor = T_sensor0_robot0 (+) T_robot0_robot (+) T_robot_sensor.
     if (!T_sensor0_robot_) T_sensor0_robot_ = -scan.T_robot_sensor;
-    const CPose3D T_map_sensor =
-        *T_sensor0_robot_ + CPose3D(last_step_.T_map_robot) + scan.T_robot_sensor;
-    trajectory_.push_back(scan.timestamp, T_map_sensor);
+    Frame f;
+    f.t = scan.timestamp;
+    f.path = last_step_.path;
+    f.T_robot_sensor = scan.T_robot_sensor;
+    if (loop_) {
+        if (last_step_.keyscan && loop_->addKeyscan(last_step_.T_map_robot,
+                                                    last_step_.points,
+                                                    last_step_.path,
+                                                    last_step_.covariance)) {
+            // Closed a loop: the local map and the current pose move with the optimised graph.
+            const auto correct = [this](const mrpt::poses::CPose2D& p, double path) {
+                return loop_->correct(p, path);
+            };
+            odometry_.remap(correct);
+            last_step_.T_map_robot = correct(last_step_.T_map_robot, last_step_.path);
+        }
+        if (loop_->nodes() > 0) {
+            f.anchor = loop_->nodes() - 1;
+            f.T_anchor_robot = last_step_.T_map_robot - loop_->nodePose(f.anchor);
+        }
+    }
+    f.T_map_robot = last_step_.T_map_robot;
+    frame_log_.push_back(f);
+    dirty_ = true;
     if (frames_ % static_cast<std::size_t>(mapping_.keyframe_every) == 0) {
         core::Keyframe k;
         k.index = static_cast<int>(keyframes_.size());
         k.frame_index = static_cast<int>(frames_);
         k.timestamp = scan.timestamp;
-        k.T_map_sensor = T_map_sensor;
         k.data = scan;
         keyframes_.push_back(std::move(k));
     }
     ++frames_;
     return last_step_;
+}
+
+const core::Trajectory& LocalMapBuilder2D::trajectory() const {
+    if (dirty_) rebuild();
+    return trajectory_;
+}
+
+const std::vector<core::Keyframe>& LocalMapBuilder2D::keyframes() const {
+    if (dirty_) rebuild();
+    return keyframes_;
+}
+
+void LocalMapBuilder2D::rebuild() const {
+    using mrpt::poses::CPose2D;
+    trajectory_ = core::Trajectory();
+    std::vector<CPose3D> poses;
+    poses.reserve(frame_log_.size());
+    for (const auto& f : frame_log_) {
+        CPose2D T = f.T_map_robot;
+        if (loop_ && f.anchor != SIZE_MAX) {
+            const std::size_t a = f.anchor;
+            T = loop_->nodePose(a) + f.T_anchor_robot;
+            if (a + 1 < loop_->nodes()) {
+                // Blend with the same pose seen from the next node, by path.
+                const std::size_t b = a + 1;
+                const CPose2D Tb =
+                    loop_->nodePose(b) + (-loop_->nodeIncrement(b) + f.T_anchor_robot);
+                const double span = loop_->nodePath(b) - loop_->nodePath(a);
+                const double w =
+                    span > 1e-9 ? std::clamp((f.path - loop_->nodePath(a)) / span, 0.0, 1.0) : 0.0;
+                const double dphi = std::remainder(Tb.phi() - T.phi(), 2 * M_PI);
+                T = CPose2D(
+                    T.x() + w * (Tb.x() - T.x()), T.y() + w * (Tb.y() - T.y()), T.phi() + w * dphi);
+            }
+        }
+        poses.push_back(*T_sensor0_robot_ + CPose3D(T) + f.T_robot_sensor);
+        trajectory_.push_back(f.t, poses.back());
+    }
+    for (auto& k : keyframes_) k.T_map_sensor = poses[static_cast<std::size_t>(k.frame_index)];
+    dirty_ = false;
 }
 
 }  // namespace coopmap::localmap

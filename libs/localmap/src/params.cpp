@@ -133,6 +133,33 @@ void ScanOdometry2DParams::validate() const {
     require(map_path_length >= 0, "map_path_length", map_path_length, "must be >= 0");
     require(jitter_xy >= 0, "jitter_xy", jitter_xy, "must be >= 0");
     require(jitter_yaw >= 0, "jitter_yaw", jitter_yaw * 180 / M_PI, "must be >= 0");
+    require(loop_node_distance > 0, "loop_node_distance", loop_node_distance, "must be > 0");
+    require(loop_node_rotation > 0,
+            "loop_node_rotation",
+            loop_node_rotation * 180 / M_PI,
+            "must be > 0");
+    require(loop_min_path > 0, "loop_min_path", loop_min_path, "must be > 0");
+    require(loop_check_every > 0, "loop_check_every", loop_check_every, "must be > 0");
+    require(loop_search_radius > 0, "loop_search_radius", loop_search_radius, "must be > 0");
+    require(loop_max_search_radius >= loop_search_radius,
+            "loop_max_search_radius",
+            loop_max_search_radius,
+            "must be >= loop_search_radius");
+    require(loop_submap_path > 0, "loop_submap_path", loop_submap_path, "must be > 0");
+    require(loop_icp_max_distance_start >= icp_max_distance_end,
+            "loop_icp_max_distance_start",
+            loop_icp_max_distance_start,
+            "must be >= icp_max_distance_end");
+    require(loop_min_inliers > 0 && loop_min_inliers <= 1,
+            "loop_min_inliers",
+            loop_min_inliers,
+            "must be in (0, 1]");
+    require(loop_max_rms > 0, "loop_max_rms", loop_max_rms, "must be > 0");
+    require(loop_odometry_sigma_xy > 0 && loop_odometry_sigma_yaw > 0 && loop_sigma_xy > 0 &&
+                loop_sigma_yaw > 0,
+            "loop_odometry_sigma_xy",
+            loop_odometry_sigma_xy,
+            "the loop sigmas must be > 0");
 }
 
 }  // namespace coopmap::localmap

@@ -139,6 +139,11 @@ struct ScanOdometry2D::Impl {
             static_cast<int>(keyscans.size()) > params.max_map_keyscans ||
             (params.map_path_length > 0 && path - keyscans.front().path > params.map_path_length))
             keyscans.pop_front();
+        rebuildMap();
+    }
+
+    /// The local map from the keyscans within map_radius of the current pose.
+    void rebuildMap() {
         std::vector<Eigen::Vector2d> all;
         for (const auto& ks : keyscans) {
             if (ks.T_map_robot.distance2DTo(pose.x(), pose.y()) > params.map_radius) continue;
@@ -177,6 +182,8 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
         if (!pts.empty()) s.addKeyscan(pts);
         step.T_map_robot = s.pose;
         step.keyscan = !pts.empty();
+        step.points = pts;
+        step.covariance = Eigen::Matrix3d::Identity() * 1e-8;  // the origin, by definition
         return step;
     }
 
@@ -231,6 +238,7 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
         if (r.inlier_fraction >= s.params.min_inlier_fraction && plausible) {
             estimate = r.pose;
             step.icp_used = true;
+            step.covariance = r.covariance;
         }
         if (s.params.odometry_calibration && odo_increment)
             s.learn(*odo_increment,
@@ -241,6 +249,8 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
     s.last_increment = estimate - s.pose;
     s.pose = estimate;
     step.T_map_robot = estimate;
+    step.path = s.path;
+    step.points = pts;
 
     const auto& last_key = s.keyscans.empty() ? CPose2D() : s.keyscans.back().T_map_robot;
     if (s.keyscans.empty() || estimate.distanceTo(last_key) >= s.params.keyscan_distance ||
@@ -251,6 +261,21 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
         }
     }
     return step;
+}
+
+void ScanOdometry2D::remap(const std::function<CPose2D(const CPose2D&, double)>& f) {
+    auto& s = *impl_;
+    for (auto& k : s.keyscans) {
+        const CPose2D moved = f(k.T_map_robot, k.path);
+        const CPose2D T_new_old = moved + (-k.T_map_robot);
+        for (auto& p : k.points_map) {
+            const auto q = T_new_old.composePoint(mrpt::math::TPoint2D(p.x(), p.y()));
+            p = Eigen::Vector2d(q.x, q.y);
+        }
+        k.T_map_robot = moved;
+    }
+    s.pose = f(s.pose, s.path);
+    s.rebuildMap();
 }
 
 std::vector<Eigen::Vector2d> ScanOdometry2D::mapPoints() const {

@@ -17,6 +17,8 @@ struct LocalMapReport {
     std::size_t frames = 0;
     std::size_t keyframes = 0;
     std::size_t prior_only_frames = 0;  ///< frames whose scan match was refused
+    int loop_closures = 0;              ///< 2D path: loop edges accepted into the pose graph
+    int graph_optimisations = 0;        ///< 2D path: pose-graph optimisations run
     std::size_t odometry_samples = 0;
     double path_length = 0;      ///< [m]
     double processing_time = 0;  ///< [s] wall time of the odometry (reading included)

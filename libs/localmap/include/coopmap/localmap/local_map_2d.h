@@ -5,9 +5,12 @@
 #include <coopmap/core/imu_sample.h>
 #include <coopmap/core/keyframe.h>
 #include <coopmap/core/trajectory.h>
+#include <coopmap/localmap/loop_closure_2d.h>
 #include <coopmap/localmap/params.h>
 #include <coopmap/localmap/scan_odometry_2d.h>
 
+#include <cstdint>
+#include <memory>
 #include <optional>
 #include <random>
 #include <vector>
@@ -26,10 +29,13 @@ public:
     /// One scan: aligned, appended to the trajectory, kept as a keyframe every N frames.
     const ScanOdometry2DStep& addScan(const core::ScanFrame& scan);
 
-    /// T_map_sensor of every frame.
-    [[nodiscard]] const core::Trajectory& trajectory() const { return trajectory_; }
-    /// Every keyframe_every-th frame, starting with the first.
-    [[nodiscard]] const std::vector<core::Keyframe>& keyframes() const { return keyframes_; }
+    /// T_map_sensor of every frame; with loop closure on, every frame's pose is re-interpolated
+    /// from the optimised graph nodes around it (blended between the node before and after).
+    [[nodiscard]] const core::Trajectory& trajectory() const;
+    /// Every keyframe_every-th frame, starting with the first (poses as in trajectory()).
+    [[nodiscard]] const std::vector<core::Keyframe>& keyframes() const;
+    /// The pose graph (nullptr with loop_closure off).
+    [[nodiscard]] const LoopClosure2D* loopClosure() const { return loop_.get(); }
     [[nodiscard]] std::size_t frames() const { return frames_; }
     /// Frames whose ICP result was refused (the prior was kept).
     [[nodiscard]] std::size_t priorOnlyFrames() const { return prior_only_; }
@@ -42,8 +48,21 @@ private:
     std::optional<core::OdometrySample> last_odo_, prev_odo_;
     std::optional<mrpt::poses::CPose3D>
         T_sensor0_robot_;  // fixes the map frame at the first sensor
-    core::Trajectory trajectory_;
-    std::vector<core::Keyframe> keyframes_;
+    std::unique_ptr<LoopClosure2D> loop_;
+    /// Every frame as estimated: its robot pose relative to the newest graph node then.
+    struct Frame {
+        double t = 0;
+        mrpt::poses::CPose2D T_map_robot;     // estimate (used with loop closure off)
+        std::size_t anchor = SIZE_MAX;        // graph node, SIZE_MAX: none
+        mrpt::poses::CPose2D T_anchor_robot;  // robot pose in the anchor node's frame
+        double path = 0;
+        mrpt::poses::CPose3D T_robot_sensor;
+    };
+    std::vector<Frame> frame_log_;
+    mutable bool dirty_ = false;  // trajectory_ / keyframes_ need re-interpolating
+    mutable core::Trajectory trajectory_;
+    mutable std::vector<core::Keyframe> keyframes_;
+    void rebuild() const;
     ScanOdometry2DStep last_step_;
     std::size_t frames_ = 0, prior_only_ = 0;
 };

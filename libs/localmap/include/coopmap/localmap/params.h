@@ -194,6 +194,29 @@ struct ScanOdometry2DParams {
     double jitter_xy = 0;                          ///< [m]
     double jitter_yaw = 0;                         ///< [rad]
     int jitter_seed = 1;                           ///< random seed of the jitter
+    /// Loop closure (beyond the paper; doc/localmap.md "Loop closure"): a pose graph over nodes
+    /// taken from the keyscans every loop_node_distance / _rotation, with odometry edges and loop
+    /// edges verified by ICP of the recent submap against an old one; optimised with MRPT's SPA.
+    bool loop_closure = true;
+    double loop_node_distance = 1.0;              ///< [m] a keyscan becomes a node after this
+    double loop_node_rotation = 20 * M_PI / 180;  ///< [rad] ... or this rotation
+    double loop_min_path = 20.0;             ///< [m] candidates were passed at least this path ago
+    double loop_check_every = 2.0;           ///< [m] of path between two candidate searches
+    double loop_search_radius = 1.0;         ///< [m] candidate search radius right after a closure
+    double loop_search_radius_per_m = 0.03;  ///< ... growing by this per m travelled since
+    double loop_max_search_radius = 6.0;     ///< [m] cap of the search radius
+    double loop_submap_path = 6.0;  ///< [m] a submap: the nodes within this path of its node
+    double loop_icp_max_distance_start = 1.5;  ///< [m] correspondence gate of the closure ICP
+    double loop_min_inliers = 0.5;     ///< share of the recent submap matched in the old one
+    double loop_max_rms = 0.05;        ///< [m] closure ICP residual RMS
+    double loop_min_constraint = 30;   ///< effective points facing each translation direction
+    double loop_consistency_xy = 0.2;  ///< [m] two closures must agree within this (+1 % path)
+    double loop_consistency_yaw = 2 * M_PI / 180;  ///< [rad] ... and this
+    double loop_pending_path = 15.0;       ///< [m] an unconfirmed closure is forgotten after this
+    double loop_odometry_sigma_xy = 0.02;  ///< [m] odometry edge sigma per m
+    double loop_odometry_sigma_yaw = 0.5 * M_PI / 180;  ///< [rad] odometry edge sigma per m
+    double loop_sigma_xy = 0.05;                        ///< [m] loop edge sigma (floor)
+    double loop_sigma_yaw = 0.5 * M_PI / 180;           ///< [rad] loop edge sigma (floor)
 
     template <class V>
     void visit(V& v) {
@@ -256,6 +279,40 @@ struct ScanOdometry2DParams {
         v.field("jitter_xy", jitter_xy, "[m] stability check: odometry jitter sigma (0: off)");
         v.angle("jitter_yaw", jitter_yaw, "[deg] stability check: odometry jitter sigma");
         v.field("jitter_seed", jitter_seed, "random seed of the odometry jitter");
+        v.field("loop_closure", loop_closure, "pose graph with loop closures (beyond the paper)");
+        v.field("loop_node_distance", loop_node_distance, "[m] motion between two graph nodes");
+        v.angle("loop_node_rotation", loop_node_rotation, "[deg] or rotation between two nodes");
+        v.field("loop_min_path", loop_min_path, "[m] loop candidates were passed this path ago");
+        v.field("loop_check_every", loop_check_every, "[m] path between candidate searches");
+        v.field("loop_search_radius", loop_search_radius, "[m] search radius after a closure");
+        v.field("loop_search_radius_per_m",
+                loop_search_radius_per_m,
+                "the search radius grows by this per m travelled since the last closure");
+        v.field("loop_max_search_radius", loop_max_search_radius, "[m] search radius cap");
+        v.field("loop_submap_path", loop_submap_path, "[m] path covered by a submap's nodes");
+        v.field("loop_icp_max_distance_start",
+                loop_icp_max_distance_start,
+                "[m] first correspondence gate of the closure ICP");
+        v.field("loop_min_inliers", loop_min_inliers, "share of the recent submap matched");
+        v.field("loop_max_rms", loop_max_rms, "[m] closure ICP residual RMS cap");
+        v.field("loop_min_constraint",
+                loop_min_constraint,
+                "effective points a closure needs facing each translation direction");
+        v.field("loop_consistency_xy",
+                loop_consistency_xy,
+                "[m] two closures must agree within this (+1 % of the path between)");
+        v.angle("loop_consistency_yaw", loop_consistency_yaw, "[deg] ... and this");
+        v.field("loop_pending_path",
+                loop_pending_path,
+                "[m] an unconfirmed closure is forgotten after this path");
+        v.field("loop_odometry_sigma_xy",
+                loop_odometry_sigma_xy,
+                "[m] odometry edge sigma per m of motion");
+        v.angle("loop_odometry_sigma_yaw",
+                loop_odometry_sigma_yaw,
+                "[deg] odometry edge sigma per m of motion");
+        v.field("loop_sigma_xy", loop_sigma_xy, "[m] loop edge sigma floor");
+        v.angle("loop_sigma_yaw", loop_sigma_yaw, "[deg] loop edge sigma floor");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()

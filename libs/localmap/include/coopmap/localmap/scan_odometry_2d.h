@@ -7,8 +7,10 @@
 #include <coopmap/localmap/params.h>
 #include <mrpt/poses/CPose2D.h>
 
+#include <functional>
 #include <memory>
 #include <optional>
+#include <vector>
 
 namespace coopmap::localmap {
 
@@ -25,6 +27,11 @@ struct ScanOdometry2DStep {
     mrpt::poses::CPose2D prior;  ///< T_map_robot predicted from odometry before the ICP
     double odometry_scale = 1;   ///< translation factor of the odometry calibration
     double odometry_yaw_scale = 1;  ///< yaw factor of the odometry calibration
+    double path = 0;                ///< [m] path travelled up to this scan (estimate)
+    /// Covariance (x, y, phi) of the scan-to-map ICP result (Icp2DResult::covariance); large
+    /// when the ICP was not used.
+    Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity() * 1e6;
+    std::vector<Eigen::Vector2d> points;  ///< the scan's (thinned) points in the robot frame
 };
 
 /// Scan-to-map odometry: each scan is aligned (point-to-line ICP, icp_2d.h) to the voxelised map
@@ -44,6 +51,11 @@ public:
 
     /// The current local map (keyscan points in the map frame).
     [[nodiscard]] std::vector<Eigen::Vector2d> mapPoints() const;
+
+    /// Moves the estimate (the current pose and every keyscan of the local map, each given with
+    /// the path travelled when it was taken) into a corrected frame, e.g. after a loop closure,
+    /// and rebuilds the local map from the moved keyscans.
+    void remap(const std::function<mrpt::poses::CPose2D(const mrpt::poses::CPose2D&, double)>& f);
 
 private:
     struct Impl;

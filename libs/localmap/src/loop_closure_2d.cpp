@@ -1,0 +1,261 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "coopmap/localmap/loop_closure_2d.h"
+
+#include <coopmap/registration/icp_2d.h>
+#include <mrpt/graphs/CNetworkOfPoses.h>
+#include <mrpt/graphslam/levmarq.h>
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+namespace coopmap::localmap {
+using mrpt::poses::CPose2D;
+
+namespace {
+double angleDiff(double a, double b) { return std::remainder(a - b, 2 * M_PI); }
+
+/// Centroid of the points in each `voxel` x `voxel` cell.
+std::vector<Eigen::Vector2d> voxelFilter(const std::vector<Eigen::Vector2d>& pts, double voxel) {
+    struct Acc {
+        Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+        int n = 0;
+    };
+    std::unordered_map<std::uint64_t, Acc> cells;
+    std::vector<std::uint64_t> order;
+    for (const auto& p : pts) {
+        const auto cx = static_cast<std::int32_t>(std::floor(p.x() / voxel));
+        const auto cy = static_cast<std::int32_t>(std::floor(p.y() / voxel));
+        const std::uint64_t key =
+            (static_cast<std::uint64_t>(static_cast<std::uint32_t>(cx)) << 32) |
+            static_cast<std::uint32_t>(cy);
+        auto& a = cells[key];
+        if (a.n == 0) order.push_back(key);
+        a.sum += p;
+        ++a.n;
+    }
+    std::vector<Eigen::Vector2d> out;
+    out.reserve(order.size());
+    for (auto k : order) out.push_back(cells[k].sum / cells[k].n);
+    return out;
+}
+
+mrpt::math::CMatrixDouble33 information(const Eigen::Matrix3d& cov) {
+    return mrpt::math::CMatrixDouble33(Eigen::Matrix3d(cov.inverse()));
+}
+}  // namespace
+
+struct LoopClosure2D::Impl {
+    ScanOdometry2DParams params;
+    struct Node {
+        CPose2D pose, before;  // current estimate; estimate before the last optimisation
+        CPose2D increment;     // odometry edge from the previous node
+        double path = 0;
+        std::vector<Eigen::Vector2d> points;  // robot frame
+    };
+    std::vector<Node> nodes;
+    struct Closure {
+        std::size_t old_node, new_node;
+        CPose2D T_old_new;  // measured
+        Eigen::Matrix3d covariance;
+        bool accepted = false;
+    };
+    std::vector<Closure> recent;  // closures within loop_pending_path (pending or accepted)
+    mrpt::graphs::CNetworkOfPoses2DInf graph;
+    double last_check = -1e9, last_closure = 0;
+    Stats stats;
+
+    explicit Impl(const ScanOdometry2DParams& p) : params(p) { graph.root = 0; }
+
+    /// Points of the nodes whose path lies in [from, to], in the map frame, voxelised.
+    std::vector<Eigen::Vector2d> submap(double from, double to) const {
+        std::vector<Eigen::Vector2d> all;
+        for (const auto& n : nodes) {
+            if (n.path < from || n.path > to) continue;
+            for (const auto& p : n.points) {
+                const auto q = n.pose.composePoint(mrpt::math::TPoint2D(p.x(), p.y()));
+                all.emplace_back(q.x, q.y);
+            }
+        }
+        return voxelFilter(all, params.map_voxel);
+    }
+
+    /// Loop error of two closures a, b with the estimates between their ends.
+    bool consistent(const Closure& a, const Closure& b) const {
+        const auto& P = [this](std::size_t i) -> const CPose2D& { return nodes[i].pose; };
+        const CPose2D T_new_new = P(b.new_node) - P(a.new_node);  // a.new -> b.new
+        const CPose2D T_old_old = P(a.old_node) - P(b.old_node);  // b.old -> a.old
+        const CPose2D e = a.T_old_new + T_new_new + (-b.T_old_new) + T_old_old;
+        const double between = std::abs(nodes[b.new_node].path - nodes[a.new_node].path) +
+                               std::abs(nodes[b.old_node].path - nodes[a.old_node].path);
+        return std::hypot(e.x(), e.y()) <= params.loop_consistency_xy + 0.01 * between &&
+               std::abs(e.phi()) <= params.loop_consistency_yaw;
+    }
+
+    void addLoopEdge(Closure& c) {
+        c.accepted = true;
+        Eigen::Matrix3d cov = c.covariance;
+        cov(0, 0) += params.loop_sigma_xy * params.loop_sigma_xy;
+        cov(1, 1) += params.loop_sigma_xy * params.loop_sigma_xy;
+        cov(2, 2) += params.loop_sigma_yaw * params.loop_sigma_yaw;
+        mrpt::poses::CPosePDFGaussianInf edge;
+        edge.mean = c.T_old_new;
+        edge.cov_inv = information(cov);
+        graph.insertEdge(c.old_node, c.new_node, edge);
+        ++stats.accepted;
+    }
+
+    void optimise() {
+        for (auto& n : nodes) n.before = n.pose;
+        for (std::size_t i = 0; i < nodes.size(); ++i) graph.nodes[i] = nodes[i].pose;
+        mrpt::graphslam::TResultInfoSpaLevMarq info;
+        mrpt::containers::yaml extra;
+        extra["max_iterations"] = 30;
+        mrpt::graphslam::optimize_graph_spa_levmarq(graph, info, nullptr, extra);
+        for (std::size_t i = 0; i < nodes.size(); ++i) nodes[i].pose = graph.nodes[i];
+        ++stats.optimisations;
+    }
+
+    /// Tries the nearest old node; returns true if the graph was optimised.
+    bool search() {
+        const std::size_t cur = nodes.size() - 1;
+        const Node& n = nodes[cur];
+        recent.erase(std::remove_if(recent.begin(),
+                                    recent.end(),
+                                    [&](const Closure& c) {
+                                        return n.path - nodes[c.new_node].path >
+                                               params.loop_pending_path;
+                                    }),
+                     recent.end());
+        const double radius =
+            std::min(params.loop_max_search_radius,
+                     params.loop_search_radius +
+                         params.loop_search_radius_per_m * (n.path - last_closure));
+        std::size_t best = cur;
+        double best_d = radius;
+        for (std::size_t i = 0; i < cur; ++i) {
+            if (n.path - nodes[i].path < params.loop_min_path) break;  // nodes are in path order
+            const double d = nodes[i].pose.distance2DTo(n.pose.x(), n.pose.y());
+            if (d < best_d) {
+                best_d = d;
+                best = i;
+            }
+        }
+        if (best == cur) return false;
+        ++stats.candidates;
+        const Node& old = nodes[best];
+        const double half = params.loop_submap_path;
+        const auto old_pts = submap(old.path - half, std::min(old.path + half,
+                                                              n.path - params.loop_min_path));
+        auto new_pts_map = submap(n.path - half, n.path);
+        if (old_pts.size() < 30 || new_pts_map.size() < 30) return false;
+        // The recent submap in the current node's frame.
+        std::vector<Eigen::Vector2d> new_pts;
+        new_pts.reserve(new_pts_map.size());
+        const CPose2D inv = -n.pose;
+        for (const auto& p : new_pts_map) {
+            const auto q = inv.composePoint(mrpt::math::TPoint2D(p.x(), p.y()));
+            new_pts.emplace_back(q.x, q.y);
+        }
+        const registration::LineMap2D map(old_pts);
+        registration::Icp2DSettings settings;
+        settings.max_iterations = 50;
+        settings.max_distance_start = std::max(params.loop_icp_max_distance_start,
+                                               params.icp_max_distance_end);
+        settings.max_distance_end = params.icp_max_distance_end;
+        settings.huber = params.icp_huber;
+        const auto r = registration::alignPointToLine(map, new_pts, n.pose, settings);
+        if (r.inlier_fraction < params.loop_min_inliers || r.rms > params.loop_max_rms ||
+            r.min_constraint < params.loop_min_constraint ||
+            r.pose.distanceTo(n.pose) > radius + params.loop_icp_max_distance_start)
+            return false;
+        ++stats.verified;
+        Closure c{best, cur, r.pose - old.pose, r.covariance, false};
+        bool accept = false;
+        for (auto& o : recent) {
+            if (o.new_node == cur || !consistent(o, c)) continue;
+            if (!o.accepted) addLoopEdge(o);
+            accept = true;
+        }
+        recent.push_back(c);
+        if (!accept) return false;
+        addLoopEdge(recent.back());
+        last_closure = n.path;
+        // Optimise only when the closure disagrees with the estimate noticeably.
+        const CPose2D e = r.pose - n.pose;
+        if (std::hypot(e.x(), e.y()) < 0.02 && std::abs(e.phi()) < 0.2 * M_PI / 180) return false;
+        optimise();
+        return true;
+    }
+};
+
+LoopClosure2D::LoopClosure2D(const ScanOdometry2DParams& params)
+    : impl_(std::make_unique<Impl>(params)) {}
+LoopClosure2D::~LoopClosure2D() = default;
+
+bool LoopClosure2D::addKeyscan(const CPose2D& T_map_robot,
+                               const std::vector<Eigen::Vector2d>& points_robot,
+                               double path,
+                               const Eigen::Matrix3d& covariance) {
+    auto& s = *impl_;
+    const auto& p = s.params;
+    if (!s.nodes.empty()) {
+        const auto& last = s.nodes.back().pose;
+        if (T_map_robot.distanceTo(last) < p.loop_node_distance &&
+            std::abs(angleDiff(T_map_robot.phi(), last.phi())) < p.loop_node_rotation)
+            return false;
+    }
+    Impl::Node n;
+    n.pose = n.before = T_map_robot;
+    n.path = path;
+    n.points = points_robot;
+    const std::size_t id = s.nodes.size();
+    s.graph.nodes[id] = T_map_robot;
+    if (id > 0) {
+        const auto& prev = s.nodes.back();
+        n.increment = T_map_robot - prev.pose;
+        const double d = std::max(path - prev.path, n.increment.norm());
+        const double sxy = p.loop_odometry_sigma_xy * d + 0.005;
+        const double syaw = p.loop_odometry_sigma_yaw * d + 0.01 * std::abs(n.increment.phi()) +
+                            0.1 * M_PI / 180;
+        Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+        cov.diagonal() << sxy * sxy, sxy * sxy, syaw * syaw;
+        // The scan-to-map ICP's own uncertainty of the new node (map frame -> previous node's).
+        const double c = std::cos(prev.pose.phi()), sn = std::sin(prev.pose.phi());
+        Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+        R.topLeftCorner<2, 2>() << c, sn, -sn, c;
+        Eigen::Matrix3d icp = R * covariance * R.transpose();
+        if (icp.allFinite() && icp.maxCoeff() < 1.0) cov += icp;
+        mrpt::poses::CPosePDFGaussianInf edge;
+        edge.mean = n.increment;
+        edge.cov_inv = information(cov);
+        s.graph.insertEdge(id - 1, id, edge);
+    }
+    s.nodes.push_back(std::move(n));
+    if (path - s.last_check < p.loop_check_every) return false;
+    s.last_check = path;
+    return s.search();
+}
+
+CPose2D LoopClosure2D::correct(const CPose2D& old_pose, double path) const {
+    if (impl_->nodes.empty()) return old_pose;
+    const auto& n = impl_->nodes[anchor(path)];
+    return n.pose + (old_pose - n.before);
+}
+
+std::size_t LoopClosure2D::anchor(double path) const {
+    const auto& nodes = impl_->nodes;
+    const auto it = std::upper_bound(
+        nodes.begin(), nodes.end(), path, [](double p, const Impl::Node& n) { return p < n.path; });
+    return it == nodes.begin() ? 0 : static_cast<std::size_t>(it - nodes.begin() - 1);
+}
+
+std::size_t LoopClosure2D::nodes() const { return impl_->nodes.size(); }
+const CPose2D& LoopClosure2D::nodePose(std::size_t i) const { return impl_->nodes[i].pose; }
+double LoopClosure2D::nodePath(std::size_t i) const { return impl_->nodes[i].path; }
+const CPose2D& LoopClosure2D::nodeIncrement(std::size_t i) const {
+    return impl_->nodes[i].increment;
+}
+const LoopClosure2D::Stats& LoopClosure2D::stats() const { return impl_->stats; }
+
+}  // namespace coopmap::localmap
