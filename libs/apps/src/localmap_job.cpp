@@ -204,6 +204,31 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
     fs::create_directories(out_dir);
     writeOutputs(out_dir, builder.trajectory(), builder.keyframes(), params, rep, rawlog);
     core::writeTextFileAtomically(out_dir / "scans.csv", scan_log);
+    if (const auto* loop = builder.loopClosure()) {
+        // loops.csv: one line per loop-closure attempt (see LoopClosure2D::Attempt).
+        std::string loops =
+            "path_m,old_path_m,distance_m,radius_m,inliers,rms_m,min_constraint,correction_x,"
+            "correction_y,correction_deg,outcome\n";
+        for (const auto& a : loop->attempts()) {
+            char line[256];
+            std::snprintf(line,
+                          sizeof line,
+                          "%.2f,%.2f,%.2f,%.2f,%.3f,%.4f,%.1f,%.3f,%.3f,%.2f,%d\n",
+                          a.path,
+                          a.old_path,
+                          a.distance,
+                          a.radius,
+                          a.inliers,
+                          a.rms,
+                          a.min_constraint,
+                          a.correction.x(),
+                          a.correction.y(),
+                          a.correction.phi() * 180 / M_PI,
+                          a.outcome);
+            loops += line;
+        }
+        core::writeTextFileAtomically(out_dir / "loops.csv", loops);
+    }
     return rep;
 }
 

@@ -5,6 +5,7 @@
 #include <mrpt/graphs/CNetworkOfPoses.h>
 #include <mrpt/graphslam/levmarq.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <unordered_map>
@@ -64,6 +65,7 @@ struct LoopClosure2D::Impl {
     mrpt::graphs::CNetworkOfPoses2DInf graph;
     double last_check = -1e9, last_closure = 0;
     Stats stats;
+    std::vector<Attempt> attempts;
 
     explicit Impl(const ScanOdometry2DParams& p) : params(p) { graph.root = 0; }
 
@@ -127,10 +129,9 @@ struct LoopClosure2D::Impl {
                                                params.loop_pending_path;
                                     }),
                      recent.end());
-        const double radius =
-            std::min(params.loop_max_search_radius,
-                     params.loop_search_radius +
-                         params.loop_search_radius_per_m * (n.path - last_closure));
+        const double radius = std::min(
+            params.loop_max_search_radius,
+            params.loop_search_radius + params.loop_search_radius_per_m * (n.path - last_closure));
         std::size_t best = cur;
         double best_d = radius;
         for (std::size_t i = 0; i < cur; ++i) {
@@ -145,8 +146,8 @@ struct LoopClosure2D::Impl {
         ++stats.candidates;
         const Node& old = nodes[best];
         const double half = params.loop_submap_path;
-        const auto old_pts = submap(old.path - half, std::min(old.path + half,
-                                                              n.path - params.loop_min_path));
+        const auto old_pts =
+            submap(old.path - half, std::min(old.path + half, n.path - params.loop_min_path));
         auto new_pts_map = submap(n.path - half, n.path);
         if (old_pts.size() < 30 || new_pts_map.size() < 30) return false;
         // The recent submap in the current node's frame.
@@ -160,17 +161,64 @@ struct LoopClosure2D::Impl {
         const registration::LineMap2D map(old_pts);
         registration::Icp2DSettings settings;
         settings.max_iterations = 50;
-        settings.max_distance_start = std::max(params.loop_icp_max_distance_start,
-                                               params.icp_max_distance_end);
+        settings.max_distance_start =
+            std::max(params.loop_icp_max_distance_start, params.icp_max_distance_end);
         settings.max_distance_end = params.icp_max_distance_end;
         settings.huber = params.icp_huber;
-        const auto r = registration::alignPointToLine(map, new_pts, n.pose, settings);
-        if (r.inlier_fraction < params.loop_min_inliers || r.rms > params.loop_max_rms ||
-            r.min_constraint < params.loop_min_constraint ||
-            r.pose.distanceTo(n.pose) > radius + params.loop_icp_max_distance_start)
-            return false;
+        // Corridor closures (allowed with loop_degenerate_closures): the unconstrained direction
+        // is held at the estimate by a weak prior and left out of the edge (large variance).
+        const bool corridors = params.loop_degenerate_closures;
+        if (corridors) {
+            settings.degenerate_min_points = params.loop_min_constraint;
+            settings.prior_information.diagonal() << 1 / (radius * radius), 1 / (radius * radius),
+                1 / std::pow(params.loop_yaw_search + 0.5, 2);
+        }
+        const auto fits = [&](const registration::Icp2DResult& x) {
+            return x.inlier_fraction >= params.loop_min_inliers && x.rms <= params.loop_max_rms &&
+                   (x.min_constraint >= params.loop_min_constraint ||
+                    (corridors && x.min_constraint >= 0)) &&
+                   x.pose.distanceTo(n.pose) <= radius + params.loop_icp_max_distance_start;
+        };
+        auto r = registration::alignPointToLine(map, new_pts, n.pose, settings);
+        // The estimate may be off in yaw by more than the ICP's basin (a single-scan failure
+        // since the old node was passed): retry from rotated starts, keep the best fit.
+        if (!fits(r) && params.loop_yaw_search > 0) {
+            const int steps = static_cast<int>(
+                std::floor(params.loop_yaw_search / params.loop_yaw_search_step + 1e-9));
+            for (int k = -steps; k <= steps; ++k) {
+                if (k == 0) continue;
+                const CPose2D start(
+                    n.pose.x(), n.pose.y(), n.pose.phi() + k * params.loop_yaw_search_step);
+                const auto rk = registration::alignPointToLine(map, new_pts, start, settings);
+                if (fits(rk) && (!fits(r) || rk.inlier_fraction > r.inlier_fraction)) r = rk;
+            }
+        }
+        attempts.push_back({n.path,
+                            old.path,
+                            best_d,
+                            radius,
+                            r.inlier_fraction,
+                            r.rms,
+                            r.min_constraint,
+                            r.pose - n.pose,
+                            0});
+        if (!fits(r)) return false;
         ++stats.verified;
-        Closure c{best, cur, r.pose - old.pose, r.covariance, false};
+        attempts.back().outcome = 1;
+        Eigen::Matrix3d cov = r.covariance;
+        if (!cov.allFinite()) cov = Eigen::Matrix3d::Identity() * 1e6;
+        if (r.min_constraint < params.loop_min_constraint) {
+            // The weak direction of the translation (largest variance) gets the search radius'
+            // variance: the closure says nothing along a corridor's axis.
+            const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov.topLeftCorner<2, 2>());
+            const Eigen::Vector2d u = es.eigenvectors().col(1);
+            cov.topLeftCorner<2, 2>() += radius * radius * 100 * u * u.transpose();
+        }
+        // In the old node's frame (the edge's), rotate the map-frame covariance.
+        const double c0 = std::cos(old.pose.phi()), s0 = std::sin(old.pose.phi());
+        Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+        R.topLeftCorner<2, 2>() << c0, s0, -s0, c0;
+        Closure c{best, cur, r.pose - old.pose, R * cov * R.transpose(), false};
         bool accept = false;
         for (auto& o : recent) {
             if (o.new_node == cur || !consistent(o, c)) continue;
@@ -180,6 +228,7 @@ struct LoopClosure2D::Impl {
         recent.push_back(c);
         if (!accept) return false;
         addLoopEdge(recent.back());
+        attempts.back().outcome = 2;
         last_closure = n.path;
         // Optimise only when the closure disagrees with the estimate noticeably.
         const CPose2D e = r.pose - n.pose;
@@ -216,8 +265,8 @@ bool LoopClosure2D::addKeyscan(const CPose2D& T_map_robot,
         n.increment = T_map_robot - prev.pose;
         const double d = std::max(path - prev.path, n.increment.norm());
         const double sxy = p.loop_odometry_sigma_xy * d + 0.005;
-        const double syaw = p.loop_odometry_sigma_yaw * d + 0.01 * std::abs(n.increment.phi()) +
-                            0.1 * M_PI / 180;
+        const double syaw =
+            p.loop_odometry_sigma_yaw * d + 0.01 * std::abs(n.increment.phi()) + 0.1 * M_PI / 180;
         Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
         cov.diagonal() << sxy * sxy, sxy * sxy, syaw * syaw;
         // The scan-to-map ICP's own uncertainty of the new node (map frame -> previous node's).
@@ -257,5 +306,8 @@ const CPose2D& LoopClosure2D::nodeIncrement(std::size_t i) const {
     return impl_->nodes[i].increment;
 }
 const LoopClosure2D::Stats& LoopClosure2D::stats() const { return impl_->stats; }
+const std::vector<LoopClosure2D::Attempt>& LoopClosure2D::attempts() const {
+    return impl_->attempts;
+}
 
 }  // namespace coopmap::localmap

@@ -228,17 +228,48 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
                 step.hypothesis = 1;
             }
         }
+        const CPose2D& start = step.hypothesis == 1 ? cv_prior : prior;
+        // A poor match (in-place turns, clutter): also start from yaw offsets around the
+        // start, with the weak prior; the best-fitting result wins.
+        if (s.params.rescue_below_inliers > 0 &&
+            r.inlier_fraction < s.params.rescue_below_inliers) {
+            Icp2DSettings weak = settings;
+            const double k = s.params.no_odometry_prior_scale;
+            weak.prior_information /= k * k;
+            for (const int m : {-2, -1, 1, 2}) {
+                const CPose2D st(start.x(), start.y(), start.phi() + m * s.params.rescue_yaw_step);
+                const auto r3 = alignPointToLine(s.map, pts, st, weak);
+                if (r3.inlier_fraction > r.inlier_fraction + 0.02 ||
+                    (r3.inlier_fraction >= r.inlier_fraction - 0.01 && r3.rms < 0.8 * r.rms)) {
+                    r = r3;
+                    step.hypothesis = 2;
+                }
+            }
+        }
         step.goodness = r.inlier_fraction;
         step.degenerate = r.degenerate;
         step.min_constraint = r.min_constraint;
         step.iterations = r.iterations;
-        const CPose2D& start = step.hypothesis == 1 ? cv_prior : prior;
         const bool plausible = r.pose.distanceTo(start) <= s.params.max_correction &&
                                std::abs(angleDiff(r.pose.phi(), start.phi())) <= 0.35;
-        if (r.inlier_fraction >= s.params.min_inlier_fraction && plausible) {
+        bool doubtful = false;
+        if (s.params.suspicious_correction_xy > 0 &&
+            (r.pose.distanceTo(start) > s.params.suspicious_correction_xy ||
+             std::abs(angleDiff(r.pose.phi(), start.phi())) > s.params.suspicious_correction_yaw)) {
+            // A large correction: believe it only if it fits clearly better than its start.
+            const double gate = s.params.icp_max_distance_end;
+            const auto at_icp = registration::scoreAlignment(s.map, pts, r.pose, gate);
+            const auto at_start = registration::scoreAlignment(s.map, pts, start, gate);
+            doubtful =
+                at_icp.matched_fraction < at_start.matched_fraction + s.params.suspicious_min_gain;
+            step.doubtful = doubtful;
+        }
+        if (r.inlier_fraction >= s.params.min_inlier_fraction && plausible && !doubtful) {
             estimate = r.pose;
             step.icp_used = true;
             step.covariance = r.covariance;
+        } else if (doubtful) {
+            estimate = start;
         }
         if (s.params.odometry_calibration && odo_increment)
             s.learn(*odo_increment,

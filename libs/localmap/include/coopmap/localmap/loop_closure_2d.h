@@ -57,6 +57,16 @@ public:
     };
     [[nodiscard]] const Stats& stats() const;
 
+    /// One closure attempt (for loops.csv): the nodes, the ICP's fit and what became of it.
+    struct Attempt {
+        double path = 0, old_path = 0;    ///< [m] path at the current and at the old node
+        double distance = 0, radius = 0;  ///< [m] estimated distance of the nodes, search radius
+        double inliers = 0, rms = 0, min_constraint = 0;
+        mrpt::poses::CPose2D correction;  ///< ICP result relative to the current estimate
+        int outcome = 0;  ///< 0: refused by the fit, 1: fits, unconfirmed, 2: accepted
+    };
+    [[nodiscard]] const std::vector<Attempt>& attempts() const;
+
 private:
     struct Impl;
     std::unique_ptr<Impl> impl_;

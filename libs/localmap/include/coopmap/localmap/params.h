@@ -217,6 +217,23 @@ struct ScanOdometry2DParams {
     double loop_odometry_sigma_yaw = 0.5 * M_PI / 180;  ///< [rad] odometry edge sigma per m
     double loop_sigma_xy = 0.05;                        ///< [m] loop edge sigma (floor)
     double loop_sigma_yaw = 0.5 * M_PI / 180;           ///< [rad] loop edge sigma (floor)
+    /// A closure ICP that does not fit is retried from the estimate rotated by multiples of
+    /// loop_yaw_search_step up to +-loop_yaw_search (0 = off).
+    double loop_yaw_search = 0;                    ///< [rad]
+    double loop_yaw_search_step = 5 * M_PI / 180;  ///< [rad]
+    /// Accept closures constrained in one translation direction only (corridors); that
+    /// direction is held at the estimate and left out of the edge.
+    bool loop_degenerate_closures = false;
+    /// Doubtful scan matches: an ICP result that moves its start by more than
+    /// suspicious_correction_xy or _yaw is refused (the start kept) unless it matches clearly
+    /// more scan points than the start does (by suspicious_min_gain of the scan); 0 = off.
+    double suspicious_correction_xy = 0;                ///< [m]
+    double suspicious_correction_yaw = 5 * M_PI / 180;  ///< [rad]
+    double suspicious_min_gain = 0.1;                   ///< share of the scan
+    /// Poor scan matches (inlier share below rescue_below_inliers; 0 = off) are retried from
+    /// the start rotated by +-1 and +-2 rescue_yaw_step (weak prior); the best fit wins.
+    double rescue_below_inliers = 0;
+    double rescue_yaw_step = 5 * M_PI / 180;  ///< [rad]
 
     template <class V>
     void visit(V& v) {
@@ -313,6 +330,28 @@ struct ScanOdometry2DParams {
                 "[deg] odometry edge sigma per m of motion");
         v.field("loop_sigma_xy", loop_sigma_xy, "[m] loop edge sigma floor");
         v.angle("loop_sigma_yaw", loop_sigma_yaw, "[deg] loop edge sigma floor");
+        v.angle("loop_yaw_search",
+                loop_yaw_search,
+                "[deg] a closure ICP that does not fit is retried from starts rotated up to "
+                "this (0: off)");
+        v.angle("loop_yaw_search_step", loop_yaw_search_step, "[deg] step of those starts");
+        v.field("loop_degenerate_closures",
+                loop_degenerate_closures,
+                "accept corridor closures (constrained across the axis only)");
+        v.field("suspicious_correction_xy",
+                suspicious_correction_xy,
+                "[m] ICP corrections larger than this (or _yaw) need a clearly better fit than "
+                "their start (0: off)");
+        v.angle("suspicious_correction_yaw",
+                suspicious_correction_yaw,
+                "[deg] ICP corrections larger than this need a clearly better fit");
+        v.field("suspicious_min_gain",
+                suspicious_min_gain,
+                "share of the scan a doubtful ICP result must match more than its start");
+        v.field("rescue_below_inliers",
+                rescue_below_inliers,
+                "scan matches with a lower inlier share are retried from rotated starts (0: off)");
+        v.angle("rescue_yaw_step", rescue_yaw_step, "[deg] yaw step of the retried starts");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()

@@ -20,13 +20,14 @@ struct ScanOdometry2DStep {
     bool icp_used = false;             ///< false: the prior was kept (first scan, poor match)
     double goodness = 0;               ///< share of scan points matched (inliers)
     int iterations = 0;
-    bool keyscan = false;        ///< the scan was added to the local map
-    bool degenerate = false;     ///< a translation direction was left to the prior (corridor)
-    int hypothesis = 0;          ///< ICP start that won: 0 = wheel odometry, 1 = constant velocity
-    double min_constraint = 0;   ///< ICP's weakest translational constraint (effective points)
-    mrpt::poses::CPose2D prior;  ///< T_map_robot predicted from odometry before the ICP
-    double odometry_scale = 1;   ///< translation factor of the odometry calibration
+    bool keyscan = false;     ///< the scan was added to the local map
+    bool degenerate = false;  ///< a translation direction was left to the prior (corridor)
+    int hypothesis = 0;  ///< ICP start that won: 0 = odometry, 1 = constant velocity, 2 = rescue
+    double min_constraint = 0;      ///< ICP's weakest translational constraint (effective points)
+    mrpt::poses::CPose2D prior;     ///< T_map_robot predicted from odometry before the ICP
+    double odometry_scale = 1;      ///< translation factor of the odometry calibration
     double odometry_yaw_scale = 1;  ///< yaw factor of the odometry calibration
+    bool doubtful = false;          ///< a large correction without a clearly better fit (refused)
     double path = 0;                ///< [m] path travelled up to this scan (estimate)
     /// Covariance (x, y, phi) of the scan-to-map ICP result (Icp2DResult::covariance); large
     /// when the ICP was not used.
