@@ -100,6 +100,10 @@ void writeOutputs(const fs::path& out_dir,
         j["level_floor_refinements"] = rep.level_floor_refinements;
         j["level_floor_skipped"] = rep.level_floor_skipped;
     }
+    if (rep.path_kind == "2d") {
+        j["loop_closures"] = rep.loop_closures;
+        j["graph_optimisations"] = rep.graph_optimisations;
+    }
     j["path_length_m"] = rep.path_length;
     j["processing_time_s"] = rep.processing_time;
     j["frames_per_s"] = rep.frames_per_second;
@@ -194,6 +198,10 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
     rep.frames = builder.frames();
     rep.keyframes = builder.keyframes().size();
     rep.prior_only_frames = builder.priorOnlyFrames();
+    if (const auto* loop = builder.loopClosure()) {
+        rep.loop_closures = loop->stats().accepted;
+        rep.graph_optimisations = loop->stats().optimisations;
+    }
     rep.path_length = builder.trajectory().pathLength();
     rep.processing_time =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -202,6 +210,31 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
     fs::create_directories(out_dir);
     writeOutputs(out_dir, builder.trajectory(), builder.keyframes(), params, rep, rawlog);
     core::writeTextFileAtomically(out_dir / "scans.csv", scan_log);
+    if (const auto* loop = builder.loopClosure()) {
+        // loops.csv: one line per loop-closure attempt (see LoopClosure2D::Attempt).
+        std::string loops =
+            "path_m,old_path_m,distance_m,radius_m,inliers,rms_m,min_constraint,correction_x,"
+            "correction_y,correction_deg,outcome\n";
+        for (const auto& a : loop->attempts()) {
+            char line[256];
+            std::snprintf(line,
+                          sizeof line,
+                          "%.2f,%.2f,%.2f,%.2f,%.3f,%.4f,%.1f,%.3f,%.3f,%.2f,%d\n",
+                          a.path,
+                          a.old_path,
+                          a.distance,
+                          a.radius,
+                          a.inliers,
+                          a.rms,
+                          a.min_constraint,
+                          a.correction.x(),
+                          a.correction.y(),
+                          a.correction.phi() * 180 / M_PI,
+                          a.outcome);
+            loops += line;
+        }
+        core::writeTextFileAtomically(out_dir / "loops.csv", loops);
+    }
     return rep;
 }
 

@@ -139,6 +139,11 @@ struct ScanOdometry2D::Impl {
             static_cast<int>(keyscans.size()) > params.max_map_keyscans ||
             (params.map_path_length > 0 && path - keyscans.front().path > params.map_path_length))
             keyscans.pop_front();
+        rebuildMap();
+    }
+
+    /// The local map from the keyscans within map_radius of the current pose.
+    void rebuildMap() {
         std::vector<Eigen::Vector2d> all;
         for (const auto& ks : keyscans) {
             if (ks.T_map_robot.distance2DTo(pose.x(), pose.y()) > params.map_radius) continue;
@@ -177,6 +182,8 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
         if (!pts.empty()) s.addKeyscan(pts);
         step.T_map_robot = s.pose;
         step.keyscan = !pts.empty();
+        step.points = pts;
+        step.covariance = Eigen::Matrix3d::Identity() * 1e-8;  // the origin, by definition
         return step;
     }
 
@@ -221,16 +228,48 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
                 step.hypothesis = 1;
             }
         }
+        const CPose2D& start = step.hypothesis == 1 ? cv_prior : prior;
+        // A poor match (in-place turns, clutter): also start from yaw offsets around the
+        // start, with the weak prior; the best-fitting result wins.
+        if (s.params.rescue_below_inliers > 0 &&
+            r.inlier_fraction < s.params.rescue_below_inliers) {
+            Icp2DSettings weak = settings;
+            const double k = s.params.no_odometry_prior_scale;
+            weak.prior_information /= k * k;
+            for (const int m : {-2, -1, 1, 2}) {
+                const CPose2D st(start.x(), start.y(), start.phi() + m * s.params.rescue_yaw_step);
+                const auto r3 = alignPointToLine(s.map, pts, st, weak);
+                if (r3.inlier_fraction > r.inlier_fraction + 0.02 ||
+                    (r3.inlier_fraction >= r.inlier_fraction - 0.01 && r3.rms < 0.8 * r.rms)) {
+                    r = r3;
+                    step.hypothesis = 2;
+                }
+            }
+        }
         step.goodness = r.inlier_fraction;
         step.degenerate = r.degenerate;
         step.min_constraint = r.min_constraint;
         step.iterations = r.iterations;
-        const CPose2D& start = step.hypothesis == 1 ? cv_prior : prior;
         const bool plausible = r.pose.distanceTo(start) <= s.params.max_correction &&
                                std::abs(angleDiff(r.pose.phi(), start.phi())) <= 0.35;
-        if (r.inlier_fraction >= s.params.min_inlier_fraction && plausible) {
+        bool doubtful = false;
+        if (s.params.suspicious_correction_xy > 0 &&
+            (r.pose.distanceTo(start) > s.params.suspicious_correction_xy ||
+             std::abs(angleDiff(r.pose.phi(), start.phi())) > s.params.suspicious_correction_yaw)) {
+            // A large correction: believe it only if it fits clearly better than its start.
+            const double gate = s.params.icp_max_distance_end;
+            const auto at_icp = registration::scoreAlignment(s.map, pts, r.pose, gate);
+            const auto at_start = registration::scoreAlignment(s.map, pts, start, gate);
+            doubtful =
+                at_icp.matched_fraction < at_start.matched_fraction + s.params.suspicious_min_gain;
+            step.doubtful = doubtful;
+        }
+        if (r.inlier_fraction >= s.params.min_inlier_fraction && plausible && !doubtful) {
             estimate = r.pose;
             step.icp_used = true;
+            step.covariance = r.covariance;
+        } else if (doubtful) {
+            estimate = start;
         }
         if (s.params.odometry_calibration && odo_increment)
             s.learn(*odo_increment,
@@ -241,6 +280,8 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
     s.last_increment = estimate - s.pose;
     s.pose = estimate;
     step.T_map_robot = estimate;
+    step.path = s.path;
+    step.points = pts;
 
     const auto& last_key = s.keyscans.empty() ? CPose2D() : s.keyscans.back().T_map_robot;
     if (s.keyscans.empty() || estimate.distanceTo(last_key) >= s.params.keyscan_distance ||
@@ -251,6 +292,21 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
         }
     }
     return step;
+}
+
+void ScanOdometry2D::remap(const std::function<CPose2D(const CPose2D&, double)>& f) {
+    auto& s = *impl_;
+    for (auto& k : s.keyscans) {
+        const CPose2D moved = f(k.T_map_robot, k.path);
+        const CPose2D T_new_old = moved + (-k.T_map_robot);
+        for (auto& p : k.points_map) {
+            const auto q = T_new_old.composePoint(mrpt::math::TPoint2D(p.x(), p.y()));
+            p = Eigen::Vector2d(q.x, q.y);
+        }
+        k.T_map_robot = moved;
+    }
+    s.pose = f(s.pose, s.path);
+    s.rebuildMap();
 }
 
 std::vector<Eigen::Vector2d> ScanOdometry2D::mapPoints() const {

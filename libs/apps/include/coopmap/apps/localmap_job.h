@@ -19,6 +19,8 @@ struct LocalMapReport {
     std::size_t prior_only_frames = 0;        ///< frames whose scan match was refused
     std::size_t level_floor_refinements = 0;  ///< 3D: refinements held to the level floor
     std::size_t level_floor_skipped = 0;      ///< 3D: refinements the floor gates left out
+    int loop_closures = 0;                    ///< 2D path: loop edges accepted into the pose graph
+    int graph_optimisations = 0;              ///< 2D path: pose-graph optimisations run
     std::size_t odometry_samples = 0;
     double path_length = 0;      ///< [m]
     double processing_time = 0;  ///< [s] wall time of the odometry (reading included)

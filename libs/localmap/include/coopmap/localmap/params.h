@@ -219,6 +219,46 @@ struct ScanOdometry2DParams {
     double jitter_xy = 0;                          ///< [m]
     double jitter_yaw = 0;                         ///< [rad]
     int jitter_seed = 1;                           ///< random seed of the jitter
+    /// Loop closure (beyond the paper; doc/localmap.md "Loop closure"): a pose graph over nodes
+    /// taken from the keyscans every loop_node_distance / _rotation, with odometry edges and loop
+    /// edges verified by ICP of the recent submap against an old one; optimised with MRPT's SPA.
+    bool loop_closure = true;
+    double loop_node_distance = 1.0;              ///< [m] a keyscan becomes a node after this
+    double loop_node_rotation = 20 * M_PI / 180;  ///< [rad] ... or this rotation
+    double loop_min_path = 20.0;             ///< [m] candidates were passed at least this path ago
+    double loop_check_every = 2.0;           ///< [m] of path between two candidate searches
+    double loop_search_radius = 1.0;         ///< [m] candidate search radius right after a closure
+    double loop_search_radius_per_m = 0.03;  ///< ... growing by this per m travelled since
+    double loop_max_search_radius = 6.0;     ///< [m] cap of the search radius
+    double loop_submap_path = 6.0;  ///< [m] a submap: the nodes within this path of its node
+    double loop_icp_max_distance_start = 1.5;  ///< [m] correspondence gate of the closure ICP
+    double loop_min_inliers = 0.5;     ///< share of the recent submap matched in the old one
+    double loop_max_rms = 0.05;        ///< [m] closure ICP residual RMS
+    double loop_min_constraint = 30;   ///< effective points facing each translation direction
+    double loop_consistency_xy = 0.2;  ///< [m] two closures must agree within this (+1 % path)
+    double loop_consistency_yaw = 2 * M_PI / 180;  ///< [rad] ... and this
+    double loop_pending_path = 15.0;       ///< [m] an unconfirmed closure is forgotten after this
+    double loop_odometry_sigma_xy = 0.02;  ///< [m] odometry edge sigma per m
+    double loop_odometry_sigma_yaw = 0.5 * M_PI / 180;  ///< [rad] odometry edge sigma per m
+    double loop_sigma_xy = 0.05;                        ///< [m] loop edge sigma (floor)
+    double loop_sigma_yaw = 0.5 * M_PI / 180;           ///< [rad] loop edge sigma (floor)
+    /// A closure ICP that does not fit is retried from the estimate rotated by multiples of
+    /// loop_yaw_search_step up to +-loop_yaw_search (0 = off).
+    double loop_yaw_search = 0;                    ///< [rad]
+    double loop_yaw_search_step = 5 * M_PI / 180;  ///< [rad]
+    /// Accept closures constrained in one translation direction only (corridors); that
+    /// direction is held at the estimate and left out of the edge.
+    bool loop_degenerate_closures = false;
+    /// Doubtful scan matches: an ICP result that moves its start by more than
+    /// suspicious_correction_xy or _yaw is refused (the start kept) unless it matches clearly
+    /// more scan points than the start does (by suspicious_min_gain of the scan); 0 = off.
+    double suspicious_correction_xy = 0;                ///< [m]
+    double suspicious_correction_yaw = 5 * M_PI / 180;  ///< [rad]
+    double suspicious_min_gain = 0.1;                   ///< share of the scan
+    /// Poor scan matches (inlier share below rescue_below_inliers; 0 = off) are retried from
+    /// the start rotated by +-1 and +-2 rescue_yaw_step (weak prior); the best fit wins.
+    double rescue_below_inliers = 0;
+    double rescue_yaw_step = 5 * M_PI / 180;  ///< [rad]
 
     template <class V>
     void visit(V& v) {
@@ -281,6 +321,62 @@ struct ScanOdometry2DParams {
         v.field("jitter_xy", jitter_xy, "[m] stability check: odometry jitter sigma (0: off)");
         v.angle("jitter_yaw", jitter_yaw, "[deg] stability check: odometry jitter sigma");
         v.field("jitter_seed", jitter_seed, "random seed of the odometry jitter");
+        v.field("loop_closure", loop_closure, "pose graph with loop closures (beyond the paper)");
+        v.field("loop_node_distance", loop_node_distance, "[m] motion between two graph nodes");
+        v.angle("loop_node_rotation", loop_node_rotation, "[deg] or rotation between two nodes");
+        v.field("loop_min_path", loop_min_path, "[m] loop candidates were passed this path ago");
+        v.field("loop_check_every", loop_check_every, "[m] path between candidate searches");
+        v.field("loop_search_radius", loop_search_radius, "[m] search radius after a closure");
+        v.field("loop_search_radius_per_m",
+                loop_search_radius_per_m,
+                "the search radius grows by this per m travelled since the last closure");
+        v.field("loop_max_search_radius", loop_max_search_radius, "[m] search radius cap");
+        v.field("loop_submap_path", loop_submap_path, "[m] path covered by a submap's nodes");
+        v.field("loop_icp_max_distance_start",
+                loop_icp_max_distance_start,
+                "[m] first correspondence gate of the closure ICP");
+        v.field("loop_min_inliers", loop_min_inliers, "share of the recent submap matched");
+        v.field("loop_max_rms", loop_max_rms, "[m] closure ICP residual RMS cap");
+        v.field("loop_min_constraint",
+                loop_min_constraint,
+                "effective points a closure needs facing each translation direction");
+        v.field("loop_consistency_xy",
+                loop_consistency_xy,
+                "[m] two closures must agree within this (+1 % of the path between)");
+        v.angle("loop_consistency_yaw", loop_consistency_yaw, "[deg] ... and this");
+        v.field("loop_pending_path",
+                loop_pending_path,
+                "[m] an unconfirmed closure is forgotten after this path");
+        v.field("loop_odometry_sigma_xy",
+                loop_odometry_sigma_xy,
+                "[m] odometry edge sigma per m of motion");
+        v.angle("loop_odometry_sigma_yaw",
+                loop_odometry_sigma_yaw,
+                "[deg] odometry edge sigma per m of motion");
+        v.field("loop_sigma_xy", loop_sigma_xy, "[m] loop edge sigma floor");
+        v.angle("loop_sigma_yaw", loop_sigma_yaw, "[deg] loop edge sigma floor");
+        v.angle("loop_yaw_search",
+                loop_yaw_search,
+                "[deg] a closure ICP that does not fit is retried from starts rotated up to "
+                "this (0: off)");
+        v.angle("loop_yaw_search_step", loop_yaw_search_step, "[deg] step of those starts");
+        v.field("loop_degenerate_closures",
+                loop_degenerate_closures,
+                "accept corridor closures (constrained across the axis only)");
+        v.field("suspicious_correction_xy",
+                suspicious_correction_xy,
+                "[m] ICP corrections larger than this (or _yaw) need a clearly better fit than "
+                "their start (0: off)");
+        v.angle("suspicious_correction_yaw",
+                suspicious_correction_yaw,
+                "[deg] ICP corrections larger than this need a clearly better fit");
+        v.field("suspicious_min_gain",
+                suspicious_min_gain,
+                "share of the scan a doubtful ICP result must match more than its start");
+        v.field("rescue_below_inliers",
+                rescue_below_inliers,
+                "scan matches with a lower inlier share are retried from rotated starts (0: off)");
+        v.angle("rescue_yaw_step", rescue_yaw_step, "[deg] yaw step of the retried starts");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()
