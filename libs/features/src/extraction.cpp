@@ -60,6 +60,7 @@ struct Voxel3 {
     double sx = 0, sy = 0;
     int n = 0;
     float max_h = -std::numeric_limits<float>::infinity();
+    float min_h = std::numeric_limits<float>::infinity();
 };
 
 struct Voxel2 {
@@ -67,6 +68,7 @@ struct Voxel2 {
     int n = 0;
     int raw = 0;  ///< raw returns behind the voxel
     double max_h = -std::numeric_limits<double>::infinity();
+    double min_h = std::numeric_limits<double>::infinity();
 };
 
 std::int64_t cellOf(double v, double origin, double size) {
@@ -76,6 +78,7 @@ std::int64_t cellOf(double v, double origin, double size) {
 /// Eq. 8 on points already inside the window, then clustering and the two cluster filters.
 void voxel2dAndCluster(const std::vector<Eigen::Vector2d>& pts,
                        const std::vector<double>& heights,  // empty for 2D input
+                       const std::vector<double>& lows,     // lowest raw return (3D input)
                        const std::vector<int>& raw_counts,  // empty: one return per point
                        const ExtractionParams& p,
                        ExtractionResult& out) {
@@ -98,6 +101,7 @@ void voxel2dAndCluster(const std::vector<Eigen::Vector2d>& pts,
         ++v.n;
         v.raw += raw_counts.empty() ? 1 : raw_counts[i];
         if (!heights.empty()) v.max_h = std::max(v.max_h, heights[i]);
+        if (!lows.empty()) v.min_h = std::min(v.min_h, lows[i]);
     }
     // Beyond the paper (3D frames): a voxel made by a few stray returns (the noise tail of a
     // wall spilling into the next cell) weighs in the fits as much as one made by a hundred;
@@ -105,6 +109,13 @@ void voxel2dAndCluster(const std::vector<Eigen::Vector2d>& pts,
     // has only a few returns per voxel, so 2D input keeps every voxel.
     const int min_raw = raw_counts.empty() ? 1 : p.min_voxel_returns;
     std::erase_if(vox, [&](const Voxel2& v) { return v.raw < min_raw; });
+    // Beyond the paper (3D frames): a voxel with no return below voxel_max_bottom is the
+    // underside of something overhead (a ceiling beam, a lintel over a door, whose bottom
+    // edge the noise and the levelling bring into the height band), not a structure standing
+    // on the floor: it is dropped (doc/features.md, "Overhead voxels"). Only with a fitted
+    // ground: with an assumed sensor height the heights are not known well enough.
+    if (!lows.empty() && p.voxel_max_bottom > 0 && out.ground_status == GroundStatus::Fitted)
+        std::erase_if(vox, [&](const Voxel2& v) { return v.min_h > p.voxel_max_bottom; });
     out.counts.voxels_2d = static_cast<int>(vox.size());
     std::vector<Eigen::Vector2d> c(vox.size());
     for (std::size_t i = 0; i < vox.size(); ++i)
@@ -316,19 +327,21 @@ ExtractionResult extractClusters(std::span<const core::LidarPoint> points,
         o.sy += v.y();
         ++o.n;
         o.max_h = std::max(o.max_h, h);
+        o.min_h = std::min(o.min_h, h);
     }
     out.counts.voxels_3d = static_cast<int>(vox.size());
 
     // Eq. 6 centroids projected to the XY plane (eq. 7), each carrying its tallest raw point.
     std::vector<Eigen::Vector2d> pts(vox.size());
-    std::vector<double> heights(vox.size());
+    std::vector<double> heights(vox.size()), lows(vox.size());
     std::vector<int> raw(vox.size());
     for (std::size_t i = 0; i < vox.size(); ++i) {
         pts[i] = {vox[i].sx / vox[i].n, vox[i].sy / vox[i].n};
         heights[i] = vox[i].max_h;
+        lows[i] = vox[i].min_h;
         raw[i] = vox[i].n;
     }
-    voxel2dAndCluster(pts, heights, raw, p, out);
+    voxel2dAndCluster(pts, heights, lows, raw, p, out);
     return out;
 }
 
@@ -343,7 +356,7 @@ ExtractionResult extractClusters2D(std::span<const Eigen::Vector2d> points,
     for (const auto& q : points)
         if (std::abs(q.x()) <= W && std::abs(q.y()) <= W) pts.push_back(q);  // eq. 7 (drops NaN)
     out.counts.height_kept = out.counts.window_kept = static_cast<int>(pts.size());
-    voxel2dAndCluster(pts, {}, {}, p, out);
+    voxel2dAndCluster(pts, {}, {}, {}, p, out);
     return out;
 }
 

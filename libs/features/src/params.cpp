@@ -29,6 +29,7 @@ void ExtractionParams::validate() const {
     require(window_half_size > 0, "window_half_size", window_half_size, "must be > 0");
     require(voxel_2d > 0, "voxel_2d", voxel_2d, "must be > 0");
     require(min_voxel_returns >= 1, "min_voxel_returns", min_voxel_returns, "must be >= 1");
+    require(voxel_max_bottom >= 0, "voxel_max_bottom", voxel_max_bottom, "must be >= 0");
     require(cluster_tolerance > 0, "cluster_tolerance", cluster_tolerance, "must be > 0");
     require(min_cluster_points >= 1, "min_cluster_points", min_cluster_points, "must be >= 1");
     require(h_min >= 0, "h_min", h_min, "must be >= 0");

@@ -237,6 +237,49 @@ TEST(ExtractClusters, DropsVoxelsOfFewReturns) {
         for (const auto& q : c.points) EXPECT_NEAR(q.x(), 5.05, 1e-5);
 }
 
+TEST(ExtractClusters, DropsOverheadVoxelsOnlyWithAFittedGround) {
+    // A wall standing on the floor (returns 0.3-2.4 m high) and the underside of a ceiling
+    // beam whose bottom edge reaches into the band (returns at 2.3-2.45 m only).
+    std::vector<LidarPoint> pts;
+    auto add = [&](float x, float y, float h, int ring) {
+        LidarPoint q;
+        q.x = x;
+        q.y = y;
+        q.z = h - 0.85f;
+        q.ring = static_cast<std::uint16_t>(ring);
+        pts.push_back(q);
+    };
+    std::vector<LidarPoint> floor;
+    for (int i = 0; i < 200; ++i)
+        add(static_cast<float>(2 + 0.05 * (i % 20)),
+            static_cast<float>(-3 + 0.05 * (i / 20)),
+            0,
+            0);
+    floor.swap(pts);
+    for (int i = 0; i < 20; ++i)
+        for (int k = 0; k < 8; ++k)  // wall x = 5, y 0-1.5
+            add(5.05f, static_cast<float>(0.075 * i), static_cast<float>(0.3 + 0.3 * k), 8);
+    for (int i = 0; i < 20; ++i)
+        for (int k = 0; k < 4; ++k)  // beam y = 3, x 1-2.5
+            add(static_cast<float>(1 + 0.075 * i), 3.05f, static_cast<float>(2.3 + 0.05 * k), 12);
+    const ExtractionParams keep_all{.min_voxel_returns = 1, .voxel_max_bottom = 0};
+    const ExtractionParams dflt{.min_voxel_returns = 1};
+    auto with_floor = pts;
+    with_floor.insert(with_floor.end(), floor.begin(), floor.end());
+    const auto all = extractClusters(with_floor, keep_all);
+    ASSERT_EQ(all.ground_status, GroundStatus::Fitted);
+    EXPECT_EQ(all.clusters.size(), 2u);  // wall and beam (beam's tallest point 2.45 > H_min)
+    const auto r = extractClusters(with_floor, dflt);
+    ASSERT_EQ(r.ground_status, GroundStatus::Fitted);
+    ASSERT_EQ(r.clusters.size(), 1u);
+    for (const auto& q : r.clusters[0].points) EXPECT_NEAR(q.x(), 5.05, 1e-5);
+    EXPECT_EQ(all.counts.voxels_2d - r.counts.voxels_2d, 10);  // the beam's 1.5 m of cells
+    // Without a fitted ground the heights are assumed: nothing is dropped.
+    const auto none = extractClusters(pts, dflt);
+    ASSERT_EQ(none.ground_status, GroundStatus::NoCorrection);
+    EXPECT_EQ(none.clusters.size(), 2u);
+}
+
 TEST(ExtractClusters, EmptyInput) {
     const auto r = extractClusters({}, ExtractionParams{});
     EXPECT_EQ(r.ground_status, GroundStatus::NoCorrection);

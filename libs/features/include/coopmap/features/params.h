@@ -22,6 +22,9 @@ struct ExtractionParams {
     double window_half_size = 10.0;  ///< [m] eq. 7: 20 m x 20 m window
     double voxel_2d = 0.15;          ///< [m] eq. 8
     int min_voxel_returns = 5;       ///< 3D frames: 2D voxels of fewer raw returns dropped (ours)
+    /// [m] 3D frames: 2D voxels whose lowest return is above this are dropped (overhead
+    /// beams, lintels; 0: off, the paper) (ours)
+    double voxel_max_bottom = 2.0;
     double cluster_tolerance = 0.3;  ///< [m] Euclidean clustering (METHOD_NOTES B.4)
     int min_cluster_points = 5;      ///< Sec. III-B.1
     double h_min = 1.0;              ///< [m] tallest point of a kept cluster (Table 2)
@@ -46,6 +49,10 @@ struct ExtractionParams {
         v.field("min_voxel_returns",
                 min_voxel_returns,
                 "3D frames: 2D voxels made of fewer raw returns are dropped (1: the paper)");
+        v.field("voxel_max_bottom",
+                voxel_max_bottom,
+                "[m] 3D frames: 2D voxels with no return below this height are dropped "
+                "(overhead beams, lintels; 0: off, the paper)");
         v.field("cluster_tolerance", cluster_tolerance, "[m] Euclidean clustering distance");
         v.field("min_cluster_points", min_cluster_points, "clusters with fewer points are dropped");
         v.field("h_min", h_min, "[m] clusters lower than this are dropped (H_min)");
