@@ -82,6 +82,8 @@ ordered_json keyframeJson(const core::Keyframe& k, const features::KeyframeFeatu
                    {"height_kept", f.counts.height_kept},
                    {"voxels_3d", f.counts.voxels_3d},
                    {"voxels_2d", f.counts.voxels_2d},
+                   {"voxels_overhead", f.counts.voxels_overhead},
+                   {"voxels_low", f.counts.voxels_low},
                    {"clusters_found", f.counts.clusters_found},
                    {"clusters_small", f.counts.clusters_small},
                    {"clusters_low", f.counts.clusters_low}};

@@ -114,8 +114,21 @@ void voxel2dAndCluster(const std::vector<Eigen::Vector2d>& pts,
     // edge the noise and the levelling bring into the height band), not a structure standing
     // on the floor: it is dropped (doc/features.md, "Overhead voxels"). Only with a fitted
     // ground: with an assumed sensor height the heights are not known well enough.
-    if (!lows.empty() && p.voxel_max_bottom > 0 && out.ground_status == GroundStatus::Fitted)
+    if (!lows.empty() && p.voxel_max_bottom > 0 && out.ground_status == GroundStatus::Fitted) {
+        const auto before = vox.size();
         std::erase_if(vox, [&](const Voxel2& v) { return v.min_h > p.voxel_max_bottom; });
+        out.counts.voxels_overhead = static_cast<int>(before - vox.size());
+    }
+    // Beyond the paper (3D frames): H_min per voxel as well as per cluster. Clutter standing
+    // against a wall (a bin, a bench) or a parapet under columns joins the tall structure's
+    // cluster and so escapes the cluster test; its voxels are lower than H_min. Also only
+    // with a fitted ground (on the real VLP-16 room, whose ground is never fitted, the assumed
+    // heights gave two extra short lines in one turn).
+    if (!heights.empty() && p.h_min_per_voxel && out.ground_status == GroundStatus::Fitted) {
+        const auto before = vox.size();
+        std::erase_if(vox, [&](const Voxel2& v) { return v.max_h < p.h_min; });
+        out.counts.voxels_low = static_cast<int>(before - vox.size());
+    }
     out.counts.voxels_2d = static_cast<int>(vox.size());
     std::vector<Eigen::Vector2d> c(vox.size());
     for (std::size_t i = 0; i < vox.size(); ++i)

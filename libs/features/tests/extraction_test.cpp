@@ -167,18 +167,44 @@ TEST(ExtractClusters, DropsClutterUnderHmin_KeepsTallObjects) {
     s.ceiling = 0;
     std::mt19937 rng(5);
     const auto f = syn::scan3D(s, {0, 0}, 0, 0.01, rng);
-    const auto r = extractClusters(f.points, ExtractionParams{});
-    EXPECT_EQ(r.ground_status, GroundStatus::Fitted);
-    EXPECT_EQ(r.counts.clusters_low, 1);
-    ASSERT_EQ(r.clusters.size(), 2u);
-    for (const auto& c : r.clusters) {
-        EXPECT_GT(c.max_height, 1.0);
-        Eigen::Vector2d m = Eigen::Vector2d::Zero();
-        for (const auto& q : c.points) m += q;
-        m /= static_cast<double>(c.points.size());
-        EXPECT_GT(m.norm(), 2.4);
-        EXPECT_GT((m - Eigen::Vector2d(3, 0)).norm(), 1.0) << "the bin was kept";
+    for (const bool per_voxel : {true, false}) {
+        const auto r = extractClusters(f.points, ExtractionParams{.h_min_per_voxel = per_voxel});
+        EXPECT_EQ(r.ground_status, GroundStatus::Fitted);
+        EXPECT_EQ(r.counts.clusters_low, per_voxel ? 0 : 1);  // per voxel: gone before clustering
+        EXPECT_EQ(r.counts.voxels_low > 0, per_voxel);
+        ASSERT_EQ(r.clusters.size(), 2u);
+        for (const auto& c : r.clusters) {
+            EXPECT_GT(c.max_height, 1.0);
+            Eigen::Vector2d m = Eigen::Vector2d::Zero();
+            for (const auto& q : c.points) m += q;
+            m /= static_cast<double>(c.points.size());
+            EXPECT_GT(m.norm(), 2.4);
+            EXPECT_GT((m - Eigen::Vector2d(3, 0)).norm(), 1.0) << "the bin was kept";
+        }
     }
+}
+
+TEST(ExtractClusters, ClutterAgainstAWallLeavesTheWallsCluster) {
+    // A 0.7 m bin 0.02 m in front of a 3 m wall joins the wall's cluster; with H_min per
+    // voxel its voxels are dropped and the wall's cluster is a straight line again.
+    syn::Scene s;
+    s.walls.push_back({{4, -2}, {4, 2}});
+    s.columns.push_back({{3.85, 0.3}, 0.2, 0.7});
+    s.ceiling = 0;
+    std::mt19937 rng(8);
+    const auto f = syn::scan3D(s, {0, 0}, 0, 0.01, rng);
+    const auto offWall = [](const Cluster& c) {
+        double d = 0;
+        for (const auto& q : c.points) d = std::max(d, std::abs(q.x() - 4));
+        return d;
+    };
+    const auto paper = extractClusters(f.points, ExtractionParams{.h_min_per_voxel = false});
+    ASSERT_EQ(paper.clusters.size(), 1u);
+    EXPECT_GT(offWall(paper.clusters[0]), 0.2);  // the bin is in the wall's cluster
+    const auto r = extractClusters(f.points, ExtractionParams{});
+    ASSERT_EQ(r.clusters.size(), 1u);
+    EXPECT_LT(offWall(r.clusters[0]), 0.1);
+    EXPECT_GE(r.counts.voxels_low, 3);
 }
 
 TEST(ExtractClusters, HeightFilterAndWindow_ExactCounts) {

@@ -277,7 +277,12 @@ TEST(ComputeFeatures, ClutterUnderHminIsDropped) {
         EXPECT_EQ(kf.ground_status, GroundStatus::Fitted);
         if (h < 1.0) {
             EXPECT_TRUE(kf.features.empty());
-            EXPECT_EQ(kf.counts.clusters_low, 1);
+            EXPECT_EQ(kf.counts.clusters_low, 0);  // its voxels go first (h_min_per_voxel)
+            EXPECT_GE(kf.counts.voxels_low, 5);
+            const auto paper = computeFeatures(
+                f.points, ExtractionParams{.h_min_per_voxel = false}, FittingParams{});
+            EXPECT_TRUE(paper.features.empty());
+            EXPECT_EQ(paper.counts.clusters_low, 1);
         } else {
             ASSERT_EQ(kf.features.size(), 1u);
             EXPECT_EQ(kf.features[0].type, FeatureType::a_c);
@@ -308,7 +313,8 @@ TEST(ComputeFeatures, OfficeRoom_ExpectedFeatures) {
     EXPECT_EQ(kf.G[2] + kf.G[3], 2);
     EXPECT_EQ(kf.G[4], 1);
     EXPECT_EQ(kf.G[5], 1);
-    EXPECT_EQ(kf.counts.clusters_low, 1);
+    EXPECT_EQ(kf.counts.clusters_low, 0);  // the bin's voxels are dropped one by one
+    EXPECT_GE(kf.counts.voxels_low, 5);
     for (const auto& f : kf.features) {
         if (f.type == FeatureType::a_c) {
             EXPECT_NEAR(f.sensor.radius, 0.25, 0.04);
