@@ -124,9 +124,9 @@ void voxel2dAndCluster(const std::vector<Eigen::Vector2d>& pts,
     // cluster and so escapes the cluster test; its voxels are lower than H_min. Also only
     // with a fitted ground (on the real VLP-16 room, whose ground is never fitted, the assumed
     // heights gave two extra short lines in one turn).
-    if (!heights.empty() && p.h_min_per_voxel && out.ground_status == GroundStatus::Fitted) {
+    if (!heights.empty() && p.voxel_h_min > 0 && out.ground_status == GroundStatus::Fitted) {
         const auto before = vox.size();
-        std::erase_if(vox, [&](const Voxel2& v) { return v.max_h < p.h_min; });
+        std::erase_if(vox, [&](const Voxel2& v) { return v.max_h < p.voxel_h_min; });
         out.counts.voxels_low = static_cast<int>(before - vox.size());
     }
     out.counts.voxels_2d = static_cast<int>(vox.size());

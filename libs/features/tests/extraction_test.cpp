@@ -168,7 +168,8 @@ TEST(ExtractClusters, DropsClutterUnderHmin_KeepsTallObjects) {
     std::mt19937 rng(5);
     const auto f = syn::scan3D(s, {0, 0}, 0, 0.01, rng);
     for (const bool per_voxel : {true, false}) {
-        const auto r = extractClusters(f.points, ExtractionParams{.h_min_per_voxel = per_voxel});
+        const auto r =
+            extractClusters(f.points, ExtractionParams{.voxel_h_min = per_voxel ? 0.9 : 0.0});
         EXPECT_EQ(r.ground_status, GroundStatus::Fitted);
         EXPECT_EQ(r.counts.clusters_low, per_voxel ? 0 : 1);  // per voxel: gone before clustering
         EXPECT_EQ(r.counts.voxels_low > 0, per_voxel);
@@ -198,7 +199,7 @@ TEST(ExtractClusters, ClutterAgainstAWallLeavesTheWallsCluster) {
         for (const auto& q : c.points) d = std::max(d, std::abs(q.x() - 4));
         return d;
     };
-    const auto paper = extractClusters(f.points, ExtractionParams{.h_min_per_voxel = false});
+    const auto paper = extractClusters(f.points, ExtractionParams{.voxel_h_min = 0});
     ASSERT_EQ(paper.clusters.size(), 1u);
     EXPECT_GT(offWall(paper.clusters[0]), 0.2);  // the bin is in the wall's cluster
     const auto r = extractClusters(f.points, ExtractionParams{});

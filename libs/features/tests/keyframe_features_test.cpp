@@ -277,10 +277,10 @@ TEST(ComputeFeatures, ClutterUnderHminIsDropped) {
         EXPECT_EQ(kf.ground_status, GroundStatus::Fitted);
         if (h < 1.0) {
             EXPECT_TRUE(kf.features.empty());
-            EXPECT_EQ(kf.counts.clusters_low, 0);  // its voxels go first (h_min_per_voxel)
+            EXPECT_EQ(kf.counts.clusters_low, 0);  // its voxels go first (voxel_h_min)
             EXPECT_GE(kf.counts.voxels_low, 5);
-            const auto paper = computeFeatures(
-                f.points, ExtractionParams{.h_min_per_voxel = false}, FittingParams{});
+            const auto paper =
+                computeFeatures(f.points, ExtractionParams{.voxel_h_min = 0}, FittingParams{});
             EXPECT_TRUE(paper.features.empty());
             EXPECT_EQ(paper.counts.clusters_low, 1);
         } else {

@@ -41,12 +41,12 @@ struct Cluster {
 struct ExtractionCounts {
     int input = 0;  ///< points given
     int ground_candidates = 0;
-    int height_kept = 0;  ///< after eq. 5
-    int window_kept = 0;  ///< after eq. 7 (counted on raw points)
-    int voxels_3d = 0;    ///< after eq. 6
-    int voxels_2d = 0;    ///< after eq. 8 (min_voxel_returns, voxel_max_bottom, h_min_per_voxel)
+    int height_kept = 0;      ///< after eq. 5
+    int window_kept = 0;      ///< after eq. 7 (counted on raw points)
+    int voxels_3d = 0;        ///< after eq. 6
+    int voxels_2d = 0;        ///< after eq. 8 (min_voxel_returns, voxel_max_bottom, voxel_h_min)
     int voxels_overhead = 0;  ///< 2D voxels dropped: no return below voxel_max_bottom
-    int voxels_low = 0;       ///< 2D voxels dropped: lower than h_min (h_min_per_voxel)
+    int voxels_low = 0;       ///< 2D voxels dropped: lower than h_min (voxel_h_min)
     int clusters_found = 0;   ///< before the two cluster filters
     int clusters_small = 0;   ///< dropped: fewer than min_cluster_points
     int clusters_low = 0;     ///< dropped: lower than h_min

@@ -28,9 +28,9 @@ struct ExtractionParams {
     double cluster_tolerance = 0.3;  ///< [m] Euclidean clustering (METHOD_NOTES B.4)
     int min_cluster_points = 5;      ///< Sec. III-B.1
     double h_min = 1.0;              ///< [m] tallest point of a kept cluster (Table 2)
-    /// Beyond the paper: 3D frames also drop every 2D voxel lower than h_min (clutter and
-    /// parapets that touch a tall structure); false: only whole clusters, the paper
-    bool h_min_per_voxel = true;
+    /// [m] beyond the paper: 3D frames with a fitted ground also drop every 2D voxel lower than
+    /// this (clutter and parapets that touch a tall structure); 0: whole clusters only (paper)
+    double voxel_h_min = 0.9;
 
     template <class V>
     void visit(V& v) {
@@ -59,10 +59,10 @@ struct ExtractionParams {
         v.field("cluster_tolerance", cluster_tolerance, "[m] Euclidean clustering distance");
         v.field("min_cluster_points", min_cluster_points, "clusters with fewer points are dropped");
         v.field("h_min", h_min, "[m] clusters lower than this are dropped (H_min)");
-        v.field("h_min_per_voxel",
-                h_min_per_voxel,
-                "3D frames: also drop every 2D voxel lower than h_min (0: whole clusters only, "
-                "the paper)");
+        v.field("voxel_h_min",
+                voxel_h_min,
+                "[m] 3D frames, fitted ground: 2D voxels lower than this are dropped before the "
+                "clustering (0: off, only the H_min test of whole clusters, the paper)");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()
