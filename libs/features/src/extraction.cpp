@@ -81,7 +81,8 @@ void voxel2dAndCluster(const std::vector<Eigen::Vector2d>& pts,
                        const std::vector<double>& lows,     // lowest raw return (3D input)
                        const std::vector<int>& raw_counts,  // empty: one return per point
                        const ExtractionParams& p,
-                       ExtractionResult& out) {
+                       ExtractionResult& out,
+                       double top_slope = 0) {  // tan of the highest beam above the horizon
     const double W = p.window_half_size;
     const auto n2 = static_cast<std::uint64_t>(std::ceil(2 * W / p.voxel_2d)) + 1;
     VoxelIndex index(n2 * n2, 0);
@@ -124,9 +125,17 @@ void voxel2dAndCluster(const std::vector<Eigen::Vector2d>& pts,
     // cluster and so escapes the cluster test; its voxels are lower than H_min. Also only
     // with a fitted ground (on the real VLP-16 room, whose ground is never fitted, the assumed
     // heights gave two extra short lines in one turn).
+    // Near the sensor its highest beam passes under voxel_h_min (a VLP-16's +15 deg beam is at
+    // 1 m only 0.6 m away): there a tall wall looks low, so the rule needs the sensor to see
+    // one 3D voxel above voxel_h_min at the voxel's range.
     if (!heights.empty() && p.voxel_h_min > 0 && out.ground_status == GroundStatus::Fitted) {
         const auto before = vox.size();
-        std::erase_if(vox, [&](const Voxel2& v) { return v.max_h < p.voxel_h_min; });
+        const double reach = p.voxel_h_min + p.voxel_3d - out.ground.d;
+        std::erase_if(vox, [&](const Voxel2& v) {
+            if (v.max_h >= p.voxel_h_min) return false;
+            const double r = std::hypot(v.sx / v.n, v.sy / v.n);
+            return r * top_slope >= reach;
+        });
         out.counts.voxels_low = static_cast<int>(before - vox.size());
     }
     out.counts.voxels_2d = static_cast<int>(vox.size());
@@ -322,8 +331,12 @@ ExtractionResult extractClusters(std::span<const core::LidarPoint> points,
     const auto h0 = static_cast<float>(out.ground.d);
     const auto zmin = static_cast<float>(p.z_min), zmax = static_cast<float>(p.z_max);
     const auto Wf = static_cast<float>(W), inv3 = static_cast<float>(1.0 / p.voxel_3d);
+    float top_slope = 0;  // highest beam: max z / range over the returns beyond 0.5 m
     for (const auto& q : points) {
         const Eigen::Vector3f v = R * Eigen::Vector3f(q.x, q.y, q.z);
+        const float r2 = v.x() * v.x() + v.y() * v.y();
+        if (v.z() > 0 && r2 > 0.25f && v.z() * v.z() > top_slope * top_slope * r2)
+            top_slope = v.z() / std::sqrt(r2);
         const float h = v.z() + h0;
         if (!(h > zmin && h < zmax)) continue;  // eq. 5 (also drops NaN)
         ++out.counts.height_kept;
@@ -354,7 +367,7 @@ ExtractionResult extractClusters(std::span<const core::LidarPoint> points,
         lows[i] = vox[i].min_h;
         raw[i] = vox[i].n;
     }
-    voxel2dAndCluster(pts, heights, lows, raw, p, out);
+    voxel2dAndCluster(pts, heights, lows, raw, p, out, top_slope);
     return out;
 }
 

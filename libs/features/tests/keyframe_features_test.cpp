@@ -277,8 +277,10 @@ TEST(ComputeFeatures, ClutterUnderHminIsDropped) {
         EXPECT_EQ(kf.ground_status, GroundStatus::Fitted);
         if (h < 1.0) {
             EXPECT_TRUE(kf.features.empty());
-            EXPECT_EQ(kf.counts.clusters_low, 0);  // its voxels go first (voxel_h_min)
-            EXPECT_GE(kf.counts.voxels_low, 5);
+            // Nothing above the sensor here (no ceiling, a lone bin): the sensor's highest beam
+            // is unknown, so the voxel rule keeps out and the cluster test drops it.
+            EXPECT_EQ(kf.counts.voxels_low, 0);
+            EXPECT_EQ(kf.counts.clusters_low, 1);
             const auto paper =
                 computeFeatures(f.points, ExtractionParams{.voxel_h_min = 0}, FittingParams{});
             EXPECT_TRUE(paper.features.empty());
