@@ -60,6 +60,7 @@ struct Voxel3 {
     double sx = 0, sy = 0;
     int n = 0;
     float max_h = -std::numeric_limits<float>::infinity();
+    float min_h = std::numeric_limits<float>::infinity();
 };
 
 struct Voxel2 {
@@ -67,6 +68,7 @@ struct Voxel2 {
     int n = 0;
     int raw = 0;  ///< raw returns behind the voxel
     double max_h = -std::numeric_limits<double>::infinity();
+    double min_h = std::numeric_limits<double>::infinity();
 };
 
 std::int64_t cellOf(double v, double origin, double size) {
@@ -76,9 +78,11 @@ std::int64_t cellOf(double v, double origin, double size) {
 /// Eq. 8 on points already inside the window, then clustering and the two cluster filters.
 void voxel2dAndCluster(const std::vector<Eigen::Vector2d>& pts,
                        const std::vector<double>& heights,  // empty for 2D input
+                       const std::vector<double>& lows,     // lowest raw return (3D input)
                        const std::vector<int>& raw_counts,  // empty: one return per point
                        const ExtractionParams& p,
-                       ExtractionResult& out) {
+                       ExtractionResult& out,
+                       double top_slope = 0) {  // tan of the highest beam above the horizon
     const double W = p.window_half_size;
     const auto n2 = static_cast<std::uint64_t>(std::ceil(2 * W / p.voxel_2d)) + 1;
     VoxelIndex index(n2 * n2, 0);
@@ -98,6 +102,7 @@ void voxel2dAndCluster(const std::vector<Eigen::Vector2d>& pts,
         ++v.n;
         v.raw += raw_counts.empty() ? 1 : raw_counts[i];
         if (!heights.empty()) v.max_h = std::max(v.max_h, heights[i]);
+        if (!lows.empty()) v.min_h = std::min(v.min_h, lows[i]);
     }
     // Beyond the paper (3D frames): a voxel made by a few stray returns (the noise tail of a
     // wall spilling into the next cell) weighs in the fits as much as one made by a hundred;
@@ -105,6 +110,34 @@ void voxel2dAndCluster(const std::vector<Eigen::Vector2d>& pts,
     // has only a few returns per voxel, so 2D input keeps every voxel.
     const int min_raw = raw_counts.empty() ? 1 : p.min_voxel_returns;
     std::erase_if(vox, [&](const Voxel2& v) { return v.raw < min_raw; });
+    // Beyond the paper (3D frames): a voxel with no return below voxel_max_bottom is the
+    // underside of something overhead (a ceiling beam, a lintel over a door, whose bottom
+    // edge the noise and the levelling bring into the height band), not a structure standing
+    // on the floor: it is dropped (doc/features.md, "Overhead voxels"). Only with a fitted
+    // ground: with an assumed sensor height the heights are not known well enough.
+    if (!lows.empty() && p.voxel_max_bottom > 0 && out.ground_status == GroundStatus::Fitted) {
+        const auto before = vox.size();
+        std::erase_if(vox, [&](const Voxel2& v) { return v.min_h > p.voxel_max_bottom; });
+        out.counts.voxels_overhead = static_cast<int>(before - vox.size());
+    }
+    // Beyond the paper (3D frames): H_min per voxel as well as per cluster. Clutter standing
+    // against a wall (a bin, a bench) or a parapet under columns joins the tall structure's
+    // cluster and so escapes the cluster test; its voxels are lower than H_min. Also only
+    // with a fitted ground (on the real VLP-16 room, whose ground is never fitted, the assumed
+    // heights gave two extra short lines in one turn).
+    // Near the sensor its highest beam passes under voxel_h_min (a VLP-16's +15 deg beam is at
+    // 1 m only 0.6 m away): there a tall wall looks low, so the rule needs the sensor to see
+    // one 3D voxel above voxel_h_min at the voxel's range.
+    if (!heights.empty() && p.voxel_h_min > 0 && out.ground_status == GroundStatus::Fitted) {
+        const auto before = vox.size();
+        const double reach = p.voxel_h_min + p.voxel_3d - out.ground.d;
+        std::erase_if(vox, [&](const Voxel2& v) {
+            if (v.max_h >= p.voxel_h_min) return false;
+            const double r = std::hypot(v.sx / v.n, v.sy / v.n);
+            return r * top_slope >= reach;
+        });
+        out.counts.voxels_low = static_cast<int>(before - vox.size());
+    }
     out.counts.voxels_2d = static_cast<int>(vox.size());
     std::vector<Eigen::Vector2d> c(vox.size());
     for (std::size_t i = 0; i < vox.size(); ++i)
@@ -298,8 +331,12 @@ ExtractionResult extractClusters(std::span<const core::LidarPoint> points,
     const auto h0 = static_cast<float>(out.ground.d);
     const auto zmin = static_cast<float>(p.z_min), zmax = static_cast<float>(p.z_max);
     const auto Wf = static_cast<float>(W), inv3 = static_cast<float>(1.0 / p.voxel_3d);
+    float top_slope = 0;  // highest beam: max z / range over the returns beyond 0.5 m
     for (const auto& q : points) {
         const Eigen::Vector3f v = R * Eigen::Vector3f(q.x, q.y, q.z);
+        const float r2 = v.x() * v.x() + v.y() * v.y();
+        if (v.z() > 0 && r2 > 0.25f && v.z() * v.z() > top_slope * top_slope * r2)
+            top_slope = v.z() / std::sqrt(r2);
         const float h = v.z() + h0;
         if (!(h > zmin && h < zmax)) continue;  // eq. 5 (also drops NaN)
         ++out.counts.height_kept;
@@ -316,19 +353,21 @@ ExtractionResult extractClusters(std::span<const core::LidarPoint> points,
         o.sy += v.y();
         ++o.n;
         o.max_h = std::max(o.max_h, h);
+        o.min_h = std::min(o.min_h, h);
     }
     out.counts.voxels_3d = static_cast<int>(vox.size());
 
     // Eq. 6 centroids projected to the XY plane (eq. 7), each carrying its tallest raw point.
     std::vector<Eigen::Vector2d> pts(vox.size());
-    std::vector<double> heights(vox.size());
+    std::vector<double> heights(vox.size()), lows(vox.size());
     std::vector<int> raw(vox.size());
     for (std::size_t i = 0; i < vox.size(); ++i) {
         pts[i] = {vox[i].sx / vox[i].n, vox[i].sy / vox[i].n};
         heights[i] = vox[i].max_h;
+        lows[i] = vox[i].min_h;
         raw[i] = vox[i].n;
     }
-    voxel2dAndCluster(pts, heights, raw, p, out);
+    voxel2dAndCluster(pts, heights, lows, raw, p, out, top_slope);
     return out;
 }
 
@@ -343,7 +382,7 @@ ExtractionResult extractClusters2D(std::span<const Eigen::Vector2d> points,
     for (const auto& q : points)
         if (std::abs(q.x()) <= W && std::abs(q.y()) <= W) pts.push_back(q);  // eq. 7 (drops NaN)
     out.counts.height_kept = out.counts.window_kept = static_cast<int>(pts.size());
-    voxel2dAndCluster(pts, {}, {}, p, out);
+    voxel2dAndCluster(pts, {}, {}, {}, p, out);
     return out;
 }
 

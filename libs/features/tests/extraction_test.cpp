@@ -167,18 +167,45 @@ TEST(ExtractClusters, DropsClutterUnderHmin_KeepsTallObjects) {
     s.ceiling = 0;
     std::mt19937 rng(5);
     const auto f = syn::scan3D(s, {0, 0}, 0, 0.01, rng);
-    const auto r = extractClusters(f.points, ExtractionParams{});
-    EXPECT_EQ(r.ground_status, GroundStatus::Fitted);
-    EXPECT_EQ(r.counts.clusters_low, 1);
-    ASSERT_EQ(r.clusters.size(), 2u);
-    for (const auto& c : r.clusters) {
-        EXPECT_GT(c.max_height, 1.0);
-        Eigen::Vector2d m = Eigen::Vector2d::Zero();
-        for (const auto& q : c.points) m += q;
-        m /= static_cast<double>(c.points.size());
-        EXPECT_GT(m.norm(), 2.4);
-        EXPECT_GT((m - Eigen::Vector2d(3, 0)).norm(), 1.0) << "the bin was kept";
+    for (const bool per_voxel : {true, false}) {
+        const auto r =
+            extractClusters(f.points, ExtractionParams{.voxel_h_min = per_voxel ? 0.9 : 0.0});
+        EXPECT_EQ(r.ground_status, GroundStatus::Fitted);
+        EXPECT_EQ(r.counts.clusters_low, per_voxel ? 0 : 1);  // per voxel: gone before clustering
+        EXPECT_EQ(r.counts.voxels_low > 0, per_voxel);
+        ASSERT_EQ(r.clusters.size(), 2u);
+        for (const auto& c : r.clusters) {
+            EXPECT_GT(c.max_height, 1.0);
+            Eigen::Vector2d m = Eigen::Vector2d::Zero();
+            for (const auto& q : c.points) m += q;
+            m /= static_cast<double>(c.points.size());
+            EXPECT_GT(m.norm(), 2.4);
+            EXPECT_GT((m - Eigen::Vector2d(3, 0)).norm(), 1.0) << "the bin was kept";
+        }
     }
+}
+
+TEST(ExtractClusters, ClutterAgainstAWallLeavesTheWallsCluster) {
+    // A 0.7 m bin 0.02 m in front of a 3 m wall joins the wall's cluster; with H_min per
+    // voxel its voxels are dropped and the wall's cluster is a straight line again.
+    syn::Scene s;
+    s.walls.push_back({{4, -2}, {4, 2}});
+    s.columns.push_back({{3.85, 0.3}, 0.2, 0.7});
+    s.ceiling = 0;
+    std::mt19937 rng(8);
+    const auto f = syn::scan3D(s, {0, 0}, 0, 0.01, rng);
+    const auto offWall = [](const Cluster& c) {
+        double d = 0;
+        for (const auto& q : c.points) d = std::max(d, std::abs(q.x() - 4));
+        return d;
+    };
+    const auto paper = extractClusters(f.points, ExtractionParams{.voxel_h_min = 0});
+    ASSERT_EQ(paper.clusters.size(), 1u);
+    EXPECT_GT(offWall(paper.clusters[0]), 0.2);  // the bin is in the wall's cluster
+    const auto r = extractClusters(f.points, ExtractionParams{});
+    ASSERT_EQ(r.clusters.size(), 1u);
+    EXPECT_LT(offWall(r.clusters[0]), 0.1);
+    EXPECT_GE(r.counts.voxels_low, 3);
 }
 
 TEST(ExtractClusters, HeightFilterAndWindow_ExactCounts) {
@@ -235,6 +262,49 @@ TEST(ExtractClusters, DropsVoxelsOfFewReturns) {
     EXPECT_EQ(r.counts.voxels_2d, 11);
     for (const auto& c : r.clusters)
         for (const auto& q : c.points) EXPECT_NEAR(q.x(), 5.05, 1e-5);
+}
+
+TEST(ExtractClusters, DropsOverheadVoxelsOnlyWithAFittedGround) {
+    // A wall standing on the floor (returns 0.3-2.4 m high) and the underside of a ceiling
+    // beam whose bottom edge reaches into the band (returns at 2.3-2.45 m only).
+    std::vector<LidarPoint> pts;
+    auto add = [&](float x, float y, float h, int ring) {
+        LidarPoint q;
+        q.x = x;
+        q.y = y;
+        q.z = h - 0.85f;
+        q.ring = static_cast<std::uint16_t>(ring);
+        pts.push_back(q);
+    };
+    std::vector<LidarPoint> floor;
+    for (int i = 0; i < 200; ++i)
+        add(static_cast<float>(2 + 0.05 * (i % 20)),
+            static_cast<float>(-3 + 0.05 * (i / 20)),
+            0,
+            0);
+    floor.swap(pts);
+    for (int i = 0; i < 20; ++i)
+        for (int k = 0; k < 8; ++k)  // wall x = 5, y 0-1.5
+            add(5.05f, static_cast<float>(0.075 * i), static_cast<float>(0.3 + 0.3 * k), 8);
+    for (int i = 0; i < 20; ++i)
+        for (int k = 0; k < 4; ++k)  // beam y = 3, x 1-2.5
+            add(static_cast<float>(1 + 0.075 * i), 3.05f, static_cast<float>(2.3 + 0.05 * k), 12);
+    const ExtractionParams keep_all{.min_voxel_returns = 1, .voxel_max_bottom = 0};
+    const ExtractionParams dflt{.min_voxel_returns = 1};
+    auto with_floor = pts;
+    with_floor.insert(with_floor.end(), floor.begin(), floor.end());
+    const auto all = extractClusters(with_floor, keep_all);
+    ASSERT_EQ(all.ground_status, GroundStatus::Fitted);
+    EXPECT_EQ(all.clusters.size(), 2u);  // wall and beam (beam's tallest point 2.45 > H_min)
+    const auto r = extractClusters(with_floor, dflt);
+    ASSERT_EQ(r.ground_status, GroundStatus::Fitted);
+    ASSERT_EQ(r.clusters.size(), 1u);
+    for (const auto& q : r.clusters[0].points) EXPECT_NEAR(q.x(), 5.05, 1e-5);
+    EXPECT_EQ(all.counts.voxels_2d - r.counts.voxels_2d, 10);  // the beam's 1.5 m of cells
+    // Without a fitted ground the heights are assumed: nothing is dropped.
+    const auto none = extractClusters(pts, dflt);
+    ASSERT_EQ(none.ground_status, GroundStatus::NoCorrection);
+    EXPECT_EQ(none.clusters.size(), 2u);
 }
 
 TEST(ExtractClusters, EmptyInput) {
