@@ -2,6 +2,7 @@
 #include "coopmap/localmap/loop_closure_2d.h"
 
 #include <coopmap/registration/icp_2d.h>
+#include <coopmap/registration/voxel_filter_2d.h>
 #include <mrpt/graphs/CNetworkOfPoses.h>
 #include <mrpt/graphslam/levmarq.h>
 
@@ -15,31 +16,6 @@ using mrpt::poses::CPose2D;
 
 namespace {
 double angleDiff(double a, double b) { return std::remainder(a - b, 2 * M_PI); }
-
-/// Centroid of the points in each `voxel` x `voxel` cell.
-std::vector<Eigen::Vector2d> voxelFilter(const std::vector<Eigen::Vector2d>& pts, double voxel) {
-    struct Acc {
-        Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-        int n = 0;
-    };
-    std::unordered_map<std::uint64_t, Acc> cells;
-    std::vector<std::uint64_t> order;
-    for (const auto& p : pts) {
-        const auto cx = static_cast<std::int32_t>(std::floor(p.x() / voxel));
-        const auto cy = static_cast<std::int32_t>(std::floor(p.y() / voxel));
-        const std::uint64_t key =
-            (static_cast<std::uint64_t>(static_cast<std::uint32_t>(cx)) << 32) |
-            static_cast<std::uint32_t>(cy);
-        auto& a = cells[key];
-        if (a.n == 0) order.push_back(key);
-        a.sum += p;
-        ++a.n;
-    }
-    std::vector<Eigen::Vector2d> out;
-    out.reserve(order.size());
-    for (auto k : order) out.push_back(cells[k].sum / cells[k].n);
-    return out;
-}
 
 mrpt::math::CMatrixDouble33 information(const Eigen::Matrix3d& cov) {
     return mrpt::math::CMatrixDouble33(Eigen::Matrix3d(cov.inverse()));
@@ -79,7 +55,7 @@ struct LoopClosure2D::Impl {
                 all.emplace_back(q.x, q.y);
             }
         }
-        return voxelFilter(all, params.map_voxel);
+        return registration::voxelCentroids(all, params.map_voxel);
     }
 
     /// Loop error of two closures a, b with the estimates between their ends.

@@ -2,6 +2,7 @@
 #include "coopmap/localmap/scan_odometry_2d.h"
 
 #include <coopmap/registration/icp_2d.h>
+#include <coopmap/registration/voxel_filter_2d.h>
 
 #include <algorithm>
 #include <cmath>
@@ -33,30 +34,6 @@ std::vector<Eigen::Vector2d> robotPoints(const core::ScanFrame& scan, double spa
 
 double angleDiff(double a, double b) { return std::remainder(a - b, 2 * M_PI); }
 
-/// Centroid of the points in each `voxel` x `voxel` cell.
-std::vector<Eigen::Vector2d> voxelFilter(const std::vector<Eigen::Vector2d>& pts, double voxel) {
-    struct Acc {
-        Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-        int n = 0;
-    };
-    std::unordered_map<std::uint64_t, Acc> cells;
-    std::vector<std::uint64_t> order;
-    for (const auto& p : pts) {
-        const auto cx = static_cast<std::int32_t>(std::floor(p.x() / voxel));
-        const auto cy = static_cast<std::int32_t>(std::floor(p.y() / voxel));
-        const std::uint64_t key =
-            (static_cast<std::uint64_t>(static_cast<std::uint32_t>(cx)) << 32) |
-            static_cast<std::uint32_t>(cy);
-        auto& a = cells[key];
-        if (a.n == 0) order.push_back(key);
-        a.sum += p;
-        ++a.n;
-    }
-    std::vector<Eigen::Vector2d> out;
-    out.reserve(order.size());
-    for (auto k : order) out.push_back(cells[k].sum / cells[k].n);
-    return out;
-}
 }  // namespace
 
 struct ScanOdometry2D::Impl {
@@ -149,7 +126,7 @@ struct ScanOdometry2D::Impl {
             if (ks.T_map_robot.distance2DTo(pose.x(), pose.y()) > params.map_radius) continue;
             all.insert(all.end(), ks.points_map.begin(), ks.points_map.end());
         }
-        map = LineMap2D(voxelFilter(all, params.map_voxel));
+        map = LineMap2D(registration::voxelCentroids(all, params.map_voxel));
     }
 };
 

@@ -3,6 +3,7 @@
 
 #include <coopmap/core/stopwatch.h>
 #include <coopmap/registration/icp_2d.h>
+#include <coopmap/registration/voxel_filter_2d.h>
 #include <coopmap/similarity/verification.h>
 
 #include <algorithm>
@@ -18,33 +19,6 @@ using mrpt::poses::CPose2D;
 
 namespace {
 using core::secondsSince;
-
-/// The centroids of the points in each `voxel` x `voxel` cell, in order of the cells' first
-/// point; `voxel` <= 0: the points as they are.
-std::vector<Eigen::Vector2d> voxelCentroids(std::vector<Eigen::Vector2d> pts, double voxel) {
-    if (voxel <= 0 || pts.empty()) return pts;
-    std::unordered_map<std::uint64_t, std::size_t> cell_of;
-    cell_of.reserve(pts.size());
-    std::vector<Eigen::Vector2d> sum;
-    std::vector<int> count;
-    for (const auto& p : pts) {
-        const auto x = static_cast<std::int32_t>(std::floor(p.x() / voxel));
-        const auto y = static_cast<std::int32_t>(std::floor(p.y() / voxel));
-        const std::uint64_t key =
-            (static_cast<std::uint64_t>(static_cast<std::uint32_t>(x)) << 32) |
-            static_cast<std::uint32_t>(y);
-        const auto [it, fresh] = cell_of.try_emplace(key, sum.size());
-        if (fresh) {
-            sum.push_back(p);
-            count.push_back(1);
-        } else {
-            sum[it->second] += p;
-            ++count[it->second];
-        }
-    }
-    for (std::size_t k = 0; k < sum.size(); ++k) sum[k] /= count[k];
-    return sum;
-}
 
 }  // namespace
 
@@ -207,7 +181,7 @@ MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
             const auto submap = [&params](auto& cache, auto seq, std::size_t k) -> auto& {
                 auto& m = cache[k];
                 if (!m)
-                    m = std::make_unique<registration::LineMap2D>(voxelCentroids(
+                    m = std::make_unique<registration::LineMap2D>(registration::voxelCentroids(
                         submapPoints(seq, k, params.icp.submap_radius), params.icp.submap_voxel));
                 return *m;
             };
