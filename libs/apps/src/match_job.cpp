@@ -124,7 +124,29 @@ MatchReport runMatch(const fs::path& localmap_a,
     rep.keyframes_b = b.size();
     const similarity::MatchParams mp{params.attribute, params.topology, params.icp};
     rep.result = similarity::matchKeyframes(a, b, mp, /*full_distribution=*/true);
-    writeMatchOutputs(out_dir, localmap_a, localmap_b, a, b, rep.result, rep.features_time);
+    // Repeated structure (a garage's bays) can keep the true pairs just out of the ICP stage's
+    // ten while every one of the ten is refused: widen it once, as the merge does
+    // ([merge] fallback_keep_best); the refused transforms are refused again.
+    if (!rep.result.best && params.merge.fallback_keep_best > params.topology.keep_best &&
+        rep.result.funnel.direction > static_cast<std::size_t>(params.topology.keep_best)) {
+        // Five times the hypotheses, so a stricter ICP score: half of accept_score (the ACES
+        // split's widened winners scored 0.38-0.50 and were 39 m off; the garage's true pairs
+        // 0.003-0.06).
+        constexpr double kWidenedScoreShare = 0.5;
+        auto wide = mp;
+        wide.topology.keep_best = params.merge.fallback_keep_best;
+        wide.icp.accept_score *= kWidenedScoreShare;
+        auto r2 = similarity::matchKeyframes(a, b, wide, /*full_distribution=*/true);
+        if (r2.best) {
+            r2.timing.attribute += rep.result.timing.attribute;
+            r2.timing.topology += rep.result.timing.topology;
+            r2.timing.icp += rep.result.timing.icp;
+            rep.result = std::move(r2);
+            rep.widened_to = params.merge.fallback_keep_best;
+        }
+    }
+    writeMatchOutputs(
+        out_dir, localmap_a, localmap_b, a, b, rep.result, rep.features_time, rep.widened_to);
     return rep;
 }
 
@@ -134,7 +156,8 @@ void writeMatchOutputs(const fs::path& out_dir,
                        std::span<const similarity::KeyframeDescriptor> a,
                        std::span<const similarity::KeyframeDescriptor> b,
                        const similarity::MatchResult& r,
-                       double features_time) {
+                       double features_time,
+                       int widened_to) {
     nlohmann::ordered_json j;
     j["a"] = fs::absolute(localmap_a).string();
     j["b"] = fs::absolute(localmap_b).string();
@@ -147,6 +170,10 @@ void writeMatchOutputs(const fs::path& out_dir,
                    {"direction", r.funnel.direction},
                    {"distribution", r.funnel.distribution},
                    {"icp", r.funnel.icp}};
+    // 0: the paper's ICP stage (topology keep_best pairs); else the stage was widened to this
+    // many pairs because none of the first ones passed (the funnel and timings are the widened
+    // run's, the timings include the first run's)
+    j["widened_to"] = widened_to;
     j["timing_s"] = {{"features", features_time},
                      {"attribute", r.timing.attribute},
                      {"topology", r.timing.topology},

@@ -6,7 +6,8 @@
 namespace coopmap::registration {
 namespace {
 TEST(VoxelCentroids, OneCentroidPerCellInFirstSeenOrder) {
-    // cells of 1 m: (0,0) gets two points, (-1,0) one (negative coordinates floor down), (0,0) again
+    // cells of 1 m: (0,0) gets two points, (-1,0) one (negative coordinates floor down), (0,0)
+    // again
     const std::vector<Eigen::Vector2d> pts = {{0.2, 0.2}, {-0.5, 0.5}, {0.6, 0.8}, {0.1, 0.1}};
     const auto out = voxelCentroids(pts, 1.0);
     ASSERT_EQ(out.size(), 2u);

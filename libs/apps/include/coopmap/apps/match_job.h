@@ -39,6 +39,7 @@ struct MatchReport {
     similarity::MatchResult result;
     std::size_t keyframes_a = 0, keyframes_b = 0;
     double features_time = 0;  ///< [s] feature extraction and fitting of both robots
+    int widened_to = 0;        ///< ICP stage widened to this many pairs (0: not widened)
 };
 
 /// Matches two local maps and writes match.json, P_av.csv, P_dv.csv, stages.csv (the stage each
@@ -57,7 +58,8 @@ void writeMatchOutputs(const std::filesystem::path& out_dir,
                        std::span<const similarity::KeyframeDescriptor> a,
                        std::span<const similarity::KeyframeDescriptor> b,
                        const similarity::MatchResult& r,
-                       double features_time);
+                       double features_time,
+                       int widened_to = 0);
 
 /// Writes a matrix as a heatmap PNG (NaN cells grey), with a colour bar from `lo` to `hi`, an
 /// optional marked cell, and the title; atomically.
