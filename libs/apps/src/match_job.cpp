@@ -111,6 +111,20 @@ nlohmann::ordered_json candidateJson(const similarity::Candidate& c,
 }
 }  // namespace
 
+std::optional<similarity::MatchParams> widenedMatchParams(const similarity::MatchParams& mp,
+                                                          const similarity::MatchResult& r,
+                                                          const AllParams& params,
+                                                          double score_share) {
+    const int keep = params.merge.fallback_keep_best;
+    if (keep <= mp.topology.keep_best ||
+        r.funnel.direction <= static_cast<std::size_t>(mp.topology.keep_best))
+        return std::nullopt;
+    auto wide = mp;
+    wide.topology.keep_best = keep;
+    wide.icp.accept_score *= score_share;
+    return wide;
+}
+
 MatchReport runMatch(const fs::path& localmap_a,
                      const fs::path& localmap_b,
                      const fs::path& out_dir,
@@ -124,19 +138,15 @@ MatchReport runMatch(const fs::path& localmap_a,
     rep.keyframes_b = b.size();
     const similarity::MatchParams mp{params.attribute, params.topology, params.icp};
     rep.result = similarity::matchKeyframes(a, b, mp, /*full_distribution=*/true);
-    // Repeated structure (a garage's bays) can keep the true pairs just out of the ICP stage's
-    // ten while every one of the ten is refused: widen it once, as the merge does
-    // ([merge] fallback_keep_best); the refused transforms are refused again.
-    if (!rep.result.best && params.merge.fallback_keep_best > params.topology.keep_best &&
-        rep.result.funnel.direction > static_cast<std::size_t>(params.topology.keep_best)) {
-        // Five times the hypotheses, so a stricter ICP score: half of accept_score (the ACES
-        // split's widened winners scored 0.38-0.50 and were 39 m off; the garage's true pairs
-        // 0.003-0.06).
-        constexpr double kWidenedScoreShare = 0.5;
-        auto wide = mp;
-        wide.topology.keep_best = params.merge.fallback_keep_best;
-        wide.icp.accept_score *= kWidenedScoreShare;
-        auto r2 = similarity::matchKeyframes(a, b, wide, /*full_distribution=*/true);
+    // No overlap in the paper's ten: the ICP stage widened once. Five times the hypotheses, so a
+    // stricter ICP score, half of accept_score (the ACES split's widened winners scored
+    // 0.38-0.50 and were 39 m off; the garage's true pairs 0.003-0.06).
+    constexpr double kWidenedScoreShare = 0.5;
+    const auto wide = rep.result.best
+                          ? std::nullopt
+                          : widenedMatchParams(mp, rep.result, params, kWidenedScoreShare);
+    if (wide) {
+        auto r2 = similarity::matchKeyframes(a, b, *wide, /*full_distribution=*/true);
         if (r2.best) {
             r2.timing.attribute += rep.result.timing.attribute;
             r2.timing.topology += rep.result.timing.topology;

@@ -281,13 +281,12 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
         } else {
             po.merge =
                 merge::mergePair(A.keyframes, B.keyframes, po.match, params.merge, params.icp);
-            // Repeated structure can keep the true pairs just out of the ICP stage's ten: widen
-            // it once and try the new candidates (the refused transforms are refused again).
-            if (!po.merge.merged && params.merge.fallback_keep_best > params.topology.keep_best &&
-                po.match.funnel.direction > static_cast<std::size_t>(params.topology.keep_best)) {
-                auto wide = mp;
-                wide.topology.keep_best = params.merge.fallback_keep_best;
-                const auto m2 = similarity::matchKeyframes(A.keyframes, B.keyframes, wide, false);
+            // No merge from the ICP stage's ten: widen it once and try the new candidates (the
+            // merge's own checks judge them, so the accept score stays).
+            const auto wide =
+                po.merge.merged ? std::nullopt : widenedMatchParams(mp, po.match, params, 1.0);
+            if (wide) {
+                const auto m2 = similarity::matchKeyframes(A.keyframes, B.keyframes, *wide, false);
                 auto retry =
                     merge::mergePair(A.keyframes, B.keyframes, m2, params.merge, params.icp);
                 if (retry.merged) {

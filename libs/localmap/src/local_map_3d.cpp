@@ -109,11 +109,15 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
             f = deskewAll(raw, sweep);
         }
     }
-    if (frames_ > 0 &&
-        (suspicious || frames_ % static_cast<std::size_t>(mapping_.mapping_every) == 0)) {
-        const std::optional<FloorPlane> floor =
-            mapping_.level_floor ? fitFloor(f.planar_ground, mapping_.level_floor_range)
-                                 : std::nullopt;
+    const bool refine =
+        frames_ > 0 &&
+        (suspicious || frames_ % static_cast<std::size_t>(mapping_.mapping_every) == 0);
+    // The turn's floor (level_floor): for the refinement, and as the map's floor until it has one.
+    const std::optional<FloorPlane> floor =
+        mapping_.level_floor && (refine || !floor_map_)
+            ? fitFloor(f.planar_ground, mapping_.level_floor_range)
+            : std::nullopt;
+    if (refine) {
         const MapMatch m = map_.refine(f,
                                        T_map_cur,
                                        odometry_,
@@ -130,9 +134,7 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
             ++prior_only_;
         }
     }
-    if (mapping_.level_floor && !floor_map_)
-        if (const auto floor = fitFloor(f.planar_ground, mapping_.level_floor_range))
-            floor_map_ = toMap(*floor, T_map_cur);
+    if (floor && !floor_map_) floor_map_ = toMap(*floor, T_map_cur);
     if (frames_ == 0 || last_.mapped) {
         const bool far =
             !last_insert_ || (T_map_cur - *last_insert_).norm() > mapping_.map_insert_distance ||

@@ -10,6 +10,7 @@
 #include <coopmap/similarity/match.h>
 
 #include <filesystem>
+#include <optional>
 #include <vector>
 
 namespace coopmap::apps {
@@ -35,6 +36,17 @@ struct KeyframeAnalysis {
     std::vector<Eigen::Vector3d>* up_in_map = nullptr);
 
 /// What runMatch did.
+/// The ICP stage widened once ([merge] fallback_keep_best pairs, accept_score scaled by
+/// score_share) for a match `r` that `mp` left without an overlap; none when the wider stage
+/// would see no new pair. Repeated structure (a garage's bays) can keep the true pairs just out
+/// of the first keep_best; the refused transforms are refused again. Used by `coopmap match`
+/// and by the merge.
+[[nodiscard]] std::optional<similarity::MatchParams> widenedMatchParams(
+    const similarity::MatchParams& mp,
+    const similarity::MatchResult& r,
+    const AllParams& params,
+    double score_share);
+
 struct MatchReport {
     similarity::MatchResult result;
     std::size_t keyframes_a = 0, keyframes_b = 0;
