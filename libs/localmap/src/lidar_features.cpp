@@ -3,7 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
+#include <unordered_map>
 #include <unordered_set>
 
 #include "voxel_key.h"
@@ -146,6 +148,51 @@ std::vector<float> smoothness(const RangeImage& img) {
     return c;
 }
 
+FeatureCloud thinToVoxels(const FeatureCloud& in, double voxel) {
+    // Not the first point of each voxel: the points come in scan order (ring by ring, by
+    // azimuth), so the first of a voxel sits on its low-azimuth side, a shift of up to a voxel
+    // along the scan that every turn repeats. Matched against the map's voxel centroids it pulls
+    // like a point-to-point term where the planes leave a direction free: parking robot 1's
+    // curved ramp lost 0.4 deg of yaw to it in 10 s (end point 0.41 % of the path; 0.14 % with
+    // the nearest-to-centroid point). Test LidarFeatures.ThinningIsUnbiasedAlongTheScan.
+    const auto inv = static_cast<float>(1.0 / voxel);
+    struct Cell {
+        Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+        int n = 0;
+        std::size_t best = 0;
+        float best_d2 = std::numeric_limits<float>::infinity();
+    };
+    std::unordered_map<std::uint64_t, Cell> cells;
+    cells.reserve(in.size());
+    std::vector<std::uint64_t> keys(in.size());
+    std::vector<Cell*> order;  // voxels in first-seen order (the output keeps the scan order)
+    for (std::size_t i = 0; i < in.size(); ++i) {
+        keys[i] = voxelKey(in.points[i], inv);
+        Cell& c = cells[keys[i]];
+        if (c.n == 0) order.push_back(&c);
+        c.sum += in.points[i];
+        ++c.n;
+    }
+    for (std::size_t i = 0; i < in.size(); ++i) {
+        Cell& c = cells.find(keys[i])->second;
+        const float d2 = (in.points[i] - c.sum / static_cast<float>(c.n)).squaredNorm();
+        if (d2 < c.best_d2) {
+            c.best = i;
+            c.best_d2 = d2;
+        }
+    }
+    FeatureCloud out;
+    out.points.reserve(order.size());
+    out.times.reserve(order.size());
+    out.rings.reserve(order.size());
+    for (const Cell* c : order) {
+        out.points.push_back(in.points[c->best]);
+        out.times.push_back(in.times[c->best]);
+        out.rings.push_back(in.rings[c->best]);
+    }
+    return out;
+}
+
 FrameFeatures extractFeatures(const core::LidarFrame& frame, const OdometryParams& params) {
     FrameFeatures f;
     RangeImage img = projectToRangeImage(frame, params);
@@ -230,20 +277,7 @@ FrameFeatures extractFeatures(const core::LidarFrame& frame, const OdometryParam
         }
     }
     // f_p is voxelised (LeGO-LOAM downsamples the less-flat set): one point per voxel.
-    const auto voxelise = [&](const FeatureCloud& in) {
-        FeatureCloud out;
-        const float inv = static_cast<float>(1.0 / params.planar_voxel);
-        std::unordered_set<std::uint64_t> seen;
-        seen.reserve(in.size());
-        for (std::size_t i = 0; i < in.size(); ++i) {
-            if (!seen.insert(voxelKey(in.points[i], inv)).second) continue;
-            out.points.push_back(in.points[i]);
-            out.times.push_back(in.times[i]);
-            out.rings.push_back(in.rings[i]);
-        }
-        return out;
-    };
-    f.planar = voxelise(planar_all);
+    f.planar = thinToVoxels(planar_all, params.planar_voxel);
     f.planar_ground = std::move(planar_ground_all);  // dense: plane blocks need neighbouring rings
     return f;
 }

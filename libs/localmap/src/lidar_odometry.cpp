@@ -588,15 +588,7 @@ MapMatch FeatureMap::refine(const FrameFeatures& f,
     std::vector<PlaneMatch> plane_matches;
     std::vector<LineMatch> line_matches;
     // The scan's f_p thinned to one point per map_scan_voxel (LeGO-LOAM's mapping downsampling).
-    std::vector<std::uint32_t> scan_planar;
-    {
-        const auto inv = static_cast<float>(1.0 / params_.map_scan_voxel);
-        std::unordered_set<std::uint64_t> seen;
-        seen.reserve(f.planar.size());
-        scan_planar.reserve(f.planar.size());
-        for (std::uint32_t i = 0; i < f.planar.size(); ++i)
-            if (seen.insert(voxelKey(f.planar.points[i], inv)).second) scan_planar.push_back(i);
-    }
+    const FeatureCloud scan = thinToVoxels(f.planar, params_.map_scan_voxel);
     // The level floor: four points on the turn's floor plane, 5 m out, held to the map's floor
     // (each with a quarter of level_floor_weight). Skipped where the two disagree by more than
     // the gates under the prior (a ramp, a step, a wrong fit).
@@ -617,7 +609,7 @@ MapMatch FeatureMap::refine(const FrameFeatures& f,
             out.floor_used = true;
         }
     }
-    plane_matches.reserve(scan_planar.size());
+    plane_matches.reserve(scan.size());
     line_matches.reserve(f.edges.size());
     Eigen::Matrix3d R_assoc = R;
     Eigen::Vector3d t_assoc = t;
@@ -626,8 +618,8 @@ MapMatch FeatureMap::refine(const FrameFeatures& f,
         if (associate) {
             plane_matches.clear();
             line_matches.clear();
-            for (const std::uint32_t i : scan_planar) {
-                const Eigen::Vector3d q = R * f.planar.points[i].cast<double>() + t;
+            for (std::uint32_t i = 0; i < scan.size(); ++i) {
+                const Eigen::Vector3d q = R * scan.points[i].cast<double>() + t;
                 if (const auto pl = planeNear(*planar_, q.cast<float>(), max_d2))
                     plane_matches.push_back({i, *pl});
             }
@@ -648,7 +640,7 @@ MapMatch FeatureMap::refine(const FrameFeatures& f,
         // [I, -[q - t]x]. (About the map origin, T <- Exp(delta) T, a rotation also moves t by
         // phi x t, tens of metres of lever arm that the translation prior below would not see.)
         for (const auto& m : plane_matches) {
-            const Eigen::Vector3d q = R * f.planar.points[m.i].cast<double>() + t;
+            const Eigen::Vector3d q = R * scan.points[m.i].cast<double>() + t;
             Eigen::Matrix<double, 1, 6> J;
             J.leftCols<3>() = m.pl.n.transpose();
             J.rightCols<3>() = -m.pl.n.transpose() * skew(q - t);

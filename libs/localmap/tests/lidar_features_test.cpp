@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "lidar_room_impl.h"
 
 namespace coopmap::localmap {
@@ -97,6 +100,44 @@ TEST(Smoothness, MatchesEquation3) {
     EXPECT_EQ(c[25], -1.0f);  // no 5 neighbours on the right
     EXPECT_EQ(c[4], -1.0f);   // no 5 neighbours on the left
     EXPECT_GE(c[5], 0.0f);
+}
+
+// A wall's scan line in scan order (increasing x): the kept point of each 0.2 m voxel must sit at
+// its voxel's centroid on average, and not depend on the order of the points. Keeping the first
+// point of each voxel (the previous rule) shifts them by about -0.1 m along the scan.
+TEST(LidarFeatures, ThinningIsUnbiasedAlongTheScan) {
+    FeatureCloud line;
+    for (int i = 0; i < 2000; ++i) {
+        const float x = -5.0f + 0.005f * static_cast<float>(i);
+        line.points.emplace_back(x, 3.01f + 0.01f * std::sin(7.0f * x), 0.51f);
+        line.times.push_back(0.0f);
+        line.rings.push_back(static_cast<std::uint16_t>(i % 16));
+    }
+    constexpr double kVoxel = 0.2;
+    const FeatureCloud kept = thinToVoxels(line, kVoxel);
+    ASSERT_EQ(kept.size(), 50u);
+    double mean_offset = 0;
+    for (const auto& p : kept.points) {
+        const double lo = std::floor(p.x() / kVoxel) * kVoxel;
+        double sum = 0;
+        int n = 0;
+        for (const auto& q : line.points)
+            if (q.x() >= lo && q.x() < lo + kVoxel) {
+                sum += q.x();
+                ++n;
+            }
+        ASSERT_GT(n, 0);
+        mean_offset += p.x() - sum / n;
+    }
+    mean_offset /= static_cast<double>(kept.size());
+    EXPECT_LT(std::abs(mean_offset), 0.01);
+
+    FeatureCloud reversed = line;
+    std::reverse(reversed.points.begin(), reversed.points.end());
+    const FeatureCloud kept_rev = thinToVoxels(reversed, kVoxel);
+    ASSERT_EQ(kept_rev.size(), kept.size());
+    for (std::size_t i = 0; i < kept.size(); ++i)
+        EXPECT_EQ(kept.points[i], kept_rev.points[kept.size() - 1 - i]);
 }
 
 TEST(ExtractFeatures, SetsAreNestedAndEdgesOffTheFloor) {

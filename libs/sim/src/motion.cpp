@@ -96,7 +96,10 @@ RobotMotion::RobotMotion(const RobotRoute& route,
                 s_proj = std::max(s_proj, path.project(pos, seg, seg + 3));
                 while (seg + 1 < path.p.size() - 1 && s_proj >= path.s[seg + 1]) ++seg;
                 const double d_goal = (goal - pos).norm();
-                if (d_goal < params.goal_tolerance ||
+                // Near the goal only counts on the last leg: a route may pass its own goal
+                // earlier (teaching's single run starts 2.2 m before it and stopped there).
+                const bool last_leg = seg + 2 >= path.p.size();
+                if ((last_leg && d_goal < params.goal_tolerance) ||
                     (s_proj >= path.length() - 1e-6 && d_goal < 3 * params.goal_tolerance)) {
                     stopping = true;
                 } else {

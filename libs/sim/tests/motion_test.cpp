@@ -45,6 +45,17 @@ TEST(RobotMotion, RespectsSpeedAccelerationAndTurnLimits) {
     EXPECT_LT(worst, p.lookahead);
 }
 
+// A route that passes through its own goal on the way (a loop back to a point of its first leg)
+// runs to its last waypoint: it stopped at the pass before.
+TEST(RobotMotion, PassingTheGoalEarlyDoesNotEndTheRun) {
+    RobotRoute r{.name = "loop"};
+    r.waypoints = {{0, 0}, {8, 0}, {8, 6}, {2, 6}, {2, 0.2}, {3, 0}};
+    const RobotMotion m(r, MotionParams{}, 0.0, 1);
+    const MotionState end = m.state(m.duration());
+    EXPECT_LT((Eigen::Vector2d(end.x, end.y) - Eigen::Vector2d(3, 0)).norm(), 0.15);
+    EXPECT_GT(m.distance(), 25.0);  // 8 + 6 + 6 + 5.8 + 1.0 minus the corners cut
+}
+
 TEST(RobotMotion, FloorBumpsGiveSmallRollAndPitch) {
     MotionParams p;
     const RobotMotion bumpy(lRoute(), p, 0.0, 1);

@@ -77,6 +77,10 @@ struct FrameFeatures {
 /// neighbours on each side; -1 where undefined (empty, noise, ring ends).
 [[nodiscard]] std::vector<float> smoothness(const RangeImage& image);
 
+/// One point per voxel of size voxel [m]: the point nearest the centroid of the voxel's points,
+/// so the choice does not depend on the order of the points. Voxels in first-seen order.
+[[nodiscard]] FeatureCloud thinToVoxels(const FeatureCloud& in, double voxel);
+
 /// The whole chain: range image, ground, segmentation, smoothness, feature selection in
 /// num_sectors sectors per ring.
 [[nodiscard]] FrameFeatures extractFeatures(const core::LidarFrame& frame,
