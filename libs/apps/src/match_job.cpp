@@ -7,6 +7,7 @@
 #include <coopmap/features/keyframe_features.h>
 #include <coopmap/io/rawlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -111,6 +112,12 @@ nlohmann::ordered_json candidateJson(const similarity::Candidate& c,
 }
 }  // namespace
 
+bool hasConfidentCandidate(const similarity::MatchResult& r, double max_conflict) {
+    return std::any_of(r.candidates.begin(), r.candidates.end(), [&](const auto& c) {
+        return c.accepted && !(c.context_conflict > max_conflict);  // NaN: not verified
+    });
+}
+
 std::optional<similarity::MatchParams> widenedMatchParams(const similarity::MatchParams& mp,
                                                           const similarity::MatchResult& r,
                                                           const AllParams& params,
@@ -142,7 +149,7 @@ MatchReport runMatch(const fs::path& localmap_a,
     // stricter ICP score, half of accept_score (the ACES split's widened winners scored
     // 0.38-0.50 and were 39 m off; the garage's true pairs 0.003-0.06).
     constexpr double kWidenedScoreShare = 0.5;
-    const auto wide = rep.result.best
+    const auto wide = hasConfidentCandidate(rep.result, params.merge.max_conflict)
                           ? std::nullopt
                           : widenedMatchParams(mp, rep.result, params, kWidenedScoreShare);
     if (wide) {

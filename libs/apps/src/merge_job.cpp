@@ -410,6 +410,14 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
         // B's map frame in A's (both as the local maps store them, i.e. not levelled).
         je["T_a_b"] =
             pose3dJson((-A.T_level_map) + lift(po.merge.T_mapa_mapb, po.z_offset) + B.T_level_map);
+        je["overlap_fit"] = {
+            {"applied", po.merge.overlap_fitted},
+            {"frame_pairs", po.merge.overlap_pairs.size()},
+            {"inliers", po.merge.overlap_inliers},
+            {"rms_m", po.merge.overlap_rms},
+            {"note", po.merge.overlap_note},
+            {"T_a_b_submap",
+             pose3dJson((-A.T_level_map) + lift(po.merge.T_submap, po.z_offset) + B.T_level_map)}};
         je["covariance"] = matrixJson(po.merge.covariance);
         je["covariance_order"] = "x [m], y [m], yaw [rad] of T_a_b in robot a's map frame";
         je["time_s"] = {{"match", po.match_time}, {"merge", po.merge_time}};

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "coopmap/merge/pair_merge.h"
 
+#include <coopmap/merge/overlap_fit.h>
 #include <coopmap/merge/pose_average.h>
 #include <coopmap/registration/icp_2d.h>
 #include <mrpt/poses/CPose3D.h>
@@ -44,6 +45,95 @@ private:
     std::span<const KeyframeDescriptor> seq_;
     std::map<std::size_t, std::unique_ptr<registration::LineMap2D>> maps_;
 };
+
+/// The overlap fit of an accepted pair (MergeParams::overlap_fit): each B keyframe with an A
+/// keyframe near it under out.T_mapa_mapb (the nearest by distance plus 1 m per radian of
+/// heading, within overlap_distance and overlap_heading) is aligned by ICP from that transform;
+/// the pairs that pass the ICP check and stay within the consistency tolerance are fitted
+/// together (fitOverlap). The fit replaces the transform when it rests on at least
+/// overlap_min_pairs pairs and moves the best pair's B keyframe by less than the consistency
+/// tolerance.
+void fitWholeOverlap(std::span<const KeyframeDescriptor> a,
+                     std::span<const KeyframeDescriptor> b,
+                     LineMaps& maps_a,
+                     LineMaps& maps_b,
+                     const MergeParams& params,
+                     const similarity::IcpEvalParams& icp,
+                     PairMerge& out) {
+    const CPose2D T = out.T_mapa_mapb;
+    const auto settings = icp.settings();
+    for (std::size_t j = 0; j < b.size(); ++j) {
+        if (!b[j].T_map_sensor || b[j].points.size() < 3) continue;
+        const CPose2D at = T + *b[j].T_map_sensor;  // B's sensor in A's map
+        std::optional<std::size_t> best;
+        double best_cost = 0;
+        for (std::size_t i = 0; i < a.size(); ++i) {
+            if (!a[i].T_map_sensor || a[i].points.size() < 3) continue;
+            const double d =
+                std::hypot(a[i].T_map_sensor->x() - at.x(), a[i].T_map_sensor->y() - at.y());
+            const double dphi =
+                std::abs(std::remainder(a[i].T_map_sensor->phi() - at.phi(), 2 * M_PI));
+            if (d > params.overlap_distance || dphi > params.overlap_heading) continue;
+            const double cost = d + dphi;
+            if (!best || cost < best_cost) {
+                best = i;
+                best_cost = cost;
+            }
+        }
+        if (!best) continue;
+        const std::size_t i = *best;
+        const CPose2D init = (-*a[i].T_map_sensor) + at;
+        const auto r = registration::alignPointToLine(maps_a[i], b[j].points, init, settings);
+        const auto s =
+            registration::twoWayScore(maps_a[i], maps_b[j], r.pose, icp.score_match_distance);
+        if (s.matched_fraction < icp.min_matched_fraction || !(s.score < icp.accept_score))
+            continue;
+        PairTransform p;
+        p.a = static_cast<int>(i);
+        p.b = static_cast<int>(j);
+        p.score = s.score;
+        p.matched_fraction = s.matched_fraction;
+        p.T_mapa_mapb = *a[i].T_map_sensor + r.pose + (-*b[j].T_map_sensor);
+        if (!transformsAgree(p.T_mapa_mapb,
+                             T,
+                             Eigen::Vector2d(b[j].T_map_sensor->x(), b[j].T_map_sensor->y()),
+                             params.consistency_translation,
+                             params.consistency_rotation))
+            continue;
+        out.overlap_pairs.push_back(p);
+    }
+    if (out.overlap_pairs.size() < static_cast<std::size_t>(params.overlap_min_pairs)) {
+        out.overlap_note = "only " + std::to_string(out.overlap_pairs.size()) +
+                           " frame pair(s) over the overlap agree";
+        return;
+    }
+    std::vector<CPose2D> Ts, at_b;
+    std::vector<double> scores;
+    for (const auto& p : out.overlap_pairs) {
+        Ts.push_back(p.T_mapa_mapb);
+        at_b.push_back(*b[static_cast<std::size_t>(p.b)].T_map_sensor);
+        scores.push_back(p.score);
+    }
+    const auto fit = fitOverlap(Ts, at_b, inverseScoreWeights(scores), params.overlap_arm);
+    out.overlap_inliers = fit.inliers;
+    out.overlap_rms = fit.rms;
+    if (fit.inliers < static_cast<std::size_t>(params.overlap_min_pairs)) {
+        out.overlap_note = "only " + std::to_string(fit.inliers) + " inlier frame pair(s)";
+        return;
+    }
+    const auto& q = b[static_cast<std::size_t>(out.best_b)].T_map_sensor;
+    if (!transformsAgree(fit.T_mapa_mapb,
+                         T,
+                         Eigen::Vector2d(q->x(), q->y()),
+                         params.consistency_translation,
+                         params.consistency_rotation)) {
+        out.overlap_note = "the fit moves the best pair beyond the consistency tolerance";
+        return;
+    }
+    out.T_mapa_mapb = fit.T_mapa_mapb;
+    out.covariance = fit.covariance;
+    out.overlap_fitted = true;
+}
 
 std::pair<std::size_t, std::size_t> window(std::size_t centre, std::size_t size, int radius) {
     const auto r = static_cast<std::size_t>(std::max(0, radius));
@@ -200,6 +290,8 @@ PairMerge mergePairFrom(std::span<const KeyframeDescriptor> a,
         return out;
     }
     out.merged = true;
+    out.T_submap = out.T_mapa_mapb;
+    if (params.overlap_fit) fitWholeOverlap(a, b, maps_a, maps_b, params, icp, out);
     return out;
 }
 

@@ -23,6 +23,10 @@ void MergeParams::validate() const {
             "agreement_rotation",
             agreement_rotation * 180 / M_PI,
             "must be > 0");
+    require(overlap_distance > 0, "overlap_distance", overlap_distance, "must be > 0");
+    require(overlap_heading > 0, "overlap_heading", overlap_heading * 180 / M_PI, "must be > 0");
+    require(overlap_arm > 0, "overlap_arm", overlap_arm, "must be > 0");
+    require(overlap_min_pairs >= 1, "overlap_min_pairs", overlap_min_pairs, "must be >= 1");
     require(
         min_consistent_pairs >= 1, "min_consistent_pairs", min_consistent_pairs, "must be >= 1");
     require(conflict_radius >= 0, "conflict_radius", conflict_radius, "must be >= 0");

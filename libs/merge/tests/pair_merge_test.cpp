@@ -68,6 +68,51 @@ TEST(MergePair, RecoversTheMapTransformFromAPerturbedStart) {
     }
 }
 
+TEST(MergePair, TheOverlapFitSpreadsADriftingMapsErrorOverTheWholeOverlap) {
+    const auto loop = coopmap::test::loopPath2d();
+    const CPose2D T_world_mapa(0.5, -0.2, 0.1), T_world_mapb(3.0, 2.0, 1.2);
+    const auto a = robot(everyNth(loop, 0, 5), T_world_mapa, 0.01, 1);
+    auto b = robot(everyNth(loop, 2, 5), T_world_mapb, 0.01, 2);
+    // B's local map drifts: keyframe k's map pose is off by 0.1 deg and 1 cm more per keyframe.
+    std::vector<CPose2D> truth_b;  // B's true sensor poses in B's map frame
+    for (std::size_t k = 0; k < b.size(); ++k) {
+        truth_b.push_back(*b[k].T_map_sensor);
+        const double s = static_cast<double>(k) - static_cast<double>(b.size() / 2);
+        b[k].T_map_sensor = CPose2D(0.01 * s, 0, 0.1 * M_PI / 180 * s) + *b[k].T_map_sensor;
+    }
+    const CPose2D T_true = T_world_mapb - T_world_mapa;
+    // Where the merge puts B's keyframes in A's map against the truth, RMS over all of them.
+    const auto rmsError = [&](const CPose2D& T) {
+        double se = 0;
+        for (std::size_t k = 0; k < b.size(); ++k)
+            se += std::pow((T + *b[k].T_map_sensor).distanceTo(T_true + truth_b[k]), 2);
+        return std::sqrt(se / static_cast<double>(b.size()));
+    };
+    // The best pair near one end of the path, so that its neighbourhood sees only that end.
+    const int ia = 3, jb = 3;
+    const CPose2D T_start = T_true + CPose2D(0.1, -0.05, 0.02);
+    coopmap::similarity::IcpEvalParams icp;
+    MergeParams off;
+    off.overlap_fit = false;
+    const auto m_off = mergePairFrom(a, b, {}, ia, jb, T_start, off, icp);
+    const auto m_on = mergePairFrom(a, b, {}, ia, jb, T_start, MergeParams{}, icp);
+    ASSERT_TRUE(m_off.merged) << m_off.reason;
+    ASSERT_TRUE(m_on.merged) << m_on.reason;
+    EXPECT_FALSE(m_off.overlap_fitted);
+    ASSERT_TRUE(m_on.overlap_fitted) << m_on.overlap_note;
+    // The fit used pairs over the whole loop, not only the best pair's neighbourhood ...
+    int farthest = 0;
+    for (const auto& p : m_on.overlap_pairs) farthest = std::max(farthest, std::abs(p.b - jb));
+    EXPECT_GT(farthest, 2 * MergeParams{}.neighbourhood);
+    EXPECT_GT(m_on.overlap_pairs.size(), b.size() / 2);
+    EXPECT_GE(m_on.overlap_inliers, m_on.overlap_pairs.size() * 3 / 4);
+    // ... the final ICP's transform is kept for the record ...
+    EXPECT_LT(m_on.T_submap.distanceTo(m_off.T_mapa_mapb), 1e-9);
+    // ... and the error over all of B's keyframes is much smaller.
+    const double e_off = rmsError(m_off.T_mapa_mapb), e_on = rmsError(m_on.T_mapa_mapb);
+    EXPECT_LT(e_on, 0.6 * e_off) << "fit " << e_on << " m, one neighbourhood " << e_off << " m";
+}
+
 TEST(MergePair, RefusesAStartThatDoesNotOverlap) {
     const auto loop = coopmap::test::loopPath2d();
     const CPose2D T_world_mapa(0, 0, 0), T_world_mapb(3.0, 2.0, 1.2);

@@ -35,6 +35,13 @@ struct KeyframeAnalysis {
     const AllParams& params,
     std::vector<Eigen::Vector3d>* up_in_map = nullptr);
 
+/// Whether the match holds an accepted candidate whose verification conflict is at most
+/// `max_conflict` ([merge] max_conflict: the share the merge's own free-space check refuses
+/// above). `coopmap match` widens its ICP stage when there is none: the fr079 split's ten
+/// held one accepted wrong pair (conflict 0.08, the merge refused it at 0.16) while its true
+/// pairs ranked 131st and lower by P_dv. A candidate without verification (NaN) counts.
+[[nodiscard]] bool hasConfidentCandidate(const similarity::MatchResult& r, double max_conflict);
+
 /// What runMatch did.
 /// The ICP stage widened once ([merge] fallback_keep_best pairs, accept_score scaled by
 /// score_share) for a match `r` that `mp` left without an overlap; none when the wider stage

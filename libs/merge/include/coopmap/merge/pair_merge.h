@@ -47,8 +47,17 @@ struct PairMerge {
     /// Share of each robot's structure points (around the overlap) that the merge puts where
     /// the other robot saw free space (freeSpaceConflict); the larger of the two directions.
     double free_space_conflict = 0;
-    int candidates_tried = 1;  ///< accepted candidates of the match whose merge was attempted
-    bool widened = false;      ///< found only with the ICP stage widened (fallback_keep_best)
+    /// The overlap fit (MergeParams::overlap_fit): the frame pairs over the whole overlap,
+    /// their own transforms, and whether the fit replaced T_mapa_mapb (then T_submap holds the
+    /// final ICP's transform and `covariance` is the fit's).
+    std::vector<PairTransform> overlap_pairs;
+    std::size_t overlap_inliers = 0;
+    double overlap_rms = 0;  ///< [m] RMS anchor residual of the fit
+    bool overlap_fitted = false;
+    std::string overlap_note;       ///< why the fit was not used (empty when it was)
+    mrpt::poses::CPose2D T_submap;  ///< the final ICP's transform of the submap pair
+    int candidates_tried = 1;       ///< accepted candidates of the match whose merge was attempted
+    bool widened = false;           ///< found only with the ICP stage widened (fallback_keep_best)
 };
 
 using similarity::freeSpaceConflict;

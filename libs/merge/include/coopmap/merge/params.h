@@ -16,12 +16,17 @@ struct MergeParams {
     double pair_max_distance = 6.0;      ///< [m] submap frame pairs farther apart are not tried
     double agreement_translation = 0.2;  ///< [m] a pair agrees with the final transform within
     double agreement_rotation = 1.0 * M_PI / 180;  ///< [rad]
-    int min_consistent_pairs = 2;    ///< frame pairs that must agree for the edge to be accepted
-    int conflict_radius = 20;        ///< [keyframes] around the best pair, free-space check
-    double conflict_cell = 0.2;      ///< [m] grid cell of the free-space check
-    double conflict_margin = 0.3;    ///< [m] a point this close to the other's is no conflict
-    double max_conflict = 0.05;      ///< share of points in the other's free space: rejected
-    int fallback_keep_best = 50;     ///< ICP stage widened to this many pairs when no merge passes
+    int min_consistent_pairs = 2;   ///< frame pairs that must agree for the edge to be accepted
+    int conflict_radius = 20;       ///< [keyframes] around the best pair, free-space check
+    double conflict_cell = 0.2;     ///< [m] grid cell of the free-space check
+    double conflict_margin = 0.3;   ///< [m] a point this close to the other's is no conflict
+    double max_conflict = 0.05;     ///< share of points in the other's free space: rejected
+    bool overlap_fit = true;        ///< the transform fitted to frame pairs over the whole overlap
+    double overlap_distance = 1.5;  ///< [m] frame pairs of the overlap fit
+    double overlap_heading = 45 * M_PI / 180;  ///< [rad] ... facing within this
+    double overlap_arm = 2.0;                  ///< [m] anchor points around each B sensor
+    int overlap_min_pairs = 3;                 ///< fewer agreeing pairs: the fit is not used
+    int fallback_keep_best = 200;    ///< ICP stage widened to this many pairs when no merge passes
     double map_voxel = 0.1;          ///< [m] voxel of global_map.ply
     double image_resolution = 0.05;  ///< [m/pixel] of global_map.png
 
@@ -56,6 +61,22 @@ struct MergeParams {
                 max_conflict,
                 "share of a robot's points in the other's free space above which the merge is "
                 "rejected");
+        v.field("overlap_fit",
+                overlap_fit,
+                "beyond the paper: once a pair is accepted, every B keyframe with an A keyframe "
+                "near it under the transform is aligned by ICP, and the transform is refitted to "
+                "all the agreeing frame pairs over the overlap (fitOverlap), not one "
+                "neighbourhood's");
+        v.field("overlap_distance",
+                overlap_distance,
+                "[m] overlap fit: a B keyframe is paired with the nearest A keyframe this close");
+        v.angle("overlap_heading", overlap_heading, "[deg] overlap fit: ... facing within this");
+        v.field("overlap_arm",
+                overlap_arm,
+                "[m] overlap fit: anchor points this far ahead, behind and aside of each B sensor");
+        v.field("overlap_min_pairs",
+                overlap_min_pairs,
+                "overlap fit: used only with at least this many agreeing frame pairs");
         v.field("fallback_keep_best",
                 fallback_keep_best,
                 "when no accepted candidate merges, the ICP stage is re-run on this many pairs "
