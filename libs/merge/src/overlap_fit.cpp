@@ -115,8 +115,7 @@ OverlapFit fitOverlap(std::span<const CPose2D> T_k,
     }
     for (std::size_t k = 0; k < n; ++k) out.inliers += out.inlier[k];
     out.rms = std::sqrt(se / sw);  // per anchor (the weights average to 1)
-    const double dof =
-        std::max(1.0, 2.0 * static_cast<double>(out.inliers * local.size()) - 3.0);
+    const double dof = std::max(1.0, 2.0 * static_cast<double>(out.inliers * local.size()) - 3.0);
     const double sigma2 = std::max(se / dof, 1e-8);
     out.covariance = sigma2 * H.inverse() * static_cast<double>(local.size());
     return out;

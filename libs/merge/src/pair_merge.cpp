@@ -59,8 +59,9 @@ void fitWholeOverlap(std::span<const KeyframeDescriptor> a,
                      LineMaps& maps_b,
                      const MergeParams& params,
                      const similarity::IcpEvalParams& icp,
-                     PairMerge& out) {
-    const CPose2D T = out.T_mapa_mapb;
+                     PairMerge& out,
+                     const CPose2D& T) {
+    out.overlap_pairs.clear();
     const auto settings = icp.settings();
     for (std::size_t j = 0; j < b.size(); ++j) {
         if (!b[j].T_map_sensor || b[j].points.size() < 3) continue;
@@ -97,7 +98,7 @@ void fitWholeOverlap(std::span<const KeyframeDescriptor> a,
         if (!transformsAgree(p.T_mapa_mapb,
                              T,
                              Eigen::Vector2d(b[j].T_map_sensor->x(), b[j].T_map_sensor->y()),
-                             params.consistency_translation,
+                             params.overlap_tolerance,
                              params.consistency_rotation))
             continue;
         out.overlap_pairs.push_back(p);
@@ -123,7 +124,7 @@ void fitWholeOverlap(std::span<const KeyframeDescriptor> a,
     }
     const auto& q = b[static_cast<std::size_t>(out.best_b)].T_map_sensor;
     if (!transformsAgree(fit.T_mapa_mapb,
-                         T,
+                         out.T_submap,
                          Eigen::Vector2d(q->x(), q->y()),
                          params.consistency_translation,
                          params.consistency_rotation)) {
@@ -291,7 +292,12 @@ PairMerge mergePairFrom(std::span<const KeyframeDescriptor> a,
     }
     out.merged = true;
     out.T_submap = out.T_mapa_mapb;
-    if (params.overlap_fit) fitWholeOverlap(a, b, maps_a, maps_b, params, icp, out);
+    if (params.overlap_fit)
+        for (int round = 0; round < params.overlap_rounds; ++round) {
+            const CPose2D T = out.T_mapa_mapb;
+            fitWholeOverlap(a, b, maps_a, maps_b, params, icp, out, T);
+            if (!out.overlap_fitted) break;
+        }
     return out;
 }
 

@@ -103,10 +103,8 @@ TEST(FitOverlap, RejectsBadInput) {
     const std::vector<CPose2D> one{CPose2D()};
     EXPECT_THROW((void)fitOverlap({}, {}, {}, 2.0), std::invalid_argument);
     EXPECT_THROW((void)fitOverlap(one, one, std::vector<double>{}, 2.0), std::invalid_argument);
-    EXPECT_THROW((void)fitOverlap(one, one, std::vector<double>{0.0}, 2.0),
-                 std::invalid_argument);
-    EXPECT_THROW((void)fitOverlap(one, one, std::vector<double>{-1.0}, 2.0),
-                 std::invalid_argument);
+    EXPECT_THROW((void)fitOverlap(one, one, std::vector<double>{0.0}, 2.0), std::invalid_argument);
+    EXPECT_THROW((void)fitOverlap(one, one, std::vector<double>{-1.0}, 2.0), std::invalid_argument);
 }
 
 }  // namespace

@@ -26,6 +26,8 @@ struct MergeParams {
     double overlap_heading = 45 * M_PI / 180;  ///< [rad] ... facing within this
     double overlap_arm = 2.0;                  ///< [m] anchor points around each B sensor
     int overlap_min_pairs = 3;                 ///< fewer agreeing pairs: the fit is not used
+    double overlap_tolerance = 1.0;            ///< [m] a pair's transform agrees within
+    int overlap_rounds = 1;                    ///< pairs collected again around the last fit
     int fallback_keep_best = 200;    ///< ICP stage widened to this many pairs when no merge passes
     double map_voxel = 0.1;          ///< [m] voxel of global_map.ply
     double image_resolution = 0.05;  ///< [m/pixel] of global_map.png
@@ -77,6 +79,13 @@ struct MergeParams {
         v.field("overlap_min_pairs",
                 overlap_min_pairs,
                 "overlap fit: used only with at least this many agreeing frame pairs");
+        v.field("overlap_tolerance",
+                overlap_tolerance,
+                "[m] overlap fit: a frame pair is used when its transform moves its B keyframe "
+                "this little from the merged transform's (rotation: consistency_rotation)");
+        v.field("overlap_rounds",
+                overlap_rounds,
+                "overlap fit: rounds (the pairs collected again around the last fit)");
         v.field("fallback_keep_best",
                 fallback_keep_best,
                 "when no accepted candidate merges, the ICP stage is re-run on this many pairs "
