@@ -203,7 +203,13 @@ int evalMergeDir(const fs::path& dir,
                          {"merge_pair_error_deg",
                           p.merge_pair_valid ? nlohmann::ordered_json(p.merge_pair_error_deg)
                                              : nlohmann::ordered_json(nullptr)},
-                         {"false_merge", p.false_merge}});
+                         {"false_merge", p.false_merge},
+                         {"rigid_bound_translation_m",
+                          p.rigid_bound_valid ? nlohmann::ordered_json(p.rigid_bound_translation_m)
+                                              : nlohmann::ordered_json(nullptr)},
+                         {"rigid_bound_rotation_deg",
+                          p.rigid_bound_valid ? nlohmann::ordered_json(p.rigid_bound_rotation_deg)
+                                              : nlohmann::ordered_json(nullptr)}});
     j["pairs"] = pairs;
     j["false_merges"] = m.false_merges;
     j["missed_merges"] = m.missed_merges;
@@ -231,6 +237,9 @@ int evalMergeDir(const fs::path& dir,
         if (p.merge_pair_valid)
             std::cout << ", at its own best pair " << p.merge_pair_error_m << " m, "
                       << p.merge_pair_error_deg << " deg";
+        if (p.rigid_bound_valid)
+            std::cout << "; the local maps allow no less than " << p.rigid_bound_translation_m
+                      << " m (at " << p.rigid_bound_rotation_deg << " deg) over the overlap";
         if (p.false_merge) std::cout << "  FALSE MERGE";
     }
     std::cout << "\n  false merges " << m.false_merges << ", missed merges " << m.missed_merges

@@ -5,6 +5,7 @@
 #include <coopmap/eval/trajectory_metrics.h>
 #include <mrpt/poses/CPose3DQuat.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -36,6 +37,40 @@ double truePathBetween(const RobotTruth& truth,
     return len;
 }
 
+/// The least RMS of |T p_k - q_k| over planar rigid T (x, y, yaw by Eigen::umeyama on the
+/// horizontal positions, z by the mean height difference: the merge's own degrees of freedom),
+/// p_k = lb[k]'s position, q_k = q[k]'s, and the RMS rotation error of T + lb[k] against q[k]
+/// there ([m], [rad]). nullopt for fewer than 3 pairs, all B keyframes at one place, or 3D
+/// poses (tilted: the merge levels 3D maps by their floors, more freedom than a planar T).
+std::optional<std::pair<double, double>> rigidBound(const std::vector<CPose3D>& lb,
+                                                    const std::vector<CPose3D>& q) {
+    if (lb.size() < 3) return std::nullopt;
+    const auto tilted = [](const CPose3D& p) {
+        return std::abs(p.pitch()) + std::abs(p.roll()) > 1e-9;
+    };
+    if (std::any_of(lb.begin(), lb.end(), tilted) || std::any_of(q.begin(), q.end(), tilted))
+        return std::nullopt;
+    Eigen::MatrixXd src(2, lb.size()), dst(2, lb.size());
+    double dz = 0;
+    for (std::size_t k = 0; k < lb.size(); ++k) {
+        src.col(static_cast<Eigen::Index>(k)) = Eigen::Vector2d(lb[k].x(), lb[k].y());
+        dst.col(static_cast<Eigen::Index>(k)) = Eigen::Vector2d(q[k].x(), q[k].y());
+        dz += q[k].z() - lb[k].z();
+    }
+    const auto n = static_cast<double>(lb.size());
+    const Eigen::MatrixXd centred = src.colwise() - src.rowwise().mean();
+    if (!(centred.norm() > 1e-6)) return std::nullopt;
+    const Eigen::MatrixXd M = Eigen::umeyama(src, dst, false);
+    const CPose3D T(M(0, 2), M(1, 2), dz / n, std::atan2(M(1, 0), M(0, 0)), 0, 0);
+    double st = 0, sr = 0;
+    for (std::size_t k = 0; k < lb.size(); ++k) {
+        const CPose3D d = (T + lb[k]) - q[k];
+        st += d.translation().sqrNorm();
+        sr += std::pow(rotationAngle(d), 2);
+    }
+    return std::pair{std::sqrt(st / n), std::sqrt(sr / n)};
+}
+
 }  // namespace
 
 MergeMetrics evaluateMerge(const std::vector<RobotEstimate>& robots,
@@ -51,11 +86,12 @@ MergeMetrics evaluateMerge(const std::vector<RobotEstimate>& robots,
     MergeMetrics out;
 
     // Per robot and keyframe: the true and the estimated global pose.
-    std::vector<std::vector<std::optional<CPose3D>>> gt(n), est(n);
+    std::vector<std::vector<std::optional<CPose3D>>> gt(n), est(n), loc(n);
     for (std::size_t r = 0; r < n; ++r) {
         const auto& R = robots[r];
         for (const double t : R.keyframe_times) {
             gt[r].push_back(truePoseAt(truth[r], R.T_map_sensor, t, params));
+            loc[r].push_back(R.T_map_sensor.interpolate(t, 1.0));
             std::optional<CPose3D> e;
             if (R.T_global_map)
                 if (const auto p = R.T_map_sensor.interpolate(t, 1.0)) e = *R.T_global_map + *p;
@@ -86,11 +122,18 @@ MergeMetrics evaluateMerge(const std::vector<RobotEstimate>& robots,
                 pm.edge |= (e.a == pm.a && e.b == pm.b) || (e.a == pm.b && e.b == pm.a);
             double se_t = 0, se_r = 0, se_h = 0, se_v = 0, se_yaw = 0, se_tilt = 0;
             std::size_t count = 0;
+            // The rigid bound: per true overlap, B's keyframe in its map and A's map pose with
+            // the true relative pose.
+            std::vector<CPose3D> bound_lb, bound_q;
             for (std::size_t i = 0; i < gt[a].size(); ++i) {
                 if (!gt[a][i]) continue;
                 for (std::size_t j = 0; j < gt[b].size(); ++j) {
                     if (!gt[b][j] || !overlap(*gt[a][i], *gt[b][j])) continue;
                     ++pm.true_overlaps;
+                    if (loc[a][i] && loc[b][j]) {
+                        bound_lb.push_back(*loc[b][j]);
+                        bound_q.push_back(*loc[a][i] + (*gt[b][j] - *gt[a][i]));
+                    }
                     if (!est[a][i] || !est[b][j]) continue;
                     const CPose3D rel_true = *gt[b][j] - *gt[a][i];
                     const CPose3D rel_est = *est[b][j] - *est[a][i];
@@ -112,6 +155,11 @@ MergeMetrics evaluateMerge(const std::vector<RobotEstimate>& robots,
                 pm.vertical_error_m = std::sqrt(se_v / c);
                 pm.yaw_error_deg = std::sqrt(se_yaw / c) * 180 / M_PI;
                 pm.tilt_error_deg = std::sqrt(se_tilt / c) * 180 / M_PI;
+            }
+            if (const auto bound = rigidBound(bound_lb, bound_q)) {
+                pm.rigid_bound_valid = true;
+                pm.rigid_bound_translation_m = bound->first;
+                pm.rigid_bound_rotation_deg = bound->second * 180 / M_PI;
             }
             if (pm.merged) {
                 const auto [ea, ga] = firstPose(a, false);

@@ -44,6 +44,16 @@ struct PairMergeMetrics {
     bool merge_pair_valid = false;
     double merge_pair_error_m = 0, merge_pair_error_deg = 0;
     bool false_merge = false;  ///< an edge without a true overlap, or wrong at its own pair
+    /// What the local maps allow (planar local maps, i.e. 2D; merged or not; at least 3 true
+    /// overlaps with poses): the
+    /// least RMS translation error over the true overlaps that any planar rigid transform
+    /// between the two local maps gives (x, y, yaw and a height offset, like the merge's; the
+    /// error of pair (i, j) is |T p_j - q_ij|, p_j B's keyframe position in its map, q_ij where
+    /// A's keyframe and the true relative pose put it: closed form, Eigen::umeyama), and the RMS
+    /// rotation error at that transform. No merge can do better than the local maps' own
+    /// disagreement over the overlap.
+    bool rigid_bound_valid = false;
+    double rigid_bound_translation_m = 0, rigid_bound_rotation_deg = 0;
 };
 
 /// The evaluation of a merge.
