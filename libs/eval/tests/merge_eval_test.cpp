@@ -19,8 +19,8 @@ std::pair<std::vector<RobotEstimate>, std::vector<RobotTruth>> lineScene(
     const CPose3D T_world_mapb(5, 3, 0, 0.4, 0, 0);
     for (int k = 0; k <= 40; ++k) {
         const double s = 0.5 * k;
-        const CPose3D world = k <= 20 ? CPose3D(s, 0, 0, 0, 0, 0)
-                                      : CPose3D(10, s - 10, 0, M_PI / 2, 0, 0);
+        const CPose3D world =
+            k <= 20 ? CPose3D(s, 0, 0, 0, 0, 0) : CPose3D(10, s - 10, 0, M_PI / 2, 0, 0);
         for (int r = 0; r < 2; ++r) {
             const double t = k + 0.1 * r;
             truth[r].T_world_sensor.push_back(t, world);
@@ -30,13 +30,13 @@ std::pair<std::vector<RobotEstimate>, std::vector<RobotTruth>> lineScene(
         // B's map pose: the truth in B's map frame, turned by the accumulated drift.
         const double d = drift_deg * M_PI / 180 * s;
         const CPose3D in_mapb = world - T_world_mapb;
-        est[1].T_map_sensor.push_back(
-            k + 0.1, CPose3D(in_mapb.x() * std::cos(d) - in_mapb.y() * std::sin(d),
-                             in_mapb.x() * std::sin(d) + in_mapb.y() * std::cos(d),
-                             0,
-                             in_mapb.yaw() + d,
-                             0,
-                             0));
+        est[1].T_map_sensor.push_back(k + 0.1,
+                                      CPose3D(in_mapb.x() * std::cos(d) - in_mapb.y() * std::sin(d),
+                                              in_mapb.x() * std::sin(d) + in_mapb.y() * std::cos(d),
+                                              0,
+                                              in_mapb.yaw() + d,
+                                              0,
+                                              0));
     }
     est[0].T_global_map = CPose3D();
     est[1].T_global_map = T_global_b;
