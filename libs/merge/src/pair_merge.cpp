@@ -49,11 +49,11 @@ private:
 /// The overlap fit of an accepted pair (MergeParams::overlap_fit): each B keyframe with an A
 /// keyframe near it under out.T_mapa_mapb (the nearest by distance plus 1 m per radian of
 /// heading, within overlap_distance and overlap_heading) is aligned by ICP from that transform;
-/// the pairs that pass the ICP check and stay within the consistency tolerance are fitted
-/// together (fitOverlap). The fit replaces the transform when it rests on at least
-/// overlap_min_pairs pairs and moves the best pair's B keyframe by less than the consistency
-/// tolerance.
-void fitWholeOverlap(std::span<const KeyframeDescriptor> a,
+/// the pairs that pass the ICP check and stay within overlap_tolerance / consistency_rotation
+/// of T are fitted together (fitOverlap). The fit replaces the transform when it rests on at
+/// least overlap_min_pairs pairs and moves the best pair's B keyframe by less than the
+/// consistency tolerance from the final ICP's transform. Returns whether it did.
+bool fitWholeOverlap(std::span<const KeyframeDescriptor> a,
                      std::span<const KeyframeDescriptor> b,
                      LineMaps& maps_a,
                      LineMaps& maps_b,
@@ -62,6 +62,7 @@ void fitWholeOverlap(std::span<const KeyframeDescriptor> a,
                      PairMerge& out,
                      const CPose2D& T) {
     out.overlap_pairs.clear();
+    out.overlap_note.clear();
     const auto settings = icp.settings();
     for (std::size_t j = 0; j < b.size(); ++j) {
         if (!b[j].T_map_sensor || b[j].points.size() < 3) continue;
@@ -106,7 +107,7 @@ void fitWholeOverlap(std::span<const KeyframeDescriptor> a,
     if (out.overlap_pairs.size() < static_cast<std::size_t>(params.overlap_min_pairs)) {
         out.overlap_note = "only " + std::to_string(out.overlap_pairs.size()) +
                            " frame pair(s) over the overlap agree";
-        return;
+        return false;
     }
     std::vector<CPose2D> Ts, at_b;
     std::vector<double> scores;
@@ -120,7 +121,7 @@ void fitWholeOverlap(std::span<const KeyframeDescriptor> a,
     out.overlap_rms = fit.rms;
     if (fit.inliers < static_cast<std::size_t>(params.overlap_min_pairs)) {
         out.overlap_note = "only " + std::to_string(fit.inliers) + " inlier frame pair(s)";
-        return;
+        return false;
     }
     const auto& q = b[static_cast<std::size_t>(out.best_b)].T_map_sensor;
     if (!transformsAgree(fit.T_mapa_mapb,
@@ -129,11 +130,12 @@ void fitWholeOverlap(std::span<const KeyframeDescriptor> a,
                          params.consistency_translation,
                          params.consistency_rotation)) {
         out.overlap_note = "the fit moves the best pair beyond the consistency tolerance";
-        return;
+        return false;
     }
     out.T_mapa_mapb = fit.T_mapa_mapb;
     out.covariance = fit.covariance;
     out.overlap_fitted = true;
+    return true;
 }
 
 std::pair<std::size_t, std::size_t> window(std::size_t centre, std::size_t size, int radius) {
@@ -295,8 +297,7 @@ PairMerge mergePairFrom(std::span<const KeyframeDescriptor> a,
     if (params.overlap_fit)
         for (int round = 0; round < params.overlap_rounds; ++round) {
             const CPose2D T = out.T_mapa_mapb;
-            fitWholeOverlap(a, b, maps_a, maps_b, params, icp, out, T);
-            if (!out.overlap_fitted) break;
+            if (!fitWholeOverlap(a, b, maps_a, maps_b, params, icp, out, T)) break;
         }
     return out;
 }
