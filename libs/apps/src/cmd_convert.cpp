@@ -123,6 +123,9 @@ int cmdConvert(int argc, char** argv) {
                 out.getValue().c_str(),
                 r.scans_written,
                 r.odometry_written);
+            if (r.odometry_reversed)
+                std::printf(" (%zu ODOM increments turned backwards by tv < 0)",
+                            r.odometry_reversed);
             if (r.truth_poses)
                 std::printf(", truth %zu poses -> %s", r.truth_poses, r.truth_path.c_str());
             std::printf("\n");

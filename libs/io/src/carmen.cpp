@@ -246,7 +246,8 @@ std::optional<CarmenMessage> CarmenReader::next() {
             o.line = lines_.lineNumber();
             const double x = t.num(), y = t.num(), th = t.num();
             o.pose = {x, y, th};
-            t.skip(3);  // tv rv accel
+            o.tv = t.num();
+            t.skip(2);  // rv accel
             o.timestamp = t.num();
             return o;
         }
@@ -355,6 +356,8 @@ CarmenReport convertCarmen(const std::filesystem::path& in,
     core::Trajectory truth;
     CarmenReader r(in);
     std::size_t k_scan = 0, k_odom = 0;
+    std::optional<mrpt::poses::CPose2D> last_raw_odom;  // ODOM pose as read
+    mrpt::poses::CPose2D odom;                          // ... as written (re-integrated)
     while (auto m = r.next()) {
         if (auto* s = std::get_if<CarmenScan>(&*m)) {
             const double t = scan_t[k_scan++];
@@ -396,7 +399,22 @@ CarmenReport convertCarmen(const std::filesystem::path& in,
             auto obs = mrpt::obs::CObservationOdometry::Create();
             obs->timestamp = mrpt::Clock::fromDouble(t);
             obs->sensorLabel = "ODOMETRY";
-            obs->odometry = o.pose;
+            if (params.odometry_reverse_by_velocity) {
+                if (last_raw_odom) {
+                    auto inc = o.pose - *last_raw_odom;
+                    if (o.tv < -params.reverse_min_speed && inc.x() > 0) {
+                        inc = mrpt::poses::CPose2D(-inc.x(), -inc.y(), inc.phi());
+                        ++rep.odometry_reversed;
+                    }
+                    odom = odom + inc;
+                } else {
+                    odom = o.pose;
+                }
+                last_raw_odom = o.pose;
+                obs->odometry = odom;
+            } else {
+                obs->odometry = o.pose;
+            }
             writer.write(*obs);
             ++rep.odometry_written;
         }

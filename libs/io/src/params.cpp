@@ -31,6 +31,7 @@ void CarmenParams::validate() const {
             aperture_deg,
             "must be in (0, 360]");
     require(!laser_label.empty(), "laser_label", laser_label, "must not be empty");
+    require(reverse_min_speed >= 0, "reverse_min_speed", reverse_min_speed, "must be >= 0");
 }
 
 }  // namespace coopmap::io

@@ -106,6 +106,42 @@ TEST(ConvertCarmen, RawLog_180DegreesNoReturnOdometryFileOrder) {
     EXPECT_NEAR(od.T_odom_robot.x(), 0.3, 1e-9);
 }
 
+// fr079's ODOM poses move forward while tv < 0 (the robot reverses): the converter turns such
+// increments backwards and re-integrates; without the option the poses are copied as read.
+TEST(ConvertCarmen, ReversingOdometry_TurnedBackwardsByNegativeVelocity) {
+    const auto dir = test::scratchDir("carmen_reverse");
+    {
+        std::ofstream f(dir / "r.log");
+        f << "ODOM 0 0 0 0.5 0 0 100.0 h 0\n";
+        f << "ODOM 0.5 0 0 0.5 0 0 101.0 h 0\n";      // forward 0.5 m
+        f << "ODOM 0.8 0 0.1 -0.3 0 0 102.0 h 0\n";   // "forward" 0.3 m at tv < 0
+        f << "ODOM 1.0 0 0.1 -0.02 0 0 103.0 h 0\n";  // too slow to count: kept
+        f << flaser(103.5, 0, 0, 0, 0, 0, 0, 1.0f, 81.83f);
+    }
+    const auto odometry = [&](bool fix) {
+        io::CarmenParams p;
+        p.odometry_reverse_by_velocity = fix;
+        const auto rep = io::convertCarmen(dir / "r.log", dir / "r.rawlog", p);
+        EXPECT_EQ(rep.odometry_reversed, fix ? 1u : 0u);
+        io::RawlogReader reader(dir / "r.rawlog");
+        std::vector<mrpt::poses::CPose2D> out;
+        while (auto x = reader.next())
+            if (const auto* o = std::get_if<core::OdometrySample>(&x->data))
+                out.push_back(o->T_odom_robot);
+        return out;
+    };
+    const auto fixed = odometry(true);
+    ASSERT_EQ(fixed.size(), 4u);
+    EXPECT_NEAR(fixed[1].x(), 0.5, 1e-9);
+    EXPECT_NEAR(fixed[2].x(), 0.2, 1e-9);    // 0.5 - 0.3: moved back
+    EXPECT_NEAR(fixed[2].phi(), 0.1, 1e-9);  // the heading is kept
+    // The next increment (0.2 m along heading 0.1) is applied from the corrected pose.
+    EXPECT_NEAR(fixed[3].x(), 0.2 + 0.2, 1e-6);
+    const auto raw = odometry(false);
+    ASSERT_EQ(raw.size(), 4u);
+    EXPECT_NEAR(raw[2].x(), 0.8, 1e-9);
+}
+
 TEST(ConvertCarmen, CorrectedLog_PosesAreTruthNeverOdometry) {
     const auto dir = test::scratchDir("carmen_corr");
     {

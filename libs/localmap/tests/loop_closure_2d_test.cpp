@@ -1,11 +1,15 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include <coopmap/localmap/local_map_2d.h>
 #include <coopmap/localmap/loop_closure_2d.h>
 #include <coopmap/test/room2d.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 namespace {
+using coopmap::localmap::LocalMapBuilder2D;
 using coopmap::localmap::LoopClosure2D;
 using coopmap::localmap::ScanOdometry2DParams;
 using coopmap::test::Segment2D;
@@ -128,6 +132,141 @@ TEST(LoopClosure2D, RejectsAClosureAlongAFeaturelessCorridor) {
     unchecked.loop_min_constraint = 0;
     const auto loose = runLoop(world, truth, 0.05, 0.0, true, unchecked);
     EXPECT_GT(loose.stats.verified, 0);
+}
+
+/// The builder on generated scans with drifting wheel odometry that the scan-to-map ICP is made
+/// to follow (a tight prior), so that the drift reaches the map and only the closures remove it.
+struct BuilderRun {
+    std::vector<double> t, path;                      // of every frame
+    std::vector<std::vector<Eigen::Vector2d>> scans;  // robot-frame points of every frame
+    int optimisations = 0;
+    /// At the first optimisation: how far the map memory's points lie from the recent scans
+    /// placed at the builder's (re-interpolated) poses, and the largest node move then.
+    double map_vs_trajectory = 1e9, first_move = 0;
+    /// Largest difference between a node's optimised pose and its frame's trajectory pose.
+    double node_vs_trajectory = 1e9;
+    double end_error = 0;  // last pose against the truth
+    LoopClosure2D::Stats stats;
+};
+
+/// Mean distance from each point of `a` to the nearest of `b` (brute force; small clouds).
+double meanNearest(const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b) {
+    double sum = 0;
+    for (const auto& p : a) {
+        double best = 1e18;
+        for (const auto& q : b) best = std::min(best, (p - q).squaredNorm());
+        sum += std::sqrt(best);
+    }
+    return a.empty() ? 1e9 : sum / static_cast<double>(a.size());
+}
+
+/// The recent scans (the last `n` frames) at the builder's trajectory poses, in the map frame.
+std::vector<Eigen::Vector2d> recentScans(const LocalMapBuilder2D& b, const BuilderRun& r, int n) {
+    std::vector<Eigen::Vector2d> out;
+    const auto& traj = b.trajectory();
+    for (std::size_t i = r.t.size() - static_cast<std::size_t>(n); i < r.t.size(); ++i) {
+        const auto& T = traj[i].pose;
+        const CPose2D T2(T.x(), T.y(), T.yaw());
+        for (std::size_t k = 0; k < r.scans[i].size(); k += 2) {
+            const auto q =
+                T2.composePoint(mrpt::math::TPoint2D(r.scans[i][k].x(), r.scans[i][k].y()));
+            out.emplace_back(q.x, q.y);
+        }
+    }
+    return out;
+}
+
+BuilderRun runBuilder(const std::vector<Segment2D>& world,
+                      const std::vector<CPose2D>& truth,
+                      double scale_error,
+                      double yaw_per_m,
+                      bool closure) {
+    ScanOdometry2DParams p;
+    p.loop_closure = closure;
+    p.prior_sigma_xy = 1e-4;  // the ICP follows the (drifting) odometry
+    p.prior_sigma_yaw = 1e-5;
+    p.constant_velocity_hypothesis = false;
+    LocalMapBuilder2D b(p, coopmap::localmap::MappingParams{});
+    std::mt19937 rng(3);
+    CPose2D odo = truth.front();
+    BuilderRun r;
+    std::vector<CPose2D> nodes_before;  // node poses before the current scan
+    for (std::size_t i = 0; i < truth.size(); ++i) {
+        if (i > 0) {
+            const CPose2D inc = truth[i] - truth[i - 1];
+            const double len = inc.norm();
+            odo = odo + CPose2D(inc.x() * (1 + scale_error), inc.y(), inc.phi() + yaw_per_m * len);
+        }
+        const double t = 0.1 * static_cast<double>(i);
+        b.addOdometry({t, odo});
+        auto scan = coopmap::test::castScan2d(world, truth[i], 0.01, rng);
+        scan.timestamp = t;
+        const auto& step = b.addScan(scan);
+        r.t.push_back(t);
+        r.path.push_back(step.path);
+        r.scans.push_back(step.points);
+        const int opt = b.loopClosure() ? b.loopClosure()->stats().optimisations : 0;
+        if (opt > r.optimisations && r.optimisations == 0 && i > 40) {
+            const auto* lc = b.loopClosure();
+            for (std::size_t j = 0; j < nodes_before.size(); ++j)
+                r.first_move = std::max(r.first_move, lc->nodePose(j).distanceTo(nodes_before[j]));
+            // First optimisation: the map memory must sit where the re-interpolated trajectory
+            // puts the recent scans (it was moved with the graph).
+            const auto map = b.odometry().mapPoints();
+            std::vector<Eigen::Vector2d> sample;
+            for (std::size_t k = 0; k < map.size(); k += 5) sample.push_back(map[k]);
+            r.map_vs_trajectory = meanNearest(sample, recentScans(b, r, 40));
+        }
+        r.optimisations = opt;
+        if (const auto* lc = b.loopClosure()) {
+            nodes_before.clear();
+            for (std::size_t j = 0; j < lc->nodes(); ++j) nodes_before.push_back(lc->nodePose(j));
+        }
+    }
+    if (const auto* lc = b.loopClosure()) {
+        r.node_vs_trajectory = 0;
+        for (std::size_t j = 0; j < lc->nodes(); ++j) {
+            const auto it = std::lower_bound(r.path.begin(), r.path.end(), lc->nodePath(j));
+            const auto& T = b.trajectory()[static_cast<std::size_t>(it - r.path.begin())].pose;
+            const CPose2D& n = lc->nodePose(j);
+            r.node_vs_trajectory =
+                std::max({r.node_vs_trajectory,
+                          n.distance2DTo(T.x(), T.y()),
+                          std::abs(std::remainder(n.phi() - T.yaw(), 2 * M_PI))});
+        }
+    }
+    const auto& last = b.trajectory().poses().back().pose;
+    r.end_error = std::hypot(last.x() - truth.back().x(), last.y() - truth.back().y());
+    if (b.loopClosure()) r.stats = b.loopClosure()->stats();
+    return r;
+}
+
+TEST(LocalMapBuilder2D, AfterAClosureMapMemoryAndTrajectoryFollowTheGraph) {
+    const auto world = corridorLoop();
+    const auto truth = legs({{0, 0}, {30, 0}, {30, 20}, {0, 20}, {0, 0}, {30, 0}, {30, 10}});
+    const auto off = runBuilder(world, truth, 0.01, 0.05 * M_PI / 180, false);
+    const auto on = runBuilder(world, truth, 0.01, 0.05 * M_PI / 180, true);
+    EXPECT_GT(off.end_error, 1.0);  // the tight prior lets the odometry's drift into the map
+    EXPECT_LT(on.end_error, 0.3 * off.end_error)
+        << "off " << off.end_error << " on " << on.end_error;
+    ASSERT_GE(on.optimisations, 1);
+    EXPECT_GE(on.stats.accepted, 2);
+    // Frames were re-interpolated: the frame of each node is the node (sensor = robot here).
+    EXPECT_LT(on.node_vs_trajectory, 1e-6);
+    // The first optimisation moved the graph by decimetres: at that moment the map memory sits
+    // on the recent scans placed at the corrected poses (within the scan noise and voxel), not
+    // where the drifted estimate had put them.
+    EXPECT_GT(on.first_move, 0.2);
+    EXPECT_LT(on.map_vs_trajectory, 0.05) << "first move " << on.first_move;
+}
+
+TEST(LocalMapBuilder2D, AFeaturelessCorridorGivesNoClosure) {
+    const std::vector<Segment2D> world{{{-100, -1}, {100, -1}}, {{-100, 1}, {100, 1}}};
+    const auto truth = legs({{0, 0}, {35, 0}, {0, 0}});
+    const auto on = runBuilder(world, truth, 0.05, 0.0, true);
+    EXPECT_GT(on.stats.candidates, 0);
+    EXPECT_EQ(on.stats.accepted, 0);
+    EXPECT_EQ(on.optimisations, 0);
 }
 
 }  // namespace

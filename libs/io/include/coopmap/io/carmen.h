@@ -58,6 +58,7 @@ struct CarmenScan {
 struct CarmenOdom {
     double timestamp = 0;
     mrpt::poses::CPose2D pose;
+    double tv = 0;  ///< [m/s] the translational velocity field (signed)
     std::size_t line = 0;
 };
 
@@ -110,6 +111,9 @@ struct CarmenReport {
     std::size_t timestamps_repaired = 0;           ///< scan stamps changed by repairTimestamps
     std::size_t odometry_timestamps_repaired = 0;  ///< ODOM stamps changed
     std::size_t truth_poses = 0;                   ///< corrected poses written to `truth_path`
+    /// ODOM increments whose sign was turned to match a negative tv (reversing read as forward,
+    /// CarmenParams::odometry_reverse_by_velocity).
+    std::size_t odometry_reversed = 0;
     std::filesystem::path truth_path;
 };
 
@@ -118,8 +122,11 @@ struct CarmenReport {
 
 /// CARMEN log -> rawlog of CObservation2DRangeScan (label params.laser_label) and
 /// CObservationOdometry ("ODOMETRY", from ODOM lines of a raw log), in file order with repaired
-/// stamps. For a corrected log no odometry is written (its odometry fields are the corrected
-/// poses); the corrected poses go to truthPathFor(out) as TUM. Outputs are written atomically.
+/// stamps. With CarmenParams::odometry_reverse_by_velocity the odometry is re-integrated from the
+/// ODOM increments, each one's translation turned backwards where the log's own velocity says the
+/// robot reversed while its pose moved forward (fr079). For a corrected log no odometry is written
+/// (its odometry fields are the corrected poses); the corrected poses go to truthPathFor(out) as
+/// TUM. Outputs are written atomically.
 CarmenReport convertCarmen(const std::filesystem::path& in,
                            const std::filesystem::path& out,
                            const CarmenParams& params,

@@ -42,6 +42,12 @@ struct CarmenParams {
     double aperture_deg = 180.0;        ///< [deg] field of view of a 180-beam FLASER scan
     std::string laser_label = "LASER";  ///< sensor label of the scans
     double laser_x = 0.0;               ///< [m] laser position on the robot (forward)
+    /// Some logs integrate the odometry pose from |tv|: the fr079 log's ODOM poses move forward
+    /// while the same lines' tv is negative (reversing, 315 of its 320 such readings). With this,
+    /// an increment that moved forward against a negative tv (< -reverse_min_speed) is turned
+    /// backwards and the odometry re-integrated from the increments.
+    bool odometry_reverse_by_velocity = true;
+    double reverse_min_speed = 0.05;  ///< [m/s]
 
     template <class V>
     void visit(V& v) {
@@ -51,6 +57,10 @@ struct CarmenParams {
         v.field("aperture_deg", aperture_deg, "[deg] field of view of the FLASER scans");
         v.field("laser_label", laser_label, "sensor label given to the scans");
         v.field("laser_x", laser_x, "[m] laser position ahead of the robot centre");
+        v.field("odometry_reverse_by_velocity",
+                odometry_reverse_by_velocity,
+                "turn ODOM increments that move forward against a negative tv backwards");
+        v.field("reverse_min_speed", reverse_min_speed, "[m/s] |tv| that counts as reversing");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()

@@ -36,6 +36,8 @@ public:
     [[nodiscard]] const std::vector<core::Keyframe>& keyframes() const;
     /// The pose graph (nullptr with loop_closure off).
     [[nodiscard]] const LoopClosure2D* loopClosure() const { return loop_.get(); }
+    /// The scan-to-map odometry (its local map memory).
+    [[nodiscard]] const ScanOdometry2D& odometry() const { return odometry_; }
     [[nodiscard]] std::size_t frames() const { return frames_; }
     /// Frames whose ICP result was refused (the prior was kept).
     [[nodiscard]] std::size_t priorOnlyFrames() const { return prior_only_; }
