@@ -140,9 +140,10 @@ struct BuilderRun {
     std::vector<double> t, path;                      // of every frame
     std::vector<std::vector<Eigen::Vector2d>> scans;  // robot-frame points of every frame
     int optimisations = 0;
-    /// At the first optimisation: how far the map memory's points lie from the recent scans
-    /// placed at the builder's (re-interpolated) poses, and the largest node move then.
-    double map_vs_trajectory = 1e9, first_move = 0;
+    /// At the first optimisation: how far the recent scans placed at the builder's poses lie
+    /// from the map memory (mean nearest-point distance), with the poses after (re-interpolated
+    /// from the optimised graph) and before it; and the largest node move then.
+    double map_vs_trajectory = 1e9, map_vs_old_trajectory = 0, first_move = 0;
     /// Largest difference between a node's optimised pose and its frame's trajectory pose.
     double node_vs_trajectory = 1e9;
     double end_error = 0;  // last pose against the truth
@@ -160,18 +161,27 @@ double meanNearest(const std::vector<Eigen::Vector2d>& a, const std::vector<Eige
     return a.empty() ? 1e9 : sum / static_cast<double>(a.size());
 }
 
-/// The recent scans (the last `n` frames) at the builder's trajectory poses, in the map frame.
-std::vector<Eigen::Vector2d> recentScans(const LocalMapBuilder2D& b, const BuilderRun& r, int n) {
+/// The scans of frames [from, to) placed at `poses` (T_map_robot of those frames), in the map
+/// frame, every second point.
+std::vector<Eigen::Vector2d> placeScans(const BuilderRun& r,
+                                        std::size_t from,
+                                        const std::vector<CPose2D>& poses) {
     std::vector<Eigen::Vector2d> out;
-    const auto& traj = b.trajectory();
-    for (std::size_t i = r.t.size() - static_cast<std::size_t>(n); i < r.t.size(); ++i) {
-        const auto& T = traj[i].pose;
-        const CPose2D T2(T.x(), T.y(), T.yaw());
-        for (std::size_t k = 0; k < r.scans[i].size(); k += 2) {
-            const auto q =
-                T2.composePoint(mrpt::math::TPoint2D(r.scans[i][k].x(), r.scans[i][k].y()));
+    for (std::size_t i = 0; i < poses.size(); ++i)
+        for (std::size_t k = 0; k < r.scans[from + i].size(); k += 2) {
+            const auto& p = r.scans[from + i][k];
+            const auto q = poses[i].composePoint(mrpt::math::TPoint2D(p.x(), p.y()));
             out.emplace_back(q.x, q.y);
         }
+    return out;
+}
+
+/// T_map_robot of frames [from, to) from the builder's trajectory (sensor = robot here).
+std::vector<CPose2D> trajectoryPoses(const LocalMapBuilder2D& b, std::size_t from, std::size_t to) {
+    std::vector<CPose2D> out;
+    for (std::size_t i = from; i < to; ++i) {
+        const auto& T = b.trajectory()[i].pose;
+        out.emplace_back(T.x(), T.y(), T.yaw());
     }
     return out;
 }
@@ -191,6 +201,8 @@ BuilderRun runBuilder(const std::vector<Segment2D>& world,
     CPose2D odo = truth.front();
     BuilderRun r;
     std::vector<CPose2D> nodes_before;  // node poses before the current scan
+    constexpr std::size_t kRecent = 40;
+    std::vector<CPose2D> recent_before;  // trajectory of the last kRecent frames, ditto
     for (std::size_t i = 0; i < truth.size(); ++i) {
         if (i > 0) {
             const CPose2D inc = truth[i] - truth[i - 1];
@@ -206,18 +218,20 @@ BuilderRun runBuilder(const std::vector<Segment2D>& world,
         r.path.push_back(step.path);
         r.scans.push_back(step.points);
         const int opt = b.loopClosure() ? b.loopClosure()->stats().optimisations : 0;
-        if (opt > r.optimisations && r.optimisations == 0 && i > 40) {
+        if (opt > r.optimisations && r.optimisations == 0 && i > kRecent) {
             const auto* lc = b.loopClosure();
             for (std::size_t j = 0; j < nodes_before.size(); ++j)
                 r.first_move = std::max(r.first_move, lc->nodePose(j).distanceTo(nodes_before[j]));
             // First optimisation: the map memory must sit where the re-interpolated trajectory
             // puts the recent scans (it was moved with the graph).
             const auto map = b.odometry().mapPoints();
-            std::vector<Eigen::Vector2d> sample;
-            for (std::size_t k = 0; k < map.size(); k += 5) sample.push_back(map[k]);
-            r.map_vs_trajectory = meanNearest(sample, recentScans(b, r, 40));
+            const std::size_t from = i - kRecent;
+            r.map_vs_trajectory =
+                meanNearest(placeScans(r, from, trajectoryPoses(b, from, i)), map);
+            r.map_vs_old_trajectory = meanNearest(placeScans(r, from, recent_before), map);
         }
         r.optimisations = opt;
+        if (i + 1 >= kRecent) recent_before = trajectoryPoses(b, i + 1 - kRecent, i + 1);
         if (const auto* lc = b.loopClosure()) {
             nodes_before.clear();
             for (std::size_t j = 0; j < lc->nodes(); ++j) nodes_before.push_back(lc->nodePose(j));
@@ -258,6 +272,7 @@ TEST(LocalMapBuilder2D, AfterAClosureMapMemoryAndTrajectoryFollowTheGraph) {
     // where the drifted estimate had put them.
     EXPECT_GT(on.first_move, 0.2);
     EXPECT_LT(on.map_vs_trajectory, 0.05) << "first move " << on.first_move;
+    EXPECT_GT(on.map_vs_old_trajectory, 4 * on.map_vs_trajectory);
 }
 
 TEST(LocalMapBuilder2D, AFeaturelessCorridorGivesNoClosure) {
