@@ -7,6 +7,7 @@
 #include <zlib.h>
 
 #include <fstream>
+#include <optional>
 #include <random>
 #include <sstream>
 
@@ -140,6 +141,27 @@ TEST(ConvertCarmen, ReversingOdometry_TurnedBackwardsByNegativeVelocity) {
     const auto raw = odometry(false);
     ASSERT_EQ(raw.size(), 4u);
     EXPECT_NEAR(raw[2].x(), 0.8, 1e-9);
+}
+
+// The real case: fr079 reverses for 6 s at t = 1513.5-1519.6 (tv = -0.5 m/s) while its ODOM
+// poses move 3.1 m forward; the corrected poses go 3.2 m back.
+TEST(ConvertCarmen, RealFr079_ReversingGoesBack) {
+    const auto dir = test::scratchDir("carmen_fr079");
+    const auto rep =
+        io::convertCarmen(real2d() / "fr079.clf.bz2", dir / "f.rawlog", io::CarmenParams{});
+    EXPECT_EQ(rep.odometry_reversed, 320u);
+    io::RawlogReader reader(dir / "f.rawlog");
+    std::optional<mrpt::poses::CPose2D> a, b;
+    while (auto x = reader.next()) {
+        const auto* o = std::get_if<core::OdometrySample>(&x->data);
+        if (!o) continue;
+        if (o->timestamp <= 1513.4) a = o->T_odom_robot;
+        if (o->timestamp <= 1519.7) b = o->T_odom_robot;
+    }
+    ASSERT_TRUE(a && b);
+    const auto moved = *b - *a;  // in the robot frame at the start
+    EXPECT_LT(moved.x(), -2.5);
+    EXPECT_GT(moved.x(), -3.5);
 }
 
 TEST(ConvertCarmen, CorrectedLog_PosesAreTruthNeverOdometry) {

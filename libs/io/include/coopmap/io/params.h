@@ -43,7 +43,8 @@ struct CarmenParams {
     std::string laser_label = "LASER";  ///< sensor label of the scans
     double laser_x = 0.0;               ///< [m] laser position on the robot (forward)
     /// Some logs integrate the odometry pose from |tv|: the fr079 log's ODOM poses move forward
-    /// while the same lines' tv is negative (reversing, 315 of its 320 such readings). With this,
+    /// while the same lines' tv is negative (reversing: 315 of its 320 such readings move over
+    /// 1 mm forward, none backward). With this,
     /// an increment that moved forward against a negative tv (< -reverse_min_speed) is turned
     /// backwards and the odometry re-integrated from the increments.
     bool odometry_reverse_by_velocity = true;

@@ -232,7 +232,7 @@ struct ScanOdometry2DParams {
     double loop_max_search_radius = 6.0;     ///< [m] cap of the search radius
     double loop_submap_path = 6.0;  ///< [m] a submap: the nodes within this path of its node
     double loop_icp_max_distance_start = 1.5;  ///< [m] correspondence gate of the closure ICP
-    double loop_min_inliers = 0.45;    ///< share of the recent submap matched in the old one
+    double loop_min_inliers = 0.5;     ///< share of the recent submap matched in the old one
     double loop_max_rms = 0.05;        ///< [m] closure ICP residual RMS
     double loop_min_constraint = 30;   ///< effective points facing each translation direction
     double loop_consistency_xy = 0.2;  ///< [m] two closures must agree within this (+1 % path)
