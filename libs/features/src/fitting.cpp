@@ -313,6 +313,28 @@ double twoSegmentError(std::span<const Eigen::Vector2d> ordered, int min_points)
     return std::sqrt(best / static_cast<double>(n - 1));
 }
 
+TwoSegmentsFit bestTwoSegments(std::span<const Eigen::Vector2d> ordered, int min_points) {
+    TwoSegmentsFit out;
+    const int n = static_cast<int>(ordered.size());
+    const int m = std::max(min_points, 2);
+    if (n < 2 * m - 1) return out;
+    const RunMoments mom(ordered);
+    double best = kInf;
+    int best_j = -1;
+    for (int j = m - 1; j <= n - m; ++j) {
+        const double e = mom.sse(0, j) + mom.sse(j, n - 1);
+        if (e < best) {
+            best = e;
+            best_j = j;
+        }
+    }
+    const auto j = static_cast<std::size_t>(best_j);
+    out.error = std::sqrt(best / static_cast<double>(n - 1));
+    out.first = fitLine(ordered.subspan(0, j + 1));
+    out.second = fitLine(ordered.subspan(j));
+    return out;
+}
+
 Eigen::Vector2d intersectLines(const LineFit& a, const LineFit& b) {
     // a.centroid + s a.dir = b.centroid + t b.dir
     const double den = a.direction.x() * b.direction.y() - a.direction.y() * b.direction.x();

@@ -192,11 +192,20 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
             continue;
         }
         const CircleFit c = fitCircle(pc.ordered);
+        // Beyond the paper: with a few cm of noise two segments fit a small arc as well as its
+        // circle; the circle still wins when it is within column_circle_ratio of them, or when
+        // they meet at a blunt angle (two chords of an arc, not a column's square corner).
+        const auto beatsTwoSegments = [&] {
+            if (!p.arc_beats_two_segments) return true;
+            const TwoSegmentsFit two = bestTwoSegments(pc.ordered, 3);
+            if (c.error < p.column_circle_ratio * two.error) return true;
+            return p.column_blunt_angle > 0 && std::isfinite(two.error) &&
+                   interiorAngle(two.first, two.second) >= p.column_blunt_angle;
+        };
         const bool circle_ok =
             c.ok && c.error < p.circle_error && c.error < p.circle_relative_error * c.radius &&
             c.radius >= p.column_radius_min && c.radius <= p.column_radius_max &&
-            c.span >= p.column_min_span && circleFacesSensor(c, pc.ordered) &&
-            (!p.arc_beats_two_segments || c.error < twoSegmentError(pc.ordered, 3));
+            c.span >= p.column_min_span && circleFacesSensor(c, pc.ordered) && beatsTwoSegments();
         ColumnLegsFit legs = fitColumnLegs(pc.ordered, p);
         legs.ok = legs.ok && convexCorner(legs.leg1, legs.leg2, legs.foot);
         // Beyond the paper: a few stray voxels off the faces (edge returns near the corner)
@@ -219,7 +228,7 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
             legs = fitColumnLegs(kept, p);
             legs.ok = legs.ok && convexCorner(legs.leg1, legs.leg2, legs.foot);
         }
-        if (circle_ok && (!legs.ok || c.error <= legs.error)) {
+        if (circle_ok && (!legs.ok || c.error <= p.column_circle_ratio * legs.error)) {
             add(makeArc(FeatureType::a_c, c), pc.cluster, {}, pc.all());
         } else if (legs.ok) {
             add(makeLegs(legs), pc.cluster, {legs.leg1, legs.leg2}, pc.all());

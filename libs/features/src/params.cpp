@@ -77,6 +77,11 @@ void FittingParams::validate() const {
     require(segment_gap > 0, "segment_gap", segment_gap, "must be > 0");
     require(piece_min_points >= 2, "piece_min_points", piece_min_points, "must be >= 2");
     require(corner_max_gap >= 0, "corner_max_gap", corner_max_gap, "must be >= 0");
+    require(column_circle_ratio > 0, "column_circle_ratio", column_circle_ratio, "must be > 0");
+    require(column_blunt_angle >= 0 && column_blunt_angle <= M_PI,
+            "column_blunt_angle",
+            column_blunt_angle,
+            "must be in [0, 180] deg");
     require(column_max_extent >= 0, "column_max_extent", column_max_extent, "must be >= 0");
     require(column_max_side > 0, "column_max_side", column_max_side, "must be > 0");
     require(segment_min_coverage >= 0 && segment_min_coverage <= 1,

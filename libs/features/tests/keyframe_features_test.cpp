@@ -218,6 +218,45 @@ TEST(FitFeatures, SmallIrregularBlobIsNotAColumn) {
               << " of 200 (paper's error_c alone: " << paper_columns << ")\n";
 }
 
+TEST(FitFeatures, SmallRoundColumnsAtThreeCmNoiseAreColumns_SquareOnesStayCorners) {
+    // The simulator's round columns (R 0.22-0.35 m) 5-9.5 m away at 3 cm range noise: 5-13
+    // voxels that two 3-point segments fit as well as the circle. column_circle_ratio and
+    // column_blunt_angle take them for a_c; square columns (0.5-0.8 m) seen at a corner stay
+    // r_c (their two faces meet near 90 deg and fit far better than any circle).
+    std::mt19937 rng(21);
+    std::uniform_real_distribution<double> U(0, 1);
+    FittingParams before;  // the previous defaults
+    before.column_circle_ratio = 1.0;
+    before.column_blunt_angle = 0;
+    before.column_min_span = 90 * M_PI / 180;
+    int round_now = 0, round_before = 0, square_ac = 0, square_rc = 0, square_rc_before = 0;
+    const int trials = 150;
+    for (int trial = 0; trial < trials; ++trial) {
+        const double th = -M_PI + 2 * M_PI * U(rng), d = 5 + 4.5 * U(rng);
+        const V2 dir(std::cos(th), std::sin(th));
+        syn::Scene round;
+        round.columns.push_back({d * dir, 0.22 + 0.13 * U(rng), 3});
+        const auto rp = syn::scan2D(round, V2::Zero(), 0, 0.03, rng);
+        round_now += dominantType(computeFeatures2D(rp, ExtractionParams{}, FittingParams{})) == 4;
+        round_before += dominantType(computeFeatures2D(rp, ExtractionParams{}, before)) == 4;
+        syn::Scene square;
+        const double side = 0.5 + 0.3 * U(rng);
+        square.addBox(d * dir, side, side, th + (25 + 40 * U(rng)) * M_PI / 180);
+        const auto sp = syn::scan2D(square, V2::Zero(), 0, 0.03, rng);
+        const int t = dominantType(computeFeatures2D(sp, ExtractionParams{}, FittingParams{}));
+        square_ac += t == 4;
+        square_rc += t == 5;
+        square_rc_before += dominantType(computeFeatures2D(sp, ExtractionParams{}, before)) == 5;
+    }
+    std::cout << "round columns a_c: " << round_now << " of " << trials << " (before "
+              << round_before << "); square columns r_c " << square_rc << " (before "
+              << square_rc_before << "), a_c " << square_ac << "\n";
+    EXPECT_GE(round_now, round_before + trials / 20);  // measured 130 vs 119 of 150
+    EXPECT_GE(round_now, trials * 8 / 10);
+    EXPECT_LE(square_ac, trials / 20);
+    EXPECT_GE(square_rc, square_rc_before - trials / 50);
+}
+
 TEST(ComputeFeatures, ScanFrameAndKeyframeEntryPoints_SameAsPoints) {
     // A room corner and a column seen by a 180-beam, 180 deg planar scanner (Radish-like).
     syn::Scene s;

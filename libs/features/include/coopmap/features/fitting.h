@@ -5,6 +5,7 @@
 #include <coopmap/features/params.h>
 
 #include <Eigen/Core>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -93,6 +94,15 @@ struct ColumnLegsFit {
 /// (each >= min_points points), over all split points; +inf if there are too few points. A
 /// meaningful arc must fit better than this (a bent wall or a blunt corner does not).
 [[nodiscard]] double twoSegmentError(std::span<const Eigen::Vector2d> ordered, int min_points);
+
+/// The best two-segment fit of twoSegmentError: its RMS and the two TLS segments (which share
+/// the split point). `error` is +inf (and the segments empty) if there are too few points.
+struct TwoSegmentsFit {
+    double error = std::numeric_limits<double>::infinity();
+    LineFit first, second;
+};
+[[nodiscard]] TwoSegmentsFit bestTwoSegments(std::span<const Eigen::Vector2d> ordered,
+                                             int min_points);
 
 /// One straight piece of a segmentation: ordered points first..last (inclusive).
 struct Piece {
