@@ -109,7 +109,15 @@ void voxel2dAndCluster(const std::vector<Eigen::Vector2d>& pts,
     // dropping them keeps error_l near the wall's true scatter (doc/features.md). A planar scan
     // has only a few returns per voxel, so 2D input keeps every voxel.
     const int min_raw = raw_counts.empty() ? 1 : p.min_voxel_returns;
-    std::erase_if(vox, [&](const Voxel2& v) { return v.raw < min_raw; });
+    const double r0 = p.min_voxel_returns_range;
+    std::erase_if(vox, [&](const Voxel2& v) {
+        if (v.raw >= min_raw) return false;
+        if (r0 <= 0 || min_raw <= 2) return true;
+        // Beyond r0 a cell of a surface gets fewer returns (the beams spread as 1 / range).
+        const double r = std::hypot(v.sx / v.n, v.sy / v.n);
+        if (r <= r0) return true;
+        return v.raw < std::max(2.0, std::ceil(min_raw * r0 / r));
+    });
     // Beyond the paper (3D frames): a voxel with no return below voxel_max_bottom is the
     // underside of something overhead (a ceiling beam, a lintel over a door, whose bottom
     // edge the noise and the levelling bring into the height band), not a structure standing

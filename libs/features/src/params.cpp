@@ -33,6 +33,10 @@ void ExtractionParams::validate() const {
     require(cluster_tolerance > 0, "cluster_tolerance", cluster_tolerance, "must be > 0");
     require(min_cluster_points >= 1, "min_cluster_points", min_cluster_points, "must be >= 1");
     require(h_min >= 0, "h_min", h_min, "must be >= 0");
+    require(min_voxel_returns_range >= 0,
+            "min_voxel_returns_range",
+            min_voxel_returns_range,
+            "must be >= 0");
 }
 
 void FittingParams::validate() const {

@@ -264,6 +264,35 @@ TEST(ExtractClusters, DropsVoxelsOfFewReturns) {
         for (const auto& q : c.points) EXPECT_NEAR(q.x(), 5.05, 1e-5);
 }
 
+TEST(ExtractClusters, FewReturnsThresholdFallsWithRange) {
+    // A far wall (8.5 m) whose cells get 3 returns each, and 3 stray returns beside a near wall
+    // (5 m). With min_voxel_returns_range = 5 m the far cells need ceil(5 x 5 / 8.5) = 3
+    // returns and stay; the near stray cell still needs 5 and goes.
+    std::vector<LidarPoint> pts;
+    auto add = [&](float x, float y) {
+        LidarPoint q;
+        q.x = x;
+        q.y = y;
+        q.z = 0.5f;
+        q.ring = 8;
+        pts.push_back(q);
+    };
+    for (int i = 0; i < 2000; ++i) add(5.05f, static_cast<float>(0.00075 * i));  // 10 cells
+    for (int k = 0; k < 3; ++k) add(5.17f, 0.7f);
+    for (int c = 0; c < 8; ++c)
+        for (int k = 0; k < 3; ++k) add(8.55f, static_cast<float>(-2.0 + 0.15 * c + 0.07));
+    ExtractionParams off;
+    off.min_voxel_returns_range = 0;
+    EXPECT_EQ(extractClusters(pts, off).counts.voxels_2d, 11);  // the near wall only
+    ExtractionParams on;
+    on.min_voxel_returns_range = 5;
+    const auto r = extractClusters(pts, on);
+    EXPECT_EQ(r.counts.voxels_2d, 19);  // + the far wall's 8 cells, not the stray cell
+    for (const auto& c : r.clusters)
+        for (const auto& q : c.points)
+            EXPECT_TRUE(std::abs(q.x() - 5.05) < 1e-5 || std::abs(q.x() - 8.55) < 1e-5);
+}
+
 TEST(ExtractClusters, DropsOverheadVoxelsOnlyWithAFittedGround) {
     // A wall standing on the floor (returns 0.3-2.4 m high) and the underside of a ceiling
     // beam whose bottom edge reaches into the band (returns at 2.3-2.45 m only).

@@ -22,6 +22,9 @@ struct ExtractionParams {
     double window_half_size = 10.0;  ///< [m] eq. 7: 20 m x 20 m window
     double voxel_2d = 0.15;          ///< [m] eq. 8
     int min_voxel_returns = 5;       ///< 3D frames: 2D voxels of fewer raw returns dropped (ours)
+    /// [m] beyond the paper: farther than this the min_voxel_returns threshold falls as 1 / range
+    /// (a far wall's cells get fewer returns), not below 2 (0: the same at every range)
+    double min_voxel_returns_range = 7.0;
     /// [m] 3D frames: 2D voxels whose lowest return is above this are dropped (overhead
     /// beams, lintels; 0: off, the paper) (ours)
     double voxel_max_bottom = 2.0;
@@ -52,6 +55,11 @@ struct ExtractionParams {
         v.field("min_voxel_returns",
                 min_voxel_returns,
                 "3D frames: 2D voxels made of fewer raw returns are dropped (1: the paper)");
+        v.field(
+            "min_voxel_returns_range",
+            min_voxel_returns_range,
+            "[m] 3D frames: beyond this range min_voxel_returns falls as 1 / range, not below 2 "
+            "(0: the same at every range)");
         v.field("voxel_max_bottom",
                 voxel_max_bottom,
                 "[m] 3D frames: 2D voxels with no return below this height are dropped "
