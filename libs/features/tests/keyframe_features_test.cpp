@@ -221,14 +221,16 @@ TEST(FitFeatures, SmallIrregularBlobIsNotAColumn) {
 TEST(FitFeatures, SmallRoundColumnsAtThreeCmNoiseAreColumns_SquareOnesStayCorners) {
     // The simulator's round columns (R 0.22-0.35 m) 5-9.5 m away at 3 cm range noise: 5-13
     // voxels that two 3-point segments fit as well as the circle. column_circle_ratio and
-    // column_blunt_angle take them for a_c; square columns (0.5-0.8 m) seen at a corner stay
-    // r_c (their two faces meet near 90 deg and fit far better than any circle).
+    // column_blunt_angle (options, off by default) take them for a_c; square columns (0.5-0.8 m)
+    // seen at a corner stay r_c (their two faces meet near 90 deg and fit far better than any
+    // circle).
     std::mt19937 rng(21);
     std::uniform_real_distribution<double> U(0, 1);
-    FittingParams before;  // the previous defaults
-    before.column_circle_ratio = 1.0;
-    before.column_blunt_angle = 0;
-    before.column_min_span = 90 * M_PI / 180;
+    const FittingParams before;  // the defaults (the options off)
+    FittingParams now;
+    now.column_circle_ratio = 1.15;
+    now.column_blunt_angle = 105 * M_PI / 180;
+    now.column_min_span = 70 * M_PI / 180;
     int round_now = 0, round_before = 0, square_ac = 0, square_rc = 0, square_rc_before = 0;
     const int trials = 150;
     for (int trial = 0; trial < trials; ++trial) {
@@ -237,13 +239,13 @@ TEST(FitFeatures, SmallRoundColumnsAtThreeCmNoiseAreColumns_SquareOnesStayCorner
         syn::Scene round;
         round.columns.push_back({d * dir, 0.22 + 0.13 * U(rng), 3});
         const auto rp = syn::scan2D(round, V2::Zero(), 0, 0.03, rng);
-        round_now += dominantType(computeFeatures2D(rp, ExtractionParams{}, FittingParams{})) == 4;
+        round_now += dominantType(computeFeatures2D(rp, ExtractionParams{}, now)) == 4;
         round_before += dominantType(computeFeatures2D(rp, ExtractionParams{}, before)) == 4;
         syn::Scene square;
         const double side = 0.5 + 0.3 * U(rng);
         square.addBox(d * dir, side, side, th + (25 + 40 * U(rng)) * M_PI / 180);
         const auto sp = syn::scan2D(square, V2::Zero(), 0, 0.03, rng);
-        const int t = dominantType(computeFeatures2D(sp, ExtractionParams{}, FittingParams{}));
+        const int t = dominantType(computeFeatures2D(sp, ExtractionParams{}, now));
         square_ac += t == 4;
         square_rc += t == 5;
         square_rc_before += dominantType(computeFeatures2D(sp, ExtractionParams{}, before)) == 5;

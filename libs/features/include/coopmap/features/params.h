@@ -96,7 +96,7 @@ struct FittingParams {
     double column_radius_min = 0.05;               ///< [m] a_c radius range (ours)
     double column_radius_max = 1.0;                ///< [m] (ours)
     double column_leg_error = 0.04;                ///< [m] RMS of each r_c leg line (ours)
-    double column_min_span = 70 * M_PI / 180;      ///< [rad] a_c arc seen from its centre (ours)
+    double column_min_span = 90 * M_PI / 180;      ///< [rad] a_c arc seen from its centre (ours)
     double circle_relative_error = 0.1;     ///< a_c, a_w: error_c / R must be below this (ours)
     bool arc_beats_two_segments = true;     ///< a_c, a_w: circle fits better than 2 segments (ours)
     double arc_radius_min = 0.5;            ///< [m] a_w radius range (ours)
@@ -117,11 +117,14 @@ struct FittingParams {
     /// [m] beyond the paper: clusters this small are column candidates at any point count
     double column_max_extent = 1.3;
     /// Beyond the paper: a column candidate is a_c when its circle's RMS is at most this times
-    /// the best two segments' (and the r_c legs') RMS (1: the circle must fit better)
-    double column_circle_ratio = 1.15;
+    /// the best two segments' (and the r_c legs') RMS (1: the circle must fit better).
+    /// Off by default, like column_blunt_angle: with 1.15 / 105 deg / column_min_span 70 deg the
+    /// simulator's a_c rose 91.8 -> 96.2 %, but the fr079 split's best pair went wrong and the
+    /// ACES split was no longer merged (doc/features.md, feat6).
+    double column_circle_ratio = 1.0;
     /// [rad] beyond the paper: ... or when those two segments meet at an interior angle of at
     /// least this (an arc's two chords, not a square corner; 0: off)
-    double column_blunt_angle = 105 * M_PI / 180;
+    double column_blunt_angle = 0;
     double column_max_side = 0.95;  ///< [m] beyond the paper: longest r_c leg inside a cluster
     /// Beyond the paper: a segmentation is kept only if its straight pieces hold this share
     double segment_min_coverage = 0.9;
