@@ -46,6 +46,31 @@ private:
     std::map<std::size_t, std::unique_ptr<registration::LineMap2D>> maps_;
 };
 
+/// ICP of B's keyframe j against A's keyframe i from `init` (B's sensor in A's sensor frame),
+/// and the two-way score: the pair's map-to-map transform if it passes the ICP check.
+std::optional<PairTransform> alignPair(std::span<const KeyframeDescriptor> a,
+                                       std::span<const KeyframeDescriptor> b,
+                                       std::size_t i,
+                                       std::size_t j,
+                                       LineMaps& maps_a,
+                                       LineMaps& maps_b,
+                                       const CPose2D& init,
+                                       const similarity::IcpEvalParams& icp,
+                                       const registration::Icp2DSettings& settings) {
+    const auto r = registration::alignPointToLine(maps_a[i], b[j].points, init, settings);
+    const auto s =
+        registration::twoWayScore(maps_a[i], maps_b[j], r.pose, icp.score_match_distance);
+    if (s.matched_fraction < icp.min_matched_fraction || !(s.score < icp.accept_score))
+        return std::nullopt;
+    PairTransform p;
+    p.a = static_cast<int>(i);
+    p.b = static_cast<int>(j);
+    p.score = s.score;
+    p.matched_fraction = s.matched_fraction;
+    p.T_mapa_mapb = *a[i].T_map_sensor + r.pose + (-*b[j].T_map_sensor);
+    return p;
+}
+
 /// The overlap fit of an accepted pair (MergeParams::overlap_fit): each B keyframe with an A
 /// keyframe near it under out.T_mapa_mapb (the nearest by distance plus 1 m per radian of
 /// heading, within overlap_distance and overlap_heading) is aligned by ICP from that transform;
@@ -84,18 +109,10 @@ bool fitWholeOverlap(std::span<const KeyframeDescriptor> a,
         }
         if (!best) continue;
         const std::size_t i = *best;
-        const CPose2D init = (-*a[i].T_map_sensor) + at;
-        const auto r = registration::alignPointToLine(maps_a[i], b[j].points, init, settings);
-        const auto s =
-            registration::twoWayScore(maps_a[i], maps_b[j], r.pose, icp.score_match_distance);
-        if (s.matched_fraction < icp.min_matched_fraction || !(s.score < icp.accept_score))
-            continue;
-        PairTransform p;
-        p.a = static_cast<int>(i);
-        p.b = static_cast<int>(j);
-        p.score = s.score;
-        p.matched_fraction = s.matched_fraction;
-        p.T_mapa_mapb = *a[i].T_map_sensor + r.pose + (-*b[j].T_map_sensor);
+        const auto aligned =
+            alignPair(a, b, i, j, maps_a, maps_b, (-*a[i].T_map_sensor) + at, icp, settings);
+        if (!aligned) continue;
+        const PairTransform& p = *aligned;
         if (!transformsAgree(p.T_mapa_mapb,
                              T,
                              Eigen::Vector2d(b[j].T_map_sensor->x(), b[j].T_map_sensor->y()),
@@ -196,17 +213,9 @@ PairMerge mergePairFrom(std::span<const KeyframeDescriptor> a,
             }
             const CPose2D init = (-*a[i].T_map_sensor) + T_initial + *b[j].T_map_sensor;
             if (std::hypot(init.x(), init.y()) > params.pair_max_distance) continue;
-            const auto r = registration::alignPointToLine(maps_a[i], b[j].points, init, settings);
-            const auto s =
-                registration::twoWayScore(maps_a[i], maps_b[j], r.pose, icp.score_match_distance);
-            if (s.matched_fraction < icp.min_matched_fraction || !(s.score < icp.accept_score))
-                continue;
-            PairTransform p;
-            p.a = static_cast<int>(i);
-            p.b = static_cast<int>(j);
-            p.score = s.score;
-            p.matched_fraction = s.matched_fraction;
-            p.T_mapa_mapb = *a[i].T_map_sensor + r.pose + (-*b[j].T_map_sensor);
+            const auto aligned = alignPair(a, b, i, j, maps_a, maps_b, init, icp, settings);
+            if (!aligned) continue;
+            const PairTransform& p = *aligned;
             // A pair whose ICP left the neighbourhood of the initial transform found another
             // minimum (a corridor's aliasing, a repeated room): not part of this overlap.
             const auto& q = b[j].T_map_sensor;
