@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -246,14 +247,8 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
                                               mp,
                                               /*full_distribution=*/options.write_match_folders);
         po.match_time = secondsSince(t);
-        if (options.write_match_folders)
-            writeMatchOutputs(out_dir / pairName(ia, ib),
-                              A.dir,
-                              B.dir,
-                              A.keyframes,
-                              B.keyframes,
-                              po.match,
-                              A.features_time + B.features_time);
+        // The match the merge ends up using: the first one, or the widened one below.
+        std::optional<similarity::MatchResult> widened_match;
         t = Clock::now();
         if (options.keyframe_pair) {
             const auto [ka, kb] = *options.keyframe_pair;
@@ -286,12 +281,17 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
             const auto wide =
                 po.merge.merged ? std::nullopt : widenedMatchParams(mp, po.match, params, 1.0);
             if (wide) {
-                const auto m2 = similarity::matchKeyframes(A.keyframes, B.keyframes, *wide, false);
+                auto m2 = similarity::matchKeyframes(
+                    A.keyframes, B.keyframes, *wide, options.write_match_folders);
                 auto retry =
                     merge::mergePair(A.keyframes, B.keyframes, m2, params.merge, params.icp);
                 if (retry.merged) {
                     retry.widened = true;
                     po.merge = std::move(retry);
+                    m2.timing.attribute += po.match.timing.attribute;
+                    m2.timing.topology += po.match.timing.topology;
+                    m2.timing.icp += po.match.timing.icp;
+                    widened_match = std::move(m2);
                 } else {
                     po.merge.reason += "; also with the ICP stage widened to " +
                                        std::to_string(params.merge.fallback_keep_best) + " pairs";
@@ -299,6 +299,16 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
             }
         }
         po.merge_time = secondsSince(t);
+        // match_<a>_<b>/ shows the match the merge used (widened_to says when it was widened).
+        if (options.write_match_folders)
+            writeMatchOutputs(out_dir / pairName(ia, ib),
+                              A.dir,
+                              B.dir,
+                              A.keyframes,
+                              B.keyframes,
+                              widened_match ? *widened_match : po.match,
+                              A.features_time + B.features_time,
+                              widened_match ? params.merge.fallback_keep_best : 0);
         po.z_offset = zOffset(A, B, po.merge);
         rep.match_time += po.match_time;
         rep.merge_time += po.merge_time;
