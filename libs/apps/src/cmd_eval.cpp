@@ -183,41 +183,38 @@ int evalMergeDir(const fs::path& dir,
     nlohmann::ordered_json j;
     j["merge"] = fs::absolute(dir).string();
     j["truth"] = fs::absolute(truth_dir).string();
+    // A figure that may not exist: its value, or null.
+    const auto orNull = [](bool valid, double v) {
+        return valid ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
+    };
     auto pairs = nlohmann::ordered_json::array();
     for (const auto& p : m.pairs)
-        pairs.push_back({{"robots", {p.a, p.b}},
-                         {"merged", p.merged},
-                         {"edge", p.edge},
-                         {"true_overlaps", p.true_overlaps},
-                         {"translation_error_m", p.translation_error_m},
-                         {"rotation_error_deg", p.rotation_error_deg},
-                         {"horizontal_error_m", p.horizontal_error_m},
-                         {"vertical_error_m", p.vertical_error_m},
-                         {"yaw_error_deg", p.yaw_error_deg},
-                         {"tilt_error_deg", p.tilt_error_deg},
-                         {"origin_error_m", p.origin_error_m},
-                         {"origin_error_deg", p.origin_error_deg},
-                         {"merge_pair_error_m",
-                          p.merge_pair_valid ? nlohmann::ordered_json(p.merge_pair_error_m)
-                                             : nlohmann::ordered_json(nullptr)},
-                         {"merge_pair_error_deg",
-                          p.merge_pair_valid ? nlohmann::ordered_json(p.merge_pair_error_deg)
-                                             : nlohmann::ordered_json(nullptr)},
-                         {"false_merge", p.false_merge},
-                         {"rigid_bound_translation_m",
-                          p.rigid_bound_valid ? nlohmann::ordered_json(p.rigid_bound_translation_m)
-                                              : nlohmann::ordered_json(nullptr)},
-                         {"rigid_bound_rotation_deg",
-                          p.rigid_bound_valid ? nlohmann::ordered_json(p.rigid_bound_rotation_deg)
-                                              : nlohmann::ordered_json(nullptr)}});
+        pairs.push_back(
+            {{"robots", {p.a, p.b}},
+             {"merged", p.merged},
+             {"edge", p.edge},
+             {"true_overlaps", p.true_overlaps},
+             {"translation_error_m", p.translation_error_m},
+             {"rotation_error_deg", p.rotation_error_deg},
+             {"horizontal_error_m", p.horizontal_error_m},
+             {"vertical_error_m", p.vertical_error_m},
+             {"yaw_error_deg", p.yaw_error_deg},
+             {"tilt_error_deg", p.tilt_error_deg},
+             {"origin_error_m", p.origin_error_m},
+             {"origin_error_deg", p.origin_error_deg},
+             {"merge_pair_error_m", orNull(p.merge_pair_valid, p.merge_pair_error_m)},
+             {"merge_pair_error_deg", orNull(p.merge_pair_valid, p.merge_pair_error_deg)},
+             {"false_merge", p.false_merge},
+             {"rigid_bound_translation_m",
+              orNull(p.rigid_bound_valid, p.rigid_bound_translation_m)},
+             {"rigid_bound_rotation_deg",
+              orNull(p.rigid_bound_valid, p.rigid_bound_rotation_deg)}});
     j["pairs"] = pairs;
     j["false_merges"] = m.false_merges;
     j["missed_merges"] = m.missed_merges;
-    j["end_point_error_m"] = m.end_point_valid ? nlohmann::ordered_json(m.end_point_error_m)
-                                               : nlohmann::ordered_json(nullptr);
+    j["end_point_error_m"] = orNull(m.end_point_valid, m.end_point_error_m);
     j["path_length_m"] = m.path_length_m;
-    j["relative_accuracy_pct"] = m.end_point_valid ? nlohmann::ordered_json(m.relative_accuracy_pct)
-                                                   : nlohmann::ordered_json(nullptr);
+    j["relative_accuracy_pct"] = orNull(m.end_point_valid, m.relative_accuracy_pct);
     j["ate_rmse_m"] = m.ate_rmse_m;
     j["ate_poses"] = m.ate_poses;
     if (!out.empty()) core::writeTextFileAtomically(out, j.dump(2) + "\n");

@@ -243,19 +243,27 @@ TEST(ExtractClusters, HeightFilterAndWindow_ExactCounts) {
     for (const auto& q : r.clusters[0].points) EXPECT_NEAR(q.x(), 5.0, 1e-5);
 }
 
-TEST(ExtractClusters, DropsVoxelsOfFewReturns) {
-    // A wall of 200 returns per 0.15 m cell, plus 3 stray returns in a cell beside it.
+/// A return at (x, y), 0.5 m high, on ring 8.
+LidarPoint at(float x, float y) {
+    LidarPoint q;
+    q.x = x;
+    q.y = y;
+    q.z = 0.5f;
+    q.ring = 8;
+    return q;
+}
+
+/// A wall at x = 5.05 m of 200 returns per 0.15 m cell (10 cells), plus 3 stray returns in a
+/// cell beside it.
+std::vector<LidarPoint> wallWithStrayReturns() {
     std::vector<LidarPoint> pts;
-    auto add = [&](float x, float y) {
-        LidarPoint q;
-        q.x = x;
-        q.y = y;
-        q.z = 0.5f;
-        q.ring = 8;
-        pts.push_back(q);
-    };
-    for (int i = 0; i < 2000; ++i) add(5.05f, static_cast<float>(0.00075 * i));  // 10 cells
-    for (int k = 0; k < 3; ++k) add(5.17f, 0.7f);
+    for (int i = 0; i < 2000; ++i) pts.push_back(at(5.05f, static_cast<float>(0.00075 * i)));
+    for (int k = 0; k < 3; ++k) pts.push_back(at(5.17f, 0.7f));
+    return pts;
+}
+
+TEST(ExtractClusters, DropsVoxelsOfFewReturns) {
+    const std::vector<LidarPoint> pts = wallWithStrayReturns();
     const ExtractionParams paper{.min_voxel_returns = 1};
     EXPECT_EQ(extractClusters(pts, paper).counts.voxels_2d, 12);  // 1.5 m: 10-11 cells + stray
     const auto r = extractClusters(pts, ExtractionParams{});
@@ -268,19 +276,10 @@ TEST(ExtractClusters, FewReturnsThresholdFallsWithRange) {
     // A far wall (8.5 m) whose cells get 3 returns each, and 3 stray returns beside a near wall
     // (5 m). With min_voxel_returns_range = 5 m the far cells need ceil(5 x 5 / 8.5) = 3
     // returns and stay; the near stray cell still needs 5 and goes.
-    std::vector<LidarPoint> pts;
-    auto add = [&](float x, float y) {
-        LidarPoint q;
-        q.x = x;
-        q.y = y;
-        q.z = 0.5f;
-        q.ring = 8;
-        pts.push_back(q);
-    };
-    for (int i = 0; i < 2000; ++i) add(5.05f, static_cast<float>(0.00075 * i));  // 10 cells
-    for (int k = 0; k < 3; ++k) add(5.17f, 0.7f);
+    std::vector<LidarPoint> pts = wallWithStrayReturns();
     for (int c = 0; c < 8; ++c)
-        for (int k = 0; k < 3; ++k) add(8.55f, static_cast<float>(-2.0 + 0.15 * c + 0.07));
+        for (int k = 0; k < 3; ++k)
+            pts.push_back(at(8.55f, static_cast<float>(-2.0 + 0.15 * c + 0.07)));
     ExtractionParams off;
     off.min_voxel_returns_range = 0;
     EXPECT_EQ(extractClusters(pts, off).counts.voxels_2d, 11);  // the near wall only
