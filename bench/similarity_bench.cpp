@@ -54,59 +54,71 @@ void BM_MatchFunnel(benchmark::State& state) {
 // These keyframes have no poses: the submap check and the free-space verification do not run.
 BENCHMARK(BM_MatchFunnel)->Args({86, 64})->Args({1000, 1000})->Unit(benchmark::kMillisecond);
 
-/// Real keyframes: the two robots of the simulated teaching scene (5588 pairs, the issue's
-/// scenario size), with their local-map poses and verification clouds, so that the ICP stage runs
-/// in full (keyframe and submap ICP, free-space verification), as in `coopmap match`. The local
-/// maps: COOPMAP_BENCH_LOCALMAPS="A.localmap:B.localmap" if set, else simulated and built once
-/// into a temporary folder (about a minute the first time).
+/// Real keyframes: the two robots of a simulated scene, with their local-map poses and
+/// verification clouds, so that the ICP stage runs in full (keyframe and submap ICP, free-space
+/// verification) and is widened as in `coopmap match`. Teaching: 5588 pairs, the scenario
+/// size, the paper's ten hold the overlap. Parking: 1406 pairs, the garage's repeated bays keep
+/// the true pairs just out of the ten, the stage is widened (to 20 pairs). The local maps:
+/// COOPMAP_BENCH_LOCALMAPS (teaching) or COOPMAP_BENCH_LOCALMAPS_PARKING = "A.localmap:B.localmap"
+/// if set, else simulated and built once into a temporary folder (about a minute the first time).
 struct RealKeyframes {
     std::vector<KeyframeDescriptor> a, b;
 };
 
-const RealKeyframes& realKeyframes() {
-    static const RealKeyframes data = [] {
-        namespace fs = std::filesystem;
-        fs::path la, lb;
-        if (const char* env = std::getenv("COOPMAP_BENCH_LOCALMAPS")) {
-            const std::string s(env);
-            const auto colon = s.find(':');
-            if (colon == std::string::npos)
-                throw std::runtime_error("COOPMAP_BENCH_LOCALMAPS: expected A.localmap:B.localmap");
-            la = s.substr(0, colon);
-            lb = s.substr(colon + 1);
-        } else {
-            const auto dir = fs::temp_directory_path() / "coopmap_similarity_bench";
-            la = dir / "lm_1";
-            lb = dir / "lm_2";
-            const std::string exe = COOPMAP_BENCH_COOPMAP_EXE;
-            const auto run = [](const std::string& cmd) {
-                if (std::system((cmd + " > /dev/null").c_str()) != 0)
-                    throw std::runtime_error("bench: failed: " + cmd);
-            };
-            if (!fs::exists(dir / "robot_2.rawlog"))
-                run(exe + " simulate --scene teaching --no-top-view --out " + dir.string());
-            for (const auto& [rawlog, lm] :
-                 {std::pair{dir / "robot_1.rawlog", la}, std::pair{dir / "robot_2.rawlog", lb}})
-                if (!fs::exists(lm / "keyframes.simplemap"))
-                    run(exe + " localmap " + rawlog.string() + " -o " + lm.string());
-        }
-        const coopmap::apps::AllParams params;
-        return RealKeyframes{coopmap::apps::loadKeyframeDescriptors(la, params),
-                             coopmap::apps::loadKeyframeDescriptors(lb, params)};
-    }();
-    return data;
+RealKeyframes loadRealKeyframes(const std::string& scene, const char* env_name) {
+    namespace fs = std::filesystem;
+    fs::path la, lb;
+    if (const char* env = std::getenv(env_name)) {
+        const std::string s(env);
+        const auto colon = s.find(':');
+        if (colon == std::string::npos)
+            throw std::runtime_error(std::string(env_name) + ": expected A.localmap:B.localmap");
+        la = s.substr(0, colon);
+        lb = s.substr(colon + 1);
+    } else {
+        const auto dir = fs::temp_directory_path() / (scene == "teaching"
+                                                          ? std::string("coopmap_similarity_bench")
+                                                          : "coopmap_similarity_bench_" + scene);
+        la = dir / "lm_1";
+        lb = dir / "lm_2";
+        const std::string exe = COOPMAP_BENCH_COOPMAP_EXE;
+        const auto run = [](const std::string& cmd) {
+            if (std::system((cmd + " > /dev/null").c_str()) != 0)
+                throw std::runtime_error("bench: failed: " + cmd);
+        };
+        if (!fs::exists(dir / "robot_2.rawlog"))
+            run(exe + " simulate --scene " + scene + " --no-top-view --out " + dir.string());
+        for (const auto& [rawlog, lm] :
+             {std::pair{dir / "robot_1.rawlog", la}, std::pair{dir / "robot_2.rawlog", lb}})
+            if (!fs::exists(lm / "keyframes.simplemap"))
+                run(exe + " localmap " + rawlog.string() + " -o " + lm.string());
+    }
+    const coopmap::apps::AllParams params;
+    return RealKeyframes{coopmap::apps::loadKeyframeDescriptors(la, params),
+                         coopmap::apps::loadKeyframeDescriptors(lb, params)};
 }
 
+const RealKeyframes& realKeyframes(int scene) {
+    static const RealKeyframes teaching = loadRealKeyframes("teaching", "COOPMAP_BENCH_LOCALMAPS");
+    if (scene == 0) return teaching;
+    static const RealKeyframes parking =
+        loadRealKeyframes("parking", "COOPMAP_BENCH_LOCALMAPS_PARKING");
+    return parking;
+}
+
+/// Arg 0: teaching, 1: parking.
 void BM_MatchFunnelRealKeyframes(benchmark::State& state) {
-    const auto& d = realKeyframes();
+    const auto& d = realKeyframes(static_cast<int>(state.range(0)));
     const coopmap::apps::AllParams params;
     const MatchParams p{params.attribute, params.topology, params.icp};
-    double attribute = 0, topology = 0, icp = 0;
+    const auto widening = coopmap::apps::matchWidening(params);
+    double attribute = 0, topology = 0, icp = 0, widened_to = 0;
     for (auto _ : state) {
-        const auto r = matchKeyframes(d.a, d.b, p);
+        const auto r = matchKeyframes(d.a, d.b, p, false, &widening);
         attribute += r.timing.attribute;
         topology += r.timing.topology;
         icp += r.timing.icp;
+        widened_to = r.widened_to;
         benchmark::DoNotOptimize(r);
     }
     const auto n = static_cast<double>(state.iterations());
@@ -114,8 +126,9 @@ void BM_MatchFunnelRealKeyframes(benchmark::State& state) {
     state.counters["attribute_ms"] = 1e3 * attribute / n;
     state.counters["topology_ms"] = 1e3 * topology / n;
     state.counters["icp_ms"] = 1e3 * icp / n;
+    state.counters["widened_to"] = widened_to;
 }
-BENCHMARK(BM_MatchFunnelRealKeyframes)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MatchFunnelRealKeyframes)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 void BM_AttributeMatrix(benchmark::State& state) {
     const auto a = keyframes(1000, 1), b = keyframes(1000, 2);

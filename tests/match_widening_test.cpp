@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// coopmap match's widened ICP stage: when it is widened (hasConfidentCandidate) and to what
-// (widenedMatchParams).
+// coopmap match's widened ICP stage: when it is widened (hasConfidentCandidate) and how far
+// (matchWidening). The widening itself: libs/similarity/tests/match_test.cpp.
 #include <coopmap/apps/all_params.h>
 #include <coopmap/apps/match_job.h>
 #include <gtest/gtest.h>
@@ -11,53 +11,24 @@
 namespace {
 using coopmap::apps::AllParams;
 using coopmap::apps::hasConfidentCandidate;
-using coopmap::apps::widenedMatchParams;
 using coopmap::similarity::Candidate;
-using coopmap::similarity::MatchParams;
 using coopmap::similarity::MatchResult;
 
-MatchParams matchParams(const AllParams& p) { return {p.attribute, p.topology, p.icp}; }
+Candidate candidate(bool accepted, double conflict);
 
-MatchResult withDirectionSurvivors(std::size_t n) {
+TEST(MatchWidening, UpToTheFallbackAtHalfTheScoreUntilAConfidentCandidate) {
+    AllParams p;
+    p.merge.fallback_keep_best = 200;
+    p.merge.max_conflict = 0.05;
+    const auto w = coopmap::apps::matchWidening(p);
+    EXPECT_EQ(w.max_pairs, 200);
+    EXPECT_DOUBLE_EQ(w.score_share, 0.5);
+    ASSERT_TRUE(w.enough);
     MatchResult r;
-    r.funnel.direction = n;
-    return r;
-}
-
-TEST(WidenedMatchParams, WidensTheIcpStageToTheFallbackWithAStricterScore) {
-    AllParams p;
-    p.topology.keep_best = 10;
-    p.merge.fallback_keep_best = 200;
-    p.icp.accept_score = 0.5;
-    const auto mp = matchParams(p);
-    const auto w = widenedMatchParams(mp, withDirectionSurvivors(2004), p, 0.5);
-    ASSERT_TRUE(w.has_value());
-    EXPECT_EQ(w->topology.keep_best, 200);
-    EXPECT_DOUBLE_EQ(w->icp.accept_score, 0.25);
-    // Nothing else changes: the same funnel, only wider and stricter at its end.
-    EXPECT_DOUBLE_EQ(w->attribute.keep_fraction, mp.attribute.keep_fraction);
-    EXPECT_DOUBLE_EQ(w->icp.max_conflict, mp.icp.max_conflict);
-    EXPECT_EQ(w->icp.context_radius, mp.icp.context_radius);
-    // The merge's retry keeps the score (its own checks judge the candidates).
-    const auto w1 = widenedMatchParams(mp, withDirectionSurvivors(2004), p, 1.0);
-    ASSERT_TRUE(w1.has_value());
-    EXPECT_DOUBLE_EQ(w1->icp.accept_score, 0.5);
-}
-
-TEST(WidenedMatchParams, NotWidenedWhenTheWiderStageWouldSeeNoNewPair) {
-    AllParams p;
-    p.topology.keep_best = 10;
-    p.merge.fallback_keep_best = 200;
-    const auto mp = matchParams(p);
-    // Every direction survivor already went through the ICP stage.
-    EXPECT_FALSE(widenedMatchParams(mp, withDirectionSurvivors(10), p, 0.5).has_value());
-    EXPECT_FALSE(widenedMatchParams(mp, withDirectionSurvivors(3), p, 0.5).has_value());
-    EXPECT_TRUE(widenedMatchParams(mp, withDirectionSurvivors(11), p, 0.5).has_value());
-    // The fallback is off (0) or not wider than the paper's stage.
-    p.merge.fallback_keep_best = 0;
-    EXPECT_FALSE(widenedMatchParams(mp, withDirectionSurvivors(2004), p, 0.5).has_value());
-    p.merge.fallback_keep_best = 10;
-    EXPECT_FALSE(widenedMatchParams(mp, withDirectionSurvivors(2004), p, 0.5).has_value());
+    r.candidates = {candidate(true, 0.08)};
+    EXPECT_FALSE(w.enough(r));  // accepted, but the merge would refuse it
+    r.candidates.push_back(candidate(true, 0.02));
+    EXPECT_TRUE(w.enough(r));
 }
 
 Candidate candidate(bool accepted, double conflict) {

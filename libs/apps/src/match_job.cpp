@@ -118,18 +118,11 @@ bool hasConfidentCandidate(const similarity::MatchResult& r, double max_conflict
     });
 }
 
-std::optional<similarity::MatchParams> widenedMatchParams(const similarity::MatchParams& mp,
-                                                          const similarity::MatchResult& r,
-                                                          const AllParams& params,
-                                                          double score_share) {
-    const int keep = params.merge.fallback_keep_best;
-    if (keep <= mp.topology.keep_best ||
-        r.funnel.direction <= static_cast<std::size_t>(mp.topology.keep_best))
-        return std::nullopt;
-    auto wide = mp;
-    wide.topology.keep_best = keep;
-    wide.icp.accept_score *= score_share;
-    return wide;
+similarity::Widening matchWidening(const AllParams& params) {
+    const double max_conflict = params.merge.max_conflict;
+    return {params.merge.fallback_keep_best, 0.5, [max_conflict](const similarity::MatchResult& r) {
+                return hasConfidentCandidate(r, max_conflict);
+            }};
 }
 
 MatchReport runMatch(const fs::path& localmap_a,
@@ -144,24 +137,10 @@ MatchReport runMatch(const fs::path& localmap_a,
     rep.keyframes_a = a.size();
     rep.keyframes_b = b.size();
     const similarity::MatchParams mp{params.attribute, params.topology, params.icp};
-    rep.result = similarity::matchKeyframes(a, b, mp, /*full_distribution=*/true);
-    // No overlap in the paper's ten: the ICP stage widened once. Five times the hypotheses, so a
-    // stricter ICP score, half of accept_score (the ACES split's widened winners scored
-    // 0.38-0.50 and were 39 m off; the garage's true pairs 0.003-0.06).
-    constexpr double kWidenedScoreShare = 0.5;
-    const auto wide = hasConfidentCandidate(rep.result, params.merge.max_conflict)
-                          ? std::nullopt
-                          : widenedMatchParams(mp, rep.result, params, kWidenedScoreShare);
-    if (wide) {
-        auto r2 = similarity::matchKeyframes(a, b, *wide, /*full_distribution=*/true);
-        if (r2.best) {
-            r2.timing.attribute += rep.result.timing.attribute;
-            r2.timing.topology += rep.result.timing.topology;
-            r2.timing.icp += rep.result.timing.icp;
-            rep.result = std::move(r2);
-            rep.widened_to = params.merge.fallback_keep_best;
-        }
-    }
+    // No overlap the merge would take in the paper's ten: the ICP stage widened.
+    const auto wide = matchWidening(params);
+    rep.result = similarity::matchKeyframes(a, b, mp, /*full_distribution=*/true, &wide);
+    rep.widened_to = rep.result.widened_to;
     writeMatchOutputs(
         out_dir, localmap_a, localmap_b, a, b, rep.result, rep.features_time, rep.widened_to);
     return rep;
@@ -194,7 +173,10 @@ void writeMatchOutputs(const fs::path& out_dir,
     j["timing_s"] = {{"features", features_time},
                      {"attribute", r.timing.attribute},
                      {"topology", r.timing.topology},
-                     {"icp", r.timing.icp}};
+                     {"icp", r.timing.icp},
+                     {"icp_keyframes", r.timing.icp_keyframes},
+                     {"icp_submaps", r.timing.icp_submaps},
+                     {"icp_verification", r.timing.icp_verification}};
     if (r.best) {
         const auto c = candidateJson(*r.best, a, b);
         j["best"] = {{"a", c["a"]}, {"b", c["b"]}, {"score", c["score"]}, {"T_a_b", c["T_a_b"]}};

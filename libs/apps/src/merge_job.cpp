@@ -242,15 +242,11 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
         po.a = ia;
         po.b = ib;
         auto t = Clock::now();
-        po.match = similarity::matchKeyframes(A.keyframes,
-                                              B.keyframes,
-                                              mp,
-                                              /*full_distribution=*/options.write_match_folders);
-        po.match_time = secondsSince(t);
-        // The match the merge ends up using: the first one, or the widened one below.
-        std::optional<similarity::MatchResult> widened_match;
-        t = Clock::now();
         if (options.keyframe_pair) {
+            po.match = similarity::matchKeyframes(
+                A.keyframes, B.keyframes, mp, /*full_distribution=*/options.write_match_folders);
+            po.match_time = secondsSince(t);
+            t = Clock::now();
             const auto [ka, kb] = *options.keyframe_pair;
             if (ka < 0 || kb < 0 || static_cast<std::size_t>(ka) >= A.keyframes.size() ||
                 static_cast<std::size_t>(kb) >= B.keyframes.size())
@@ -273,32 +269,43 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
             }
             po.merge = merge::mergePairFrom(
                 A.keyframes, B.keyframes, po.match, ka, kb, T0, params.merge, params.icp);
+            po.merge_time = secondsSince(t);
         } else {
-            po.merge =
-                merge::mergePair(A.keyframes, B.keyframes, po.match, params.merge, params.icp);
-            // No merge from the ICP stage's ten: widen it once and try the new candidates (the
-            // merge's own checks judge them, so the accept score stays).
-            const auto wide =
-                po.merge.merged ? std::nullopt : widenedMatchParams(mp, po.match, params, 1.0);
-            if (wide) {
-                auto m2 = similarity::matchKeyframes(
-                    A.keyframes, B.keyframes, *wide, options.write_match_folders);
-                auto retry =
-                    merge::mergePair(A.keyframes, B.keyframes, m2, params.merge, params.icp);
-                if (retry.merged) {
-                    retry.widened = true;
-                    po.merge = std::move(retry);
-                    m2.timing.attribute += po.match.timing.attribute;
-                    m2.timing.topology += po.match.timing.topology;
-                    m2.timing.icp += po.match.timing.icp;
-                    widened_match = std::move(m2);
-                } else {
+            // The merge tried on the paper's ICP stage, then (no merge) on the stage widened
+            // until the pair merges; the merge's own checks judge the candidates, so the
+            // accept score stays (score_share 1).
+            std::optional<merge::PairMerge> first, widened;
+            double merge_s = 0;
+            auto wide = matchWidening(params);
+            wide.score_share = 1.0;
+            wide.enough = [&](const similarity::MatchResult& r) {
+                const auto tm = Clock::now();
+                auto m = merge::mergePair(A.keyframes, B.keyframes, r, params.merge, params.icp);
+                merge_s += secondsSince(tm);
+                const bool merged = m.merged;
+                (first ? widened : first) = std::move(m);
+                return merged;
+            };
+            po.match = similarity::matchKeyframes(A.keyframes,
+                                                  B.keyframes,
+                                                  mp,
+                                                  /*full_distribution=*/options.write_match_folders,
+                                                  &wide);
+            if (!first)  // not judged: fewer than keep_best direction survivors, no widening
+                first =
+                    merge::mergePair(A.keyframes, B.keyframes, po.match, params.merge, params.icp);
+            po.match_time = secondsSince(t) - merge_s;
+            po.merge_time = merge_s;
+            if (po.match.widened_to > 0 && widened && widened->merged) {
+                po.merge = std::move(*widened);
+                po.merge.widened = true;
+            } else {
+                po.merge = std::move(*first);
+                if (widened)
                     po.merge.reason += "; also with the ICP stage widened to " +
                                        std::to_string(params.merge.fallback_keep_best) + " pairs";
-                }
             }
         }
-        po.merge_time = secondsSince(t);
         // match_<a>_<b>/ shows the match the merge used (widened_to says when it was widened).
         if (options.write_match_folders)
             writeMatchOutputs(out_dir / pairName(ia, ib),
@@ -306,9 +313,9 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
                               B.dir,
                               A.keyframes,
                               B.keyframes,
-                              widened_match ? *widened_match : po.match,
+                              po.match,
                               A.features_time + B.features_time,
-                              widened_match ? params.merge.fallback_keep_best : 0);
+                              po.match.widened_to);
         po.z_offset = zOffset(A, B, po.merge);
         rep.match_time += po.match_time;
         rep.merge_time += po.merge_time;

@@ -65,6 +65,71 @@ TEST(MatchKeyframes, BestPairIsATrueOverlapWithTheRightTransform) {
     EXPECT_EQ(r.P_av.rows(), static_cast<Eigen::Index>(t.a.size()));
 }
 
+// The widened ICP stage goes down the P_dv ranking in doubling steps, stops as soon as the
+// caller's test holds, and evaluates exactly what one stage of that many pairs would.
+TEST(MatchKeyframes, WideningDoublesUntilEnoughAndEqualsOneWideStage) {
+    const auto t = twoRobots();
+    MatchParams p;
+    p.attribute.keep_fraction = 1.0;  // every pair on to the topology stage
+    p.topology.keep_best = 2;
+    const auto paper = matchKeyframes(t.a, t.b, p);
+    ASSERT_GT(paper.funnel.direction, 16u) << "too few direction survivors to widen";
+    ASSERT_EQ(paper.candidates.size(), 2u);
+
+    std::vector<std::size_t> seen;
+    Widening w;
+    w.max_pairs = 16;
+    w.score_share = 0.5;
+    w.enough = [&](const MatchResult& r) {
+        seen.push_back(r.candidates.size());
+        return false;
+    };
+    const auto wide = matchKeyframes(t.a, t.b, p, false, &w);
+    EXPECT_EQ(seen, (std::vector<std::size_t>{2, 4, 8, 16}));
+    ASSERT_TRUE(wide.best.has_value());
+    EXPECT_EQ(wide.widened_to, 16);
+    EXPECT_EQ(wide.funnel.distribution, 16u);
+
+    // One stage of 16 pairs at the stricter score: the same candidates, scores and verdicts.
+    auto p16 = p;
+    p16.topology.keep_best = 16;
+    p16.icp.accept_score *= 0.5;
+    const auto one = matchKeyframes(t.a, t.b, p16);
+    ASSERT_EQ(one.candidates.size(), wide.candidates.size());
+    for (std::size_t n = 0; n < one.candidates.size(); ++n) {
+        const auto &x = one.candidates[n], &y = wide.candidates[n];
+        EXPECT_EQ(x.a, y.a);
+        EXPECT_EQ(x.b, y.b);
+        EXPECT_DOUBLE_EQ(x.icp_score, y.icp_score);
+        EXPECT_EQ(x.accepted, y.accepted);
+    }
+    EXPECT_EQ(one.funnel.icp, wide.funnel.icp);
+    ASSERT_TRUE(one.best.has_value());
+    EXPECT_EQ(one.best->a, wide.best->a);
+    EXPECT_EQ(one.best->b, wide.best->b);
+    EXPECT_EQ(one.stage, wide.stage);
+
+    // Enough after the second step: 4 pairs evaluated, no more.
+    seen.clear();
+    w.enough = [&](const MatchResult& r) {
+        seen.push_back(r.candidates.size());
+        return r.candidates.size() >= 4 && r.best.has_value();
+    };
+    const auto four = matchKeyframes(t.a, t.b, p, false, &w);
+    EXPECT_EQ(seen, (std::vector<std::size_t>{2, 4}));
+    EXPECT_EQ(four.widened_to, 4);
+    EXPECT_EQ(four.candidates.size(), 4u);
+
+    // A widened stage that accepts nothing leaves the paper's result.
+    w.score_share = 1e-12;
+    w.enough = [](const MatchResult&) { return false; };
+    const auto none = matchKeyframes(t.a, t.b, p, false, &w);
+    EXPECT_EQ(none.widened_to, 0);
+    EXPECT_EQ(none.candidates.size(), 2u);
+    EXPECT_EQ(none.best.has_value(), paper.best.has_value());
+    EXPECT_EQ(none.funnel.icp, paper.funnel.icp);
+}
+
 TEST(MatchKeyframes, HypothesisOfIdenticalFramesIsTheIdentity) {
     std::mt19937 rng(1);
     const auto d = describe(0, CPose2D(2, 0.5, 0.3), rng);

@@ -43,16 +43,12 @@ struct KeyframeAnalysis {
 [[nodiscard]] bool hasConfidentCandidate(const similarity::MatchResult& r, double max_conflict);
 
 /// What runMatch did.
-/// The ICP stage widened once ([merge] fallback_keep_best pairs, accept_score scaled by
-/// score_share) for a match `r` that `mp` left without an overlap; none when the wider stage
-/// would see no new pair. Repeated structure (a garage's bays) can keep the true pairs just out
-/// of the first keep_best; the refused transforms are refused again. Used by `coopmap match`
-/// and by the merge.
-[[nodiscard]] std::optional<similarity::MatchParams> widenedMatchParams(
-    const similarity::MatchParams& mp,
-    const similarity::MatchResult& r,
-    const AllParams& params,
-    double score_share);
+/// How `coopmap match` widens its ICP stage (similarity::Widening): to at most [merge]
+/// fallback_keep_best pairs, until hasConfidentCandidate([merge] max_conflict) holds. More
+/// hypotheses, so a stricter ICP score, half of accept_score (the ACES split's widened winners
+/// scored 0.38-0.50 and were 39 m off; the garage's true pairs 0.003-0.06). The merge widens
+/// the same way until the pair merges, with the accept score kept (its own checks judge).
+[[nodiscard]] similarity::Widening matchWidening(const AllParams& params);
 
 struct MatchReport {
     similarity::MatchResult result;

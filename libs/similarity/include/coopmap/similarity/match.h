@@ -6,6 +6,7 @@
 #include <coopmap/similarity/topology.h>
 
 #include <Eigen/Core>
+#include <functional>
 #include <limits>
 #include <optional>
 
@@ -46,6 +47,17 @@ struct Funnel {
 /// Seconds spent in each stage.
 struct StageTiming {
     double attribute = 0, topology = 0, icp = 0;
+    /// The parts of icp: the keyframe pairs' ICP and score, the submap check, the verification.
+    double icp_keyframes = 0, icp_submaps = 0, icp_verification = 0;
+    StageTiming& operator+=(const StageTiming& o) {
+        attribute += o.attribute;
+        topology += o.topology;
+        icp += o.icp;
+        icp_keyframes += o.icp_keyframes;
+        icp_submaps += o.icp_submaps;
+        icp_verification += o.icp_verification;
+        return *this;
+    }
 };
 
 /// How far a pair got through the funnel.
@@ -71,13 +83,32 @@ struct MatchResult {
     /// The ICP stage's pairs: the accepted ones first, each group by score (lowest first).
     std::vector<Candidate> candidates;
     std::optional<Candidate> best;
+    /// The ICP stage went beyond keep_best (Widening) and evaluated this many pairs; 0: not.
+    int widened_to = 0;
+};
+
+/// Beyond the paper: the ICP stage continued down the P_dv ranking when the keep_best pairs hold
+/// no overlap the caller trusts. Repeated structure (a garage's bays) can keep the true pairs
+/// just out of the first keep_best. The stage then evaluates twice as many pairs at a time
+/// (2, 4, 8 ... times keep_best, at most max_pairs) until `enough` holds for the result so far;
+/// the candidates already evaluated are not evaluated again. Once widened every candidate is
+/// judged by accept_score x score_share (more hypotheses, a stricter score). When no widened
+/// step yields a best pair, the result is the paper's stage's.
+struct Widening {
+    int max_pairs = 0;         ///< pairs evaluated in all at most; <= keep_best: off
+    double score_share = 0.5;  ///< accept_score scale once widened
+    /// Whether a result needs no more pairs (e.g. an accepted candidate the merge would take).
+    std::function<bool(const MatchResult&)> enough;
 };
 
 /// Runs the funnel over all A x B keyframe pairs.
+/// With `widening`, the ICP stage is widened as described there when `widening->enough` is false
+/// for the paper's stage.
 [[nodiscard]] MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
                                          std::span<const KeyframeDescriptor> b,
                                          const MatchParams& params,
-                                         bool full_distribution = false);
+                                         bool full_distribution = false,
+                                         const Widening* widening = nullptr);
 
 /// The initial guess of T_a_b implied by a distribution match: B's canonical frame rotated by
 /// `quarter_turns` x 90 deg about the square's centre and shifted by (shift_row, shift_col)
