@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Black-box tests of `coopmap convert`, `coopmap info` and `coopmap split`.
 #include <coopmap/test/helpers.h>
+#include <coopmap/test/shared_data.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -24,6 +25,7 @@ std::string args(std::initializer_list<std::string> words) {
 fs::path einride() { return coopmap::test::sharedDataDir() / "vlp16/einride_indoor_static.pcap"; }
 
 TEST(CoopmapConvert, Pcap_ReportsTurnsAndWritesRawlog) {
+    COOPMAP_NEEDS_SHARED_DATA(einride());
     const auto dir = coopmap::test::scratchDir("cli_convert_pcap");
     const auto r = runCoopmap(args({"convert", q(einride()), "-o", q(dir / "e.rawlog")}));
     ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -51,6 +53,7 @@ TEST(CoopmapConvert, BadInputsExitNonZeroNamingTheFile) {
 }
 
 TEST(CoopmapInfo, Pcap_PerSensorFigures) {
+    COOPMAP_NEEDS_SHARED_DATA(einride());
     const auto r = runCoopmap(args({"info", q(einride())}));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.out.find("VLP-16 turn"), std::string::npos) << r.out;
@@ -59,6 +62,7 @@ TEST(CoopmapInfo, Pcap_PerSensorFigures) {
 }
 
 TEST(CoopmapInfo, CorrectedCarmen_SaysGroundTruth) {
+    COOPMAP_NEEDS_SHARED_DATA(coopmap::test::sharedDataDir() / "real2d");
     const auto r = runCoopmap(
         args({"info", q(coopmap::test::sharedDataDir() / "real2d/aces-corrected.log.gz")}));
     ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -71,6 +75,7 @@ TEST(CoopmapInfo, CorrectedCarmen_SaysGroundTruth) {
 
 namespace {
 TEST(CoopmapSplit, RealAcesHalvesWithCorrectedTruth) {
+    COOPMAP_NEEDS_SHARED_DATA(coopmap::test::sharedDataDir() / "real2d");
     const auto dir = coopmap::test::scratchDir("cli_split_aces");
     const auto data = coopmap::test::sharedDataDir() / "real2d";
     const auto r = runCoopmap(args({"split",
@@ -93,6 +98,7 @@ TEST(CoopmapSplit, RealAcesHalvesWithCorrectedTruth) {
 }
 
 TEST(CoopmapSplit, BadRangeExitsNonZero) {
+    COOPMAP_NEEDS_SHARED_DATA(coopmap::test::sharedDataDir() / "real2d");
     const auto dir = coopmap::test::scratchDir("cli_split_bad");
     const auto r =
         runCoopmap(args({"split",

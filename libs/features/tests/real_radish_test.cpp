@@ -5,6 +5,7 @@
 // fr079 81.91 m, aces 50 m).
 #include <coopmap/features/keyframe_features.h>
 #include <coopmap/test/helpers.h>
+#include <coopmap/test/shared_data.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -57,7 +58,7 @@ class RealRadish : public testing::TestWithParam<Log> {};
 TEST_P(RealRadish, FeaturesFoundOnMostKeyframes) {
     const auto [name, no_return] = GetParam();
     const auto file = coopmap::test::sharedDataDir() / "real2d" / name;
-    if (!std::filesystem::exists(file)) GTEST_SKIP() << file << " missing";
+    COOPMAP_NEEDS_SHARED_DATA(file);
     const auto scans = readFlaser(file, no_return);
     ASSERT_GT(scans.size(), 400u);
     std::array<int, kNumFeatureTypes> total{};

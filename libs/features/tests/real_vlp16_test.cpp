@@ -3,6 +3,7 @@
 // The pcap is decoded here with a minimal test-only reader (the proper decoder is libs/io's).
 #include <coopmap/features/keyframe_features.h>
 #include <coopmap/test/helpers.h>
+#include <coopmap/test/shared_data.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -75,7 +76,7 @@ std::vector<std::vector<LidarPoint>> readVlp16Turns(const std::filesystem::path&
 // plain voxel grid: the wall is l_w in 11 of 12 turns, 7 of 11 pairs within one feature.)
 TEST(RealVlp16, WallsAreLinesAndGIsStableTurnToTurn) {
     const auto file = coopmap::test::sharedDataDir() / "vlp16" / "einride_indoor_static.pcap";
-    if (!std::filesystem::exists(file)) GTEST_SKIP() << file << " missing";
+    COOPMAP_NEEDS_SHARED_DATA(file);
     const auto turns = readVlp16Turns(file);
     ASSERT_GE(turns.size(), 10u);
     std::vector<std::array<int, kNumFeatureTypes>> Gs;

@@ -3,6 +3,7 @@
 #include <coopmap/io/rawlog.h>
 #include <coopmap/io/tum.h>
 #include <coopmap/test/helpers.h>
+#include <coopmap/test/shared_data.h>
 #include <gtest/gtest.h>
 #include <zlib.h>
 
@@ -37,6 +38,7 @@ std::string flaser(double t,
 }
 
 TEST(CarmenReader, RealIntel_First300Messages) {
+    COOPMAP_NEEDS_SHARED_DATA(real2d());
     io::CarmenReader r(real2d() / "intel.clf.bz2");
     std::size_t scans = 0, odom = 0;
     for (int k = 0; k < 300; ++k) {
@@ -146,6 +148,7 @@ TEST(ConvertCarmen, ReversingOdometry_TurnedBackwardsByNegativeVelocity) {
 // The real case: fr079 reverses for 6 s at t = 1513.5-1519.6 (tv = -0.5 m/s) while its ODOM
 // poses move 3.1 m forward; the corrected poses go 3.2 m back.
 TEST(ConvertCarmen, RealFr079_ReversingGoesBack) {
+    COOPMAP_NEEDS_SHARED_DATA(real2d());
     const auto dir = test::scratchDir("carmen_fr079");
     const auto rep =
         io::convertCarmen(real2d() / "fr079.clf.bz2", dir / "f.rawlog", io::CarmenParams{});
@@ -203,6 +206,7 @@ TEST(ConvertCarmen, MalformedLineNamesFileAndLine_NoOutput) {
 }
 
 TEST(ConvertCarmen, TruncatedBzip2IsAnError) {
+    COOPMAP_NEEDS_SHARED_DATA(real2d());
     const auto dir = test::scratchDir("carmen_trunc");
     std::ifstream in(real2d() / "aces.clf.bz2", std::ios::binary);
     std::string head(200000, '\0');
@@ -214,6 +218,7 @@ TEST(ConvertCarmen, TruncatedBzip2IsAnError) {
 }
 
 TEST(ConvertCarmen, RealAcesCorrected) {
+    COOPMAP_NEEDS_SHARED_DATA(real2d());
     const auto dir = test::scratchDir("carmen_aces");
     const auto rep =
         io::convertCarmen(real2d() / "aces-corrected.log.gz", dir / "a.rawlog", io::CarmenParams{});
@@ -283,6 +288,7 @@ TEST(ConvertCarmen, FuzzedLogsNeverCrash) {
 
 namespace {
 TEST(ConvertCarmen, TruncatedGzipIsAnError) {
+    COOPMAP_NEEDS_SHARED_DATA(real2d());
     const auto dir = coopmap::test::scratchDir("carmen_trunc_gz");
     std::ifstream in(real2d() / "intel-corrected.log.gz", std::ios::binary);
     std::string head(100000, '\0');

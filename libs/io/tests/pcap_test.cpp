@@ -4,6 +4,7 @@
 #include <coopmap/io/rawlog.h>
 #include <coopmap/io/velodyne_obs.h>
 #include <coopmap/test/helpers.h>
+#include <coopmap/test/shared_data.h>
 #include <gtest/gtest.h>
 #include <mrpt/obs/CObservationVelodyneScan.h>
 
@@ -23,6 +24,7 @@ std::string readBytes(const fs::path& p) {
 }
 
 TEST(Vlp16TurnReader, RealCapture_12FullTurnsPlusPartials) {
+    COOPMAP_NEEDS_SHARED_DATA(einride());
     io::Vlp16TurnReader reader(einride());
     std::vector<io::Vlp16Turn> turns;
     while (auto t = reader.next()) turns.push_back(std::move(*t));
@@ -45,6 +47,7 @@ TEST(Vlp16TurnReader, RealCapture_12FullTurnsPlusPartials) {
 }
 
 TEST(ConvertPcap, RealCapture_OursTwiceMrpt) {
+    COOPMAP_NEEDS_SHARED_DATA(einride());
     const auto out = test::scratchDir("convert_pcap") / "e.rawlog";
     const auto rep = io::convertPcap(einride(), out, io::Vlp16Params{});
     ASSERT_EQ(rep.turns.size(), 14u);
@@ -82,6 +85,7 @@ TEST(ConvertPcap, RealCapture_OursTwiceMrpt) {
 }
 
 TEST(ConvertPcap, TruncatedCaptureNamesFileAndOffset_NoOutput) {
+    COOPMAP_NEEDS_SHARED_DATA(einride());
     const auto dir = test::scratchDir("convert_pcap_trunc");
     const auto bytes = readBytes(einride());
     std::ofstream(dir / "t.pcap", std::ios::binary).write(bytes.data(), 24 + 5 * 1264 + 700);
@@ -98,6 +102,7 @@ TEST(ConvertPcap, TruncatedCaptureNamesFileAndOffset_NoOutput) {
 }
 
 TEST(ConvertPcap, NoVlp16PacketsIsAnError) {
+    COOPMAP_NEEDS_SHARED_DATA(einride());
     const auto dir = test::scratchDir("convert_pcap_none");
     auto bytes = readBytes(einride());
     // Change the UDP destination port of the first 3 records (Ethernet 14 + IP 20 + 2).
@@ -121,6 +126,7 @@ TEST(PcapReader, NotAPcapIsAnError) {
 namespace {
 // Fuzz-style: truncated and bit-flipped captures give an error or fewer turns, never a crash.
 TEST(Vlp16TurnReader, FuzzedCapturesNeverCrash) {
+    COOPMAP_NEEDS_SHARED_DATA(einride());
     const auto dir = coopmap::test::scratchDir("pcap_fuzz");
     std::string good = readBytes(einride());
     good.resize(24 + 30 * 1264);

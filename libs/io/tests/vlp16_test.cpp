@@ -3,6 +3,7 @@
 #include <coopmap/io/velodyne_obs.h>
 #include <coopmap/io/vlp16.h>
 #include <coopmap/test/helpers.h>
+#include <coopmap/test/shared_data.h>
 #include <gtest/gtest.h>
 #include <mrpt/obs/CObservationVelodyneScan.h>
 
@@ -160,6 +161,7 @@ std::vector<Packet> realPackets(std::size_t n) {
 // MRPT 2.5.8 decodes only the first firing of each block; our first-firing points must equal
 // its points, and decoding both firings must give about twice as many.
 TEST(Vlp16Decode, MrptDropsSecondFiring_RealPacket) {
+    COOPMAP_NEEDS_SHARED_DATA(coopmap::test::sharedDataDir() / "vlp16/einride_indoor_static.pcap");
     const auto packets = realPackets(4);
     ASSERT_EQ(packets.size(), 4u);
     auto obs = makeVelodyneScan(packets, 1.6e9, "VLP16");
