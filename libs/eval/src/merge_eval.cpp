@@ -125,6 +125,12 @@ MergeMetrics evaluateMerge(const std::vector<RobotEstimate>& robots,
             // The rigid bound: per true overlap, B's keyframe in its map and A's map pose with
             // the true relative pose.
             std::vector<CPose3D> bound_lb, bound_q;
+            // Per scored true overlap: its keyframes and its error.
+            struct Scored {
+                std::size_t i, j;
+                CPose3D d;
+            };
+            std::vector<Scored> scored;
             for (std::size_t i = 0; i < gt[a].size(); ++i) {
                 if (!gt[a][i]) continue;
                 for (std::size_t j = 0; j < gt[b].size(); ++j) {
@@ -145,6 +151,7 @@ MergeMetrics evaluateMerge(const std::vector<RobotEstimate>& robots,
                     se_yaw += d.yaw() * d.yaw();
                     se_tilt += std::pow(rotationAngle(CPose3D(0, 0, 0, -d.yaw(), 0, 0) + d), 2);
                     ++count;
+                    scored.push_back({i, j, d});
                 }
             }
             if (count) {
@@ -185,6 +192,28 @@ MergeMetrics evaluateMerge(const std::vector<RobotEstimate>& robots,
                 pm.merge_pair_valid = true;
                 pm.merge_pair_error_m = d.translation().norm();
                 pm.merge_pair_error_deg = rotationAngle(d) * 180 / M_PI;
+            }
+            // No true pose at the edge's own pair (sparse truth): the true overlap nearest to it
+            // in time stands for it (an ACES split merged 45 m / 177 deg wrong, its pair without
+            // truth, was not counted false).
+            if (pm.edge && pm.merged && !pm.merge_pair_valid && !scored.empty()) {
+                for (const auto& e : edges) {
+                    if (!((e.a == pm.a && e.b == pm.b) || (e.a == pm.b && e.b == pm.a))) continue;
+                    const bool fwd = e.a == pm.a;
+                    const double ta = fwd ? e.t_a : e.t_b, tb = fwd ? e.t_b : e.t_a;
+                    const auto gap = [&](const Scored& x) {
+                        return std::abs(robots[a].keyframe_times[x.i] - ta) +
+                               std::abs(robots[b].keyframe_times[x.j] - tb);
+                    };
+                    const auto& near = *std::min_element(
+                        scored.begin(), scored.end(), [&](const Scored& x, const Scored& y) {
+                            return gap(x) < gap(y);
+                        });
+                    pm.merge_pair_valid = true;
+                    pm.merge_pair_at_nearest_overlap = true;
+                    pm.merge_pair_error_m = near.d.translation().norm();
+                    pm.merge_pair_error_deg = rotationAngle(near.d) * 180 / M_PI;
+                }
             }
             if (pm.edge)
                 pm.false_merge =

@@ -80,4 +80,30 @@ TEST(EvaluateMerge, NoRigidTransformBeatsTheBoundOnADriftingMap) {
         }
 }
 
+// An edge whose best pair has no true pose is judged at the true overlap nearest to it: a
+// half-turned merge is false, the right one is not.
+TEST(EvaluateMerge, AnEdgeWithoutTruthAtItsPairIsJudgedAtTheNearestTrueOverlap) {
+    const CPose3D T_world_mapb(5, 3, 0, 0.4, 0, 0);
+    coopmap::eval::MergedEdge edge;
+    edge.a = 0;
+    edge.b = 1;
+    edge.t_a = 10;
+    edge.t_b = 1000;  // beyond both trajectories: no true pose, no estimate
+    for (const bool right : {true, false}) {
+        const auto T = right ? T_world_mapb : T_world_mapb + CPose3D(2, 0, 0, M_PI, 0, 0);
+        const auto [est, truth] = lineScene(0.0, T);
+        const auto m = evaluateMerge(est, truth, {edge}, false, coopmap::eval::EvalParams{});
+        const auto& p = m.pairs[0];
+        ASSERT_TRUE(p.edge);
+        ASSERT_TRUE(p.merge_pair_valid);
+        EXPECT_TRUE(p.merge_pair_at_nearest_overlap);
+        EXPECT_EQ(p.false_merge, !right);
+        EXPECT_EQ(m.false_merges, right ? 0u : 1u);
+        if (right)
+            EXPECT_LT(p.merge_pair_error_m, 1e-6);
+        else
+            EXPECT_GT(p.merge_pair_error_deg, 170.0);
+    }
+}
+
 }  // namespace

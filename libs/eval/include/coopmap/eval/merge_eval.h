@@ -43,6 +43,9 @@ struct PairMergeMetrics {
     /// merge's correctness where it was made, free of the local maps' drift elsewhere.
     bool merge_pair_valid = false;
     double merge_pair_error_m = 0, merge_pair_error_deg = 0;
+    /// The best pair has no true pose: merge_pair_error_* are those of the scored true overlap
+    /// nearest to it in time.
+    bool merge_pair_at_nearest_overlap = false;
     bool false_merge = false;  ///< an edge without a true overlap, or wrong at its own pair
     /// What the local maps allow (planar local maps, i.e. 2D; merged or not; at least 3 true
     /// overlaps with poses): the
