@@ -301,6 +301,16 @@ PairMerge mergePairFrom(std::span<const KeyframeDescriptor> a,
                      std::to_string(params.min_consistent_pairs) + ")";
         return out;
     }
+    // Two ACES splits merged 18 m / 178 deg and 1.8 m / 91 deg wrong at their pairs with 3 of
+    // 25 and 3 of 83 frame pairs agreeing; right merges on the Radish splits had >= 33 %.
+    if (static_cast<double>(out.consistent_pairs) <
+        params.min_consistent_share * static_cast<double>(out.pairs.size())) {
+        out.reason = "only " + std::to_string(out.consistent_pairs) + " of the " +
+                     std::to_string(out.pairs.size()) +
+                     " frame pairs agree with the transform (need a share of " +
+                     std::to_string(params.min_consistent_share) + ")";
+        return out;
+    }
     out.merged = true;
     out.T_submap = out.T_mapa_mapb;
     if (params.overlap_fit)

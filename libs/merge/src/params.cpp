@@ -31,6 +31,10 @@ void MergeParams::validate() const {
     require(overlap_min_pairs >= 1, "overlap_min_pairs", overlap_min_pairs, "must be >= 1");
     require(
         min_consistent_pairs >= 1, "min_consistent_pairs", min_consistent_pairs, "must be >= 1");
+    require(min_consistent_share >= 0 && min_consistent_share <= 1,
+            "min_consistent_share",
+            min_consistent_share,
+            "must be in [0, 1]");
     require(conflict_radius >= 0, "conflict_radius", conflict_radius, "must be >= 0");
     require(conflict_cell > 0, "conflict_cell", conflict_cell, "must be > 0");
     require(conflict_margin >= 0, "conflict_margin", conflict_margin, "must be >= 0");

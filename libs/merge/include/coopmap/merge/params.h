@@ -16,11 +16,12 @@ struct MergeParams {
     double pair_max_distance = 6.0;      ///< [m] submap frame pairs farther apart are not tried
     double agreement_translation = 0.2;  ///< [m] a pair agrees with the final transform within
     double agreement_rotation = 1.0 * M_PI / 180;  ///< [rad]
-    int min_consistent_pairs = 2;   ///< frame pairs that must agree for the edge to be accepted
-    int conflict_radius = 20;       ///< [keyframes] around the best pair, free-space check
-    double conflict_cell = 0.2;     ///< [m] grid cell of the free-space check
-    double conflict_margin = 0.3;   ///< [m] a point this close to the other's is no conflict
-    double max_conflict = 0.05;     ///< share of points in the other's free space: rejected
+    int min_consistent_pairs = 2;       ///< frame pairs that must agree for the edge to be accepted
+    double min_consistent_share = 0.2;  ///< ... and at least this share of the pairs checked
+    int conflict_radius = 20;           ///< [keyframes] around the best pair, free-space check
+    double conflict_cell = 0.2;         ///< [m] grid cell of the free-space check
+    double conflict_margin = 0.3;       ///< [m] a point this close to the other's is no conflict
+    double max_conflict = 0.05;         ///< share of points in the other's free space: rejected
     bool overlap_fit = true;        ///< the transform fitted to frame pairs over the whole overlap
     double overlap_distance = 1.5;  ///< [m] frame pairs of the overlap fit
     double overlap_heading = 45 * M_PI / 180;  ///< [rad] ... facing within this
@@ -51,6 +52,10 @@ struct MergeParams {
                 min_consistent_pairs,
                 "frame pairs of the submap pair that must agree with the merged transform "
                 "(beyond the paper: one pair alone is not trusted)");
+        v.field("min_consistent_share",
+                min_consistent_share,
+                "share of the submap pair's frame pairs (those that pass the ICP check) that must "
+                "agree with the merged transform (beyond the paper; 0 = off)");
         v.field("conflict_radius",
                 conflict_radius,
                 "[keyframes] each robot's keyframes this close to the best pair are checked for "
