@@ -363,14 +363,23 @@ CarmenReport convertCarmen(const std::filesystem::path& in,
             const double t = scan_t[k_scan++];
             const double offset = r.frontLaserOffset().value_or(params.laser_x);
             const bool rear = s->kind == "RLASER";
-            const double fov = s->fov > 0 ? s->fov : params.aperture_deg * M_PI / 180.0;
+            double fov = s->fov > 0 ? s->fov : params.aperture_deg * M_PI / 180.0;
             const double yaw =
                 (s->fov > 0 ? s->start_angle + 0.5 * s->fov : 0.0) + (rear ? M_PI : 0.0);
+            // The laser pose CARMEN writes (its heading: the laser's axis).
             const mrpt::poses::CPose3D T_robot_laser(rear ? -offset : offset, 0, 0, yaw, 0, 0);
+            double beams_yaw = 0;  // of the beams' middle against the laser's axis
+            if (s->fov <= 0 && params.flaser_carmen_angles && s->ranges.size() > 1) {
+                // CARMEN: beam i at -fov/2 + i fov/N, so the N beams cover fov - fov/N and
+                // their middle is half a step right of the laser's axis.
+                const double step = fov / static_cast<double>(s->ranges.size());
+                fov -= step;
+                beams_yaw = -0.5 * step;
+            }
             auto obs = mrpt::obs::CObservation2DRangeScan::Create();
             obs->timestamp = mrpt::Clock::fromDouble(t);
             obs->sensorLabel = rear ? std::string("RLASER") : params.laser_label;
-            obs->sensorPose = T_robot_laser;
+            obs->sensorPose = T_robot_laser + mrpt::poses::CPose3D(0, 0, 0, beams_yaw, 0, 0);
             obs->aperture = static_cast<float>(fov);
             obs->rightToLeft = true;
             const double no_return = s->max_range > 0 ? std::min(s->max_range, rep.no_return_range)

@@ -95,8 +95,17 @@ TEST(ConvertCarmen, RawLog_180DegreesNoReturnOdometryFileOrder) {
     const auto& sc = std::get<core::ScanFrame>(s[1].data);
     EXPECT_EQ(s[1].sensor_label, "LASER");
     ASSERT_EQ(sc.ranges.size(), 180u);
-    EXPECT_NEAR(sc.aperture, M_PI, 1e-6);  // 180 beams over 180 deg, not MRPT's 90
-    EXPECT_NEAR(sc.angle_start, -M_PI / 2, 1e-6);
+    // 180 beams over 180 deg (not MRPT's 90), CARMEN's angles: beam i at -90 + i deg in the
+    // robot frame, so the first beam to the right and the last one a degree short of the left.
+    const double deg = M_PI / 180;
+    EXPECT_NEAR(sc.aperture, 179 * deg, 1e-6);
+    EXPECT_NEAR(sc.angleIncrement(), deg, 1e-9);
+    const auto bearing = [&](const core::ScanFrame& f, std::size_t i) {
+        return f.T_robot_sensor.yaw() + f.angle_start + static_cast<double>(i) * f.angleIncrement();
+    };
+    EXPECT_NEAR(bearing(sc, 0), -90 * deg, 1e-6);
+    EXPECT_NEAR(bearing(sc, 90), 0.0, 1e-6);
+    EXPECT_NEAR(bearing(sc, 179), 89 * deg, 1e-6);
     EXPECT_TRUE(sc.valid[0]);
     EXPECT_FALSE(sc.valid[90]);  // the maximum reading is no return
     EXPECT_EQ(sc.points().size(), 179u);
@@ -105,6 +114,20 @@ TEST(ConvertCarmen, RawLog_180DegreesNoReturnOdometryFileOrder) {
     EXPECT_NEAR(s[3].timestamp, 0.5 * (100.05 + 100.2), 1e-6);
     const auto& od = std::get<core::OdometrySample>(s[5].data);
     EXPECT_NEAR(od.T_odom_robot.x(), 0.3, 1e-9);
+
+    // Off: MRPT's convention, the 180 beams spread over the whole 180 deg (0.5 deg turned and
+    // 0.56 % wider than the corrected logs' poses assume).
+    io::CarmenParams mrpt_angles;
+    mrpt_angles.flaser_carmen_angles = false;
+    io::convertCarmen(dir / "r.log", dir / "m.rawlog", mrpt_angles);
+    io::RawlogReader m(dir / "m.rawlog");
+    std::optional<core::ScanFrame> first;
+    while (auto x = m.next())
+        if (const auto* f = std::get_if<core::ScanFrame>(&x->data); f && !first) first = *f;
+    ASSERT_TRUE(first);
+    EXPECT_NEAR(first->aperture, M_PI, 1e-6);
+    EXPECT_NEAR(bearing(*first, 0), -90 * deg, 1e-6);
+    EXPECT_NEAR(bearing(*first, 179), 90 * deg, 1e-6);
 }
 
 // fr079's ODOM poses move forward while tv < 0 (the robot reverses): the converter turns such

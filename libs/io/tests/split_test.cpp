@@ -66,9 +66,11 @@ TEST(SplitRecording, RawCarmenWithCorrectedTruth_SnapsStartsAndReexpresses) {
     const auto gt = io::loadTum(dir / "out/robot_1.gt.tum");
     ASSERT_EQ(gt.size(), 3u);
     EXPECT_NEAR(gt[0].pose.norm(), 0.0, 1e-12);
-    // Scan 8 is 0.5 m along world x from scan 3, seen from scan 3 (heading 0.1 rad).
-    EXPECT_NEAR(gt[2].pose.x(), 0.5 * std::cos(0.1), 1e-9);
-    EXPECT_NEAR(gt[2].pose.y(), -0.5 * std::sin(0.1), 1e-9);
+    // Scan 8 is 0.5 m along world x from scan 3, seen from scan 3's sensor (heading 0.1 rad,
+    // the beams' middle half a degree right of it: CARMEN's beam angles, -90 + i deg).
+    const double h = 0.1 - 0.5 * M_PI / 180;
+    EXPECT_NEAR(gt[2].pose.x(), 0.5 * std::cos(h), 1e-9);
+    EXPECT_NEAR(gt[2].pose.y(), -0.5 * std::sin(h), 1e-9);
     EXPECT_NEAR(gt[2].pose.yaw(), 0.0, 1e-9);
     EXPECT_NEAR(gt[2].t, 1000.0 + 0.2 * 8, 1e-6);
 

@@ -39,7 +39,12 @@ struct CarmenParams {
     /// [m] readings at or above this are "no return"; 0 = the largest reading in the log (the
     /// value a CARMEN log writes for no return: intel 81.83, fr079 81.91, aces 50.0).
     double no_return_range = 0.0;
-    double aperture_deg = 180.0;        ///< [deg] field of view of a 180-beam FLASER scan
+    double aperture_deg = 180.0;  ///< [deg] field of view of a 180-beam FLASER scan
+    /// FLASER beam angles as CARMEN reads them: beam i of N at -aperture/2 + i aperture/N (the
+    /// resolution is aperture/N, the last beam one step short of +aperture/2). Off: the N beams
+    /// spread over the whole aperture (MRPT's convention, step aperture/(N-1)), which turns a
+    /// 180-beam scan by half a degree and widens it by 0.56 % against the corrected logs.
+    bool flaser_carmen_angles = true;
     std::string laser_label = "LASER";  ///< sensor label of the scans
     double laser_x = 0.0;               ///< [m] laser position on the robot (forward)
     /// Some logs integrate the odometry pose from |tv|: the fr079 log's ODOM poses move forward
@@ -56,6 +61,10 @@ struct CarmenParams {
                 no_return_range,
                 "[m] readings at or above are no return; 0 = the largest reading in the log");
         v.field("aperture_deg", aperture_deg, "[deg] field of view of the FLASER scans");
+        v.field("flaser_carmen_angles",
+                flaser_carmen_angles,
+                "FLASER beam i of N at -aperture/2 + i aperture/N (CARMEN); off: N beams over "
+                "the whole aperture");
         v.field("laser_label", laser_label, "sensor label given to the scans");
         v.field("laser_x", laser_x, "[m] laser position ahead of the robot centre");
         v.field("odometry_reverse_by_velocity",
