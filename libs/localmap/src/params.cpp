@@ -138,6 +138,18 @@ void ScanOdometry2DParams::validate() const {
             hypothesis_min_angle * 180 / M_PI,
             "must be >= 0");
     require(map_path_length >= 0, "map_path_length", map_path_length, "must be >= 0");
+    require(deskew_sweep_time >= 0 && deskew_sweep_time < 1,
+            "deskew_sweep_time",
+            deskew_sweep_time,
+            "must be in [0, 1) s");
+    require(deskew_stamp_at >= 0 && deskew_stamp_at <= 1,
+            "deskew_stamp_at",
+            deskew_stamp_at,
+            "must be in [0, 1]");
+    require(deskew_velocity_window > 0,
+            "deskew_velocity_window",
+            deskew_velocity_window,
+            "must be > 0");
     require(jitter_xy >= 0, "jitter_xy", jitter_xy, "must be >= 0");
     require(jitter_yaw >= 0, "jitter_yaw", jitter_yaw * 180 / M_PI, "must be >= 0");
     require(loop_node_distance > 0, "loop_node_distance", loop_node_distance, "must be > 0");

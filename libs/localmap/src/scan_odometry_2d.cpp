@@ -16,16 +16,17 @@ using registration::Icp2DSettings;
 using registration::LineMap2D;
 
 namespace {
-/// Valid scan returns in the robot frame, thinned so that consecutive kept points are at least
-/// `spacing` apart (scans are ordered by bearing, so this is a cheap 1D voxel filter).
-std::vector<Eigen::Vector2d> robotPoints(const core::ScanFrame& scan, double spacing) {
+/// Scan returns in the robot frame (deskewed), thinned so that consecutive kept points are at
+/// least `spacing` apart (scans are ordered by bearing, so this is a cheap 1D voxel filter).
+std::vector<Eigen::Vector2d> robotPoints(const core::ScanFrame& scan,
+                                         double spacing,
+                                         const Eigen::Vector3d& v,
+                                         double sweep_time,
+                                         double stamp_at) {
     std::vector<Eigen::Vector2d> out;
-    const auto pts = scan.points();
+    const auto pts = deskewedRobotPoints(scan, v, sweep_time, stamp_at);
     out.reserve(pts.size());
-    for (const auto& p : pts) {
-        double x, y, z;
-        scan.T_robot_sensor.composePoint(p.x(), p.y(), 0.0, x, y, z);
-        const Eigen::Vector2d q(x, y);
+    for (const auto& q : pts) {
         if (!out.empty() && (q - out.back()).norm() < spacing) continue;
         out.push_back(q);
     }
@@ -36,6 +37,43 @@ double angleDiff(double a, double b) { return std::remainder(a - b, 2 * M_PI); }
 
 }  // namespace
 
+std::vector<Eigen::Vector2d> deskewedRobotPoints(const core::ScanFrame& scan,
+                                                 const Eigen::Vector3d& v,
+                                                 double sweep_time,
+                                                 double stamp_at) {
+    std::vector<Eigen::Vector2d> out;
+    out.reserve(scan.ranges.size());
+    const double inc = scan.angleIncrement();
+    const double n1 = scan.ranges.size() > 1 ? static_cast<double>(scan.ranges.size() - 1) : 1.0;
+    const bool moving = sweep_time > 0 && v.squaredNorm() > 0;
+    for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
+        if (i < scan.valid.size() && !scan.valid[i]) continue;
+        const double a = scan.angle_start + inc * static_cast<double>(i);
+        const double r = scan.ranges[i];
+        double x, y, z;
+        scan.T_robot_sensor.composePoint(r * std::cos(a), r * std::sin(a), 0.0, x, y, z);
+        if (moving) {
+            // The robot at the beam's time, seen from the robot at the stamp (exact for a
+            // constant twist).
+            const double tau = (static_cast<double>(i) / n1 - stamp_at) * sweep_time;
+            const double th = v.z() * tau;
+            double dx = v.x() * tau, dy = v.y() * tau;
+            if (std::abs(th) > 1e-9) {
+                const double s = std::sin(th) / th, c = (1 - std::cos(th)) / th;
+                const double ux = s * dx - c * dy, uy = c * dx + s * dy;
+                dx = ux;
+                dy = uy;
+            }
+            const double ct = std::cos(th), st = std::sin(th);
+            const double qx = dx + ct * x - st * y, qy = dy + st * x + ct * y;
+            x = qx;
+            y = qy;
+        }
+        out.emplace_back(x, y);
+    }
+    return out;
+}
+
 struct ScanOdometry2D::Impl {
     ScanOdometry2DParams params;
     struct Keyscan {
@@ -44,6 +82,8 @@ struct ScanOdometry2D::Impl {
         double path = 0;  // [m] travelled when it was taken
     };
     double path = 0;  // [m] travelled so far (estimate)
+    // Recent estimates (stamp, T_map_robot): the deskew velocity.
+    std::deque<std::pair<double, CPose2D>> recent;
     std::deque<Keyscan> keyscans;
     LineMap2D map{{}};
     bool started = false;
@@ -137,7 +177,6 @@ ScanOdometry2D::~ScanOdometry2D() = default;
 ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
                                            const std::optional<CPose2D>& T_odom_robot) {
     auto& s = *impl_;
-    const auto pts = robotPoints(scan, s.params.point_spacing);
     ScanOdometry2DStep step;
 
     // Prior: the wheel-odometry increment, else constant velocity.
@@ -147,15 +186,37 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
         odo_increment = *T_odom_robot - *s.last_odom;
         increment = *odo_increment;
         if (s.params.odometry_calibration) {
-            const double kt = s.translationFactor(), kr = s.yawFactor();
+            const double kt = s.translationFactor();
+            const double kr = s.params.calibration_yaw ? s.yawFactor() : 1.0;
             increment = CPose2D(kt * increment.x(), kt * increment.y(), kr * increment.phi());
         }
     }
     if (T_odom_robot) s.last_odom = T_odom_robot;
 
+    // Deskew velocity: from the estimate deskew_velocity_window ago to the prior of this scan
+    // (single scan intervals are too noisy: some logs stamp bursts of scans within 10 ms).
+    Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+    if (s.params.deskew_sweep_time > 0 && s.started && !s.recent.empty()) {
+        const CPose2D now = s.pose + increment;
+        const auto& [t0, p0] = s.recent.front();
+        const double dt = scan.timestamp - t0;
+        if (dt >= 0.25 * s.params.deskew_velocity_window) {
+            const CPose2D d = now - p0;  // in p0's frame
+            const double c = std::cos(d.phi()), sn = std::sin(d.phi());
+            // Mean translation velocity in the current robot frame.
+            velocity << (c * d.x() + sn * d.y()) / dt, (-sn * d.x() + c * d.y()) / dt, d.phi() / dt;
+        }
+    }
+    const auto pts = robotPoints(scan,
+                                 s.params.point_spacing,
+                                 velocity,
+                                 s.params.deskew_sweep_time,
+                                 s.params.deskew_stamp_at);
+
     if (!s.started) {
         s.started = true;
         s.pose = CPose2D();
+        if (s.params.deskew_sweep_time > 0) s.recent.emplace_back(scan.timestamp, s.pose);
         if (!pts.empty()) s.addKeyscan(pts);
         step.T_map_robot = s.pose;
         step.keyscan = !pts.empty();
@@ -168,7 +229,7 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
     CPose2D estimate = prior;
     step.prior = prior;
     step.odometry_scale = s.translationFactor();
-    step.odometry_yaw_scale = s.yawFactor();
+    step.odometry_yaw_scale = s.params.calibration_yaw ? s.yawFactor() : 1.0;
     if (pts.size() >= 10 && s.map.size() >= 10) {
         // The prior's sigma is given in the robot frame; rotate it into the map frame.
         const double scale = T_odom_robot ? 1.0 : s.params.no_odometry_prior_scale;
@@ -256,6 +317,12 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
     s.path += estimate.distanceTo(s.pose);
     s.last_increment = estimate - s.pose;
     s.pose = estimate;
+    if (s.params.deskew_sweep_time > 0) {
+        s.recent.emplace_back(scan.timestamp, estimate);
+        while (s.recent.size() > 1 &&
+               scan.timestamp - s.recent[1].first >= s.params.deskew_velocity_window)
+            s.recent.pop_front();
+    }
     step.T_map_robot = estimate;
     step.path = s.path;
     step.points = pts;
@@ -282,7 +349,10 @@ void ScanOdometry2D::remap(const std::function<CPose2D(const CPose2D&, double)>&
         }
         k.T_map_robot = moved;
     }
-    s.pose = f(s.pose, s.path);
+    const CPose2D moved = f(s.pose, s.path);
+    const CPose2D T_new_old = moved + (-s.pose);
+    for (auto& r : s.recent) r.second = T_new_old + r.second;  // recent: moved with the pose
+    s.pose = moved;
     s.rebuildMap();
 }
 

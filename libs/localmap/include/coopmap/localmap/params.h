@@ -206,6 +206,7 @@ struct ScanOdometry2DParams {
     /// alone carries the along-axis motion, that error would go straight into the map.
     bool odometry_calibration = false;
     double calibration_window = 50.0;      ///< [m] (and the same number of radians of turn)
+    bool calibration_yaw = true;           ///< also scale the yaw (false: translation only)
     double calibration_min_points = 30;    ///< ICP constraint (effective points) to learn from
     double calibration_max_factor = 1.25;  ///< factors are clamped to [1/this, this]
     /// Extrapolate the latest odometry reading to the scan's time (constant velocity from the
@@ -216,9 +217,16 @@ struct ScanOdometry2DParams {
     bool constant_velocity_hypothesis = true;
     double hypothesis_min_distance = 0.05;         ///< [m]
     double hypothesis_min_angle = 2 * M_PI / 180;  ///< [rad]
-    double jitter_xy = 0;                          ///< [m]
-    double jitter_yaw = 0;                         ///< [rad]
-    int jitter_seed = 1;                           ///< random seed of the jitter
+    /// Scan deskew (motion distortion): the beams of one scan are taken over the sweep; each is
+    /// moved by the robot's motion between its own time and the scan's stamp (constant
+    /// velocity over the last deskew_velocity_window of the estimate and the prior). Beam i of
+    /// N is taken at stamp + (i / (N - 1) - deskew_stamp_at) deskew_sweep_time; 0 = off.
+    double deskew_sweep_time = 0;         ///< [s] first to last beam
+    double deskew_stamp_at = 1.0;         ///< where in the sweep the stamp is: 0 first beam, 1 last
+    double deskew_velocity_window = 0.2;  ///< [s] the velocity is averaged over this
+    double jitter_xy = 0;                 ///< [m]
+    double jitter_yaw = 0;                ///< [rad]
+    int jitter_seed = 1;                  ///< random seed of the jitter
     /// Loop closure (beyond the paper; doc/localmap.md "Loop closure"): a pose graph over nodes
     /// taken from the keyscans every loop_node_distance / _rotation, with odometry edges and loop
     /// edges verified by ICP of the recent submap against an old one; optimised with MRPT's SPA.
@@ -300,6 +308,9 @@ struct ScanOdometry2DParams {
                 odometry_calibration,
                 "scale the odometry by factors fitted online to the ICP increments");
         v.field("calibration_window", calibration_window, "[m] forgetting distance of the fit");
+        v.field("calibration_yaw",
+                calibration_yaw,
+                "the odometry calibration scales the yaw too (false: translation only)");
         v.field("calibration_min_points",
                 calibration_min_points,
                 "scans constrained by fewer effective points do not feed the fit");
@@ -318,6 +329,15 @@ struct ScanOdometry2DParams {
         v.angle("hypothesis_min_angle",
                 hypothesis_min_angle,
                 "[deg] disagreement that triggers the second start");
+        v.field("deskew_sweep_time",
+                deskew_sweep_time,
+                "[s] scan deskew: time from the first to the last beam (0: off)");
+        v.field("deskew_stamp_at",
+                deskew_stamp_at,
+                "scan deskew: the stamp's place in the sweep (0: first beam, 1: last)");
+        v.field("deskew_velocity_window",
+                deskew_velocity_window,
+                "[s] scan deskew: the velocity is averaged over this span of the estimate");
         v.field("jitter_xy", jitter_xy, "[m] stability check: odometry jitter sigma (0: off)");
         v.angle("jitter_yaw", jitter_yaw, "[deg] stability check: odometry jitter sigma");
         v.field("jitter_seed", jitter_seed, "random seed of the odometry jitter");

@@ -35,6 +35,15 @@ struct ScanOdometry2DStep {
     std::vector<Eigen::Vector2d> points;  ///< the scan's (thinned) points in the robot frame
 };
 
+/// The valid returns of `scan` in the robot frame at the scan's stamp, each beam moved by the
+/// robot's motion between its own time and the stamp: constant velocity `v` = (vx, vy, omega)
+/// [m/s, rad/s] in the robot frame, beam i of N taken at stamp + (i / (N - 1) - stamp_at)
+/// sweep_time. With sweep_time = 0 (or v = 0): the returns as they are.
+std::vector<Eigen::Vector2d> deskewedRobotPoints(const core::ScanFrame& scan,
+                                                 const Eigen::Vector3d& v,
+                                                 double sweep_time,
+                                                 double stamp_at);
+
 /// Scan-to-map odometry: each scan is aligned (point-to-line ICP, icp_2d.h) to the voxelised map
 /// of the recent keyscans around the robot, starting from and weakly tied to the wheel-odometry
 /// increment (or a constant-velocity guess without odometry). The first scan defines the map frame:
