@@ -83,9 +83,9 @@ TEST(ScanDeskew2D, TurningRobot_DeskewRecoversWalls) {
     EXPECT_GT(wrong_end, off);  // correcting the wrong way doubles the skew
     // A still robot: nothing moves.
     const auto still = skewedScan(world, T, Eigen::Vector3d::Zero(), sweep, 1.0);
-    EXPECT_LT(meanWallDistance(
-                  world, T, deskewedRobotPoints(still, Eigen::Vector3d::Zero(), sweep, 1.0)),
-              1e-4);
+    EXPECT_LT(
+        meanWallDistance(world, T, deskewedRobotPoints(still, Eigen::Vector3d::Zero(), sweep, 1.0)),
+        1e-4);
     // Stamped at the first beam: deskew with stamp_at = 0 recovers it.
     const auto first = skewedScan(world, T, v, sweep, 0.0);
     EXPECT_LT(meanWallDistance(world, T, deskewedRobotPoints(first, v, sweep, 0.0)), 1e-4);

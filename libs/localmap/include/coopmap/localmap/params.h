@@ -196,7 +196,7 @@ struct ScanOdometry2DParams {
     double max_correction = 1.0;              ///< [m] ICP moving the prior further: keep it
     /// Effective line-like points facing a translation direction below which that direction is
     /// left to the prior (corridors); 0 = off. See registration::Icp2DSettings.
-    double degenerate_min_points = 10;
+    double degenerate_min_points = 5;
     /// Stability check: every odometry reading is moved by N(0, jitter_xy) in x and y and
     /// N(0, jitter_yaw) in yaw (independent per reading, seeded by jitter_seed); 0 = off.
     /// Online odometry calibration: the wheel-odometry increments are scaled (translation and
