@@ -257,7 +257,7 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
     // corner in it) is segmented into straight pieces; columns, arcs, polylines and lines are
     // then read off the pieces (doc/features.md, "Segmentation").
     const auto segmentCluster = [&](const Pending& pc) {
-        const auto pieces = segmentOrdered(pc.ordered, p);
+        auto pieces = segmentOrdered(pc.ordered, p);
         const std::size_t k = pieces.size();
         if (k == 0) return;
         // The features are kept only if they explain most of the cluster (clutter of many
@@ -316,19 +316,76 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
             for (std::size_t q = lo; q <= hi; ++q) used[q] = true;
             addPart(makeLegs(legs), {A, B}, pieces[lo].first, pieces[hi].last);
         }
+        // Beyond the paper: a gently bent wall arc seen over a few metres fits one straight
+        // piece within segment_error, and where it continues a straight wall tangentially
+        // (parking's channel) the wall's piece takes the first part of it. A piece that is no
+        // line is an arc when its points, extended into its smoothly joined neighbours (at
+        // most by its own size, keeping min_segment_points in each), fit one; the largest
+        // such extension is taken and the neighbours shrink.
+        const auto singlePieceArc = [&](std::size_t a) {
+            const auto count = [&](std::size_t q) { return pieces[q].last - pieces[q].first + 1; };
+            const int n_a = count(a);
+            if (!p.single_piece_arcs || used[a] || n_a < 2 * p.min_segment_points - 1) return false;
+            const auto sub = [&](int fa, int fb) {
+                return std::span<const Eigen::Vector2d>(pc.ordered)
+                    .subspan(static_cast<std::size_t>(fa), static_cast<std::size_t>(fb - fa + 1));
+            };
+            if (isLine(pieces[a].line, sub(pieces[a].first, pieces[a].last))) return false;
+            const auto room = [&](bool left) {
+                if (left ? a == 0 : a + 1 >= k) return 0;
+                const std::size_t q = left ? a - 1 : a + 1;
+                if (used[q] || joint[left ? q : a] != Joint::Smooth) return 0;
+                return std::clamp(count(q) - p.min_segment_points, 0, n_a);
+            };
+            const int max_l = room(true), max_r = room(false);
+            int best_l = -1, best_r = -1;
+            CircleFit best;
+            for (int el = 0; el <= max_l; ++el)
+                for (int er = 0; er <= max_r; ++er) {
+                    if (best_l >= 0 && el + er <= best_l + best_r) continue;
+                    const int fa = pieces[a].first - el, fb = pieces[a].last + er;
+                    const auto pts = sub(fa, fb);
+                    const CircleFit c = fitCircle(pts);
+                    if (!arcOk(c, pts)) continue;
+                    best_l = el;
+                    best_r = er;
+                    best = c;
+                }
+            if (best_l < 0) return false;
+            pieces[a].first -= best_l;
+            pieces[a].last += best_r;
+            const auto refit = [&](std::size_t q) {
+                pieces[q].line = fitLine(sub(pieces[q].first, pieces[q].last));
+            };
+            if (best_l > 0) {
+                pieces[a - 1].last = pieces[a].first;
+                refit(a - 1);
+            }
+            if (best_r > 0) {
+                pieces[a + 1].first = pieces[a].last;
+                refit(a + 1);
+            }
+            used[a] = true;
+            addPart(makeArc(FeatureType::a_w, best), {}, pieces[a].first, pieces[a].last);
+            return true;
+        };
         // Arcs: runs of gently bent pieces that fit a wall arc; shrunk from the ends until one
         // fits.
         for (std::size_t i = 0; i < k;) {
             std::size_t j = i;
             while (j + 1 < k && !used[j] && !used[j + 1] && joint[j] == Joint::Smooth) ++j;
             bool done = false;
-            for (std::size_t len = j - i + 1; len >= 2 && !done; --len) {
+            for (std::size_t len = j - i + 1; len >= 1 && !done; --len) {
                 for (std::size_t a = i; a + len - 1 <= j && !done; ++a) {
                     const std::size_t b = a + len - 1;
                     const int fa = pieces[a].first, fb = pieces[b].last;
                     const auto pts = std::span<const Eigen::Vector2d>(pc.ordered)
                                          .subspan(static_cast<std::size_t>(fa),
                                                   static_cast<std::size_t>(fb - fa + 1));
+                    if (len == 1) {
+                        if (singlePieceArc(a)) done = true;
+                        continue;
+                    }
                     const CircleFit c = fitCircle(pts);
                     if (!arcOk(c, pts)) continue;
                     for (std::size_t q = a; q <= b; ++q) used[q] = true;

@@ -405,6 +405,55 @@ TEST(FitFeatures, WallWithPierYieldsLineAndColumn_RandomPoses) {
     EXPECT_GE(paper_polyline, trials / 2);  // what the segmentation fixes
 }
 
+// Parking's channel: a straight wall that continues tangentially into a convex wall arc of
+// R 6-8 m, seen from inside the channel. The visible part of the arc (up to the tangent from
+// the sensor) is 2-3.5 m long and bends 0.1-0.2 m off its chord: one straight piece of the
+// segmentation within segment_error, and the wall's piece takes the first part of the arc.
+// single_piece_arcs reads it as a_w (extended into the wall's piece); without it the cluster
+// gives the wall and the arc's points are left over.
+TEST(FitFeatures, WallContinuingIntoAnArcYieldsLineAndArc_RandomPoses) {
+    std::mt19937 rng(47);
+    std::uniform_real_distribution<double> U(0, 1);
+    int ok = 0, ok_off = 0, wall_ok = 0;
+    const int trials = 40;
+    FittingParams off;
+    off.single_piece_arcs = false;
+    for (int i = 0; i < trials; ++i) {
+        const double R = 6 + 2 * U(rng), wx = 1.6 + 0.8 * U(rng), sy = 1.5 + 1.5 * U(rng);
+        const double rot = (U(rng) * 2 - 1) * M_PI, sigma = 0.01 + 0.02 * U(rng);
+        const Eigen::Rotation2Dd Rot(rot);
+        syn::Scene sc;
+        std::vector<V2> v{Rot * V2(wx, 6)};
+        const V2 ctr(wx + R, 0);
+        for (int k = 0; k <= 90; ++k) {
+            const double a = M_PI + (M_PI / 2) * k / 90;
+            v.push_back(Rot * (ctr + R * V2(std::cos(a), std::sin(a))));
+        }
+        sc.addPolyline(v);
+        const auto pts = syn::scan2D(sc, Rot * V2(0, sy), 0, sigma, rng);
+        const auto hasArc = [&](const FittingParams& fp, bool* wall) {
+            bool arc = false;
+            for (const auto& f : computeFeatures2D(pts, ExtractionParams{}, fp).features) {
+                if (f.type == FeatureType::a_w &&
+                    (f.sensor.centre - Rot * (ctr - V2(0, sy))).norm() < 0.25 * R &&
+                    std::abs(f.sensor.radius - R) < 0.25 * R)
+                    arc = true;
+                if (wall && f.type == FeatureType::l_w && f.length() > 3) *wall = true;
+            }
+            return arc;
+        };
+        bool wall = false;
+        const bool arc = hasArc(FittingParams{}, &wall);
+        ok += arc && wall;
+        wall_ok += wall;
+        ok_off += hasArc(off, nullptr);
+    }
+    std::cout << "[          ] wall and arc " << ok << " of " << trials << ", wall " << wall_ok
+              << ", arc with single_piece_arcs = 0: " << ok_off << "\n";
+    EXPECT_GE(ok, trials * 3 / 4);  // measured 33 of 40 (misses: the visible arc too short)
+    EXPECT_LE(ok_off, trials / 4);  // what single_piece_arcs fixes (measured 0)
+}
+
 // A 0.6 m column centred on a wall line (the lab's columns in the parapet) stands out by 0.3 m:
 // its side faces are 2-3 voxels. Pieces of piece_min_points = 3 let the segmentation see its
 // corner; with 4 (a polyline segment's size) it is lost in the wall. Measured on these planar

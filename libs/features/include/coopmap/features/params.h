@@ -110,6 +110,9 @@ struct FittingParams {
     /// column's corner in it) is segmented into several features (doc/features.md).
     bool segment_clusters = true;
     double segment_gap = 0.45;  ///< [m] beyond the paper: segmentation cuts at this gap
+    /// Beyond the paper: in the segmentation, one straight piece that is no line may be a wall
+    /// arc (a gently bent arc seen over a few metres fits one piece within segment_error)
+    bool single_piece_arcs = true;
     /// Beyond the paper: fewest points of a straight piece of the segmentation (a pier's or a
     /// column's 0.3-0.6 m side face is 2-4 voxels; polylines still need min_segment_points)
     int piece_min_points = 3;
@@ -170,6 +173,10 @@ struct FittingParams {
                 "split a cluster that fits no single type into several features (0: the paper)");
         v.field(
             "segment_gap", segment_gap, "[m] segmentation cuts where points are this far apart");
+        v.field("single_piece_arcs",
+                single_piece_arcs,
+                "segmentation: one straight piece that is no line may be a wall arc (0: runs of "
+                ">= 2 pieces only)");
         v.field("piece_min_points",
                 piece_min_points,
                 "fewest points of a straight piece of the segmentation");
