@@ -71,10 +71,15 @@ cv::Mat drawKeyframeFeaturesBgr(const core::Keyframe& k,
         type_of[c].assign(clusters[c].points.size(), -1);
     for (const auto& ft : f.features) {
         if (ft.cluster < 0 || static_cast<std::size_t>(ft.cluster) >= clusters.size()) continue;
-        auto& t = type_of[static_cast<std::size_t>(ft.cluster)];
-        for (const int i : ft.points)
-            if (i >= 0 && static_cast<std::size_t>(i) < t.size())
-                t[static_cast<std::size_t>(i)] = static_cast<int>(ft.type);
+        const auto mark = [&](int c, const std::vector<int>& idx) {
+            if (c < 0 || static_cast<std::size_t>(c) >= clusters.size()) return;
+            auto& t = type_of[static_cast<std::size_t>(c)];
+            for (const int i : idx)
+                if (i >= 0 && static_cast<std::size_t>(i) < t.size())
+                    t[static_cast<std::size_t>(i)] = static_cast<int>(ft.type);
+        };
+        mark(ft.cluster, ft.points);
+        for (const auto& j : ft.joined) mark(j.cluster, j.points);
     }
     for (std::size_t c = 0; c < clusters.size(); ++c)
         for (std::size_t i = 0; i < clusters[c].points.size(); ++i) {

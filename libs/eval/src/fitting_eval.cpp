@@ -179,10 +179,36 @@ KeyframeFitScore scoreKeyframe(const features::KeyframeFeatures& kf,
             scored[k] = false;
             s.item_miss[k] = MissReason::NotScored;
         }
+    // A feature bridged across clusters (Feature::joined) votes with all its points.
+    const auto voteJoined = [&](const features::Feature& ft) -> std::pair<int, int> {
+        std::map<int, int> votes;
+        double total = 0;
+        const auto part = [&](int c, const std::vector<int>& idx) {
+            if (c < 0 || static_cast<std::size_t>(c) >= clusters.size()) return;
+            const auto& pi = point_item[static_cast<std::size_t>(c)];
+            for (const int i : idx) {
+                if (i < 0 || static_cast<std::size_t>(i) >= pi.size()) continue;
+                total += 1;
+                if (pi[static_cast<std::size_t>(i)] >= 0) ++votes[pi[static_cast<std::size_t>(i)]];
+            }
+        };
+        part(ft.cluster, ft.points);
+        for (const auto& j : ft.joined) part(j.cluster, j.points);
+        int item = -1, n = 0;
+        for (const auto& [k, v] : votes)
+            if (v > n) {
+                item = k;
+                n = v;
+            }
+        if (item >= 0 && static_cast<double>(n) < p.min_point_share * total) return {-1, 0};
+        return {item, n};
+    };
     for (std::size_t f = 0; f < nf; ++f) {
         const int c = kf.features[f].cluster;
         if (c < 0 || static_cast<std::size_t>(c) >= clusters.size()) continue;
-        const auto [item, n] = voteItem(static_cast<std::size_t>(c), kf.features[f].points);
+        const auto [item, n] = kf.features[f].joined.empty()
+                                   ? voteItem(static_cast<std::size_t>(c), kf.features[f].points)
+                                   : voteJoined(kf.features[f]);
         s.feature_item[f] = item;
         feature_votes[f] = n;
     }

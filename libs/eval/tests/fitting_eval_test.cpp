@@ -163,6 +163,29 @@ TEST(ScoreKeyframe, SplitWallCountsOnceAndTheDuplicateIsWrong) {
     EXPECT_EQ(s.item_feature[0], 0);  // the one with more points on the wall
 }
 
+// A feature bridged across a shadow (Feature::joined) votes with the points of both clusters:
+// one correct l_w, no duplicate; its points off the wall count against it like its own.
+TEST(ScoreKeyframe, BridgedFeatureVotesWithTheJoinedClustersPoints) {
+    Fixture fx;
+    features::KeyframeFeatures kf;
+    auto f = feature(FeatureType::l_w, 0);
+    f.points.assign({0, 1, 2});
+    f.joined.push_back({1, {0, 1, 2, 3, 4, 5, 6, 7, 8}});
+    kf.features = {f};
+    const std::vector<eval::TruthItem> items = {fx.wallRun(StructureType::WallLine, 0, 0)};
+    // Its own cluster has 3 points on the wall, the joined one 9: the feature is on the wall.
+    auto off = onSegment({2.2, 1}, {3.5, 1}, 9);  // 1 m off the wall: on nothing
+    auto s = eval::scoreKeyframe(
+        kf, {onSegment({0.2, 0}, {1.8, 0}, 3), onSegment({2.2, 0}, {3.5, 0}, 9)}, fx.g, items, {});
+    EXPECT_EQ(s.correct[0], 1);
+    EXPECT_EQ(s.wrong[0], 0);
+    EXPECT_EQ(s.feature_item[0], 0);
+    // The joined points on nothing: 3 of 12 on the wall, under min_point_share.
+    s = eval::scoreKeyframe(kf, {onSegment({0.2, 0}, {1.8, 0}, 3), off}, fx.g, items, {});
+    EXPECT_EQ(s.feature_item[0], -1);
+    EXPECT_EQ(s.wrong[0], 1);
+}
+
 TEST(ScoreKeyframe, PointsOffEveryStructureAreNotExtractedAndTheirFeatureIsWrong) {
     Fixture fx;
     features::KeyframeFeatures kf;

@@ -75,6 +75,230 @@ double lineAngle(const Eigen::Vector2d& d) {
     return a;
 }
 
+bool lineLike(FeatureType t) {
+    return t == FeatureType::l_w || t == FeatureType::p_f || t == FeatureType::p_F;
+}
+
+/// All points a feature was fitted to (its cluster's and the bridged ones).
+std::vector<Eigen::Vector2d> featurePoints(const Feature& f, std::span<const Cluster> clusters) {
+    std::vector<Eigen::Vector2d> out;
+    const auto part = [&](int c, const std::vector<int>& idx) {
+        const auto& pts = clusters[static_cast<std::size_t>(c)].points;
+        for (const int i : idx) out.push_back(pts[static_cast<std::size_t>(i)]);
+    };
+    part(f.cluster, f.points);
+    for (const auto& j : f.joined) part(j.cluster, j.points);
+    return out;
+}
+
+double distanceToSegment(const Eigen::Vector2d& q,
+                         const Eigen::Vector2d& a,
+                         const Eigen::Vector2d& b) {
+    const Eigen::Vector2d d = b - a;
+    const double L2 = d.squaredNorm();
+    const double t = L2 > 0 ? std::clamp((q - a).dot(d) / L2, 0.0, 1.0) : 0.0;
+    return (a + t * d - q).norm();
+}
+
+/// Beyond the paper (doc/features.md, "Bridging"): a wall cut by the shadow of a column (or
+/// split into two clusters where a few voxels are missing) gives two line-like features whose
+/// facing end segments lie on one line. They are one feature when the union of the two end
+/// segments' points fits one line within segment_error, the facing end points are within
+/// bridge_max_offset of it, and the gap between them is short (bridge_free_gap, less than a
+/// door) or shadowed: no stretch of it longer than bridge_free_gap is left unshadowed by points
+/// nearer to the sensor. The end segments are replaced by the union's line; the feet add up. A
+/// polyline whose other segments are no longer than a column's face (column_max_side) is not
+/// bridged: its corner is more likely a pier or column against the wall.
+void bridgeCollinear(std::vector<Work>& found,
+                     std::span<const Cluster> clusters,
+                     const FittingParams& p) {
+    if (p.bridge_max_gap <= 0) return;
+    // Every cluster point, by bearing, as a possible occluder.
+    struct Polar {
+        double bearing, range;
+    };
+    std::vector<Polar> polar;
+    for (const auto& c : clusters)
+        for (const auto& q : c.points) polar.push_back({std::atan2(q.y(), q.x()), q.norm()});
+    std::sort(polar.begin(), polar.end(), [](const Polar& a, const Polar& b) {
+        return a.bearing < b.bearing;
+    });
+    const auto wrapPi = [](double a) { return std::remainder(a, 2 * M_PI); };
+    // The longest stretch of line L between its points a and b [m] that nothing nearer to the
+    // sensor shadows (a door or an opening left unseen, not an occlusion).
+    const auto unshadowed =
+        [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b, const LineFit& L) {
+            const double ta = std::atan2(a.y(), a.x());
+            const double delta = wrapPi(std::atan2(b.y(), b.x()) - ta);
+            const Eigen::Vector2d nrm(-L.direction.y(), L.direction.x());
+            const double c = L.centroid.dot(nrm);  // the line: q . nrm = c
+            const auto onLine = [&](double rel) {
+                const Eigen::Vector2d u(std::cos(ta + rel), std::sin(ta + rel));
+                const double den = u.dot(nrm);
+                return Eigen::Vector2d(std::abs(den) > 1e-9 ? (c / den) * u
+                                                            : Eigen::Vector2d(1e9, 1e9));
+            };
+            const double lo = std::min(0.0, delta), hi = std::max(0.0, delta);
+            std::vector<std::pair<double, double>> cover;
+            for (const auto& pt : polar) {
+                const double rel = wrapPi(pt.bearing - ta);
+                const double half = std::atan2(0.1, pt.range);
+                if (rel + half < lo || rel - half > hi) continue;
+                const double wall = onLine(rel).norm();  // range of the line at this bearing
+                if (pt.range > wall - 0.3) continue;
+                cover.emplace_back(std::max(lo, rel - half), std::min(hi, rel + half));
+            }
+            std::sort(cover.begin(), cover.end());
+            double longest = 0, reach = lo;
+            const auto open = [&](double x0, double x1) {
+                longest = std::max(longest, (onLine(x1) - onLine(x0)).norm());
+            };
+            for (const auto& [x0, x1] : cover) {
+                if (x0 > reach) open(reach, x0);
+                reach = std::max(reach, x1);
+            }
+            if (reach < hi) open(reach, hi);
+            return longest;
+        };
+    struct Chain {
+        std::vector<LineFit> segs;
+        std::vector<Eigen::Vector2d> feet;
+        std::vector<Eigen::Vector2d> vertices;
+    };
+    const auto chainOf = [](const Work& w) {
+        Chain c{w.elements, w.f.sensor.feet, w.f.sensor.vertices};
+        return c;
+    };
+    const auto reversed = [](Chain c) {
+        std::reverse(c.segs.begin(), c.segs.end());
+        for (auto& l : c.segs) {
+            std::swap(l.start, l.end);
+            l.direction = -l.direction;
+        }
+        std::reverse(c.feet.begin(), c.feet.end());
+        std::reverse(c.vertices.begin(), c.vertices.end());
+        return c;
+    };
+    // Points of segment k of a chain: the feature's points nearest to it.
+    const auto segmentPoints =
+        [](const Chain& c, std::span<const Eigen::Vector2d> pts, std::size_t k) {
+            std::vector<Eigen::Vector2d> out;
+            for (const auto& q : pts) {
+                std::size_t best = 0;
+                double bd = std::numeric_limits<double>::infinity();
+                for (std::size_t s = 0; s + 1 < c.vertices.size(); ++s) {
+                    const double d = distanceToSegment(q, c.vertices[s], c.vertices[s + 1]);
+                    if (d < bd) {
+                        bd = d;
+                        best = s;
+                    }
+                }
+                if (best == k) out.push_back(q);
+            }
+            return out;
+        };
+    struct Candidate {
+        std::size_t a = 0, b = 0;
+        Chain merged;
+        double gap = std::numeric_limits<double>::infinity();
+    };
+    for (;;) {
+        Candidate best;
+        for (std::size_t i = 0; i < found.size(); ++i) {
+            if (!lineLike(found[i].f.type)) continue;
+            for (std::size_t j = i + 1; j < found.size(); ++j) {
+                if (!lineLike(found[j].f.type)) continue;
+                // Two polylines are not bridged: the room's walls seen past columns changed
+                // from one rotation of the frame to another (FrameRotation.KeepsG_RandomPoses).
+                if (found[i].f.type != FeatureType::l_w && found[j].f.type != FeatureType::l_w)
+                    continue;
+                for (int ea = 0; ea < 2; ++ea)
+                    for (int eb = 0; eb < 2; ++eb) {
+                        // A ends (last segment) towards B's start (first segment).
+                        const Chain A = ea ? chainOf(found[i]) : reversed(chainOf(found[i]));
+                        const Chain B = eb ? chainOf(found[j]) : reversed(chainOf(found[j]));
+                        const auto shortLegs = [&](const Chain& c) {
+                            for (std::size_t q = 0; q + 1 < c.segs.size(); ++q)
+                                if ((c.vertices[q + 1] - c.vertices[q]).norm() <= p.column_max_side)
+                                    return true;
+                            return false;
+                        };
+                        if (shortLegs(A) || shortLegs(reversed(B))) continue;
+                        const LineFit& sa = A.segs.back();
+                        const LineFit& sb = B.segs.front();
+                        const Eigen::Vector2d va = A.vertices.back(), vb = B.vertices.front();
+                        const double gap = (vb - va).norm();
+                        if (gap > p.bridge_max_gap || gap >= best.gap) continue;
+                        // Cheap tests first: nearly parallel, B beyond A's end and A before B's.
+                        if (std::abs(sa.direction.dot(sb.direction)) < std::cos(10 * M_PI / 180))
+                            continue;
+                        if ((vb - va).dot(sa.direction) < -0.3 ||
+                            (vb - va).dot(sb.direction) < -0.3)
+                            continue;
+                        const auto pa = featurePoints(found[i].f, clusters);
+                        const auto pb = featurePoints(found[j].f, clusters);
+                        auto u = segmentPoints(A, pa, A.segs.size() - 1);
+                        const auto ub = segmentPoints(B, pb, 0);
+                        u.insert(u.end(), ub.begin(), ub.end());
+                        LineFit L = fitLine(u);
+                        if (!(L.error < p.segment_error)) continue;
+                        if (L.direction.dot(vb - va) < 0) {
+                            L.direction = -L.direction;
+                            std::swap(L.start, L.end);
+                        }
+                        const Eigen::Vector2d nrm(-L.direction.y(), L.direction.x());
+                        if (std::abs((va - L.centroid).dot(nrm)) > p.bridge_max_offset ||
+                            std::abs((vb - L.centroid).dot(nrm)) > p.bridge_max_offset)
+                            continue;
+                        if (gap > p.bridge_free_gap && unshadowed(va, vb, L) > p.bridge_free_gap)
+                            continue;
+                        // The merged chain: A's segments but the last, the union line, B's but
+                        // the first; the feet next to the union line move onto it.
+                        Chain m;
+                        m.segs.assign(A.segs.begin(), A.segs.end() - 1);
+                        m.segs.push_back(L);
+                        m.segs.insert(m.segs.end(), B.segs.begin() + 1, B.segs.end());
+                        m.feet = A.feet;
+                        if (!m.feet.empty())
+                            m.feet.back() = intersectLines(A.segs[A.segs.size() - 2], L);
+                        std::vector<Eigen::Vector2d> bf = B.feet;
+                        if (!bf.empty()) bf.front() = intersectLines(L, B.segs[1]);
+                        m.feet.insert(m.feet.end(), bf.begin(), bf.end());
+                        m.vertices.push_back(A.segs.size() > 1 ? A.vertices.front() : L.start);
+                        m.vertices.insert(m.vertices.end(), m.feet.begin(), m.feet.end());
+                        m.vertices.push_back(B.segs.size() > 1 ? B.vertices.back() : L.end);
+                        best = {i, j, std::move(m), gap};
+                    }
+            }
+        }
+        if (!std::isfinite(best.gap)) return;
+        Work& A = found[best.a];
+        Work B = std::move(found[best.b]);
+        found.erase(found.begin() + static_cast<std::ptrdiff_t>(best.b));
+        const auto& m = best.merged;
+        A.f.type = m.feet.empty()       ? FeatureType::l_w
+                   : m.feet.size() == 1 ? FeatureType::p_f
+                                        : FeatureType::p_F;
+        double E = 0;
+        int cnt = 0;
+        for (const auto& l : m.segs) {
+            E += l.error * l.error * (l.num_points - 1);
+            cnt += l.num_points - 1;
+        }
+        A.f.fit_error = std::sqrt(E / std::max(1, cnt));
+        A.f.sensor.vertices = m.vertices;
+        A.f.sensor.feet = m.feet;
+        A.elements = m.segs;
+        if (B.f.cluster == A.f.cluster)
+            A.f.points.insert(A.f.points.end(), B.f.points.begin(), B.f.points.end());
+        else
+            A.f.joined.push_back({B.f.cluster, B.f.points});
+        for (auto& jp : B.f.joined) A.f.joined.push_back(std::move(jp));
+        A.f.num_points += B.f.num_points;
+        A.f.max_height = std::max(A.f.max_height, B.f.max_height);
+    }
+}
+
 }  // namespace
 
 const char* toString(FeatureType t) {
@@ -468,6 +692,7 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
             segmentCluster(pc);  // large clusters only: merged structures are large
         }
     }
+    bridgeCollinear(found, clusters, p);
     for (std::size_t ci = 0; ci < clusters.size(); ++ci)
         if (!has_feature[ci]) ++out.noise_clusters;
     std::stable_sort(found.begin(), found.end(), [](const Work& a, const Work& b) {
@@ -504,9 +729,7 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
     Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
     Eigen::Vector2d hi = -lo;
     for (const auto& w : found) {
-        const auto& cpts = clusters[static_cast<std::size_t>(w.f.cluster)].points;
-        for (const int i : w.f.points) {
-            const auto& q = cpts[static_cast<std::size_t>(i)];
+        for (const auto& q : featurePoints(w.f, clusters)) {
             const Eigen::Vector2d r(cp * q.x() - sp * q.y(), sp * q.x() + cp * q.y());
             lo = lo.cwiseMin(r);
             hi = hi.cwiseMax(r);

@@ -454,6 +454,46 @@ TEST(FitFeatures, WallContinuingIntoAnArcYieldsLineAndArc_RandomPoses) {
     EXPECT_LE(ok_off, trials / 4);  // what single_piece_arcs fixes (measured 0)
 }
 
+// A wall cut by the shadow of a column between it and the sensor gives two clusters; the
+// bridging (bridge_max_gap) makes them one l_w. The same wall with a 0.9 m door and nothing in
+// front of the gap stays two lines (a door is an opening, not a shadow).
+TEST(FitFeatures, WallCutByAColumnShadowIsOneLine_ADoorStaysTwo_RandomPoses) {
+    std::mt19937 rng(53);
+    std::uniform_real_distribution<double> U(0, 1);
+    int one = 0, one_off = 0, door_two = 0;
+    const int trials = 40;
+    FittingParams off;
+    off.bridge_max_gap = 0;
+    const auto longLines = [](const KeyframeFeatures& kf, double min_len) {
+        int n = 0;
+        for (const auto& f : kf.features) n += f.type == FeatureType::l_w && f.length() > min_len;
+        return n;
+    };
+    for (int i = 0; i < trials; ++i) {
+        const double wall_y = 3 + 2 * U(rng), cx = 2 * U(rng) - 1, cd = 0.3 + 0.4 * U(rng);
+        const double rot = (U(rng) * 2 - 1) * M_PI, sigma = 0.01 + 0.02 * U(rng);
+        const Eigen::Rotation2Dd R(rot);
+        syn::Scene sc;
+        sc.walls.push_back({R * V2(-6, wall_y), R * V2(6, wall_y), 3});
+        sc.columns.push_back({R * V2(cx, cd * wall_y), 0.3, 3});
+        const auto pts = syn::scan2D(sc, V2::Zero(), 0, sigma, rng);
+        one += longLines(computeFeatures2D(pts, ExtractionParams{}, FittingParams{}), 8) == 1;
+        one_off += longLines(computeFeatures2D(pts, ExtractionParams{}, off), 8) == 1;
+        // A door 0.9 m wide, no column.
+        syn::Scene door;
+        const double dx = 2 * U(rng) - 1;
+        door.walls.push_back({R * V2(-6, wall_y), R * V2(dx - 0.45, wall_y), 3});
+        door.walls.push_back({R * V2(dx + 0.45, wall_y), R * V2(6, wall_y), 3});
+        const auto dp = syn::scan2D(door, V2::Zero(), 0, sigma, rng);
+        door_two += longLines(computeFeatures2D(dp, ExtractionParams{}, FittingParams{}), 3) == 2;
+    }
+    std::cout << "[          ] one line behind a column " << one << " of " << trials
+              << " (bridge_max_gap = 0: " << one_off << "), a door two lines " << door_two << "\n";
+    EXPECT_GE(one, trials * 9 / 10);
+    EXPECT_LE(one_off, trials / 10);
+    EXPECT_EQ(door_two, trials);
+}
+
 // A 0.6 m column centred on a wall line (the lab's columns in the parapet) stands out by 0.3 m:
 // its side faces are 2-3 voxels. Pieces of piece_min_points = 3 let the segmentation see its
 // corner; with 4 (a polyline segment's size) it is lost in the wall. Measured on these planar

@@ -48,6 +48,13 @@ struct Feature {
     /// Indices into the cluster's points of the points it was fitted to: all of them, unless
     /// the cluster was segmented into several features (doc/features.md, "Segmentation").
     std::vector<int> points;
+    /// Beyond the paper: points of other clusters (or more of this one) that the feature was
+    /// bridged to across an occlusion gap (doc/features.md, "Bridging"); num_points counts them.
+    struct Part {
+        int cluster = -1;
+        std::vector<int> points;
+    };
+    std::vector<Part> joined;
     double fit_error = 0;       ///< [m] error_l, error_c, or the polyline / legs RMS
     double max_height = 0;      ///< [m] tallest original point above ground (NaN for 2D input)
     FeatureGeometry sensor;     ///< in the z-corrected sensor frame

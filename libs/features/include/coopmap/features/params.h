@@ -129,6 +129,13 @@ struct FittingParams {
     /// least this (an arc's two chords, not a square corner; 0: off)
     double column_blunt_angle = 0;
     double column_max_side = 0.95;  ///< [m] beyond the paper: longest r_c leg inside a cluster
+    /// Beyond the paper: line-like features whose facing end segments are collinear (their
+    /// union within segment_error, the ends within bridge_max_offset of it) are one feature
+    /// when the gap between them, up to bridge_max_gap, has no stretch longer than
+    /// bridge_free_gap that nothing nearer to the sensor shadows (0: off)
+    double bridge_max_gap = 6.0;
+    double bridge_free_gap = 0.5;     ///< [m] longest unshadowed stretch (a door is 0.9 m)
+    double bridge_max_offset = 0.06;  ///< [m] facing end points off the union line
     /// Beyond the paper: a segmentation is kept only if its straight pieces hold this share
     double segment_min_coverage = 0.9;
     double direction_tolerance = 10 * M_PI / 180;  ///< [rad] parallel/perpendicular band (ours)
@@ -196,6 +203,17 @@ struct FittingParams {
                 "[deg] ... or when those two segments meet at this interior angle or more (an "
                 "arc's two chords, not a square corner; 0: off)");
         v.field("column_max_side", column_max_side, "[m] longest leg of an r_c inside a cluster");
+        v.field(
+            "bridge_max_gap",
+            bridge_max_gap,
+            "[m] collinear line features are bridged across a shadowed gap up to this (0: off)");
+        v.field("bridge_free_gap",
+                bridge_free_gap,
+                "[m] ... when no stretch of the gap longer than this is unshadowed");
+        v.field("bridge_max_offset",
+                bridge_max_offset,
+                "[m] bridged: the facing end points within this of the union line");
+
         v.field("segment_min_coverage",
                 segment_min_coverage,
                 "a segmentation is kept only if its straight pieces hold this share of the points");
