@@ -672,6 +672,64 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
             add(std::move(q.f), pc.cluster, std::move(q.elements), pc.range(q.first, q.last));
     };
 
+    // Beyond the paper: a wall arc that continues tangentially into straight walls (parking's
+    // channel into the hall) is one cluster and fits one circle within error_c, the straight
+    // ends included. At each end, the split into a line and the rest's circle with the least
+    // squared residuals is taken when the line passes the line test and is at least
+    // arc_peel_min_length long, and the rest still passes the a_w tests with an RMS under
+    // arc_peel_gain x the whole's (an arc's own end lowers it little).
+    const auto peelArc = [&](const Pending& pc, const CircleFit& whole) {
+        const int n = static_cast<int>(pc.ordered.size());
+        if (p.arc_peel_gain <= 0 || !p.segment_clusters || n < p.num_thr) return false;
+        const auto sub = [&](int fa, int fb) {
+            return std::span<const Eigen::Vector2d>(pc.ordered)
+                .subspan(static_cast<std::size_t>(fa), static_cast<std::size_t>(fb - fa + 1));
+        };
+        const int m = 2 * p.min_segment_points - 1;  // a line the noise-aware test can judge
+        int lo = 0, hi = n - 1;
+        CircleFit arc = whole;
+        LineFit first, last;
+        // The split of one end that minimises the squared residuals of line + circle.
+        const auto peel = [&](bool front) {
+            const int step = std::max(1, (hi - lo) / 40);
+            double best = std::numeric_limits<double>::infinity();
+            int arg = -1;
+            CircleFit best_c;
+            LineFit best_l;
+            for (int t = m - 1; t <= (hi - lo) / 2; t += step) {
+                const int cut = front ? lo + t : hi - t;
+                const auto lp = front ? sub(lo, cut) : sub(cut, hi);
+                const auto rp = front ? sub(cut + 1, hi) : sub(lo, cut - 1);
+                const LineFit l = fitLine(lp);
+                if (l.length() < p.arc_peel_min_length || !isLine(l, lp)) continue;
+                const CircleFit c = fitCircle(rp);
+                if (!c.ok) continue;
+                const double e = l.error * l.error * (l.num_points - 1) +
+                                 c.error * c.error * static_cast<double>(rp.size() - 1);
+                if (e < best) {
+                    best = e;
+                    arg = cut;
+                    best_c = c;
+                    best_l = l;
+                }
+            }
+            if (arg < 0) return false;
+            const auto rp = front ? sub(arg + 1, hi) : sub(lo, arg - 1);
+            if (!arcOk(best_c, rp) || best_c.error >= p.arc_peel_gain * arc.error) return false;
+            arc = best_c;
+            (front ? first : last) = best_l;
+            (front ? lo : hi) = front ? arg + 1 : arg - 1;
+            return true;
+        };
+        const bool f = peel(true);
+        const bool b = peel(false);
+        if (!f && !b) return false;
+        if (f) add(makeLine(first), pc.cluster, {first}, pc.range(0, lo - 1));
+        add(makeArc(FeatureType::a_w, arc), pc.cluster, {}, pc.range(lo, hi));
+        if (b) add(makeLine(last), pc.cluster, {last}, pc.range(hi + 1, n - 1));
+        return true;
+    };
+
     // Step 3 (main line) is computed below, once all features are known; Step 4 orders points
     // by bearing about the sensor, so it does not need the rotated frame (see doc/features.md).
     // Step 4: remaining clusters: wall arc a_w, else polyline p_f / p_F, else noise.
@@ -685,7 +743,7 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
                 column_inside =
                     column_inside || columnCorner(pl.segments[q], pl.segments[q + 1], pl.feet[q]);
         if (arc_ok && (!pl.ok || c.error <= pl.error)) {
-            add(makeArc(FeatureType::a_w, c), pc.cluster, {}, pc.all());
+            if (!peelArc(pc, c)) add(makeArc(FeatureType::a_w, c), pc.cluster, {}, pc.all());
         } else if (pl.ok && !column_inside) {
             add(makePolyline(pl), pc.cluster, pl.segments, pc.all());
         } else if (p.segment_clusters && static_cast<int>(pc.ordered.size()) >= p.num_thr) {

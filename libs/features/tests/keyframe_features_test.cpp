@@ -454,6 +454,52 @@ TEST(FitFeatures, WallContinuingIntoAnArcYieldsLineAndArc_RandomPoses) {
     EXPECT_LE(ok_off, trials / 4);  // what single_piece_arcs fixes (measured 0)
 }
 
+// Parking's channel_outer: a concave wall arc (R 9-12 m, sensor inside) that continues
+// tangentially into straight walls at both ends is one cluster and fits one circle within
+// error_c, the straight ends included. arc_peel_gain takes the straight ends off as lines.
+TEST(FitFeatures, ArcWithStraightTangentEndsYieldsArcAndLines_RandomPoses) {
+    std::mt19937 rng(59);
+    std::uniform_real_distribution<double> U(0, 1);
+    int ok = 0, ok_off = 0;
+    const int trials = 40;
+    FittingParams off;
+    off.arc_peel_gain = 0;
+    for (int i = 0; i < trials; ++i) {
+        const double R = 9 + 3 * U(rng), half = (25 + 10 * U(rng)) * M_PI / 180;
+        const double L1 = 1.5 + 1.5 * U(rng), L2 = 1.5 + 1.5 * U(rng);
+        const double rot = (U(rng) * 2 - 1) * M_PI, sigma = 0.01 + 0.02 * U(rng);
+        const Eigen::Rotation2Dd Rot(rot);
+        // Circle centre (0, R - 4): the sensor at the origin is 4 m from the arc's middle.
+        const V2 ctr(0, R - 4);
+        std::vector<V2> v;
+        const auto at = [&](double a) -> V2 { return ctr + R * V2(std::sin(a), -std::cos(a)); };
+        const auto tangent = [&](double a) -> V2 { return V2(std::cos(a), std::sin(a)); };
+        v.push_back(at(-half) - L1 * tangent(-half));
+        for (int k = 0; k <= 60; ++k) v.push_back(at(-half + 2 * half * k / 60));
+        v.push_back(at(half) + L2 * tangent(half));
+        for (auto& q : v) q = Rot * q;
+        syn::Scene sc;
+        sc.addPolyline(v);
+        const auto pts = syn::scan2D(sc, V2::Zero(), 0, sigma, rng);
+        const auto count = [&](const FittingParams& fp) {
+            int arcs = 0, lines = 0;
+            for (const auto& f : computeFeatures2D(pts, ExtractionParams{}, fp).features) {
+                arcs += f.type == FeatureType::a_w && std::abs(f.sensor.radius - R) < 0.2 * R;
+                lines += f.type == FeatureType::l_w && f.length() > 1.0;
+            }
+            return std::pair(arcs, lines);
+        };
+        const auto [arcs, lines] = count(FittingParams{});
+        ok += arcs == 1 && lines >= 1;
+        const auto [arcs_off, lines_off] = count(off);
+        ok_off += arcs_off == 1 && lines_off >= 1;
+    }
+    std::cout << "[          ] arc and straight ends " << ok << " of " << trials
+              << " (arc_peel_gain = 0: " << ok_off << ")\n";
+    EXPECT_GE(ok, trials * 3 / 5);   // measured 28 of 40 (misses: one end left on the arc)
+    EXPECT_LE(ok_off, trials / 10);  // measured 0
+}
+
 // A wall cut by the shadow of a column between it and the sensor gives two clusters; the
 // bridging (bridge_max_gap) makes them one l_w. The same wall with a 0.9 m door and nothing in
 // front of the gap stays two lines (a door is an opening, not a shadow).

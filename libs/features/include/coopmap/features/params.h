@@ -110,6 +110,10 @@ struct FittingParams {
     /// column's corner in it) is segmented into several features (doc/features.md).
     bool segment_clusters = true;
     double segment_gap = 0.45;  ///< [m] beyond the paper: segmentation cuts at this gap
+    /// Beyond the paper: straight end pieces of a wall arc's cluster are lines of their own when
+    /// the rest's circle RMS falls under this times the whole's (0: off)
+    double arc_peel_gain = 0.8;
+    double arc_peel_min_length = 0.6;  ///< [m] shortest straight end piece taken off an arc
     /// Beyond the paper: in the segmentation, one straight piece that is no line may be a wall
     /// arc (a gently bent arc seen over a few metres fits one piece within segment_error)
     bool single_piece_arcs = true;
@@ -180,6 +184,13 @@ struct FittingParams {
                 "split a cluster that fits no single type into several features (0: the paper)");
         v.field(
             "segment_gap", segment_gap, "[m] segmentation cuts where points are this far apart");
+        v.field("arc_peel_gain",
+                arc_peel_gain,
+                "a wall arc's straight end piece is a line when the rest's circle RMS is under "
+                "this x the whole's (0: off)");
+        v.field("arc_peel_min_length",
+                arc_peel_min_length,
+                "[m] shortest straight end piece taken off a wall arc");
         v.field("single_piece_arcs",
                 single_piece_arcs,
                 "segmentation: one straight piece that is no line may be a wall arc (0: runs of "
