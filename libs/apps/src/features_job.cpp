@@ -101,6 +101,10 @@ ordered_json keyframeJson(const core::Keyframe& k, const features::KeyframeFeatu
         ordered_json e;
         e["type"] = features::toString(ft.type);
         e["cluster"] = ft.cluster;
+        if (!ft.joined.empty()) {
+            auto& jc = e["joined_clusters"] = ordered_json::array();
+            for (const auto& part : ft.joined) jc.push_back(part.cluster);
+        }
         e["num_points"] = ft.num_points;
         e["fit_error"] = ft.fit_error;
         e["max_height"] = std::isfinite(ft.max_height) ? ordered_json(ft.max_height) : nullptr;

@@ -106,9 +106,10 @@ double distanceToSegment(const Eigen::Vector2d& q,
 /// segments' points fits one line within segment_error, the facing end points are within
 /// bridge_max_offset of it, and the gap between them is short (bridge_free_gap, less than a
 /// door) or shadowed: no stretch of it longer than bridge_free_gap is left unshadowed by points
-/// nearer to the sensor. The end segments are replaced by the union's line; the feet add up. A
-/// polyline whose other segments are no longer than a column's face (column_max_side) is not
-/// bridged: its corner is more likely a pier or column against the wall.
+/// nearer to the sensor. The end segments are replaced by the union's line; the feet add up.
+/// One of the two must be an l_w (two polylines are never bridged), and a polyline whose other
+/// segments are no longer than a column's face (column_max_side) is not bridged: its corner is
+/// more likely a pier or column against the wall.
 void bridgeCollinear(std::vector<Work>& found,
                      std::span<const Cluster> clusters,
                      const FittingParams& p) {

@@ -508,7 +508,8 @@ TEST(FitFeatures, WallCutByAColumnShadowIsOneLine_ADoorStaysTwo_RandomPoses) {
     std::uniform_real_distribution<double> U(0, 1);
     int one = 0, one_off = 0, door_two = 0;
     const int trials = 40;
-    FittingParams off;
+    FittingParams on, off;
+    on.bridge_max_gap = 6;  // off by default (doc/features.md, "Bridging")
     off.bridge_max_gap = 0;
     const auto longLines = [](const KeyframeFeatures& kf, double min_len) {
         int n = 0;
@@ -523,7 +524,7 @@ TEST(FitFeatures, WallCutByAColumnShadowIsOneLine_ADoorStaysTwo_RandomPoses) {
         sc.walls.push_back({R * V2(-6, wall_y), R * V2(6, wall_y), 3});
         sc.columns.push_back({R * V2(cx, cd * wall_y), 0.3, 3});
         const auto pts = syn::scan2D(sc, V2::Zero(), 0, sigma, rng);
-        one += longLines(computeFeatures2D(pts, ExtractionParams{}, FittingParams{}), 8) == 1;
+        one += longLines(computeFeatures2D(pts, ExtractionParams{}, on), 8) == 1;
         one_off += longLines(computeFeatures2D(pts, ExtractionParams{}, off), 8) == 1;
         // A door 0.9 m wide, no column.
         syn::Scene door;
@@ -531,7 +532,7 @@ TEST(FitFeatures, WallCutByAColumnShadowIsOneLine_ADoorStaysTwo_RandomPoses) {
         door.walls.push_back({R * V2(-6, wall_y), R * V2(dx - 0.45, wall_y), 3});
         door.walls.push_back({R * V2(dx + 0.45, wall_y), R * V2(6, wall_y), 3});
         const auto dp = syn::scan2D(door, V2::Zero(), 0, sigma, rng);
-        door_two += longLines(computeFeatures2D(dp, ExtractionParams{}, FittingParams{}), 3) == 2;
+        door_two += longLines(computeFeatures2D(dp, ExtractionParams{}, on), 3) == 2;
     }
     std::cout << "[          ] one line behind a column " << one << " of " << trials
               << " (bridge_max_gap = 0: " << one_off << "), a door two lines " << door_two << "\n";

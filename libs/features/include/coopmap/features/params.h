@@ -136,8 +136,10 @@ struct FittingParams {
     /// Beyond the paper: line-like features whose facing end segments are collinear (their
     /// union within segment_error, the ends within bridge_max_offset of it) are one feature
     /// when the gap between them, up to bridge_max_gap, has no stretch longer than
-    /// bridge_free_gap that nothing nearer to the sensor shadows (0: off)
-    double bridge_max_gap = 6.0;
+    /// bridge_free_gap that nothing nearer to the sensor shadows (0: off). Off by default: the
+    /// similarity stage also fits clouds gathered from several keyframes (describeNeighbourhoods),
+    /// where "nearer to the sensor" is no shadow; measured on (doc/features.md, "Bridging"): 6 m
+    double bridge_max_gap = 0.0;
     double bridge_free_gap = 0.5;     ///< [m] longest unshadowed stretch (a door is 0.9 m)
     double bridge_max_offset = 0.06;  ///< [m] facing end points off the union line
     /// Beyond the paper: a segmentation is kept only if its straight pieces hold this share
