@@ -405,6 +405,142 @@ TEST(FitFeatures, WallWithPierYieldsLineAndColumn_RandomPoses) {
     EXPECT_GE(paper_polyline, trials / 2);  // what the segmentation fixes
 }
 
+// Parking's channel: a straight wall that continues tangentially into a convex wall arc of
+// R 6-8 m, seen from inside the channel. The visible part of the arc (up to the tangent from
+// the sensor) is 2-3.5 m long and bends 0.1-0.2 m off its chord: one straight piece of the
+// segmentation within segment_error, and the wall's piece takes the first part of the arc.
+// single_piece_arcs reads it as a_w (extended into the wall's piece); without it the cluster
+// gives the wall and the arc's points are left over.
+TEST(FitFeatures, WallContinuingIntoAnArcYieldsLineAndArc_RandomPoses) {
+    std::mt19937 rng(47);
+    std::uniform_real_distribution<double> U(0, 1);
+    int ok = 0, ok_off = 0, wall_ok = 0;
+    const int trials = 40;
+    FittingParams off;
+    off.single_piece_arcs = false;
+    for (int i = 0; i < trials; ++i) {
+        const double R = 6 + 2 * U(rng), wx = 1.6 + 0.8 * U(rng), sy = 1.5 + 1.5 * U(rng);
+        const double rot = (U(rng) * 2 - 1) * M_PI, sigma = 0.01 + 0.02 * U(rng);
+        const Eigen::Rotation2Dd Rot(rot);
+        syn::Scene sc;
+        std::vector<V2> v{Rot * V2(wx, 6)};
+        const V2 ctr(wx + R, 0);
+        for (int k = 0; k <= 90; ++k) {
+            const double a = M_PI + (M_PI / 2) * k / 90;
+            v.push_back(Rot * (ctr + R * V2(std::cos(a), std::sin(a))));
+        }
+        sc.addPolyline(v);
+        const auto pts = syn::scan2D(sc, Rot * V2(0, sy), 0, sigma, rng);
+        const auto hasArc = [&](const FittingParams& fp, bool* wall) {
+            bool arc = false;
+            for (const auto& f : computeFeatures2D(pts, ExtractionParams{}, fp).features) {
+                if (f.type == FeatureType::a_w &&
+                    (f.sensor.centre - Rot * (ctr - V2(0, sy))).norm() < 0.25 * R &&
+                    std::abs(f.sensor.radius - R) < 0.25 * R)
+                    arc = true;
+                if (wall && f.type == FeatureType::l_w && f.length() > 3) *wall = true;
+            }
+            return arc;
+        };
+        bool wall = false;
+        const bool arc = hasArc(FittingParams{}, &wall);
+        ok += arc && wall;
+        wall_ok += wall;
+        ok_off += hasArc(off, nullptr);
+    }
+    std::cout << "[          ] wall and arc " << ok << " of " << trials << ", wall " << wall_ok
+              << ", arc with single_piece_arcs = 0: " << ok_off << "\n";
+    EXPECT_GE(ok, trials * 3 / 4);  // measured 33 of 40 (misses: the visible arc too short)
+    EXPECT_LE(ok_off, trials / 4);  // what single_piece_arcs fixes (measured 0)
+}
+
+// Parking's channel_outer: a concave wall arc (R 9-12 m, sensor inside) that continues
+// tangentially into straight walls at both ends is one cluster and fits one circle within
+// error_c, the straight ends included. arc_peel_gain takes the straight ends off as lines.
+TEST(FitFeatures, ArcWithStraightTangentEndsYieldsArcAndLines_RandomPoses) {
+    std::mt19937 rng(59);
+    std::uniform_real_distribution<double> U(0, 1);
+    int ok = 0, ok_off = 0;
+    const int trials = 40;
+    FittingParams off;
+    off.arc_peel_gain = 0;
+    for (int i = 0; i < trials; ++i) {
+        const double R = 9 + 3 * U(rng), half = (25 + 10 * U(rng)) * M_PI / 180;
+        const double L1 = 1.5 + 1.5 * U(rng), L2 = 1.5 + 1.5 * U(rng);
+        const double rot = (U(rng) * 2 - 1) * M_PI, sigma = 0.01 + 0.02 * U(rng);
+        const Eigen::Rotation2Dd Rot(rot);
+        // Circle centre (0, R - 4): the sensor at the origin is 4 m from the arc's middle.
+        const V2 ctr(0, R - 4);
+        std::vector<V2> v;
+        const auto at = [&](double a) -> V2 { return ctr + R * V2(std::sin(a), -std::cos(a)); };
+        const auto tangent = [&](double a) -> V2 { return V2(std::cos(a), std::sin(a)); };
+        v.push_back(at(-half) - L1 * tangent(-half));
+        for (int k = 0; k <= 60; ++k) v.push_back(at(-half + 2 * half * k / 60));
+        v.push_back(at(half) + L2 * tangent(half));
+        for (auto& q : v) q = Rot * q;
+        syn::Scene sc;
+        sc.addPolyline(v);
+        const auto pts = syn::scan2D(sc, V2::Zero(), 0, sigma, rng);
+        const auto count = [&](const FittingParams& fp) {
+            int arcs = 0, lines = 0;
+            for (const auto& f : computeFeatures2D(pts, ExtractionParams{}, fp).features) {
+                arcs += f.type == FeatureType::a_w && std::abs(f.sensor.radius - R) < 0.2 * R;
+                lines += f.type == FeatureType::l_w && f.length() > 1.0;
+            }
+            return std::pair(arcs, lines);
+        };
+        const auto [arcs, lines] = count(FittingParams{});
+        ok += arcs == 1 && lines >= 1;
+        const auto [arcs_off, lines_off] = count(off);
+        ok_off += arcs_off == 1 && lines_off >= 1;
+    }
+    std::cout << "[          ] arc and straight ends " << ok << " of " << trials
+              << " (arc_peel_gain = 0: " << ok_off << ")\n";
+    EXPECT_GE(ok, trials * 3 / 5);   // measured 28 of 40 (misses: one end left on the arc)
+    EXPECT_LE(ok_off, trials / 10);  // measured 0
+}
+
+// A wall cut by the shadow of a column between it and the sensor gives two clusters; the
+// bridging (bridge_max_gap) makes them one l_w. The same wall with a 0.9 m door and nothing in
+// front of the gap stays two lines (a door is an opening, not a shadow).
+TEST(FitFeatures, WallCutByAColumnShadowIsOneLine_ADoorStaysTwo_RandomPoses) {
+    std::mt19937 rng(53);
+    std::uniform_real_distribution<double> U(0, 1);
+    int one = 0, one_off = 0, door_two = 0;
+    const int trials = 40;
+    FittingParams on, off;
+    on.bridge_max_gap = 6;  // off by default (doc/features.md, "Bridging")
+    off.bridge_max_gap = 0;
+    const auto longLines = [](const KeyframeFeatures& kf, double min_len) {
+        int n = 0;
+        for (const auto& f : kf.features) n += f.type == FeatureType::l_w && f.length() > min_len;
+        return n;
+    };
+    for (int i = 0; i < trials; ++i) {
+        const double wall_y = 3 + 2 * U(rng), cx = 2 * U(rng) - 1, cd = 0.3 + 0.4 * U(rng);
+        const double rot = (U(rng) * 2 - 1) * M_PI, sigma = 0.01 + 0.02 * U(rng);
+        const Eigen::Rotation2Dd R(rot);
+        syn::Scene sc;
+        sc.walls.push_back({R * V2(-6, wall_y), R * V2(6, wall_y), 3});
+        sc.columns.push_back({R * V2(cx, cd * wall_y), 0.3, 3});
+        const auto pts = syn::scan2D(sc, V2::Zero(), 0, sigma, rng);
+        one += longLines(computeFeatures2D(pts, ExtractionParams{}, on), 8) == 1;
+        one_off += longLines(computeFeatures2D(pts, ExtractionParams{}, off), 8) == 1;
+        // A door 0.9 m wide, no column.
+        syn::Scene door;
+        const double dx = 2 * U(rng) - 1;
+        door.walls.push_back({R * V2(-6, wall_y), R * V2(dx - 0.45, wall_y), 3});
+        door.walls.push_back({R * V2(dx + 0.45, wall_y), R * V2(6, wall_y), 3});
+        const auto dp = syn::scan2D(door, V2::Zero(), 0, sigma, rng);
+        door_two += longLines(computeFeatures2D(dp, ExtractionParams{}, on), 3) == 2;
+    }
+    std::cout << "[          ] one line behind a column " << one << " of " << trials
+              << " (bridge_max_gap = 0: " << one_off << "), a door two lines " << door_two << "\n";
+    EXPECT_GE(one, trials * 9 / 10);
+    EXPECT_LE(one_off, trials / 10);
+    EXPECT_EQ(door_two, trials);
+}
+
 // A 0.6 m column centred on a wall line (the lab's columns in the parapet) stands out by 0.3 m:
 // its side faces are 2-3 voxels. Pieces of piece_min_points = 3 let the segmentation see its
 // corner; with 4 (a polyline segment's size) it is lost in the wall. Measured on these planar

@@ -110,6 +110,13 @@ struct FittingParams {
     /// column's corner in it) is segmented into several features (doc/features.md).
     bool segment_clusters = true;
     double segment_gap = 0.45;  ///< [m] beyond the paper: segmentation cuts at this gap
+    /// Beyond the paper: straight end pieces of a wall arc's cluster are lines of their own when
+    /// the rest's circle RMS falls under this times the whole's (0: off)
+    double arc_peel_gain = 0.8;
+    double arc_peel_min_length = 0.6;  ///< [m] shortest straight end piece taken off an arc
+    /// Beyond the paper: in the segmentation, one straight piece that is no line may be a wall
+    /// arc (a gently bent arc seen over a few metres fits one piece within segment_error)
+    bool single_piece_arcs = true;
     /// Beyond the paper: fewest points of a straight piece of the segmentation (a pier's or a
     /// column's 0.3-0.6 m side face is 2-4 voxels; polylines still need min_segment_points)
     int piece_min_points = 3;
@@ -126,6 +133,15 @@ struct FittingParams {
     /// least this (an arc's two chords, not a square corner; 0: off)
     double column_blunt_angle = 0;
     double column_max_side = 0.95;  ///< [m] beyond the paper: longest r_c leg inside a cluster
+    /// Beyond the paper: line-like features whose facing end segments are collinear (their
+    /// union within segment_error, the ends within bridge_max_offset of it) are one feature
+    /// when the gap between them, up to bridge_max_gap, has no stretch longer than
+    /// bridge_free_gap that nothing nearer to the sensor shadows (0: off). Off by default: the
+    /// similarity stage also fits clouds gathered from several keyframes (describeNeighbourhoods),
+    /// where "nearer to the sensor" is no shadow; measured on (doc/features.md, "Bridging"): 6 m
+    double bridge_max_gap = 0.0;
+    double bridge_free_gap = 0.5;     ///< [m] longest unshadowed stretch (a door is 0.9 m)
+    double bridge_max_offset = 0.06;  ///< [m] facing end points off the union line
     /// Beyond the paper: a segmentation is kept only if its straight pieces hold this share
     double segment_min_coverage = 0.9;
     double direction_tolerance = 10 * M_PI / 180;  ///< [rad] parallel/perpendicular band (ours)
@@ -170,6 +186,17 @@ struct FittingParams {
                 "split a cluster that fits no single type into several features (0: the paper)");
         v.field(
             "segment_gap", segment_gap, "[m] segmentation cuts where points are this far apart");
+        v.field("arc_peel_gain",
+                arc_peel_gain,
+                "a wall arc's straight end piece is a line when the rest's circle RMS is under "
+                "this x the whole's (0: off)");
+        v.field("arc_peel_min_length",
+                arc_peel_min_length,
+                "[m] shortest straight end piece taken off a wall arc");
+        v.field("single_piece_arcs",
+                single_piece_arcs,
+                "segmentation: one straight piece that is no line may be a wall arc (0: runs of "
+                ">= 2 pieces only)");
         v.field("piece_min_points",
                 piece_min_points,
                 "fewest points of a straight piece of the segmentation");
@@ -189,6 +216,17 @@ struct FittingParams {
                 "[deg] ... or when those two segments meet at this interior angle or more (an "
                 "arc's two chords, not a square corner; 0: off)");
         v.field("column_max_side", column_max_side, "[m] longest leg of an r_c inside a cluster");
+        v.field(
+            "bridge_max_gap",
+            bridge_max_gap,
+            "[m] collinear line features are bridged across a shadowed gap up to this (0: off)");
+        v.field("bridge_free_gap",
+                bridge_free_gap,
+                "[m] ... when no stretch of the gap longer than this is unshadowed");
+        v.field("bridge_max_offset",
+                bridge_max_offset,
+                "[m] bridged: the facing end points within this of the union line");
+
         v.field("segment_min_coverage",
                 segment_min_coverage,
                 "a segmentation is kept only if its straight pieces hold this share of the points");
