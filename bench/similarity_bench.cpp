@@ -57,8 +57,9 @@ BENCHMARK(BM_MatchFunnel)->Args({86, 64})->Args({1000, 1000})->Unit(benchmark::k
 /// Real keyframes: the two robots of a simulated scene, with their local-map poses and
 /// verification clouds, so that the ICP stage runs in full (keyframe and submap ICP, free-space
 /// verification) and is widened as in `coopmap match`. Teaching: 5588 pairs, the scenario
-/// size, the paper's ten hold the overlap. Parking: 1406 pairs, the garage's repeated bays keep
-/// the true pairs just out of the ten, the stage is widened (to 20 pairs). The local maps:
+/// size, the paper's ten hold the overlap. Parking: 1406 pairs, the garage's repeated bays can
+/// keep the true pairs just out of the ten (widened to 20 with the features before feat7's arc
+/// rules; the ten hold them since). The local maps:
 /// COOPMAP_BENCH_LOCALMAPS (teaching) or COOPMAP_BENCH_LOCALMAPS_PARKING = "A.localmap:B.localmap"
 /// if set, else simulated and built once into a temporary folder (about a minute the first time).
 struct RealKeyframes {
