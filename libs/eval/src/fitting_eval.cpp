@@ -134,6 +134,18 @@ KeyframeFitScore scoreKeyframe(const features::KeyframeFeatures& kf,
             point_item[c][i] = it->second;
         }
     }
+    // The item with most votes, if it holds min_point_share of the `total` points voted on.
+    const auto majority = [&](const std::map<int, int>& votes,
+                              double total) -> std::pair<int, int> {
+        int item = -1, n = 0;
+        for (const auto& [k, v] : votes)
+            if (v > n) {
+                item = k;
+                n = v;
+            }
+        if (item >= 0 && static_cast<double>(n) < p.min_point_share * total) return {-1, 0};
+        return {item, n};
+    };
     // The item holding most of a set of points (cluster or feature), if min_point_share.
     const auto voteItem = [&](std::size_t c, std::span<const int> idx) -> std::pair<int, int> {
         std::map<int, int> votes;
@@ -147,19 +159,12 @@ KeyframeFitScore scoreKeyframe(const features::KeyframeFeatures& kf,
                 if (i >= 0 && static_cast<std::size_t>(i) < point_item[c].size())
                     vote(static_cast<std::size_t>(i));
         const double total = static_cast<double>(idx.empty() ? point_item[c].size() : idx.size());
-        int item = -1, n = 0;
         if (idx.empty())
             for (const auto& [k, v] : votes) {
                 auto& m = item_points[static_cast<std::size_t>(k)];
                 m = std::max(m, v);
             }
-        for (const auto& [k, v] : votes)
-            if (v > n) {
-                item = k;
-                n = v;
-            }
-        if (item >= 0 && static_cast<double>(n) < p.min_point_share * total) return {-1, 0};
-        return {item, n};
+        return majority(votes, total);
     };
 
     KeyframeFitScore s;
@@ -194,14 +199,7 @@ KeyframeFitScore scoreKeyframe(const features::KeyframeFeatures& kf,
         };
         part(ft.cluster, ft.points);
         for (const auto& j : ft.joined) part(j.cluster, j.points);
-        int item = -1, n = 0;
-        for (const auto& [k, v] : votes)
-            if (v > n) {
-                item = k;
-                n = v;
-            }
-        if (item >= 0 && static_cast<double>(n) < p.min_point_share * total) return {-1, 0};
-        return {item, n};
+        return majority(votes, total);
     };
     for (std::size_t f = 0; f < nf; ++f) {
         const int c = kf.features[f].cluster;
