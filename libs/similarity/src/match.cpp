@@ -306,8 +306,7 @@ MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
                           return pav[x.k] > pav[y.k] || (pav[x.k] == pav[y.k] && x.k < y.k);
                       });
     survivors.resize(ranked_n);
-    const auto best_n = std::min(ranked_n, keep_best);
-    out.funnel.distribution = best_n;
+    const auto best_n = std::min(ranked_n, keep_best);  // the paper's ICP stage
     out.timing.topology = secondsSince(t0);
 
     // Stage 3: ICP of the survivors from their canonical-frame hypotheses.
