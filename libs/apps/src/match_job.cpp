@@ -106,6 +106,8 @@ nlohmann::ordered_json candidateJson(const similarity::Candidate& c,
         std::isfinite(c.submap_score) ? nlohmann::ordered_json(c.submap_score) : nullptr;
     j["context_conflict"] =
         std::isfinite(c.context_conflict) ? nlohmann::ordered_json(c.context_conflict) : nullptr;
+    j["min_constraint"] = c.min_constraint;
+    j["ambiguous"] = c.ambiguous;
     j["accepted"] = c.accepted;
     j["T_a_b"] = pose2dJson(c.T_a_b);
     return j;

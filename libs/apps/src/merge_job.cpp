@@ -234,7 +234,10 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
     fs::create_directories(out_dir);
 
     // Every robot pair: the funnel, then the submap merge.
-    const similarity::MatchParams mp{params.attribute, params.topology, params.icp};
+    // The merge judges ambiguity on whole merges (MergeParams::ambiguity_ratio), not on the
+    // match's candidates: a candidate rejected there could be the one that merges.
+    similarity::MatchParams mp{params.attribute, params.topology, params.icp};
+    mp.icp.ambiguity_ratio = 0;
     for (const auto& [ia, ib] : pairs) {
         const auto& A = robots[static_cast<std::size_t>(ia)];
         const auto& B = robots[static_cast<std::size_t>(ib)];

@@ -328,28 +328,50 @@ PairMerge mergePair(std::span<const KeyframeDescriptor> a,
                     const similarity::IcpEvalParams& icp) {
     // The accepted candidates, best first: when the best pair's merge fails a check (repeated
     // structure can make a wrong pair score best), the next distinct transform is tried.
-    std::optional<PairMerge> first;
+    // After a merge, the ambiguity test (MergeParams::ambiguity_ratio): candidates of a
+    // comparable score with another transform are tried as well.
+    std::optional<PairMerge> first, merged;
     std::vector<CPose2D> failed;
     int tried = 0;
     for (const auto& c : match.candidates) {
         if (!c.accepted) continue;
+        if (merged && !(c.icp_score < params.ambiguity_ratio * merged->best_score)) break;
         const auto ia = static_cast<std::size_t>(c.a), jb = static_cast<std::size_t>(c.b);
         if (ia >= a.size() || jb >= b.size() || !a[ia].T_map_sensor || !b[jb].T_map_sensor)
             throw std::invalid_argument("mergePair: a candidate's keyframes have no map pose");
         const CPose2D T0 = *a[ia].T_map_sensor + c.T_a_b + (-*b[jb].T_map_sensor);
         const Eigen::Vector2d at(b[jb].T_map_sensor->x(), b[jb].T_map_sensor->y());
-        if (std::any_of(failed.begin(), failed.end(), [&](const CPose2D& f) {
-                return transformsAgree(
-                    f, T0, at, params.consistency_translation, params.consistency_rotation);
-            }))
-            continue;
+        const auto agrees = [&](const CPose2D& f) {
+            return transformsAgree(
+                f, T0, at, params.consistency_translation, params.consistency_rotation);
+        };
+        if (std::any_of(failed.begin(), failed.end(), agrees)) continue;
+        if (merged && agrees(merged->T_mapa_mapb)) continue;
         ++tried;
         auto out = mergePairFrom(a, b, match, c.a, c.b, T0, params, icp);
         out.best_score = c.icp_score;
         out.candidates_tried = tried;
-        if (out.merged) return out;
+        if (out.merged && merged) {
+            merged->merged = false;
+            merged->ambiguous = true;
+            merged->candidates_tried = tried;
+            merged->reason = "ambiguous: keyframe pairs " + std::to_string(merged->best_a) + "/" +
+                             std::to_string(merged->best_b) + " and " + std::to_string(out.best_a) +
+                             "/" + std::to_string(out.best_b) +
+                             " both merge, with transforms that disagree and comparable scores";
+            return *merged;
+        }
+        if (out.merged) {
+            if (params.ambiguity_ratio <= 0) return out;
+            merged = std::move(out);
+            continue;
+        }
         failed.push_back(T0);
         if (!first) first = std::move(out);
+    }
+    if (merged) {
+        merged->candidates_tried = tried;
+        return *merged;
     }
     if (!first) {
         PairMerge out;

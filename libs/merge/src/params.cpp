@@ -41,6 +41,10 @@ void MergeParams::validate() const {
     require(
         max_conflict > 0 && max_conflict <= 1, "max_conflict", max_conflict, "must be in (0, 1]");
     require(fallback_keep_best >= 0, "fallback_keep_best", fallback_keep_best, "must be >= 0");
+    require(ambiguity_ratio == 0 || ambiguity_ratio >= 1,
+            "ambiguity_ratio",
+            ambiguity_ratio,
+            "must be 0 (off) or >= 1");
     require(map_voxel > 0, "map_voxel", map_voxel, "must be > 0");
     require(image_resolution > 0, "image_resolution", image_resolution, "must be > 0");
 }

@@ -13,16 +13,18 @@ using coopmap::similarity::KeyframeDescriptor;
 using mrpt::poses::CPose2D;
 
 /// Keyframes of a robot driving `path` (world poses) whose map frame is `T_world_map`.
-std::vector<KeyframeDescriptor> robot(const std::vector<CPose2D>& path,
-                                      const CPose2D& T_world_map,
-                                      double sigma,
-                                      int seed) {
+std::vector<KeyframeDescriptor> robot(
+    const std::vector<CPose2D>& path,
+    const CPose2D& T_world_map,
+    double sigma,
+    int seed,
+    const std::vector<coopmap::test::Segment2D>& world = coopmap::test::room2d()) {
     std::mt19937 rng(static_cast<unsigned>(seed));
     std::vector<KeyframeDescriptor> out;
     for (std::size_t k = 0; k < path.size(); ++k) {
         KeyframeDescriptor d;
         d.keyframe = static_cast<int>(k);
-        const auto scan = coopmap::test::castScan2d(coopmap::test::room2d(), path[k], sigma, rng);
+        const auto scan = coopmap::test::castScan2d(world, path[k], sigma, rng);
         d.points = scan.points();
         d.T_map_sensor = path[k] - T_world_map;
         out.push_back(std::move(d));
@@ -138,6 +140,80 @@ TEST(FreeSpaceConflict, IsSmallAtTheTruthAndLargeForAShiftedMap) {
     // A map shifted by 1.5 m or turned by 10 deg puts walls inside the room A saw empty.
     EXPECT_GT(conflict(CPose2D(1.5, 0, 0) + T_true), 0.1);
     EXPECT_GT(conflict(T_true + CPose2D(0, 0, 10 * M_PI / 180)), 0.1);
+}
+
+/// A room symmetric under a half turn about (4, 1.5): the outline, a central pillar and two
+/// boxes, each the other's image. loopPath2d() runs inside it.
+std::vector<coopmap::test::Segment2D> symmetricRoom() {
+    std::vector<coopmap::test::Segment2D> s;
+    const auto box = [&s](double x0, double y0, double x1, double y1) {
+        s.push_back({{x0, y0}, {x1, y0}});
+        s.push_back({{x1, y0}, {x1, y1}});
+        s.push_back({{x1, y1}, {x0, y1}});
+        s.push_back({{x0, y1}, {x0, y0}});
+    };
+    box(-2, -2, 10, 5);
+    box(3.5, 1, 4.5, 2);
+    box(0, -1.5, 1, -1);
+    box(7, 4, 8, 4.5);
+    return s;
+}
+
+// In a room symmetric under a half turn, B's map fits A's both at the truth and turned about the
+// room's centre: two transforms of about the same score both pass every check of the merge. The
+// pair is then ambiguous and not merged; with one of the two clearly worse, the better merges.
+TEST(MergePair, TwoDifferentTransformsThatBothMergeMakeThePairAmbiguous) {
+    const auto loop = coopmap::test::loopPath2d();
+    const auto room = symmetricRoom();
+    const CPose2D T_world_mapa(0.5, -0.2, 0.1), T_world_mapb(3.0, 2.0, 1.2);
+    const auto a = robot(everyNth(loop, 0, 10), T_world_mapa, 0.01, 1, room);
+    const auto b = robot(everyNth(loop, 5, 10), T_world_mapb, 0.01, 2, room);
+    const CPose2D T_true = T_world_mapb - T_world_mapa;
+    const CPose2D half_turn(8.0, 3.0, M_PI);  // p -> (8, 3) - p: the room onto itself
+    const CPose2D T_alias = (-T_world_mapa) + half_turn + T_world_mapb;
+    // B's keyframe 3 (x = 3.5 on the lower leg): A's keyframe 3 sees the same place; under the
+    // half turn it lands on the upper leg near A's keyframe 15.
+    const auto candidate = [&](int i, int j, const CPose2D& T, double score) {
+        coopmap::similarity::Candidate c;
+        c.a = i;
+        c.b = j;
+        c.icp_score = score;
+        c.accepted = true;
+        c.T_a_b = (-*a[static_cast<std::size_t>(i)].T_map_sensor) + T +
+                  *b[static_cast<std::size_t>(j)].T_map_sensor;
+        return c;
+    };
+    coopmap::similarity::MatchResult match;
+    match.candidates = {candidate(3, 3, T_true, 0.10), candidate(15, 3, T_alias, 0.12)};
+    MergeParams params;
+    const coopmap::similarity::IcpEvalParams icp;
+
+    // Each transform alone merges.
+    for (const auto& c : match.candidates) {
+        coopmap::similarity::MatchResult one;
+        one.candidates = {c};
+        const auto m = coopmap::merge::mergePair(a, b, one, params, icp);
+        ASSERT_TRUE(m.merged) << "candidate " << c.a << "/" << c.b << ": " << m.reason;
+    }
+    const auto both = coopmap::merge::mergePair(a, b, match, params, icp);
+    EXPECT_FALSE(both.merged);
+    EXPECT_TRUE(both.ambiguous);
+    EXPECT_NE(both.reason.find("ambiguous"), std::string::npos) << both.reason;
+    EXPECT_EQ(both.candidates_tried, 2);
+
+    // The alias three times worse: the truth merges.
+    match.candidates[1].icp_score = 0.30;
+    const auto clear = coopmap::merge::mergePair(a, b, match, params, icp);
+    ASSERT_TRUE(clear.merged) << clear.reason;
+    EXPECT_FALSE(clear.ambiguous);
+    EXPECT_LT(clear.T_mapa_mapb.distanceTo(T_true), 0.05);
+
+    // The test off: the first that merges is taken.
+    match.candidates[1].icp_score = 0.12;
+    params.ambiguity_ratio = 0;
+    const auto off = coopmap::merge::mergePair(a, b, match, params, icp);
+    ASSERT_TRUE(off.merged) << off.reason;
+    EXPECT_EQ(off.candidates_tried, 1);
 }
 
 using coopmap::merge::joinRobots;

@@ -67,6 +67,7 @@ public:
                 c.matched_fraction = fraction;
                 c.icp_quarter_turns = q;
                 c.T_a_b = r.pose;
+                c.min_constraint = r.min_constraint;
             }
         }
         if (c.matched_fraction < params_.icp.min_matched_fraction)
@@ -90,6 +91,7 @@ public:
                                  ? score
                                  : std::numeric_limits<double>::infinity();
             c.T_a_b = r.pose;  // the submaps constrain the transform better than two frames
+            c.min_constraint = r.min_constraint;
         }
         timing.icp_submaps += secondsSince(t);
         return c;
@@ -193,6 +195,53 @@ private:
 };
 
 }  // namespace
+
+void rejectAmbiguous(std::vector<Candidate>& candidates,
+                     std::span<const KeyframeDescriptor> a,
+                     std::span<const KeyframeDescriptor> b,
+                     const IcpEvalParams& p) {
+    for (auto& c : candidates) c.ambiguous = false;
+    if (p.ambiguity_ratio <= 0) return;
+    std::vector<std::size_t> acc;
+    std::vector<CPose2D> T;  // T_mapa_mapb of each accepted candidate
+    for (std::size_t k = 0; k < candidates.size(); ++k) {
+        const auto& c = candidates[k];
+        const auto& pa = a[static_cast<std::size_t>(c.a)].T_map_sensor;
+        const auto& pb = b[static_cast<std::size_t>(c.b)].T_map_sensor;
+        if (!c.accepted || !pa || !pb) continue;
+        acc.push_back(k);
+        T.push_back(*pa + c.T_a_b + (-*pb));
+    }
+    // Compared by the stronger evidence: the submap score where both have one, else the
+    // keyframes'. Judged on the scores as they are (all at once): rejecting one does not clear
+    // another.
+    const auto score = [&](const Candidate& x, const Candidate& y) {
+        return std::isfinite(x.submap_score) && std::isfinite(y.submap_score)
+                   ? std::pair{x.submap_score, y.submap_score}
+                   : std::pair{x.icp_score, y.icp_score};
+    };
+    std::vector<bool> ambiguous(acc.size(), false);
+    for (std::size_t u = 0; u < acc.size(); ++u) {
+        const auto& c = candidates[acc[u]];
+        // The two transforms compared where they matter: at the candidate's own B keyframe.
+        const CPose2D& at = *b[static_cast<std::size_t>(c.b)].T_map_sensor;
+        const CPose2D here = T[u] + at;
+        for (std::size_t v = 0; v < acc.size() && !ambiguous[u]; ++v) {
+            if (v == u) continue;
+            const auto [own, other] = score(c, candidates[acc[v]]);
+            if (!(other < p.ambiguity_ratio * own)) continue;
+            const CPose2D there = T[v] + at;
+            ambiguous[u] =
+                std::hypot(there.x() - here.x(), there.y() - here.y()) > p.ambiguity_translation ||
+                std::abs(mrpt::math::wrapToPi(there.phi() - here.phi())) > p.ambiguity_rotation;
+        }
+    }
+    for (std::size_t u = 0; u < acc.size(); ++u)
+        if (ambiguous[u]) {
+            candidates[acc[u]].accepted = false;
+            candidates[acc[u]].ambiguous = true;
+        }
+}
 
 CPose2D hypothesis(const KeyframeDescriptor& a,
                    const KeyframeDescriptor& b,
@@ -329,6 +378,7 @@ MatchResult matchKeyframes(std::span<const KeyframeDescriptor> a,
         for (auto& c : evaluated) stage.judge(c, accept_score);
         auto r = out;
         r.candidates = evaluated;
+        rejectAmbiguous(r.candidates, a, b, params.icp);
         r.funnel.distribution = evaluated.size();
         for (const auto& c : r.candidates) {
             r.funnel.icp += c.accepted;

@@ -53,6 +53,13 @@ void IcpEvalParams::validate() const {
     require(conflict_margin >= 0, "conflict_margin", conflict_margin, "must be >= 0");
     require(
         max_conflict >= 0 && max_conflict <= 1, "max_conflict", max_conflict, "must be in [0, 1]");
+    require(ambiguity_ratio == 0 || ambiguity_ratio >= 1,
+            "ambiguity_ratio",
+            ambiguity_ratio,
+            "must be 0 (off) or >= 1");
+    require(
+        ambiguity_translation > 0, "ambiguity_translation", ambiguity_translation, "must be > 0");
+    require(ambiguity_rotation > 0, "ambiguity_rotation", ambiguity_rotation, "must be > 0");
 }
 
 }  // namespace coopmap::similarity

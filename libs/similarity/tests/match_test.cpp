@@ -145,3 +145,78 @@ TEST(MatchKeyframes, EmptySequencesGiveNoPairs) {
 }
 
 }  // namespace
+
+namespace coopmap_ambiguity {
+using namespace coopmap::similarity;
+using mrpt::poses::CPose2D;
+
+/// Keyframes with map poses only (the test needs no clouds): A along x, B along y.
+std::vector<KeyframeDescriptor> posed(int n, bool along_x) {
+    std::vector<KeyframeDescriptor> s(static_cast<std::size_t>(n));
+    for (int k = 0; k < n; ++k) {
+        s[static_cast<std::size_t>(k)].keyframe = k;
+        s[static_cast<std::size_t>(k)].T_map_sensor =
+            along_x ? CPose2D(k, 0, 0) : CPose2D(0, k, M_PI / 2);
+    }
+    return s;
+}
+
+/// A candidate (i, j) whose T_a_b puts B's map at T_mapa_mapb.
+Candidate candidate(const std::vector<KeyframeDescriptor>& a,
+                    const std::vector<KeyframeDescriptor>& b,
+                    int i,
+                    int j,
+                    const CPose2D& T_mapa_mapb,
+                    double score) {
+    Candidate c;
+    c.a = i;
+    c.b = j;
+    c.icp_score = score;
+    c.accepted = true;
+    c.T_a_b = (-*a[static_cast<std::size_t>(i)].T_map_sensor) + T_mapa_mapb +
+              *b[static_cast<std::size_t>(j)].T_map_sensor;
+    return c;
+}
+
+// Two accepted candidates that place B's map 8 m apart (a garage bay, a symmetric junction) at
+// comparable scores: the data cannot say which, both are rejected. With a clearly better one,
+// that one stands. Candidates agreeing on one transform (within the drift tolerance) stand.
+TEST(RejectAmbiguous, ComparableCandidatesOnDifferentTransformsAreBothRejected) {
+    const auto a = posed(20, true), b = posed(20, false);
+    IcpEvalParams p;  // ratio 2, 2 m, 10 deg
+    const CPose2D T(5, 3, 0.3), T_bay(13, 3, 0.3), T_turned(5, 3, 0.3 + M_PI / 2);
+
+    std::vector<Candidate> cs{candidate(a, b, 4, 2, T, 0.10), candidate(a, b, 12, 2, T_bay, 0.15)};
+    rejectAmbiguous(cs, a, b, p);
+    EXPECT_TRUE(cs[0].ambiguous && cs[1].ambiguous);
+    EXPECT_FALSE(cs[0].accepted || cs[1].accepted);
+
+    // A quarter turn at the same place is a different transform too.
+    cs = {candidate(a, b, 4, 2, T, 0.10), candidate(a, b, 6, 3, T_turned, 0.12)};
+    rejectAmbiguous(cs, a, b, p);
+    EXPECT_TRUE(cs[0].ambiguous && cs[1].ambiguous);
+
+    // Three times the score: the better stands, the worse is rejected.
+    cs = {candidate(a, b, 4, 2, T, 0.10), candidate(a, b, 12, 2, T_bay, 0.30)};
+    rejectAmbiguous(cs, a, b, p);
+    EXPECT_TRUE(cs[0].accepted);
+    EXPECT_FALSE(cs[0].ambiguous);
+    EXPECT_TRUE(cs[1].ambiguous);
+
+    // Agreeing within 2 m / 10 deg at the B keyframe (drift between two places): both stand,
+    // and a rejected (not accepted) contradicting candidate counts for nothing.
+    cs = {candidate(a, b, 4, 2, T, 0.10),
+          candidate(a, b, 9, 7, T + CPose2D(0.8, -0.5, 0.05), 0.11),
+          candidate(a, b, 12, 2, T_bay, 0.10)};
+    cs[2].accepted = false;
+    rejectAmbiguous(cs, a, b, p);
+    EXPECT_TRUE(cs[0].accepted && cs[1].accepted);
+    EXPECT_FALSE(cs[0].ambiguous || cs[1].ambiguous || cs[2].ambiguous);
+
+    // Off.
+    p.ambiguity_ratio = 0;
+    cs = {candidate(a, b, 4, 2, T, 0.10), candidate(a, b, 12, 2, T_bay, 0.15)};
+    rejectAmbiguous(cs, a, b, p);
+    EXPECT_TRUE(cs[0].accepted && cs[1].accepted);
+}
+}  // namespace coopmap_ambiguity

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <mrpt/math/wrap2pi.h>
 
+#include <algorithm>
 #include <numeric>
 
 namespace {
@@ -108,6 +109,15 @@ TEST(DescribeNeighbourhoods, AKeyframeWithTooFewFeaturesMatchesWithItsNeighbours
         EXPECT_EQ(bn[j].T_map_sensor->distanceTo(*b[j].T_map_sensor), 0.0);
     }
     EXPECT_EQ(enough, b.size());
+    // Seen 1.8 m deep, this corridor also fits itself half-turned (submap scores 0.16-0.19
+    // against 0.12 for the truth): the ambiguity test refuses the pair. The descriptors are
+    // what this test is about, so it is off here.
+    const auto refused = matchKeyframes(an, bn, p);
+    EXPECT_FALSE(refused.best.has_value());
+    EXPECT_TRUE(std::any_of(refused.candidates.begin(),
+                            refused.candidates.end(),
+                            [](const Candidate& c) { return c.ambiguous; }));
+    p.icp.ambiguity_ratio = 0;
     const auto r = matchKeyframes(an, bn, p);
     ASSERT_TRUE(r.best.has_value()) << "no accepted pair";
     const auto ia = static_cast<std::size_t>(r.best->a), jb = static_cast<std::size_t>(r.best->b);

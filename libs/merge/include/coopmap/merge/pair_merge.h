@@ -57,7 +57,10 @@ struct PairMerge {
     std::string overlap_note;       ///< why the fit was not used (empty when it was)
     mrpt::poses::CPose2D T_submap;  ///< the final ICP's transform of the submap pair
     int candidates_tried = 1;       ///< accepted candidates of the match whose merge was attempted
-    bool widened = false;           ///< found only with the ICP stage widened (fallback_keep_best)
+    /// Not merged because a second, different transform of a comparable score merged too
+    /// (MergeParams::ambiguity_ratio); T_mapa_mapb is the better-scoring one.
+    bool ambiguous = false;
+    bool widened = false;  ///< found only with the ICP stage widened (fallback_keep_best)
 };
 
 using similarity::freeSpaceConflict;

@@ -29,7 +29,11 @@ struct MergeParams {
     int overlap_min_pairs = 3;                 ///< fewer agreeing pairs: the fit is not used
     double overlap_tolerance = 1.0;            ///< [m] a pair's transform agrees within
     int overlap_rounds = 1;                    ///< pairs collected again around the last fit
-    int fallback_keep_best = 200;    ///< ICP stage widened to this many pairs when no merge passes
+    int fallback_keep_best = 200;  ///< ICP stage widened to this many pairs when no merge passes
+    /// Beyond the paper: once a candidate merges, the accepted candidates of a score under this
+    /// many times its own that imply a different transform are tried too; if one of them also
+    /// merges, the robot pair is ambiguous and not merged (0 = off).
+    double ambiguity_ratio = 2.0;
     double map_voxel = 0.1;          ///< [m] voxel of global_map.ply
     double image_resolution = 0.05;  ///< [m/pixel] of global_map.png
 
@@ -95,6 +99,11 @@ struct MergeParams {
                 fallback_keep_best,
                 "when no accepted candidate merges, the ICP stage is re-run on this many pairs "
                 "by P_dv and their candidates tried (beyond the paper; 0 = off)");
+        v.field("ambiguity_ratio",
+                ambiguity_ratio,
+                "once a candidate merges, accepted candidates of a score under this many times "
+                "its own with a different transform are tried too; if one also merges, the pair "
+                "is ambiguous and not merged (beyond the paper; 0 = off)");
         v.field("map_voxel", map_voxel, "[m] voxel size of the merged map");
         v.field("image_resolution", image_resolution, "[m/pixel] of the top-view global_map.png");
     }

@@ -34,8 +34,16 @@ struct Candidate {
     /// checked); over IcpEvalParams::max_conflict the candidate is rejected (the value is then
     /// a lower bound: the second direction is not computed, ConflictCheck).
     double context_conflict = std::numeric_limits<double>::quiet_NaN();
-    int icp_quarter_turns = 0;   ///< the orientation hypothesis the best ICP started from
-    bool accepted = false;       ///< score < accept_score and enough points matched
+    /// Smallest translational constraint of the alignment T_a_b comes from (the submap's when
+    /// checked, else the keyframes'): the effective number of points facing the least
+    /// constrained direction (Icp2DResult::min_constraint). Near 0 in a corridor: the transform
+    /// can slide along it, and any corridor fits any other.
+    double min_constraint = 0;
+    int icp_quarter_turns = 0;  ///< the orientation hypothesis the best ICP started from
+    bool accepted = false;      ///< score < accept_score and enough points matched
+    /// Rejected by the ambiguity test (IcpEvalParams::ambiguity_ratio): another accepted
+    /// candidate of a comparable score implies a different map-to-map transform.
+    bool ambiguous = false;
     mrpt::poses::CPose2D T_a_b;  ///< B's (levelled) sensor frame in A's, after ICP
 };
 
@@ -109,6 +117,16 @@ struct Widening {
                                          const MatchParams& params,
                                          bool full_distribution = false,
                                          const Widening* widening = nullptr);
+
+/// The ambiguity test (IcpEvalParams::ambiguity_ratio; beyond the paper): every accepted
+/// candidate for which another accepted candidate with a score under ambiguity_ratio times its
+/// own implies a different map-to-map transform is marked ambiguous and no longer accepted.
+/// Candidates whose keyframes have no map pose are left as they are. matchKeyframes applies it
+/// after judging each ICP stage's candidates.
+void rejectAmbiguous(std::vector<Candidate>& candidates,
+                     std::span<const KeyframeDescriptor> a,
+                     std::span<const KeyframeDescriptor> b,
+                     const IcpEvalParams& params);
 
 /// The initial guess of T_a_b implied by a distribution match: B's canonical frame rotated by
 /// `quarter_turns` x 90 deg about the square's centre and shifted by (shift_row, shift_col)

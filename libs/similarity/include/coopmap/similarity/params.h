@@ -101,24 +101,34 @@ struct TopologyParams {
 /// the pair, extracted over a context_window wider than the descriptors') fall where the other
 /// robot saw free space (freeSpaceConflict). A keyframe of a garage's column grid fits a
 /// neighbouring bay as well as its own; the end walls and ramps seen from farther away do not.
+/// Beyond the paper, the ambiguity test (a ratio test on map transforms): two robots' maps have
+/// one true transform. An accepted candidate is rejected as ambiguous when another accepted
+/// candidate implies a different map-to-map transform (it moves the candidate's B keyframe by
+/// more than ambiguity_translation or turns it by more than ambiguity_rotation) with an ICP
+/// score under ambiguity_ratio times its own: the data then fit two placements about equally
+/// well and cannot say which (a symmetric building's four identical junctions, a corridor that
+/// fits any other corridor).
 struct IcpEvalParams {
-    int max_iterations = 30;            ///< point-to-line ICP iteration cap
-    double max_distance_start = 1.0;    ///< [m] correspondence gate, first iteration
-    double max_distance_end = 0.3;      ///< [m] correspondence gate after 5 iterations
-    double huber = 0.05;                ///< [m] Huber threshold of the residuals
-    double score_match_distance = 1.0;  ///< [m] gate of the score; unmatched count at it
-    double min_matched_fraction = 0.3;  ///< fewer points matched (either way): rejected (ours)
-    double accept_score = 0.5;          ///< [m^2] overlap accepted below (Sec. IV-E)
-    bool try_all_rotations = true;      ///< ICP from all four 90 deg hypotheses, keep the best
-    int submap_radius = 5;              ///< [keyframes] submap check around each pair; 0 = off
-    double submap_voxel = 0.15;         ///< [m] submap clouds thinned to one point per cell
-    int context_radius = 10;            ///< [keyframes] free-space verification window; 0 = off
-    double context_window = 30;         ///< [m] half side of the verification clouds' window
-    double conflict_cell = 0.2;         ///< [m] grid cell of the free-space verification
-    double conflict_margin = 0.3;       ///< [m] a point this close to the other's is no conflict
-    double max_conflict = 0.1;          ///< share of points in the other's free space: rejected
-    bool recentre_best = true;          ///< best pair: the closest under the verified transform
-    double overlap_heading = M_PI / 6;  ///< [rad] ... facing within this (narrow 2D scans)
+    int max_iterations = 30;             ///< point-to-line ICP iteration cap
+    double max_distance_start = 1.0;     ///< [m] correspondence gate, first iteration
+    double max_distance_end = 0.3;       ///< [m] correspondence gate after 5 iterations
+    double huber = 0.05;                 ///< [m] Huber threshold of the residuals
+    double score_match_distance = 1.0;   ///< [m] gate of the score; unmatched count at it
+    double min_matched_fraction = 0.3;   ///< fewer points matched (either way): rejected (ours)
+    double accept_score = 0.5;           ///< [m^2] overlap accepted below (Sec. IV-E)
+    bool try_all_rotations = true;       ///< ICP from all four 90 deg hypotheses, keep the best
+    int submap_radius = 5;               ///< [keyframes] submap check around each pair; 0 = off
+    double submap_voxel = 0.15;          ///< [m] submap clouds thinned to one point per cell
+    int context_radius = 10;             ///< [keyframes] free-space verification window; 0 = off
+    double context_window = 30;          ///< [m] half side of the verification clouds' window
+    double conflict_cell = 0.2;          ///< [m] grid cell of the free-space verification
+    double conflict_margin = 0.3;        ///< [m] a point this close to the other's is no conflict
+    double max_conflict = 0.1;           ///< share of points in the other's free space: rejected
+    bool recentre_best = true;           ///< best pair: the closest under the verified transform
+    double overlap_heading = M_PI / 6;   ///< [rad] ... facing within this (narrow 2D scans)
+    double ambiguity_ratio = 2.0;        ///< score ratio of a contradicting candidate; 0 = off
+    double ambiguity_translation = 2.0;  ///< [m] transforms differ by more: contradicting
+    double ambiguity_rotation = 10 * M_PI / 180;  ///< [rad] ... or turn by more
 
     template <class V>
     void visit(V& v) {
@@ -167,6 +177,16 @@ struct IcpEvalParams {
         v.angle("overlap_heading",
                 overlap_heading,
                 "[deg] recentre_best: the two keyframes face within this angle");
+        v.field("ambiguity_ratio",
+                ambiguity_ratio,
+                "an accepted candidate is rejected as ambiguous when another accepted candidate "
+                "with a score under this many times its own implies a different map-to-map "
+                "transform (beyond the paper; 0 = off)");
+        v.field("ambiguity_translation",
+                ambiguity_translation,
+                "[m] two candidates' transforms differ when they place the candidate's B keyframe "
+                "farther apart than this");
+        v.angle("ambiguity_rotation", ambiguity_rotation, "[deg] ... or turn it by more than this");
     }
     void validate() const;
     /// The point-to-line ICP settings these parameters give.
