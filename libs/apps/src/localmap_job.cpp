@@ -128,7 +128,7 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
     // scans.csv: one line per 2D scan (what the ICP did), for diagnosing the odometry.
     std::string scan_log =
         "t,icp_used,inliers,iterations,min_constraint,degenerate,keyscan,correction_m,"
-        "correction_deg,odometry_scale,odometry_yaw_scale\n";
+        "correction_deg,odometry_scale,odometry_yaw_scale,hypothesis,multi_start,score\n";
     while (auto s = reader.next()) {
         if (auto* imu = std::get_if<core::ImuSample>(&s->data)) {
             builder3d.addImu(*imu);
@@ -158,7 +158,7 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
             std::snprintf(
                 line,
                 sizeof line,
-                "%.6f,%d,%.3f,%d,%.1f,%d,%d,%.4f,%.3f,%.4f,%.4f\n",
+                "%.6f,%d,%.3f,%d,%.1f,%d,%d,%.4f,%.3f,%.4f,%.4f,%d,%d,%.3f\n",
                 scan->timestamp,
                 st.icp_used ? 1 : 0,
                 st.goodness,
@@ -169,7 +169,10 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
                 st.T_map_robot.distanceTo(st.prior),
                 std::remainder(st.T_map_robot.phi() - st.prior.phi(), 2 * M_PI) * 180 / M_PI,
                 st.odometry_scale,
-                st.odometry_yaw_scale);
+                st.odometry_yaw_scale,
+                st.hypothesis,
+                st.multi_start ? 1 : 0,
+                st.score);
             scan_log += line;
             if (builder.frames() % 200 == 0) core::report(progress, builder.frames(), 0, "scans");
         }

@@ -150,6 +150,20 @@ void ScanOdometry2DParams::validate() const {
             "deskew_velocity_window",
             deskew_velocity_window,
             "must be > 0");
+    require(multi_start_steps >= 0, "multi_start_steps", multi_start_steps, "must be >= 0");
+    require(multi_start_yaw_step > 0,
+            "multi_start_yaw_step",
+            multi_start_yaw_step * 180 / M_PI,
+            "must be > 0");
+    require(multi_start_tight_gate > 0,
+            "multi_start_tight_gate",
+            multi_start_tight_gate,
+            "must be > 0");
+    require(multi_start_bin > 0, "multi_start_bin", multi_start_bin * 180 / M_PI, "must be > 0");
+    require(multi_start_free_margin >= 0,
+            "multi_start_free_margin",
+            multi_start_free_margin,
+            "must be >= 0");
     require(jitter_xy >= 0, "jitter_xy", jitter_xy, "must be >= 0");
     require(jitter_yaw >= 0, "jitter_yaw", jitter_yaw * 180 / M_PI, "must be >= 0");
     require(loop_node_distance > 0, "loop_node_distance", loop_node_distance, "must be > 0");

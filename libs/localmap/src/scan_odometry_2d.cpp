@@ -284,6 +284,56 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
                 }
             }
         }
+        // Doubtful match: also start from the other prior and from yaw offsets, and let a score
+        // that discriminates (tight gate, see-through) choose.
+        const auto& P = s.params;
+        if (P.multi_start) {
+            const bool turn = std::abs(increment.phi()) >= P.multi_start_turn ||
+                              std::abs(s.last_increment.phi()) >= P.multi_start_turn;
+            const bool doubt =
+                turn || r.inlier_fraction < P.multi_start_below_inliers ||
+                r.pose.distanceTo(start) > P.multi_start_correction_xy ||
+                std::abs(angleDiff(r.pose.phi(), start.phi())) > P.multi_start_correction_yaw;
+            if (doubt) {
+                step.multi_start = true;
+                const Eigen::Vector2d sensor(scan.T_robot_sensor.x(), scan.T_robot_sensor.y());
+                const auto score = [&](const CPose2D& pose) {
+                    const auto sc = registration::scoreScanMatch(s.map,
+                                                                 pts,
+                                                                 pose,
+                                                                 sensor,
+                                                                 P.multi_start_tight_gate,
+                                                                 P.icp_max_distance_end,
+                                                                 P.multi_start_free_margin,
+                                                                 P.multi_start_bin);
+                    return sc.tight_fraction - P.multi_start_see_through_weight * sc.see_through;
+                };
+                Icp2DSettings weak = settings;
+                const double k = P.no_odometry_prior_scale;
+                weak.prior_information /= k * k;
+                std::vector<CPose2D> starts;
+                const CPose2D& other = step.hypothesis == 1 ? prior : cv_prior;
+                if (T_odom_robot) starts.push_back(other);
+                for (int m = 1; m <= P.multi_start_steps; ++m)
+                    for (const int sg : {-1, 1})
+                        starts.emplace_back(
+                            start.x(), start.y(), start.phi() + sg * m * P.multi_start_yaw_step);
+                const double s0 = score(r.pose);
+                step.score = s0;
+                double best = s0 + P.multi_start_margin;
+                for (const auto& st : starts) {
+                    const auto rk = alignPointToLine(s.map, pts, st, weak);
+                    if (rk.inlier_fraction < P.min_inlier_fraction) continue;
+                    const double sk = score(rk.pose);
+                    if (sk > best) {
+                        best = sk;
+                        r = rk;
+                        step.hypothesis = 3;
+                        step.score = sk;
+                    }
+                }
+            }
+        }
         step.goodness = r.inlier_fraction;
         step.degenerate = r.degenerate;
         step.min_constraint = r.min_constraint;

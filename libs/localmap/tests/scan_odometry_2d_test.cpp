@@ -78,3 +78,57 @@ TEST(ScanOdometry2D, EmptyScansKeepThePrior) {
 }
 
 }  // namespace
+
+namespace {
+/// Turning on the spot in the room at `turn` per scan, the wheel odometry reading
+/// `odo_share` of each turn; the largest yaw error [deg] of the estimate.
+double inPlaceTurnYawError(bool multi_start,
+                           double turn,
+                           double odo_share,
+                           int scans,
+                           double prior_sigma_yaw = 2 * M_PI / 180) {
+    std::mt19937 rng(7);
+    const auto world = coopmap::test::room2d();
+    ScanOdometry2DParams p;
+    p.multi_start = multi_start;
+    p.prior_sigma_yaw = prior_sigma_yaw;
+    ScanOdometry2D odo{p};
+    CPose2D truth(3, 3, 0.2), odom;
+    double worst = 0;
+    for (int i = 0; i < scans; ++i) {
+        if (i > 0) {
+            // Slow at first (the map is built), then the fast turn.
+            const double dphi = i < 10 ? 2 * M_PI / 180 : turn;
+            truth = truth + CPose2D(0, 0, dphi);
+            odom = odom + CPose2D(0, 0, i < 10 ? dphi : odo_share * dphi);
+        }
+        const auto step = odo.process(coopmap::test::castScan2d(world, truth, 0.01, rng), odom);
+        const double truth_yaw = truth.phi() - 0.2;
+        worst = std::max(
+            worst,
+            std::abs(std::remainder(step.T_map_robot.phi() - truth_yaw, 2 * M_PI)) * 180 / M_PI);
+    }
+    return worst;
+}
+}  // namespace
+
+TEST(ScanOdometry2D, MultiStartEscapesAWrongPriorInAFastTurn) {
+    // 10 deg a scan, the odometry reading 30 % of it, and a prior so tight (0.1 deg) that the
+    // ICP stays near it: 7 deg behind after one scan. The extra starts, chosen by the tight-gate
+    // / see-through score, follow the true turn.
+    const double tight = 0.1 * M_PI / 180;
+    EXPECT_GT(inPlaceTurnYawError(false, 10 * M_PI / 180, 0.3, 30, tight), 5.0);
+    EXPECT_LT(inPlaceTurnYawError(true, 10 * M_PI / 180, 0.3, 30, tight), 0.5);
+    // Without any odometry turn (a wheel-slip turn of 15 deg a scan), likewise.
+    EXPECT_GT(inPlaceTurnYawError(false, 15 * M_PI / 180, 0.0, 30, tight), 20.0);
+    EXPECT_LT(inPlaceTurnYawError(true, 15 * M_PI / 180, 0.0, 30, tight), 0.5);
+}
+
+TEST(ScanOdometry2D, MultiStartKeepsGoodMatches) {
+    // Right odometry and the default prior: the first result is kept (no replacement by a
+    // margin-less neighbour), the same accuracy as without.
+    const double off = inPlaceTurnYawError(false, 10 * M_PI / 180, 1.0, 30);
+    const double on = inPlaceTurnYawError(true, 10 * M_PI / 180, 1.0, 30);
+    EXPECT_LT(off, 0.3);
+    EXPECT_LT(on, 0.3);
+}

@@ -223,6 +223,59 @@ AlignmentScore scoreAlignment(const LineMap2D& map,
     return r;
 }
 
+ScanMatchScore scoreScanMatch(const LineMap2D& map,
+                              std::span<const Eigen::Vector2d> scan,
+                              const CPose2D& T_map_robot,
+                              const Eigen::Vector2d& sensor_robot,
+                              double tight_gate,
+                              double near,
+                              double free_margin,
+                              double bin) {
+    ScanMatchScore r;
+    if (scan.empty() || map.size() == 0 || bin <= 0) return r;
+    const double c = std::cos(T_map_robot.phi()), sn = std::sin(T_map_robot.phi());
+    const auto& normals = map.normals();
+    const auto& mpts = map.points();
+    // Tight matches, and the scan's nearest return per bearing bin around the sensor.
+    const auto bins = static_cast<std::size_t>(std::ceil(2 * M_PI / bin));
+    std::vector<double> ranges(bins, std::numeric_limits<double>::infinity());
+    double far = 0;
+    std::size_t tight = 0;
+    const auto binOf = [&](const Eigen::Vector2d& d) {
+        const double a = std::atan2(d.y(), d.x()) + M_PI;  // [0, 2 pi]
+        return std::min(bins - 1, static_cast<std::size_t>(a / bin));
+    };
+    for (const auto& p : scan) {
+        const Eigen::Vector2d q(c * p.x() - sn * p.y() + T_map_robot.x(),
+                                sn * p.x() + c * p.y() + T_map_robot.y());
+        if (const auto nn = map.nearest(q); nn && nn->second <= near * near) {
+            if (std::abs(normals[nn->first].dot(q - mpts[nn->first])) <= tight_gate) ++tight;
+        }
+        const Eigen::Vector2d d = p - sensor_robot;
+        const double rr = d.norm();
+        if (rr < 1e-6) continue;
+        auto& slot = ranges[binOf(d)];
+        slot = std::min(slot, rr);
+        far = std::max(far, rr);
+    }
+    r.tight_fraction = static_cast<double>(tight) / static_cast<double>(scan.size());
+    // Map points in the robot frame: inside the free space of their bin?
+    for (const auto& m : mpts) {
+        const double dx = m.x() - T_map_robot.x(), dy = m.y() - T_map_robot.y();
+        const Eigen::Vector2d d =
+            Eigen::Vector2d(c * dx + sn * dy, -sn * dx + c * dy) - sensor_robot;
+        const double rm = d.norm();
+        if (rm > far || rm < 1e-6) continue;
+        const double rb = ranges[binOf(d)];
+        if (!std::isfinite(rb)) continue;
+        ++r.in_view;
+        if (rm < rb - free_margin) ++r.violations;
+    }
+    r.see_through =
+        r.in_view ? static_cast<double>(r.violations) / static_cast<double>(r.in_view) : 0.0;
+    return r;
+}
+
 TwoWayScore twoWayScore(const LineMap2D& map_a,
                         const LineMap2D& map_b,
                         const mrpt::poses::CPose2D& T_a_b,

@@ -142,3 +142,62 @@ TEST(AlignPointToLine, DegenerateDirectionIsLeftToThePrior) {
     EXPECT_LT(std::abs(remapped.pose.y()), 0.005);  // y still comes from the walls
     EXPECT_LT(std::abs(plain.pose.y()), 0.005);
 }
+
+namespace {
+using coopmap::registration::scoreScanMatch;
+
+/// The room seen from several poses (the local map of a scan-to-map odometry).
+std::vector<Eigen::Vector2d> roomMap() {
+    std::vector<Eigen::Vector2d> all;
+    int seed = 10;
+    for (const CPose2D& T :
+         {CPose2D(2, 1, 0.3), CPose2D(3.3, 2.8, 0.7), CPose2D(6, 4, 2.0), CPose2D(9, 2, -2.5)}) {
+        for (const auto& p : scanPoints(T, 0.0, seed++)) {
+            const auto q = T.composePoint(mrpt::math::TPoint2D(p.x(), p.y()));
+            all.emplace_back(q.x, q.y);
+        }
+    }
+    return all;
+}
+
+TEST(ScoreScanMatch, TightShareDropsAndSeeThroughGrowsWithAYawError) {
+    const LineMap2D map(roomMap());
+    const CPose2D truth(3, 3, 0.8);
+    const auto scan = scanPoints(truth, 0.005, 5);
+    const Eigen::Vector2d sensor(0, 0);
+    const auto at = scoreScanMatch(map, scan, truth, sensor, 0.03, 0.2, 0.3, M_PI / 180);
+    EXPECT_GT(at.tight_fraction, 0.9);
+    EXPECT_LT(at.see_through, 0.01);
+    EXPECT_GT(at.in_view, 100u);
+    for (const double yaw_deg : {5.0, -5.0}) {
+        const CPose2D off(truth.x(), truth.y(), truth.phi() + yaw_deg * M_PI / 180);
+        const auto s = scoreScanMatch(map, scan, off, sensor, 0.03, 0.2, 0.3, M_PI / 180);
+        // At ICP's usual 0.2 m gate most points still match; at 3 cm they do not.
+        EXPECT_GT(coopmap::registration::scoreAlignment(map, scan, off, 0.2).matched_fraction, 0.5);
+        EXPECT_LT(s.tight_fraction, at.tight_fraction - 0.3) << yaw_deg;
+        EXPECT_GT(s.see_through, at.see_through + 0.02) << yaw_deg;
+    }
+}
+
+TEST(ScoreScanMatch, AWallInFreeSpaceIsSeenThrough) {
+    // The scan sees a wall 4 m ahead; the map has it at 4 m and another one at 2 m.
+    std::vector<Eigen::Vector2d> scan, walls;
+    for (double y = -1; y <= 1; y += 0.05) scan.emplace_back(4, y);
+    walls = scan;
+    const auto alone = scoreScanMatch(
+        LineMap2D(walls), scan, CPose2D(), Eigen::Vector2d::Zero(), 0.03, 0.2, 0.3, M_PI / 180);
+    EXPECT_EQ(alone.violations, 0u);
+    EXPECT_NEAR(alone.tight_fraction, 1.0, 1e-12);
+    for (double y = -0.5; y <= 0.5; y += 0.05) walls.emplace_back(2, y);
+    const auto both = scoreScanMatch(
+        LineMap2D(walls), scan, CPose2D(), Eigen::Vector2d::Zero(), 0.03, 0.2, 0.3, M_PI / 180);
+    EXPECT_GE(both.violations, 20u);  // the 21 points of the near wall
+    EXPECT_NEAR(both.tight_fraction, 1.0, 1e-12);
+    // A wall behind the returns (the scan cannot see it) is no violation.
+    std::vector<Eigen::Vector2d> behind = scan;
+    for (double y = -1; y <= 1; y += 0.05) behind.emplace_back(6, y);
+    const auto far = scoreScanMatch(
+        LineMap2D(behind), scan, CPose2D(), Eigen::Vector2d::Zero(), 0.03, 0.2, 0.3, M_PI / 180);
+    EXPECT_EQ(far.violations, 0u);
+}
+}  // namespace

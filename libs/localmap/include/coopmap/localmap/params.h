@@ -267,6 +267,26 @@ struct ScanOdometry2DParams {
     /// the start rotated by +-1 and +-2 rescue_yaw_step (weak prior); the best fit wins.
     double rescue_below_inliers = 0;
     double rescue_yaw_step = 5 * M_PI / 180;  ///< [rad]
+    /// Multi-start scan matching for doubtful scans (doc/localmap.md, branch lz2d4): a scan whose
+    /// ICP result matches less than multi_start_below_inliers, moves its start by more than
+    /// multi_start_correction_xy / _yaw, or comes in a turn of multi_start_turn a scan (odometry
+    /// or last motion), is also matched from the other prior (odometry / constant velocity) and
+    /// from yaw offsets of +-1..multi_start_steps x multi_start_yaw_step around its start (weak
+    /// prior). The results are compared by scoreScanMatch (registration/icp_2d.h): tight-gate
+    /// share minus multi_start_see_through_weight x the share of map points seen through; another
+    /// result replaces the first only when better by multi_start_margin.
+    bool multi_start = false;
+    double multi_start_below_inliers = 0.9;
+    double multi_start_correction_xy = 0.1;              ///< [m]
+    double multi_start_correction_yaw = 3 * M_PI / 180;  ///< [rad]
+    double multi_start_turn = 4 * M_PI / 180;            ///< [rad] per scan
+    double multi_start_yaw_step = 5 * M_PI / 180;        ///< [rad]
+    int multi_start_steps = 3;                           ///< offsets +-1..this x the step
+    double multi_start_tight_gate = 0.03;                ///< [m] point-to-line gate of the score
+    double multi_start_free_margin = 0.3;                ///< [m] see-through margin of the score
+    double multi_start_bin = 1 * M_PI / 180;             ///< [rad] bearing bin of the score
+    double multi_start_see_through_weight = 1.0;
+    double multi_start_margin = 0.03;
 
     template <class V>
     void visit(V& v) {
@@ -397,6 +417,37 @@ struct ScanOdometry2DParams {
                 rescue_below_inliers,
                 "scan matches with a lower inlier share are retried from rotated starts (0: off)");
         v.angle("rescue_yaw_step", rescue_yaw_step, "[deg] yaw step of the retried starts");
+        v.field("multi_start",
+                multi_start,
+                "doubtful scan matches are retried from several starts, chosen by a tight-gate and "
+                "see-through score");
+        v.field("multi_start_below_inliers",
+                multi_start_below_inliers,
+                "multi-start when the ICP matched a smaller share of the scan");
+        v.field("multi_start_correction_xy",
+                multi_start_correction_xy,
+                "[m] ... or moved its start further");
+        v.angle("multi_start_correction_yaw",
+                multi_start_correction_yaw,
+                "[deg] ... or turned its start more");
+        v.angle("multi_start_turn",
+                multi_start_turn,
+                "[deg] ... or the odometry or the last motion turned more in one scan");
+        v.angle("multi_start_yaw_step", multi_start_yaw_step, "[deg] yaw step of the extra starts");
+        v.field("multi_start_steps", multi_start_steps, "extra starts at +-1..this yaw steps");
+        v.field("multi_start_tight_gate",
+                multi_start_tight_gate,
+                "[m] point-to-line gate of the multi-start score");
+        v.field("multi_start_free_margin",
+                multi_start_free_margin,
+                "[m] map points this much closer than the scan's return count as seen through");
+        v.angle("multi_start_bin", multi_start_bin, "[deg] bearing bin of the see-through check");
+        v.field("multi_start_see_through_weight",
+                multi_start_see_through_weight,
+                "weight of the see-through share in the multi-start score");
+        v.field("multi_start_margin",
+                multi_start_margin,
+                "another start's result must score this much better to replace the first");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()

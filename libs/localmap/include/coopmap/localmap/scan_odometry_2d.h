@@ -22,7 +22,10 @@ struct ScanOdometry2DStep {
     int iterations = 0;
     bool keyscan = false;     ///< the scan was added to the local map
     bool degenerate = false;  ///< a translation direction was left to the prior (corridor)
-    int hypothesis = 0;  ///< ICP start that won: 0 = odometry, 1 = constant velocity, 2 = rescue
+    /// ICP start that won: 0 = odometry, 1 = constant velocity, 2 = rescue, 3 = multi-start
+    int hypothesis = 0;
+    bool multi_start = false;       ///< the match was doubtful and retried from several starts
+    double score = 0;               ///< multi-start score of the result kept (when multi_start)
     double min_constraint = 0;      ///< ICP's weakest translational constraint (effective points)
     mrpt::poses::CPose2D prior;     ///< T_map_robot predicted from odometry before the ICP
     double odometry_scale = 1;      ///< translation factor of the odometry calibration

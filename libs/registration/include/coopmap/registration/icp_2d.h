@@ -99,6 +99,33 @@ struct AlignmentScore {
                                             const mrpt::poses::CPose2D& T_map_scan,
                                             double max_distance);
 
+/// How well a scan placed at a pose explains a local map, for choosing between ICP results from
+/// different starts (ICP's own residual cannot: each result fits its own inliers). Two parts:
+/// - `tight_fraction`: share of scan points within `near` of a map point and within
+///   `tight_gate` of its line (the map point's normal): a 5 deg yaw error in a small room still
+///   matches everything at ICP's 0.2 m gate, not at 3 cm;
+/// - `see_through`: share of the map points in the scan's view that lie in space the scan sees
+///   as free (closer to the sensor than the scan's return in their bearing bin by more than
+///   `free_margin`): a wrong pose puts walls in front of the returns (seen through walls).
+struct ScanMatchScore {
+    double tight_fraction = 0;
+    double see_through = 0;
+    std::size_t in_view = 0;     ///< map points in a bearing bin with a return, within range
+    std::size_t violations = 0;  ///< of those, the ones in free space
+};
+
+/// Scores `scan` (points in the robot frame; the sensor at `sensor_robot` in that frame) placed at
+/// `T_map_robot` against `map`. Bearing bins of `bin` [rad] around the sensor hold the nearest
+/// return of the scan; map points farther than the farthest return are ignored.
+[[nodiscard]] ScanMatchScore scoreScanMatch(const LineMap2D& map,
+                                            std::span<const Eigen::Vector2d> scan,
+                                            const mrpt::poses::CPose2D& T_map_robot,
+                                            const Eigen::Vector2d& sensor_robot,
+                                            double tight_gate,
+                                            double near,
+                                            double free_margin,
+                                            double bin);
+
 /// Agreement of two clouds both ways (the similarity and merge stages' ICP score).
 struct TwoWayScore {
     /// [m^2] mean squared nearest-neighbour distance over the points of both clouds, each looked
