@@ -275,7 +275,7 @@ struct ScanOdometry2DParams {
     /// prior). The results are compared by scoreScanMatch (registration/icp_2d.h): tight-gate
     /// share minus multi_start_see_through_weight x the share of map points seen through; another
     /// result replaces the first only when better by multi_start_margin.
-    bool multi_start = false;
+    bool multi_start = true;
     double multi_start_below_inliers = 0.9;
     double multi_start_correction_xy = 0.1;              ///< [m]
     double multi_start_correction_yaw = 3 * M_PI / 180;  ///< [rad]
