@@ -2,6 +2,7 @@
 #include "coopmap/sim/truth.h"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <map>
 #include <set>
@@ -46,8 +47,8 @@ std::vector<VisibleStructure> visibleStructures(const LidarTurn& turn,
     std::map<int, int> cells_of_prim;
     std::map<std::pair<int, int>, int> cells_of_face;
     std::set<int> near_start, near_end;
+    std::vector<std::tuple<int, int, int>> cells;  // (primitive, cell x, cell y), sorted
     {
-        std::vector<std::tuple<int, int, int>> cells;
         for (const auto& [prim, face, cx, cy] : keys) {
             cells.emplace_back(prim, cx, cy);
             if (face >= 0 && face < 4) ++cells_of_face[{prim, face}];
@@ -213,6 +214,72 @@ std::vector<VisibleStructure> visibleStructures(const LidarTurn& turn,
                         join_feet[static_cast<std::size_t>(rj)] +
                         (ang >= p.corner_angle_min && ang <= p.corner_angle_max ? 1 : 0);
                 }
+        }
+    }
+    // A wall ending on the face of another (a T, not at the other's vertex) whose run is seen on
+    // one side of the junction only and up to it: the slice shows one corner (the far side is
+    // behind the first wall), so the two runs are one feature, as at an L.
+    if (p.join_tees) {
+        const auto cellsOf = [&](int prim) {
+            const auto lo = std::lower_bound(
+                cells.begin(), cells.end(), std::make_tuple(prim, INT_MIN, INT_MIN));
+            auto hi = lo;
+            while (hi != cells.end() && std::get<0>(*hi) == prim) ++hi;
+            return std::make_pair(lo, hi);
+        };
+        for (std::size_t i = 0; i < runs.size(); ++i) {
+            if (!runs[i].open) continue;
+            for (const End* a : {&runs[i].start, &runs[i].end}) {
+                if (!a->seen) continue;
+                for (std::size_t j = 0; j < runs.size(); ++j) {
+                    const Run& rj = runs[j];
+                    if (j == i || rj.v.structure == runs[i].v.structure) continue;
+                    const StructureInfo& st = g.structures()[rj.v.structure];
+                    const int np = static_cast<int>(st.closed ? st.pieces[rj.v.piece].size()
+                                                              : st.pieces[rj.v.piece].size() - 1);
+                    const int last =
+                        rj.v.last_part < rj.v.first_part ? rj.v.last_part + np : rj.v.last_part;
+                    for (int q = rj.v.first_part; q <= last; ++q) {
+                        const auto it = prim_of_part.find({rj.v.structure, rj.v.piece, q % np});
+                        if (it == prim_of_part.end()) continue;
+                        const Primitive& pr = g.primitives()[it->second];
+                        const double len = (pr.b - pr.a).norm();
+                        if (len <= 2 * p.wall_join_distance) continue;
+                        const Eigen::Vector2d u = (pr.b - pr.a) / len;
+                        const double t0 = (a->at - pr.a).dot(u);
+                        if (t0 <= p.wall_join_distance || t0 >= len - p.wall_join_distance ||
+                            std::abs((a->at - pr.a).dot(Eigen::Vector2d(-u.y(), u.x()))) >
+                                p.wall_join_distance)
+                            continue;
+                        // Its cells: all on one side of the junction, some within reach of it.
+                        int before = 0, after = 0;
+                        bool near = false;
+                        const auto [lo, hi] = cellsOf(it->second);
+                        for (auto c = lo; c != hi; ++c) {
+                            const Eigen::Vector2d ctr((std::get<1>(*c) + 0.5) * p.cell_size,
+                                                      (std::get<2>(*c) + 0.5) * p.cell_size);
+                            const double t = (ctr - pr.a).dot(u) - t0;
+                            near = near || (ctr - a->at).norm() <= p.corner_seen_distance;
+                            before += t < -p.cell_size;
+                            after += t > p.cell_size;
+                        }
+                        // The junction ends the run: the seen side is towards the run's
+                        // other parts (none beyond the junction).
+                        const bool ends_here = (after == 0 && before > 0 && q == last) ||
+                                               (before == 0 && after > 0 && q == rj.v.first_part);
+                        if (!near || !ends_here) continue;
+                        const int ri = find(static_cast<int>(i)),
+                                  rj_root = find(static_cast<int>(j));
+                        if (ri == rj_root) continue;
+                        root[static_cast<std::size_t>(rj_root)] = ri;
+                        const Eigen::Vector2d side = after == 0 ? pr.a : pr.b;
+                        const double ang = interiorAngle(a->towards, a->at, side);
+                        join_feet[static_cast<std::size_t>(ri)] +=
+                            join_feet[static_cast<std::size_t>(rj_root)] +
+                            (ang >= p.corner_angle_min && ang <= p.corner_angle_max ? 1 : 0);
+                    }
+                }
+            }
         }
     }
     // Each group is reported as its run with most cells, the others listed in `joined`.

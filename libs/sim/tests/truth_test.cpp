@@ -166,6 +166,48 @@ TEST(VisibleStructures, TwoWallsMeetingAtASeenVertexAreOneFeature) {
               2u);
 }
 
+// A partition ending on a back wall's face (a T) seen from one side: the back wall is seen up to
+// the partition only (the far side is behind it), so the slice shows one corner: one p_f.
+TEST(VisibleStructures, WallEndingOnAnotherSeenFromOneSideIsOneCorner) {
+    const Scene s = parseScene(
+        R"({"walls": [{"id": "back", "points": [[0, 0], [10, 0]]},
+                      {"id": "partition", "points": [[5, 4], [5, 0]]}],
+      "robots": [{"waypoints": [[2, 3], [3, 3]]}]})",
+        "t.json");
+    const SceneGeometry g(s);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() = Eigen::Vector3d(2, 3, 0.85);
+    const auto idOf = [&](int si) { return g.structures()[static_cast<std::size_t>(si)].id; };
+    const auto backId = [&](const LidarReturn& r) {
+        return idOf(g.primitives()[static_cast<std::size_t>(r.primitive)].structure) == "back";
+    };
+    LidarTurn west = hitsAlongAll(g, {{"back", {0}}, {"partition", {0}}});
+    std::erase_if(west.returns, [&](const LidarReturn& r) { return backId(r) && r.world.x() > 5; });
+    auto v = visibleStructures(west, g, T, {});
+    ASSERT_EQ(v.size(), 1u);
+    EXPECT_EQ(v[0].type, StructureType::Corner);
+    ASSERT_EQ(v[0].joined.size(), 1u);
+    // Off: two lines, as before the rule.
+    TruthParams off;
+    off.join_tees = false;
+    v = visibleStructures(west, g, T, off);
+    ASSERT_EQ(v.size(), 2u);
+    EXPECT_EQ(v[0].type, StructureType::WallLine);
+    EXPECT_EQ(v[1].type, StructureType::WallLine);
+    // The back wall seen on both sides of the partition (no single corner): two lines.
+    v = visibleStructures(hitsAlongAll(g, {{"back", {0}}, {"partition", {0}}}), g, T, {});
+    EXPECT_EQ(v.size(), 2u);
+    // The junction not seen (the back wall's hits end 1 m before it): two lines.
+    LidarTurn gap = west;
+    std::erase_if(gap.returns, [&](const LidarReturn& r) { return backId(r) && r.world.x() > 4; });
+    EXPECT_EQ(visibleStructures(gap, g, T, {}).size(), 2u);
+    // The partition's hits ending 1 m before the back wall: two lines.
+    LidarTurn high = west;
+    std::erase_if(high.returns,
+                  [&](const LidarReturn& r) { return !backId(r) && r.world.y() < 1; });
+    EXPECT_EQ(visibleStructures(high, g, T, {}).size(), 2u);
+}
+
 TEST(VisibleStructures, ClosedRoomSeenWholeCountsEveryCorner) {
     const Scene s = parseScene(
         R"({"walls": [{"id": "room", "closed": true, "points": [[0,0],[6,0],[6,4],[0,4]]}],

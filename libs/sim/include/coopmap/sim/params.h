@@ -114,6 +114,10 @@ struct TruthParams {
     /// files model an L of walls as two polylines, but a keyframe that sees both legs and their
     /// common vertex sees one corner (one feature), as within one polyline
     double wall_join_distance = 0.05;
+    /// A wall ending on another wall's face (a T: an office partition on the back wall) where
+    /// the other wall is seen on one side of it only, up to it: the slice shows one corner (the
+    /// other side is behind the partition), so the two runs are one feature, as at an L
+    bool join_tees = true;
 
     template <class V>
     void visit(V& v) {
@@ -135,6 +139,9 @@ struct TruthParams {
         v.field("wall_join_distance",
                 wall_join_distance,
                 "[m] ends of two walls this close are one vertex (their seen legs join)");
+        v.field("join_tees",
+                join_tees,
+                "a wall ending on another's face joins the run seen up to it on one side");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()

@@ -37,7 +37,9 @@ struct VisibleStructure {
 /// seen with min_cells cells; consecutive seen segments of a wall form one feature whose type is
 /// l_w (no foot), p_f (one vertex with an angle in the corner range) or p_F (several). Runs of
 /// two different walls whose ends meet (within wall_join_distance) join the same way when both
-/// are seen near that vertex: the scene's files model an L as two polylines. Beams and
+/// are seen near that vertex: the scene's files model an L as two polylines. A wall ending on
+/// another's face (a T, join_tees) joins that wall's run when the run is seen on one side of the
+/// junction only and up to it (the slice shows one corner). Beams and
 /// clutter are not listed (the method must ignore them).
 [[nodiscard]] std::vector<VisibleStructure> visibleStructures(
     const LidarTurn& turn,
