@@ -211,7 +211,8 @@ void bridgeCollinear(std::vector<Work>& found,
                 if (!lineLike(found[j].f.type)) continue;
                 // Two polylines are not bridged: the room's walls seen past columns changed
                 // from one rotation of the frame to another (FrameRotation.KeepsG_RandomPoses).
-                if (found[i].f.type != FeatureType::l_w && found[j].f.type != FeatureType::l_w)
+                if (!p.bridge_polylines && found[i].f.type != FeatureType::l_w &&
+                    found[j].f.type != FeatureType::l_w)
                     continue;
                 for (int ea = 0; ea < 2; ++ea)
                     for (int eb = 0; eb < 2; ++eb) {

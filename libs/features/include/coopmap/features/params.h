@@ -142,6 +142,8 @@ struct FittingParams {
     double bridge_max_gap = 0.0;
     double bridge_free_gap = 0.5;     ///< [m] longest unshadowed stretch (a door is 0.9 m)
     double bridge_max_offset = 0.06;  ///< [m] facing end points off the union line
+    /// Beyond the paper: two polylines may be bridged too (0: one of the two must be an l_w)
+    bool bridge_polylines = false;
     /// Beyond the paper: a segmentation is kept only if its straight pieces hold this share
     double segment_min_coverage = 0.9;
     double direction_tolerance = 10 * M_PI / 180;  ///< [rad] parallel/perpendicular band (ours)
@@ -226,6 +228,9 @@ struct FittingParams {
         v.field("bridge_max_offset",
                 bridge_max_offset,
                 "[m] bridged: the facing end points within this of the union line");
+        v.field("bridge_polylines",
+                bridge_polylines,
+                "two polylines may be bridged too (0: one of the two must be an l_w)");
 
         v.field("segment_min_coverage",
                 segment_min_coverage,
