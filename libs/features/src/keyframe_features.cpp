@@ -232,7 +232,10 @@ void bridgeCollinear(std::vector<Work>& found,
                         const double gap = (vb - va).norm();
                         if (gap > p.bridge_max_gap || gap >= best.gap) continue;
                         // Cheap tests first: nearly parallel, B beyond A's end and A before B's.
-                        if (std::abs(sa.direction.dot(sb.direction)) < std::cos(10 * M_PI / 180))
+                        const bool stub =
+                            std::min(sa.length(), sb.length()) < p.bridge_short_segment;
+                        if (!stub &&
+                            std::abs(sa.direction.dot(sb.direction)) < std::cos(10 * M_PI / 180))
                             continue;
                         if ((vb - va).dot(sa.direction) < -0.3 ||
                             (vb - va).dot(sb.direction) < -0.3)

@@ -144,6 +144,9 @@ struct FittingParams {
     double bridge_max_offset = 0.06;  ///< [m] facing end points off the union line
     /// Beyond the paper: two polylines may be bridged too (0: one of the two must be an l_w)
     bool bridge_polylines = false;
+    /// [m] bridged: a facing end segment shorter than this (a stub next to a corner, its
+    /// direction poorly fitted) need not be parallel; the union line test decides
+    double bridge_short_segment = 0.5;
     /// Beyond the paper: a segmentation is kept only if its straight pieces hold this share
     double segment_min_coverage = 0.9;
     double direction_tolerance = 10 * M_PI / 180;  ///< [rad] parallel/perpendicular band (ours)
@@ -230,7 +233,10 @@ struct FittingParams {
                 "[m] bridged: the facing end points within this of the union line");
         v.field("bridge_polylines",
                 bridge_polylines,
-                "two polylines may be bridged too (0: one of the two must be an l_w)");
+                "two polylines may be bridged too (false: one of the two must be an l_w)");
+        v.field("bridge_short_segment",
+                bridge_short_segment,
+                "[m] bridged: an end segment shorter than this need not be parallel");
 
         v.field("segment_min_coverage",
                 segment_min_coverage,
