@@ -26,6 +26,13 @@ std::vector<VisibleStructure> visibleStructures(const LidarTurn& turn,
     const double yaw = std::atan2(R(1, 0), R(0, 0));
     const double c = std::cos(yaw), s = std::sin(yaw);
     const Eigen::Vector2d o = T_world_sensor.translation().head<2>();
+    // A vertex outside the window (eq. 7) is not in the slice, whatever is seen next to it.
+    const auto inWindow = [&](const Eigen::Vector2d& q) {
+        const Eigen::Vector2d d = q - o;
+        const double lx = c * d.x() + s * d.y(), ly = -s * d.x() + c * d.y();
+        const double h = p.window_half_size + p.vertex_window_margin;
+        return p.vertex_window_margin < 0 || (std::abs(lx) <= h && std::abs(ly) <= h);
+    };
     // (primitive, face, cell x, cell y) of every counted hit.
     std::vector<std::tuple<int, int, int, int>> keys;
     keys.reserve(turn.returns.size() / 2);
@@ -61,8 +68,10 @@ std::vector<VisibleStructure> visibleStructures(const LidarTurn& turn,
             const Primitive& pr = g.primitives()[prim];
             if (pr.kind != Primitive::Kind::Segment || pr.part < 0) continue;
             const Eigen::Vector2d ctr((cx + 0.5) * p.cell_size, (cy + 0.5) * p.cell_size);
-            if ((ctr - pr.a).norm() <= p.corner_seen_distance) near_start.insert(prim);
-            if ((ctr - pr.b).norm() <= p.corner_seen_distance) near_end.insert(prim);
+            if ((ctr - pr.a).norm() <= p.corner_seen_distance && inWindow(pr.a))
+                near_start.insert(prim);
+            if ((ctr - pr.b).norm() <= p.corner_seen_distance && inWindow(pr.b))
+                near_end.insert(prim);
         }
     }
     // (structure, piece, part) -> its primitive.

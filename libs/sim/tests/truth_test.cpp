@@ -208,6 +208,31 @@ TEST(VisibleStructures, WallEndingOnAnotherSeenFromOneSideIsOneCorner) {
     EXPECT_EQ(visibleStructures(high, g, T, {}).size(), 2u);
 }
 
+// A corner whose vertex lies just outside the window (eq. 7): hits within corner_seen_distance
+// of it on both legs, but the slice holds nothing beyond the window: two lines.
+TEST(VisibleStructures, CornerOutsideTheWindowIsTwoLines) {
+    const Scene s = parseScene(
+        R"({"walls": [{"id": "v", "points": [[6, 9.2], [10.2, 5], [6, 0.8]]}],
+      "robots": [{"waypoints": [[0, 5], [1, 5]]}]})",
+        "v.json");
+    const SceneGeometry g(s);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() = Eigen::Vector3d(0, 5, 0.85);
+    const LidarTurn turn = hitsAlong(g, "v", {0, 1});
+    auto v = visibleStructures(turn, g, T, {});
+    ASSERT_EQ(v.size(), 2u);
+    EXPECT_EQ(v[0].type, StructureType::WallLine);
+    EXPECT_EQ(v[1].type, StructureType::WallLine);
+    TruthParams wide;
+    wide.vertex_window_margin = 0.3;  // the vertex 0.2 m outside: inside the widened window
+    v = visibleStructures(turn, g, T, wide);
+    ASSERT_EQ(v.size(), 1u);
+    EXPECT_EQ(v[0].type, StructureType::Corner);
+    TruthParams off;
+    off.vertex_window_margin = -1;  // no test: hits 0.28 m from the vertex join the legs
+    EXPECT_EQ(visibleStructures(turn, g, T, off).size(), 1u);
+}
+
 TEST(VisibleStructures, ClosedRoomSeenWholeCountsEveryCorner) {
     const Scene s = parseScene(
         R"({"walls": [{"id": "room", "closed": true, "points": [[0,0],[6,0],[6,4],[0,4]]}],

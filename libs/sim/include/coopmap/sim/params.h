@@ -118,6 +118,9 @@ struct TruthParams {
     /// the other wall is seen on one side of it only, up to it: the slice shows one corner (the
     /// other side is behind the partition), so the two runs are one feature, as at an L
     bool join_tees = true;
+    /// [m] a vertex joins two seen legs only if it lies within the window (eq. 7) widened by
+    /// this: the slice holds nothing beyond the window (< 0: no such test)
+    double vertex_window_margin = 0.0;
 
     template <class V>
     void visit(V& v) {
@@ -142,6 +145,9 @@ struct TruthParams {
         v.field("join_tees",
                 join_tees,
                 "a wall ending on another's face joins the run seen up to it on one side");
+        v.field("vertex_window_margin",
+                vertex_window_margin,
+                "[m] legs join only at a vertex within the window widened by this (< 0: off)");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()
