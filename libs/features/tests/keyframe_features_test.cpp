@@ -541,6 +541,42 @@ TEST(FitFeatures, WallCutByAColumnShadowIsOneLine_ADoorStaysTwo_RandomPoses) {
     EXPECT_EQ(door_two, trials);
 }
 
+// The back wall of a U (two corners) cut by a column's shadow: two p_f; with the bridging and
+// bridge_polylines, one p_F (the slice shows one wall behind the shadow); without
+// bridge_polylines two polylines are never bridged.
+TEST(FitFeatures, UCutByAColumnShadowIsOneMultiCornerWithBridgePolylines_RandomPoses) {
+    std::mt19937 rng(71);
+    std::uniform_real_distribution<double> U(0, 1);
+    int one = 0, one_off = 0;
+    const int trials = 30;
+    FittingParams on, off;
+    on.bridge_max_gap = 6;
+    on.bridge_polylines = true;
+    off.bridge_max_gap = 6;
+    off.bridge_polylines = false;
+    const auto multi = [](const KeyframeFeatures& kf) {
+        int n = 0;
+        for (const auto& f : kf.features) n += f.type == FeatureType::p_F;
+        return n;
+    };
+    for (int i = 0; i < trials; ++i) {
+        const double back = 4 + 1.5 * U(rng), half = 2.5 + U(rng), cx = 0.6 * U(rng) - 0.3;
+        const double rot = (U(rng) * 2 - 1) * M_PI, sigma = 0.01 + 0.01 * U(rng);
+        const Eigen::Rotation2Dd R(rot);
+        syn::Scene sc;
+        sc.addPolyline(
+            {R * V2(-half, 1.5), R * V2(-half, back), R * V2(half, back), R * V2(half, 1.5)});
+        sc.columns.push_back({R * V2(cx, 0.4 * back), 0.3, 3});
+        const auto pts = syn::scan2D(sc, V2::Zero(), 0, sigma, rng);
+        one += multi(computeFeatures2D(pts, ExtractionParams{}, on)) == 1;
+        one_off += multi(computeFeatures2D(pts, ExtractionParams{}, off)) == 1;
+    }
+    std::cout << "[          ] U behind a column: one p_F " << one << " of " << trials
+              << " (bridge_polylines off: " << one_off << ")\n";
+    EXPECT_GE(one, trials * 9 / 10);
+    EXPECT_LE(one_off, trials / 10);
+}
+
 // A 0.6 m column centred on a wall line (the lab's columns in the parapet) stands out by 0.3 m:
 // its side faces are 2-3 voxels. Pieces of piece_min_points = 3 let the segmentation see its
 // corner; with 4 (a polyline segment's size) it is lost in the wall. Measured on these planar
