@@ -211,7 +211,8 @@ void bridgeCollinear(std::vector<Work>& found,
                 if (!lineLike(found[j].f.type)) continue;
                 // Two polylines are not bridged: the room's walls seen past columns changed
                 // from one rotation of the frame to another (FrameRotation.KeepsG_RandomPoses).
-                if (found[i].f.type != FeatureType::l_w && found[j].f.type != FeatureType::l_w)
+                if (!p.bridge_polylines && found[i].f.type != FeatureType::l_w &&
+                    found[j].f.type != FeatureType::l_w)
                     continue;
                 for (int ea = 0; ea < 2; ++ea)
                     for (int eb = 0; eb < 2; ++eb) {
@@ -231,7 +232,10 @@ void bridgeCollinear(std::vector<Work>& found,
                         const double gap = (vb - va).norm();
                         if (gap > p.bridge_max_gap || gap >= best.gap) continue;
                         // Cheap tests first: nearly parallel, B beyond A's end and A before B's.
-                        if (std::abs(sa.direction.dot(sb.direction)) < std::cos(10 * M_PI / 180))
+                        const bool stub =
+                            std::min(sa.length(), sb.length()) < p.bridge_short_segment;
+                        if (!stub &&
+                            std::abs(sa.direction.dot(sb.direction)) < std::cos(10 * M_PI / 180))
                             continue;
                         if ((vb - va).dot(sa.direction) < -0.3 ||
                             (vb - va).dot(sb.direction) < -0.3)

@@ -166,6 +166,73 @@ TEST(VisibleStructures, TwoWallsMeetingAtASeenVertexAreOneFeature) {
               2u);
 }
 
+// A partition ending on a back wall's face (a T) seen from one side: the back wall is seen up to
+// the partition only (the far side is behind it), so the slice shows one corner: one p_f.
+TEST(VisibleStructures, WallEndingOnAnotherSeenFromOneSideIsOneCorner) {
+    const Scene s = parseScene(
+        R"({"walls": [{"id": "back", "points": [[0, 0], [10, 0]]},
+                      {"id": "partition", "points": [[5, 4], [5, 0]]}],
+      "robots": [{"waypoints": [[2, 3], [3, 3]]}]})",
+        "t.json");
+    const SceneGeometry g(s);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() = Eigen::Vector3d(2, 3, 0.85);
+    const auto idOf = [&](int si) { return g.structures()[static_cast<std::size_t>(si)].id; };
+    const auto backId = [&](const LidarReturn& r) {
+        return idOf(g.primitives()[static_cast<std::size_t>(r.primitive)].structure) == "back";
+    };
+    LidarTurn west = hitsAlongAll(g, {{"back", {0}}, {"partition", {0}}});
+    std::erase_if(west.returns, [&](const LidarReturn& r) { return backId(r) && r.world.x() > 5; });
+    auto v = visibleStructures(west, g, T, {});
+    ASSERT_EQ(v.size(), 1u);
+    EXPECT_EQ(v[0].type, StructureType::Corner);
+    ASSERT_EQ(v[0].joined.size(), 1u);
+    // Off: two lines, as before the rule.
+    TruthParams off;
+    off.join_tees = false;
+    v = visibleStructures(west, g, T, off);
+    ASSERT_EQ(v.size(), 2u);
+    EXPECT_EQ(v[0].type, StructureType::WallLine);
+    EXPECT_EQ(v[1].type, StructureType::WallLine);
+    // The back wall seen on both sides of the partition (no single corner): two lines.
+    v = visibleStructures(hitsAlongAll(g, {{"back", {0}}, {"partition", {0}}}), g, T, {});
+    EXPECT_EQ(v.size(), 2u);
+    // The junction not seen (the back wall's hits end 1 m before it): two lines.
+    LidarTurn gap = west;
+    std::erase_if(gap.returns, [&](const LidarReturn& r) { return backId(r) && r.world.x() > 4; });
+    EXPECT_EQ(visibleStructures(gap, g, T, {}).size(), 2u);
+    // The partition's hits ending 1 m before the back wall: two lines.
+    LidarTurn high = west;
+    std::erase_if(high.returns,
+                  [&](const LidarReturn& r) { return !backId(r) && r.world.y() < 1; });
+    EXPECT_EQ(visibleStructures(high, g, T, {}).size(), 2u);
+}
+
+// A corner whose vertex lies just outside the window (eq. 7): hits within corner_seen_distance
+// of it on both legs, but the slice holds nothing beyond the window: two lines.
+TEST(VisibleStructures, CornerOutsideTheWindowIsTwoLines) {
+    const Scene s = parseScene(
+        R"({"walls": [{"id": "v", "points": [[6, 9.2], [10.2, 5], [6, 0.8]]}],
+      "robots": [{"waypoints": [[0, 5], [1, 5]]}]})",
+        "v.json");
+    const SceneGeometry g(s);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() = Eigen::Vector3d(0, 5, 0.85);
+    const LidarTurn turn = hitsAlong(g, "v", {0, 1});
+    auto v = visibleStructures(turn, g, T, {});
+    ASSERT_EQ(v.size(), 2u);
+    EXPECT_EQ(v[0].type, StructureType::WallLine);
+    EXPECT_EQ(v[1].type, StructureType::WallLine);
+    TruthParams wide;
+    wide.vertex_window_margin = 0.3;  // the vertex 0.2 m outside: inside the widened window
+    v = visibleStructures(turn, g, T, wide);
+    ASSERT_EQ(v.size(), 1u);
+    EXPECT_EQ(v[0].type, StructureType::Corner);
+    TruthParams off;
+    off.vertex_window_margin = -1;  // no test: hits 0.28 m from the vertex join the legs
+    EXPECT_EQ(visibleStructures(turn, g, T, off).size(), 1u);
+}
+
 TEST(VisibleStructures, ClosedRoomSeenWholeCountsEveryCorner) {
     const Scene s = parseScene(
         R"({"walls": [{"id": "room", "closed": true, "points": [[0,0],[6,0],[6,4],[0,4]]}],
