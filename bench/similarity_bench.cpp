@@ -3,6 +3,7 @@
 // 0.1 s for 5504 pairs (the paper: 6.8 s); attribute + topology for 10^6 pairs under 1 s.
 #include <benchmark/benchmark.h>
 #include <coopmap/apps/match_job.h>
+#include <coopmap/apps/merge_job.h>
 #include <coopmap/similarity/match.h>
 
 #include <cstdlib>
@@ -111,11 +112,12 @@ const RealKeyframes& realKeyframes(int scene) {
 void BM_MatchFunnelRealKeyframes(benchmark::State& state) {
     const auto& d = realKeyframes(static_cast<int>(state.range(0)));
     const coopmap::apps::AllParams params;
-    const MatchParams p{params.attribute, params.topology, params.icp};
-    const auto widening = coopmap::apps::matchWidening(params);
     double attribute = 0, topology = 0, icp = 0, widened_to = 0;
     for (auto _ : state) {
-        const auto r = matchKeyframes(d.a, d.b, p, false, &widening);
+        // As coopmap match runs it: the funnel, widened until the pair merges (the merge's
+        // time is not in the stages' timings).
+        const auto m = coopmap::apps::matchAndMerge(d.a, d.b, params, false);
+        const auto& r = m.match;
         attribute += r.timing.attribute;
         topology += r.timing.topology;
         icp += r.timing.icp;

@@ -146,6 +146,33 @@ TEST(CoopmapRun, ThreeRobotsMergeIntoOneGlobalMapAtTheTruth) {
     ASSERT_EQ(em.exit_code, 0) << em.err;
     EXPECT_EQ(readJson(out / "m12.json")["true_overlaps"], j["pairs"][2]["true_overlaps"]);
 
+    // coopmap match of two of these local maps reports the overlap the merge accepts: its best
+    // pair's transform, through the keyframe poses, is the merge's map-to-map transform.
+    const auto mo = R.dir / "match01";
+    const auto mr = runCoopmap("match " + (out / "robot_0.localmap").string() + " " +
+                               (out / "robot_1.localmap").string() + " -o " + mo.string() +
+                               " --config " + (R.dir / "small.ini").string());
+    ASSERT_EQ(mr.exit_code, 0) << mr.err;
+    const auto mj = readJson(mo / "match.json");
+    EXPECT_EQ(mj["best_verified_by"], "merge");
+    ASSERT_FALSE(mj["best"].is_null());
+    const auto kf = [&](int robot, int k) {
+        const auto t = coopmap::io::loadTum(out / ("robot_" + std::to_string(robot) + ".localmap") /
+                                            "keyframes.tum");
+        const auto& p = t.poses().at(static_cast<std::size_t>(k)).pose;
+        return CPose2D(p.x(), p.y(), p.yaw());
+    };
+    const auto& bt = mj["best"]["T_a_b"];
+    const CPose2D T_a_b(
+        bt["x"].get<double>(), bt["y"].get<double>(), bt["yaw_deg"].get<double>() * M_PI / 180);
+    const CPose2D T_match =
+        kf(0, mj["best"]["a"].get<int>()) + T_a_b + (-kf(1, mj["best"]["b"].get<int>()));
+    const auto& g = m["robots"][1]["T_global_robot"];
+    const CPose2D T_merge(
+        g["x"].get<double>(), g["y"].get<double>(), g["yaw_deg"].get<double>() * M_PI / 180);
+    EXPECT_LT(T_match.distanceTo(T_merge), 0.01);
+    EXPECT_LT(std::abs(std::remainder(T_match.phi() - T_merge.phi(), 2 * M_PI)), 0.002);
+
     // Case 1 with a wrong pair list is refused before any work.
     const auto bad = runCoopmap("merge " + (out / "robot_0.localmap").string() + " " +
                                 (out / "robot_1.localmap").string() + " -o " +

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "coopmap/apps/match_job.h"
 
+#include <coopmap/apps/merge_job.h>
 #include <coopmap/core/atomic_file.h>
 #include <coopmap/core/stopwatch.h>
 #include <coopmap/features/extraction.h>
@@ -114,17 +115,8 @@ nlohmann::ordered_json candidateJson(const similarity::Candidate& c,
 }
 }  // namespace
 
-bool hasConfidentCandidate(const similarity::MatchResult& r, double max_conflict) {
-    return std::any_of(r.candidates.begin(), r.candidates.end(), [&](const auto& c) {
-        return c.accepted && !(c.context_conflict > max_conflict);  // NaN: not verified
-    });
-}
-
 similarity::Widening matchWidening(const AllParams& params) {
-    const double max_conflict = params.merge.max_conflict;
-    return {params.merge.fallback_keep_best, 0.5, [max_conflict](const similarity::MatchResult& r) {
-                return hasConfidentCandidate(r, max_conflict);
-            }};
+    return {params.merge.fallback_keep_best, 1.0, {}};
 }
 
 MatchReport runMatch(const fs::path& localmap_a,
@@ -138,13 +130,41 @@ MatchReport runMatch(const fs::path& localmap_a,
     rep.features_time = core::secondsSince(t0);
     rep.keyframes_a = a.size();
     rep.keyframes_b = b.size();
-    const similarity::MatchParams mp{params.attribute, params.topology, params.icp};
-    // No overlap the merge would take in the paper's ten: the ICP stage widened.
-    const auto wide = matchWidening(params);
-    rep.result = similarity::matchKeyframes(a, b, mp, /*full_distribution=*/true, &wide);
+    // The funnel as the merge runs it, and the best pair is the overlap the merge accepts: the
+    // candidate it merged from, with the merged transform, moved to the overlap. The ICP
+    // stage's own best-scoring candidate is an alias as often as not where structure repeats
+    // (the ACES corridors, doc/similarity.md); the merge's checks tell them apart.
+    auto mm = matchAndMerge(a, b, params, /*full_distribution=*/true);
+    rep.result = std::move(mm.match);
     rep.widened_to = rep.result.widened_to;
-    writeMatchOutputs(
-        out_dir, localmap_a, localmap_b, a, b, rep.result, rep.features_time, rep.widened_to);
+    std::string verification = "merge";
+    rep.result.best.reset();
+    if (mm.merge.merged) {
+        const auto ia = static_cast<std::size_t>(mm.merge.best_a);
+        const auto jb = static_cast<std::size_t>(mm.merge.best_b);
+        similarity::Candidate best;
+        const auto it = std::find_if(
+            rep.result.candidates.begin(), rep.result.candidates.end(), [&](const auto& c) {
+                return c.a == mm.merge.best_a && c.b == mm.merge.best_b;
+            });
+        if (it != rep.result.candidates.end()) best = *it;
+        best.a = mm.merge.best_a;
+        best.b = mm.merge.best_b;
+        best.T_a_b = (-*a[ia].T_map_sensor) + mm.merge.T_mapa_mapb + *b[jb].T_map_sensor;
+        if (params.icp.recentre_best) similarity::recentreBest(best, a, b, params.icp);
+        rep.result.best = best;
+    } else {
+        verification = "no merge: " + mm.merge.reason;
+    }
+    writeMatchOutputs(out_dir,
+                      localmap_a,
+                      localmap_b,
+                      a,
+                      b,
+                      rep.result,
+                      rep.features_time,
+                      rep.widened_to,
+                      verification);
     return rep;
 }
 
@@ -155,7 +175,8 @@ void writeMatchOutputs(const fs::path& out_dir,
                        std::span<const similarity::KeyframeDescriptor> b,
                        const similarity::MatchResult& r,
                        double features_time,
-                       int widened_to) {
+                       int widened_to,
+                       const std::string& verification) {
     nlohmann::ordered_json j;
     j["a"] = fs::absolute(localmap_a).string();
     j["b"] = fs::absolute(localmap_b).string();
@@ -179,13 +200,15 @@ void writeMatchOutputs(const fs::path& out_dir,
                      {"icp_keyframes", r.timing.icp_keyframes},
                      {"icp_submaps", r.timing.icp_submaps},
                      {"icp_verification", r.timing.icp_verification}};
+    if (!verification.empty()) j["best_verified_by"] = verification;
     if (r.best) {
         const auto c = candidateJson(*r.best, a, b);
         j["best"] = {{"a", c["a"]}, {"b", c["b"]}, {"score", c["score"]}, {"T_a_b", c["T_a_b"]}};
     } else {
         j["best"] = nullptr;
         j["no_overlap_reason"] =
-            r.candidates.empty()
+            !verification.empty() && verification != "merge" ? verification
+            : r.candidates.empty()
                 ? "no pair survived the attribute and topology stages"
                 : "no surviving pair aligned with an ICP score under accept_score and "
                   "without free-space conflict";

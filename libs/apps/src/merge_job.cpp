@@ -201,6 +201,44 @@ std::vector<std::pair<int, int>> parseRobotPairs(const std::string& list, int n)
     return out;
 }
 
+MatchedMerge matchAndMerge(std::span<const similarity::KeyframeDescriptor> a,
+                           std::span<const similarity::KeyframeDescriptor> b,
+                           const AllParams& params,
+                           bool full_distribution) {
+    const similarity::MatchParams mp{params.attribute, params.topology, params.icp};
+    MatchedMerge out;
+    const auto t = Clock::now();
+    std::optional<merge::PairMerge> first, widened;
+    double merge_s = 0;
+    auto wide = matchWidening(params);
+    wide.enough = [&](const similarity::MatchResult& r) {
+        const auto tm = Clock::now();
+        auto m = merge::mergePair(a, b, r, params.merge, params.icp);
+        merge_s += secondsSince(tm);
+        const bool merged = m.merged;
+        (first ? widened : first) = std::move(m);
+        return merged;
+    };
+    out.match = similarity::matchKeyframes(a, b, mp, full_distribution, &wide);
+    if (!first) {  // not judged: fewer than keep_best direction survivors, no widening
+        const auto tm = Clock::now();
+        first = merge::mergePair(a, b, out.match, params.merge, params.icp);
+        merge_s += secondsSince(tm);
+    }
+    out.match_time = secondsSince(t) - merge_s;
+    out.merge_time = merge_s;
+    if (out.match.widened_to > 0 && widened && widened->merged) {
+        out.merge = std::move(*widened);
+        out.merge.widened = true;
+    } else {
+        out.merge = std::move(*first);
+        if (widened)
+            out.merge.reason += "; also with the ICP stage widened to " +
+                                std::to_string(params.merge.fallback_keep_best) + " pairs";
+    }
+    return out;
+}
+
 MergeReport runMerge(const std::vector<fs::path>& localmaps,
                      const fs::path& out_dir,
                      const AllParams& params,
@@ -234,10 +272,7 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
     fs::create_directories(out_dir);
 
     // Every robot pair: the funnel, then the submap merge.
-    // The merge judges ambiguity on whole merges (MergeParams::ambiguity_ratio), not on the
-    // match's candidates: a candidate rejected there could be the one that merges.
-    similarity::MatchParams mp{params.attribute, params.topology, params.icp};
-    mp.icp.ambiguity_ratio = 0;
+    const similarity::MatchParams mp{params.attribute, params.topology, params.icp};
     for (const auto& [ia, ib] : pairs) {
         const auto& A = robots[static_cast<std::size_t>(ia)];
         const auto& B = robots[static_cast<std::size_t>(ib)];
@@ -274,40 +309,11 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
                 A.keyframes, B.keyframes, po.match, ka, kb, T0, params.merge, params.icp);
             po.merge_time = secondsSince(t);
         } else {
-            // The merge tried on the paper's ICP stage, then (no merge) on the stage widened
-            // until the pair merges; the merge's own checks judge the candidates, so the
-            // accept score stays (score_share 1).
-            std::optional<merge::PairMerge> first, widened;
-            double merge_s = 0;
-            auto wide = matchWidening(params);
-            wide.score_share = 1.0;
-            wide.enough = [&](const similarity::MatchResult& r) {
-                const auto tm = Clock::now();
-                auto m = merge::mergePair(A.keyframes, B.keyframes, r, params.merge, params.icp);
-                merge_s += secondsSince(tm);
-                const bool merged = m.merged;
-                (first ? widened : first) = std::move(m);
-                return merged;
-            };
-            po.match = similarity::matchKeyframes(A.keyframes,
-                                                  B.keyframes,
-                                                  mp,
-                                                  /*full_distribution=*/options.write_match_folders,
-                                                  &wide);
-            if (!first)  // not judged: fewer than keep_best direction survivors, no widening
-                first =
-                    merge::mergePair(A.keyframes, B.keyframes, po.match, params.merge, params.icp);
-            po.match_time = secondsSince(t) - merge_s;
-            po.merge_time = merge_s;
-            if (po.match.widened_to > 0 && widened && widened->merged) {
-                po.merge = std::move(*widened);
-                po.merge.widened = true;
-            } else {
-                po.merge = std::move(*first);
-                if (widened)
-                    po.merge.reason += "; also with the ICP stage widened to " +
-                                       std::to_string(params.merge.fallback_keep_best) + " pairs";
-            }
+            auto mm = matchAndMerge(A.keyframes, B.keyframes, params, options.write_match_folders);
+            po.match = std::move(mm.match);
+            po.merge = std::move(mm.merge);
+            po.match_time = mm.match_time;
+            po.merge_time = mm.merge_time;
         }
         // match_<a>_<b>/ shows the match the merge used (widened_to says when it was widened).
         if (options.write_match_folders)

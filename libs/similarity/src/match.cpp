@@ -135,43 +135,7 @@ public:
         r.best.reset();
         if (r.candidates.empty() || !r.candidates.front().accepted) return;
         r.best = r.candidates.front();
-        // The overlap is where the sensors come closest under the verified transform (facing
-        // within overlap_heading): the best-scoring pair can be metres from it (a partial view).
-        auto& best = *r.best;
-        const auto ia = static_cast<std::size_t>(best.a), jb = static_cast<std::size_t>(best.b);
-        if (!params_.icp.recentre_best || !a_[ia].T_map_sensor || !b_[jb].T_map_sensor) return;
-        const CPose2D T = *a_[ia].T_map_sensor + best.T_a_b + (-*b_[jb].T_map_sensor);
-        // B's sensors in A's map frame once; a pair's distance and heading difference are then
-        // those of two poses in one frame (T_a_b of the chosen pair only).
-        std::vector<CPose2D> b_in_a(b_.size());
-        for (std::size_t j = 0; j < b_.size(); ++j)
-            if (b_[j].T_map_sensor) b_in_a[j] = T + *b_[j].T_map_sensor;
-        double d_min = std::numeric_limits<double>::infinity();
-        for (std::size_t i = 0; i < a_.size(); ++i) {
-            if (!a_[i].T_map_sensor || a_[i].points.empty()) continue;
-            const auto& pa = *a_[i].T_map_sensor;
-            for (std::size_t j = 0; j < b_.size(); ++j) {
-                if (!b_[j].T_map_sensor || b_[j].points.empty()) continue;
-                const double d = std::hypot(b_in_a[j].x() - pa.x(), b_in_a[j].y() - pa.y());
-                if (d < d_min && std::abs(mrpt::math::wrapToPi(b_in_a[j].phi() - pa.phi())) <=
-                                     params_.icp.overlap_heading) {
-                    d_min = d;
-                    best.a = static_cast<int>(i);
-                    best.b = static_cast<int>(j);
-                }
-            }
-        }
-        if (best.a != static_cast<int>(ia) || best.b != static_cast<int>(jb))
-            best.T_a_b = (-*a_[static_cast<std::size_t>(best.a)].T_map_sensor) +
-                         b_in_a[static_cast<std::size_t>(best.b)];
-        if (best.a != static_cast<int>(ia) || best.b != static_cast<int>(jb)) {
-            const registration::LineMap2D ma(icpPoints(a_[static_cast<std::size_t>(best.a)]));
-            const registration::LineMap2D mb(icpPoints(b_[static_cast<std::size_t>(best.b)]));
-            const auto s =
-                registration::twoWayScore(ma, mb, best.T_a_b, params_.icp.score_match_distance);
-            best.icp_score = s.score;
-            best.matched_fraction = s.matched_fraction;
-        }
+        if (params_.icp.recentre_best) recentreBest(*r.best, a_, b_, params_.icp);
     }
 
     [[nodiscard]] double verificationTime() const { return verification_time_; }
@@ -195,6 +159,47 @@ private:
 };
 
 }  // namespace
+
+void recentreBest(Candidate& best,
+                  std::span<const KeyframeDescriptor> a,
+                  std::span<const KeyframeDescriptor> b,
+                  const IcpEvalParams& p) {
+    // The overlap is where the sensors come closest under the verified transform (facing
+    // within overlap_heading): the best-scoring pair can be metres from it (a partial view).
+    const auto ia = static_cast<std::size_t>(best.a), jb = static_cast<std::size_t>(best.b);
+    if (!a[ia].T_map_sensor || !b[jb].T_map_sensor) return;
+    const CPose2D T = *a[ia].T_map_sensor + best.T_a_b + (-*b[jb].T_map_sensor);
+    // B's sensors in A's map frame once; a pair's distance and heading difference are then
+    // those of two poses in one frame (T_a_b of the chosen pair only).
+    std::vector<CPose2D> b_in_a(b.size());
+    for (std::size_t j = 0; j < b.size(); ++j)
+        if (b[j].T_map_sensor) b_in_a[j] = T + *b[j].T_map_sensor;
+    double d_min = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        if (!a[i].T_map_sensor || a[i].points.empty()) continue;
+        const auto& pa = *a[i].T_map_sensor;
+        for (std::size_t j = 0; j < b.size(); ++j) {
+            if (!b[j].T_map_sensor || b[j].points.empty()) continue;
+            const double d = std::hypot(b_in_a[j].x() - pa.x(), b_in_a[j].y() - pa.y());
+            if (d < d_min &&
+                std::abs(mrpt::math::wrapToPi(b_in_a[j].phi() - pa.phi())) <= p.overlap_heading) {
+                d_min = d;
+                best.a = static_cast<int>(i);
+                best.b = static_cast<int>(j);
+            }
+        }
+    }
+    if (best.a != static_cast<int>(ia) || best.b != static_cast<int>(jb))
+        best.T_a_b = (-*a[static_cast<std::size_t>(best.a)].T_map_sensor) +
+                     b_in_a[static_cast<std::size_t>(best.b)];
+    if (best.a != static_cast<int>(ia) || best.b != static_cast<int>(jb)) {
+        const registration::LineMap2D ma(icpPoints(a[static_cast<std::size_t>(best.a)]));
+        const registration::LineMap2D mb(icpPoints(b[static_cast<std::size_t>(best.b)]));
+        const auto s = registration::twoWayScore(ma, mb, best.T_a_b, p.score_match_distance);
+        best.icp_score = s.score;
+        best.matched_fraction = s.matched_fraction;
+    }
+}
 
 void rejectAmbiguous(std::vector<Candidate>& candidates,
                      std::span<const KeyframeDescriptor> a,

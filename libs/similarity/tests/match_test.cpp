@@ -183,7 +183,8 @@ Candidate candidate(const std::vector<KeyframeDescriptor>& a,
 // that one stands. Candidates agreeing on one transform (within the drift tolerance) stand.
 TEST(RejectAmbiguous, ComparableCandidatesOnDifferentTransformsAreBothRejected) {
     const auto a = posed(20, true), b = posed(20, false);
-    IcpEvalParams p;  // ratio 2, 2 m, 10 deg
+    IcpEvalParams p;  // 2 m, 10 deg
+    p.ambiguity_ratio = 2;
     const CPose2D T(5, 3, 0.3), T_bay(13, 3, 0.3), T_turned(5, 3, 0.3 + M_PI / 2);
 
     std::vector<Candidate> cs{candidate(a, b, 4, 2, T, 0.10), candidate(a, b, 12, 2, T_bay, 0.15)};

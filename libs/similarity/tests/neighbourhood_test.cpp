@@ -110,8 +110,9 @@ TEST(DescribeNeighbourhoods, AKeyframeWithTooFewFeaturesMatchesWithItsNeighbours
     }
     EXPECT_EQ(enough, b.size());
     // Seen 1.8 m deep, this corridor also fits itself half-turned (submap scores 0.16-0.19
-    // against 0.12 for the truth): the ambiguity test refuses the pair. The descriptors are
-    // what this test is about, so it is off here.
+    // against 0.12 for the truth): the candidate-level ambiguity test, when on, refuses the
+    // pair. The descriptors are what this test is about: it is off (the default) below.
+    p.icp.ambiguity_ratio = 2;
     const auto refused = matchKeyframes(an, bn, p);
     EXPECT_FALSE(refused.best.has_value());
     EXPECT_TRUE(std::any_of(refused.candidates.begin(),

@@ -11,6 +11,7 @@
 
 #include <filesystem>
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace coopmap::apps {
@@ -35,19 +36,10 @@ struct KeyframeAnalysis {
     const AllParams& params,
     std::vector<Eigen::Vector3d>* up_in_map = nullptr);
 
-/// Whether the match holds an accepted candidate whose verification conflict is at most
-/// `max_conflict` ([merge] max_conflict: the share the merge's own free-space check refuses
-/// above). `coopmap match` widens its ICP stage when there is none: the fr079 split's ten
-/// held one accepted wrong pair (conflict 0.08, the merge refused it at 0.16) while its true
-/// pairs ranked 131st and lower by P_dv. A candidate without verification (NaN) counts.
-[[nodiscard]] bool hasConfidentCandidate(const similarity::MatchResult& r, double max_conflict);
-
 /// What runMatch did.
-/// How `coopmap match` widens its ICP stage (similarity::Widening): to at most [merge]
-/// fallback_keep_best pairs, until hasConfidentCandidate([merge] max_conflict) holds. More
-/// hypotheses, so a stricter ICP score, half of accept_score (the ACES split's widened winners
-/// scored 0.38-0.50 and were 39 m off; the garage's true pairs 0.003-0.06). The merge widens
-/// the same way until the pair merges, with the accept score kept (its own checks judge).
+/// How far the merge (and so `coopmap match`, which runs matchAndMerge) widens its ICP stage:
+/// to at most [merge] fallback_keep_best pairs, the accept score kept (score_share 1: the
+/// merge's own checks judge the candidates). The caller sets `enough` (the pair merges).
 [[nodiscard]] similarity::Widening matchWidening(const AllParams& params);
 
 struct MatchReport {
@@ -57,9 +49,10 @@ struct MatchReport {
     int widened_to = 0;        ///< ICP stage widened to this many pairs (0: not widened)
 };
 
-/// Matches two local maps and writes match.json, P_av.csv, P_dv.csv, stages.csv (the stage each
-/// pair reached, similarity::Stage), P_av.png and P_dv.png
-/// (heatmaps: rows robot A, columns robot B, colour bar, the best pair marked) into out_dir.
+/// Matches two local maps as the merge does (matchAndMerge: match.json's funnel, candidates and
+/// widened_to are the merge's match) and writes match.json, P_av.csv, P_dv.csv, stages.csv (the
+/// stage each pair reached, similarity::Stage), P_av.png and P_dv.png (heatmaps: rows robot A,
+/// columns robot B, colour bar, the best pair marked) into out_dir.
 MatchReport runMatch(const std::filesystem::path& localmap_a,
                      const std::filesystem::path& localmap_b,
                      const std::filesystem::path& out_dir,
@@ -74,7 +67,8 @@ void writeMatchOutputs(const std::filesystem::path& out_dir,
                        std::span<const similarity::KeyframeDescriptor> b,
                        const similarity::MatchResult& r,
                        double features_time,
-                       int widened_to = 0);
+                       int widened_to = 0,
+                       const std::string& verification = {});
 
 /// Writes a matrix as a heatmap PNG (NaN cells grey), with a colour bar from `lo` to `hi`, an
 /// optional marked cell, and the title; atomically.

@@ -13,6 +13,7 @@
 #include <chrono>
 #include <filesystem>
 #include <optional>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -59,6 +60,20 @@ struct PairOutcome {
     double z_offset = 0;                    ///< [m] height of B's map origin in A's map
     double match_time = 0, merge_time = 0;  ///< [s]
 };
+
+/// The funnel and the merge of one robot pair, as `coopmap merge` and `coopmap match` run them:
+/// the merge is tried on the paper's ICP stage, then (no merge) on the stage widened until the
+/// pair merges (matchWidening's steps, the accept score kept: the merge's own checks judge the
+/// candidates; [merge] ambiguity_ratio judges whole merges).
+struct MatchedMerge {
+    similarity::MatchResult match;
+    merge::PairMerge merge;
+    double match_time = 0, merge_time = 0;  ///< [s]
+};
+[[nodiscard]] MatchedMerge matchAndMerge(std::span<const similarity::KeyframeDescriptor> a,
+                                         std::span<const similarity::KeyframeDescriptor> b,
+                                         const AllParams& params,
+                                         bool full_distribution);
 
 /// What runMerge did.
 struct MergeReport {

@@ -118,6 +118,15 @@ struct Widening {
                                          bool full_distribution = false,
                                          const Widening* widening = nullptr);
 
+/// Moves `best` (a candidate with its T_a_b) to the overlap: the keyframe pair that comes closest
+/// under the map-to-map transform it implies, facing within IcpEvalParams::overlap_heading; the
+/// best-scoring pair can be metres from it (a partial view). T_a_b, icp_score and
+/// matched_fraction are those of the new pair. Needs keyframe poses (else unchanged).
+void recentreBest(Candidate& best,
+                  std::span<const KeyframeDescriptor> a,
+                  std::span<const KeyframeDescriptor> b,
+                  const IcpEvalParams& params);
+
 /// The ambiguity test (IcpEvalParams::ambiguity_ratio; beyond the paper): every accepted
 /// candidate for which another accepted candidate with a score under ambiguity_ratio times its
 /// own implies a different map-to-map transform is marked ambiguous and no longer accepted.

@@ -126,7 +126,7 @@ struct IcpEvalParams {
     double max_conflict = 0.1;           ///< share of points in the other's free space: rejected
     bool recentre_best = true;           ///< best pair: the closest under the verified transform
     double overlap_heading = M_PI / 6;   ///< [rad] ... facing within this (narrow 2D scans)
-    double ambiguity_ratio = 2.0;        ///< score ratio of a contradicting candidate; 0 = off
+    double ambiguity_ratio = 0;          ///< score ratio of a contradicting candidate; 0 = off
     double ambiguity_translation = 2.0;  ///< [m] transforms differ by more: contradicting
     double ambiguity_rotation = 10 * M_PI / 180;  ///< [rad] ... or turn by more
 
@@ -181,7 +181,8 @@ struct IcpEvalParams {
                 ambiguity_ratio,
                 "an accepted candidate is rejected as ambiguous when another accepted candidate "
                 "with a score under this many times its own implies a different map-to-map "
-                "transform (beyond the paper; 0 = off)");
+                "transform (beyond the paper; 0 = off: coopmap match and merge judge whole merges, "
+                "[merge] ambiguity_ratio)");
         v.field("ambiguity_translation",
                 ambiguity_translation,
                 "[m] two candidates' transforms differ when they place the candidate's B keyframe "
