@@ -137,7 +137,6 @@ MatchReport runMatch(const fs::path& localmap_a,
     auto mm = matchAndMerge(a, b, params, /*full_distribution=*/true);
     rep.result = std::move(mm.match);
     rep.widened_to = rep.result.widened_to;
-    std::string verification = "merge";
     rep.result.best.reset();
     if (mm.merge.merged) {
         const auto ia = static_cast<std::size_t>(mm.merge.best_a);
@@ -147,14 +146,15 @@ MatchReport runMatch(const fs::path& localmap_a,
             rep.result.candidates.begin(), rep.result.candidates.end(), [&](const auto& c) {
                 return c.a == mm.merge.best_a && c.b == mm.merge.best_b;
             });
-        if (it != rep.result.candidates.end()) best = *it;
-        best.a = mm.merge.best_a;
-        best.b = mm.merge.best_b;
+        if (it != rep.result.candidates.end()) {
+            best = *it;
+        } else {
+            best.a = mm.merge.best_a;
+            best.b = mm.merge.best_b;
+        }
         best.T_a_b = (-*a[ia].T_map_sensor) + mm.merge.T_mapa_mapb + *b[jb].T_map_sensor;
         if (params.icp.recentre_best) similarity::recentreBest(best, a, b, params.icp);
         rep.result.best = best;
-    } else {
-        verification = "no merge: " + mm.merge.reason;
     }
     writeMatchOutputs(out_dir,
                       localmap_a,
@@ -164,7 +164,7 @@ MatchReport runMatch(const fs::path& localmap_a,
                       rep.result,
                       rep.features_time,
                       rep.widened_to,
-                      verification);
+                      mm.merge.merged ? std::string() : mm.merge.reason);
     return rep;
 }
 
@@ -176,7 +176,7 @@ void writeMatchOutputs(const fs::path& out_dir,
                        const similarity::MatchResult& r,
                        double features_time,
                        int widened_to,
-                       const std::string& verification) {
+                       const std::optional<std::string>& merge_reason) {
     nlohmann::ordered_json j;
     j["a"] = fs::absolute(localmap_a).string();
     j["b"] = fs::absolute(localmap_b).string();
@@ -200,14 +200,15 @@ void writeMatchOutputs(const fs::path& out_dir,
                      {"icp_keyframes", r.timing.icp_keyframes},
                      {"icp_submaps", r.timing.icp_submaps},
                      {"icp_verification", r.timing.icp_verification}};
-    if (!verification.empty()) j["best_verified_by"] = verification;
+    if (merge_reason)
+        j["best_verified_by"] = merge_reason->empty() ? "merge" : "no merge: " + *merge_reason;
     if (r.best) {
         const auto c = candidateJson(*r.best, a, b);
         j["best"] = {{"a", c["a"]}, {"b", c["b"]}, {"score", c["score"]}, {"T_a_b", c["T_a_b"]}};
     } else {
         j["best"] = nullptr;
         j["no_overlap_reason"] =
-            !verification.empty() && verification != "merge" ? verification
+            merge_reason ? "no merge: " + *merge_reason
             : r.candidates.empty()
                 ? "no pair survived the attribute and topology stages"
                 : "no surviving pair aligned with an ICP score under accept_score and "

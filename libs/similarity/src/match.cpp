@@ -189,10 +189,9 @@ void recentreBest(Candidate& best,
             }
         }
     }
-    if (best.a != static_cast<int>(ia) || best.b != static_cast<int>(jb))
+    if (best.a != static_cast<int>(ia) || best.b != static_cast<int>(jb)) {
         best.T_a_b = (-*a[static_cast<std::size_t>(best.a)].T_map_sensor) +
                      b_in_a[static_cast<std::size_t>(best.b)];
-    if (best.a != static_cast<int>(ia) || best.b != static_cast<int>(jb)) {
         const registration::LineMap2D ma(icpPoints(a[static_cast<std::size_t>(best.a)]));
         const registration::LineMap2D mb(icpPoints(b[static_cast<std::size_t>(best.b)]));
         const auto s = registration::twoWayScore(ma, mb, best.T_a_b, p.score_match_distance);

@@ -59,7 +59,8 @@ MatchReport runMatch(const std::filesystem::path& localmap_a,
                      const AllParams& params);
 
 /// Writes the outputs of runMatch for a match already computed (a, b: the descriptors of the
-/// local maps in folders localmap_a, localmap_b).
+/// local maps in folders localmap_a, localmap_b). `merge_reason`: the best pair was verified by
+/// the merge (empty: it merged; else why not, and then there is no best pair); none: not asked.
 void writeMatchOutputs(const std::filesystem::path& out_dir,
                        const std::filesystem::path& localmap_a,
                        const std::filesystem::path& localmap_b,
@@ -68,7 +69,7 @@ void writeMatchOutputs(const std::filesystem::path& out_dir,
                        const similarity::MatchResult& r,
                        double features_time,
                        int widened_to = 0,
-                       const std::string& verification = {});
+                       const std::optional<std::string>& merge_reason = std::nullopt);
 
 /// Writes a matrix as a heatmap PNG (NaN cells grey), with a colour bar from `lo` to `hi`, an
 /// optional marked cell, and the title; atomically.
