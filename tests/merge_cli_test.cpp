@@ -105,6 +105,13 @@ TEST(CoopmapRun, ThreeRobotsMergeIntoOneGlobalMapAtTheTruth) {
         EXPECT_LT(e["score"].get<double>(), 0.5);
         EXPECT_GT(e["covariance"][0][0].get<double>(), 0.0);
     }
+    // The joint refinement's record; it never makes the links agree less.
+    const auto& rf = m["refinement"];
+    ASSERT_TRUE(rf.contains("applied")) << m.dump();
+    if (rf["applied"].get<bool>()) {
+        EXPECT_GE(rf["links_used"].get<int>(), 3);
+        EXPECT_LE(rf["link_rms_after_m"].get<double>(), rf["link_rms_before_m"].get<double>());
+    }
     const auto timing = readJson(out / "timing.json");
     for (const char* k : {"localmap_wall", "match", "merge", "wall_to_global_map"})
         EXPECT_TRUE(timing.contains(k)) << k;
@@ -128,6 +135,10 @@ TEST(CoopmapRun, ThreeRobotsMergeIntoOneGlobalMapAtTheTruth) {
     }
     EXPECT_EQ(j["false_merges"], 0);
     EXPECT_EQ(j["missed_merges"], 0);
+    // The rigid merge alone is scored too.
+    ASSERT_EQ(j["rigid"]["pairs"].size(), 3u);
+    for (const auto& p : j["rigid"]["pairs"])
+        EXPECT_LT(p["translation_error_m"].get<double>(), 0.1) << p.dump();
     // The chain's true path: positive, at most every robot's whole path (8 + 6.5 + 6 m), and the
     // relative accuracy is the end-point error over it.
     EXPECT_GT(j["path_length_m"].get<double>(), 0.5);

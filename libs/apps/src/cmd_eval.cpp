@@ -159,6 +159,17 @@ int evalMergeDir(const fs::path& dir,
         narrow_fov |= isScanMap(lm);
         robots.push_back(std::move(e));
     }
+    // The merge's global trajectories (a joint refinement bends them); the rigid transforms
+    // alone are scored too.
+    const auto rigid = robots;
+    bool bent = false;
+    for (std::size_t k = 0; k < robots.size(); ++k) {
+        const auto f = dir / ("robot_" + std::to_string(k) + ".global.tum");
+        if (robots[k].T_global_map && fs::exists(f)) {
+            robots[k].T_global_sensor = io::loadTum(f);
+            bent = true;
+        }
+    }
     std::vector<eval::MergedEdge> edges;
     for (const auto& e : mj.at("edges")) {
         eval::MergedEdge m;
@@ -180,6 +191,7 @@ int evalMergeDir(const fs::path& dir,
                                  " robots in the truth, " + std::to_string(robots.size()) + " in " +
                                  (dir / "merge.json").string());
     const auto m = eval::evaluateMerge(robots, truth, edges, narrow_fov, params);
+    const auto mr = eval::evaluateMerge(rigid, truth, edges, narrow_fov, params);
     nlohmann::ordered_json j;
     j["merge"] = fs::absolute(dir).string();
     j["truth"] = fs::absolute(truth_dir).string();
@@ -211,6 +223,31 @@ int evalMergeDir(const fs::path& dir,
              {"rigid_bound_rotation_deg",
               orNull(p.rigid_bound_valid, p.rigid_bound_rotation_deg)}});
     j["pairs"] = pairs;
+    j["global_poses"] = bent ? "robot_<k>.global.tum (the merge's output, refined if merge.json "
+                               "says so)"
+                             : "T_global_robot x the local trajectory";
+    {
+        auto rp = nlohmann::ordered_json::array();
+        for (const auto& p : mr.pairs)
+            rp.push_back(
+                {{"robots", {p.a, p.b}},
+                 {"translation_error_m", p.translation_error_m},
+                 {"rotation_error_deg", p.rotation_error_deg},
+                 {"origin_error_m", p.origin_error_m},
+                 {"origin_error_deg", p.origin_error_deg},
+                 {"merge_pair_error_m", orNull(p.merge_pair_valid, p.merge_pair_error_m)},
+                 {"merge_pair_error_deg", orNull(p.merge_pair_valid, p.merge_pair_error_deg)},
+                 {"false_merge", p.false_merge}});
+        j["rigid"] = {
+            {"meaning",
+             "the same figures with T_global_robot x the local trajectories "
+             "(the rigid merge, before any joint refinement)"},
+            {"pairs", rp},
+            {"false_merges", mr.false_merges},
+            {"end_point_error_m", orNull(mr.end_point_valid, mr.end_point_error_m)},
+            {"relative_accuracy_pct", orNull(mr.end_point_valid, mr.relative_accuracy_pct)},
+            {"ate_rmse_m", mr.ate_rmse_m}};
+    }
     j["false_merges"] = m.false_merges;
     j["missed_merges"] = m.missed_merges;
     j["end_point_error_m"] = orNull(m.end_point_valid, m.end_point_error_m);

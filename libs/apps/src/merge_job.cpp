@@ -7,6 +7,8 @@
 #include <coopmap/features/extraction.h>
 #include <coopmap/io/ply.h>
 #include <coopmap/io/tum.h>
+#include <coopmap/merge/joint_refine.h>
+#include <mrpt/maps/CSimplePointsMap.h>
 
 #include <algorithm>
 #include <array>
@@ -141,6 +143,110 @@ void saveTopView(const fs::path& png,
                 1,
                 cv::LINE_AA);
     savePng(png, img);
+}
+
+/// The joint refinement (merge::refineJointly) of the merged robots: their descriptor keyframes
+/// and, per accepted pair, the frame pairs over its overlap (the overlap fit's, else the submap
+/// pair's) as links. Per robot, the planar correction of each keyframe (T_after = C + T_before in
+/// the global frame) and the keyframes' times; empty for robots left rigid.
+struct Refined {
+    merge::JointRefinement result;
+    std::vector<std::vector<double>> times;
+    std::vector<std::vector<CPose2D>> corrections;
+    std::vector<std::vector<CPose2D>> before;  ///< the rigid merge's global keyframe poses
+};
+
+Refined refineMerged(const std::vector<LocalMapData>& robots,
+                     const MergeReport& rep,
+                     const AllParams& all) {
+    const auto& params = all.refine;
+    const std::size_t n = robots.size();
+    Refined out;
+    out.before.resize(n);
+    out.times.resize(n);
+    out.corrections.resize(n);
+    std::vector<std::vector<CPose2D>> M(n);
+    std::vector<std::optional<CPose2D>> T = rep.frames.T_global_robot;
+    for (std::size_t r = 0; r < n; ++r) {
+        const auto& R = robots[r];
+        for (const auto& d : R.keyframes) {
+            if (!d.T_map_sensor ||
+                static_cast<std::size_t>(d.keyframe) >= R.keyframe_poses.size()) {
+                M[r].clear();
+                out.times[r].clear();
+                T[r].reset();  // no poses for every keyframe: left rigid
+                break;
+            }
+            M[r].push_back(*d.T_map_sensor);
+            out.times[r].push_back(R.keyframe_poses[static_cast<std::size_t>(d.keyframe)].t);
+        }
+    }
+    std::vector<merge::KeyframeLink> links;
+    for (std::size_t k = 0; k < rep.pairs.size(); ++k) {
+        if (!rep.edges[k].accepted) continue;
+        const auto& po = rep.pairs[k];
+        const auto& m = po.merge;
+        const auto ra = static_cast<std::size_t>(po.a), rb = static_cast<std::size_t>(po.b);
+        if (M[ra].empty() || M[rb].empty()) continue;
+        const auto add = [&](const merge::PairTransform& pt) {
+            const auto ka = static_cast<std::size_t>(pt.a), kb = static_cast<std::size_t>(pt.b);
+            links.push_back(
+                {po.a, pt.a, po.b, pt.b, (-M[ra][ka]) + pt.T_mapa_mapb + M[rb][kb], pt.covariance});
+        };
+        if (m.overlap_fitted)
+            for (const auto& pt : m.overlap_pairs) add(pt);
+        else
+            for (std::size_t q = 0; q < m.pairs_used; ++q) add(m.pairs[q]);
+    }
+    if (!T[static_cast<std::size_t>(rep.frames.root)]) {
+        out.result.note = "the root robot's keyframes have no poses";
+        return out;
+    }
+    out.result = merge::refineJointly(M, T, links, rep.frames.root, params);
+    // Further rounds: the links collected again around the refined poses (the parts of the
+    // overlap the rigid merge left too far apart come within reach), solved again.
+    for (int round = 1; round < params.rounds && out.result.applied; ++round) {
+        links.clear();
+        for (std::size_t k = 0; k < rep.pairs.size(); ++k) {
+            if (!rep.edges[k].accepted) continue;
+            const auto& po = rep.pairs[k];
+            const auto ra = static_cast<std::size_t>(po.a), rb = static_cast<std::size_t>(po.b);
+            if (M[ra].empty() || M[rb].empty() || out.result.T_global_keyframe[ra].empty() ||
+                out.result.T_global_keyframe[rb].empty())
+                continue;
+            const auto& Ga = out.result.T_global_keyframe[ra];
+            const auto& Gb = out.result.T_global_keyframe[rb];
+            const std::vector<std::optional<CPose2D>> pa(Ga.begin(), Ga.end()),
+                pb(Gb.begin(), Gb.end());
+            for (const auto& pt : merge::overlapFramePairs(
+                     robots[ra].keyframes, robots[rb].keyframes, pa, pb, all.merge, all.icp))
+                links.push_back({po.a,
+                                 pt.a,
+                                 po.b,
+                                 pt.b,
+                                 (-M[ra][static_cast<std::size_t>(pt.a)]) + pt.T_mapa_mapb +
+                                     M[rb][static_cast<std::size_t>(pt.b)],
+                                 pt.covariance});
+        }
+        auto next = merge::refineJointly(M, T, links, rep.frames.root, params);
+        if (!next.applied) break;
+        next.iterations += out.result.iterations;
+        out.result = std::move(next);
+    }
+    for (std::size_t r = 0; r < n; ++r) {
+        if (!T[r]) continue;
+        std::vector<CPose2D> b;
+        for (std::size_t k = 0; k < M[r].size(); ++k) {
+            b.push_back(*T[r] + M[r][k]);
+            out.corrections[r].push_back(out.result.T_global_keyframe[r][k] + (-b.back()));
+        }
+        out.before[r] = std::move(b);
+        if (!out.result.applied) {
+            out.corrections[r].clear();
+            out.times[r].clear();
+        }
+    }
+    return out;
 }
 
 }  // namespace
@@ -349,6 +455,16 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
     rep.frames = merge::joinRobots(n, rep.edges, params.merge);
     rep.merge_time += secondsSince(t);
 
+    // The joint refinement (beyond the paper).
+    t = Clock::now();
+    Refined refined;
+    if (params.refine.enabled)
+        refined = refineMerged(robots, rep, params);
+    else
+        refined.result.note = "switched off ([merge.refine] enabled = false)";
+    rep.refine_time = secondsSince(t);
+    rep.merge_time += rep.refine_time;
+
     // Outputs.
     t = Clock::now();
     std::vector<std::optional<CPose3D>> T_global(static_cast<std::size_t>(n));
@@ -361,13 +477,37 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
         const CPose3D T =
             lift(*T2, rep.frames.z_global_robot[static_cast<std::size_t>(k)]) + R.T_level_map;
         T_global[static_cast<std::size_t>(k)] = T;
-        global_tr[static_cast<std::size_t>(k)] = R.trajectory.transformed(T);
+        auto tr = R.trajectory.transformed(T);
+        // The joint refinement bends the trajectory: each frame by the correction interpolated
+        // between its keyframes', each map point by its nearest keyframe's.
+        static const std::vector<CPose2D> none_c;
+        static const std::vector<double> none_t;
+        const bool bent = static_cast<std::size_t>(k) < refined.corrections.size();
+        const auto& C = bent ? refined.corrections[static_cast<std::size_t>(k)] : none_c;
+        const auto& times = bent ? refined.times[static_cast<std::size_t>(k)] : none_t;
+        if (!C.empty()) {
+            core::Trajectory bent;
+            for (const auto& s : tr)
+                bent.push_back(s.t, lift(merge::correctionAt(times, C, s.t), 0) + s.pose);
+            tr = std::move(bent);
+        }
+        global_tr[static_cast<std::size_t>(k)] = std::move(tr);
         io::saveTum(out_dir / ("robot_" + std::to_string(k) + ".global.tum"),
                     *global_tr[static_cast<std::size_t>(k)]);
+        mrpt::maps::CSimplePointsMap kf_xy;
+        if (!C.empty())
+            for (const auto& P : refined.before[static_cast<std::size_t>(k)])
+                kf_xy.insertPoint(static_cast<float>(P.x()), static_cast<float>(P.y()), 0);
         if (fs::exists(R.dir / "map.ply")) {
             const auto colour = robotColour(static_cast<std::size_t>(k));
             for (auto p : io::loadPly(R.dir / "map.ply")) {
-                const auto q = T.composePoint(mrpt::math::TPoint3D(p.p.x(), p.p.y(), p.p.z()));
+                auto q = T.composePoint(mrpt::math::TPoint3D(p.p.x(), p.p.y(), p.p.z()));
+                if (!C.empty()) {
+                    float d2 = 0;
+                    const auto near = kf_xy.kdTreeClosestPoint2D(
+                        static_cast<float>(q.x), static_cast<float>(q.y), d2);
+                    q = lift(C[near], 0).composePoint(q);
+                }
                 p.p = Eigen::Vector3f(
                     static_cast<float>(q.x), static_cast<float>(q.y), static_cast<float>(q.z));
                 p.rgb = colour;
@@ -463,6 +603,25 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
     j["rejected"] = jx;
     j["unconnected"] = unconnected;
     j["pose_graph_iterations"] = rep.frames.graph_iterations;
+    {
+        const auto& r = refined.result;
+        j["refinement"] = {
+            {"enabled", params.refine.enabled},
+            {"applied", r.applied},
+            {"note", r.note},
+            {"links_used", r.links_used},
+            {"links_dropped", r.links_dropped},
+            {"own_loops", r.own_loops},
+            {"iterations", r.iterations},
+            {"link_rms_before_m", r.link_rms_before},
+            {"link_rms_after_m", r.link_rms_after},
+            {"max_step_change_m", r.max_step_change},
+            {"max_turn_change_deg", r.max_turn_change * 180 / M_PI},
+            {"time_s", rep.refine_time},
+            {"meaning",
+             "robot_<k>.global.tum and global_map.ply are the refined trajectories and map; "
+             "T_global_robot is the rigid merge's transform"}};
+    }
     rep.write_time = secondsSince(t);
 
     nlohmann::ordered_json jt;

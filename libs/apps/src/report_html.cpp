@@ -100,6 +100,23 @@ void writeReportHtml(const std::filesystem::path& out_dir, const nlohmann::order
     }
     for (const auto& u : m["unconnected"])
         h << "<p><b>" << escape(u.get<std::string>()) << "</b></p>\n";
+    if (m.contains("refinement")) {
+        const auto& r = m["refinement"];
+        h << "<h2>Joint refinement</h2>\n<p>";
+        if (r.value("applied", false))
+            h << "The merged robots' keyframe chains were solved with "
+              << r["links_used"].get<int>() << " overlap links (" << r["links_dropped"].get<int>()
+              << " dropped) and " << r["own_loops"].get<int>()
+              << " own-map loops: the links' RMS disagreement went "
+              << "from " << num(r["link_rms_before_m"], 3) << " m to "
+              << num(r["link_rms_after_m"], 3) << " m; the largest change of a keyframe step was "
+              << num(r["max_step_change_m"], 3) << " m and " << num(r["max_turn_change_deg"], 2)
+              << "&deg;. The trajectories and the map are the refined ones; T_global_robot is the "
+                 "rigid merge's.";
+        else
+            h << "Not applied: " << escape(r.value("note", std::string())) << ".";
+        h << "</p>\n";
+    }
     h << "<h2>Timing</h2>\n<table><tr><th>stage</th><th>seconds</th></tr>\n";
     for (const auto& [k, v] : m["timing_s"].items())
         h << "<tr><td>" << escape(k) << "</td><td>" << num(v) << "</td></tr>\n";

@@ -85,6 +85,14 @@ MergeMetrics evaluateMerge(const std::vector<RobotEstimate>& robots,
     const std::size_t n = robots.size();
     MergeMetrics out;
 
+    // A robot's estimated global pose at time t.
+    const auto globalAt = [&](std::size_t r, double t) -> std::optional<CPose3D> {
+        const auto& R = robots[r];
+        if (!R.T_global_map) return std::nullopt;
+        if (R.T_global_sensor) return R.T_global_sensor->interpolate(t, 1.0);
+        if (const auto p = R.T_map_sensor.interpolate(t, 1.0)) return *R.T_global_map + *p;
+        return std::nullopt;
+    };
     // Per robot and keyframe: the true and the estimated global pose.
     std::vector<std::vector<std::optional<CPose3D>>> gt(n), est(n), loc(n);
     for (std::size_t r = 0; r < n; ++r) {
@@ -92,10 +100,7 @@ MergeMetrics evaluateMerge(const std::vector<RobotEstimate>& robots,
         for (const double t : R.keyframe_times) {
             gt[r].push_back(truePoseAt(truth[r], R.T_map_sensor, t, params));
             loc[r].push_back(R.T_map_sensor.interpolate(t, 1.0));
-            std::optional<CPose3D> e;
-            if (R.T_global_map)
-                if (const auto p = R.T_map_sensor.interpolate(t, 1.0)) e = *R.T_global_map + *p;
-            est[r].push_back(e);
+            est[r].push_back(globalAt(r, t));
         }
     }
     const auto overlap = [&](const CPose3D& x, const CPose3D& y) {
@@ -106,9 +111,7 @@ MergeMetrics evaluateMerge(const std::vector<RobotEstimate>& robots,
         const auto& R = robots[r];
         if (R.T_map_sensor.empty()) return {};
         const auto& s = last ? R.T_map_sensor[R.T_map_sensor.size() - 1] : R.T_map_sensor[0];
-        std::optional<CPose3D> e;
-        if (R.T_global_map) e = *R.T_global_map + s.pose;
-        return {e, truePoseAt(truth[r], R.T_map_sensor, s.t, params)};
+        return {globalAt(r, s.t), truePoseAt(truth[r], R.T_map_sensor, s.t, params)};
     };
 
     // Robot pairs.
@@ -183,12 +186,10 @@ MergeMetrics evaluateMerge(const std::vector<RobotEstimate>& robots,
                 const double ta = fwd ? e.t_a : e.t_b, tb = fwd ? e.t_b : e.t_a;
                 const auto ga = truePoseAt(truth[a], robots[a].T_map_sensor, ta, params);
                 const auto gb = truePoseAt(truth[b], robots[b].T_map_sensor, tb, params);
-                const auto la = robots[a].T_map_sensor.interpolate(ta, 1.0);
-                const auto lb = robots[b].T_map_sensor.interpolate(tb, 1.0);
-                if (!ga || !gb || !la || !lb || !pm.merged) continue;
-                const CPose3D d =
-                    ((*robots[b].T_global_map + *lb) - (*robots[a].T_global_map + *la)) -
-                    (*gb - *ga);
+                const auto ea = globalAt(a, ta);
+                const auto eb = globalAt(b, tb);
+                if (!ga || !gb || !ea || !eb || !pm.merged) continue;
+                const CPose3D d = (*eb - *ea) - (*gb - *ga);
                 pm.merge_pair_valid = true;
                 pm.merge_pair_error_m = d.translation().norm();
                 pm.merge_pair_error_deg = rotationAngle(d) * 180 / M_PI;

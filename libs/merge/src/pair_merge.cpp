@@ -67,8 +67,54 @@ std::optional<PairTransform> alignPair(std::span<const KeyframeDescriptor> a,
     p.b = static_cast<int>(j);
     p.score = s.score;
     p.matched_fraction = s.matched_fraction;
+    p.covariance = r.covariance;
     p.T_mapa_mapb = *a[i].T_map_sensor + r.pose + (-*b[j].T_map_sensor);
     return p;
+}
+
+/// overlapFramePairs on lazily built line maps.
+std::vector<PairTransform> overlapFramePairs(std::span<const KeyframeDescriptor> a,
+                                             std::span<const KeyframeDescriptor> b,
+                                             LineMaps& maps_a,
+                                             LineMaps& maps_b,
+                                             std::span<const std::optional<CPose2D>> pose_a,
+                                             std::span<const std::optional<CPose2D>> pose_b,
+                                             const MergeParams& params,
+                                             const similarity::IcpEvalParams& icp) {
+    if (pose_a.size() != a.size() || pose_b.size() != b.size())
+        throw std::invalid_argument("overlapFramePairs: one pose per keyframe needed");
+    std::vector<PairTransform> out;
+    const auto settings = icp.settings();
+    for (std::size_t j = 0; j < b.size(); ++j) {
+        if (!pose_b[j] || !b[j].T_map_sensor || b[j].points.size() < 3) continue;
+        const CPose2D& at = *pose_b[j];
+        std::optional<std::size_t> best;
+        double best_cost = 0;
+        for (std::size_t i = 0; i < a.size(); ++i) {
+            if (!pose_a[i] || !a[i].T_map_sensor || a[i].points.size() < 3) continue;
+            const double d = std::hypot(pose_a[i]->x() - at.x(), pose_a[i]->y() - at.y());
+            const double dphi = std::abs(std::remainder(pose_a[i]->phi() - at.phi(), 2 * M_PI));
+            if (d > params.overlap_distance || dphi > params.overlap_heading) continue;
+            const double cost = d + dphi;
+            if (!best || cost < best_cost) {
+                best = i;
+                best_cost = cost;
+            }
+        }
+        if (!best) continue;
+        const std::size_t i = *best;
+        const CPose2D init = (-*pose_a[i]) + at;  // B's sensor in A's, as the poses put it
+        const auto aligned = alignPair(a, b, i, j, maps_a, maps_b, init, icp, settings);
+        if (!aligned) continue;
+        // The ICP moved B's sensor by at most the tolerance from where the poses put it.
+        const CPose2D moved = (-*a[i].T_map_sensor) + aligned->T_mapa_mapb + *b[j].T_map_sensor;
+        if (std::hypot(moved.x() - init.x(), moved.y() - init.y()) > params.overlap_tolerance ||
+            std::abs(std::remainder(moved.phi() - init.phi(), 2 * M_PI)) >
+                params.consistency_rotation)
+            continue;
+        out.push_back(*aligned);
+    }
+    return out;
 }
 
 /// The overlap fit of an accepted pair (MergeParams::overlap_fit): each B keyframe with an A
@@ -88,39 +134,11 @@ bool fitWholeOverlap(std::span<const KeyframeDescriptor> a,
                      const CPose2D& T) {
     out.overlap_pairs.clear();
     out.overlap_note.clear();
-    const auto settings = icp.settings();
-    for (std::size_t j = 0; j < b.size(); ++j) {
-        if (!b[j].T_map_sensor || b[j].points.size() < 3) continue;
-        const CPose2D at = T + *b[j].T_map_sensor;  // B's sensor in A's map
-        std::optional<std::size_t> best;
-        double best_cost = 0;
-        for (std::size_t i = 0; i < a.size(); ++i) {
-            if (!a[i].T_map_sensor || a[i].points.size() < 3) continue;
-            const double d =
-                std::hypot(a[i].T_map_sensor->x() - at.x(), a[i].T_map_sensor->y() - at.y());
-            const double dphi =
-                std::abs(std::remainder(a[i].T_map_sensor->phi() - at.phi(), 2 * M_PI));
-            if (d > params.overlap_distance || dphi > params.overlap_heading) continue;
-            const double cost = d + dphi;
-            if (!best || cost < best_cost) {
-                best = i;
-                best_cost = cost;
-            }
-        }
-        if (!best) continue;
-        const std::size_t i = *best;
-        const auto aligned =
-            alignPair(a, b, i, j, maps_a, maps_b, (-*a[i].T_map_sensor) + at, icp, settings);
-        if (!aligned) continue;
-        const PairTransform& p = *aligned;
-        if (!transformsAgree(p.T_mapa_mapb,
-                             T,
-                             Eigen::Vector2d(b[j].T_map_sensor->x(), b[j].T_map_sensor->y()),
-                             params.overlap_tolerance,
-                             params.consistency_rotation))
-            continue;
-        out.overlap_pairs.push_back(p);
-    }
+    std::vector<std::optional<CPose2D>> pose_a(a.size()), pose_b(b.size());
+    for (std::size_t i = 0; i < a.size(); ++i) pose_a[i] = a[i].T_map_sensor;
+    for (std::size_t j = 0; j < b.size(); ++j)
+        if (b[j].T_map_sensor) pose_b[j] = T + *b[j].T_map_sensor;
+    out.overlap_pairs = overlapFramePairs(a, b, maps_a, maps_b, pose_a, pose_b, params, icp);
     if (out.overlap_pairs.size() < static_cast<std::size_t>(params.overlap_min_pairs)) {
         out.overlap_note = "only " + std::to_string(out.overlap_pairs.size()) +
                            " frame pair(s) over the overlap agree";
@@ -172,6 +190,16 @@ bool transformsAgree(const CPose2D& T1,
     const double d = std::hypot(p1.x - p2.x, p1.y - p2.y);
     const double dphi = std::abs(std::remainder(T1.phi() - T2.phi(), 2 * M_PI));
     return d <= translation_tolerance && dphi <= rotation_tolerance;
+}
+
+std::vector<PairTransform> overlapFramePairs(std::span<const KeyframeDescriptor> a,
+                                             std::span<const KeyframeDescriptor> b,
+                                             std::span<const std::optional<CPose2D>> pose_a,
+                                             std::span<const std::optional<CPose2D>> pose_b,
+                                             const MergeParams& params,
+                                             const similarity::IcpEvalParams& icp) {
+    LineMaps maps_a(a), maps_b(b);
+    return overlapFramePairs(a, b, maps_a, maps_b, pose_a, pose_b, params, icp);
 }
 
 PairMerge mergePairFrom(std::span<const KeyframeDescriptor> a,

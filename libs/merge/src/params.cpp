@@ -49,4 +49,32 @@ void MergeParams::validate() const {
     require(image_resolution > 0, "image_resolution", image_resolution, "must be > 0");
 }
 
+void RefineParams::validate() const {
+    require(step_sigma > 0, "step_sigma", step_sigma, "must be > 0");
+    require(step_drift >= 0, "step_drift", step_drift, "must be >= 0");
+    require(step_sigma_rotation > 0,
+            "step_sigma_rotation",
+            step_sigma_rotation * 180 / M_PI,
+            "must be > 0");
+    require(step_drift_rotation >= 0,
+            "step_drift_rotation",
+            step_drift_rotation * 180 / M_PI,
+            "must be >= 0");
+    require(link_sigma > 0, "link_sigma", link_sigma, "must be > 0");
+    require(link_sigma_rotation > 0,
+            "link_sigma_rotation",
+            link_sigma_rotation * 180 / M_PI,
+            "must be > 0");
+    require(
+        link_covariance_scale >= 0, "link_covariance_scale", link_covariance_scale, "must be >= 0");
+    require(loop_distance >= 0, "loop_distance", loop_distance, "must be >= 0");
+    require(loop_heading > 0, "loop_heading", loop_heading * 180 / M_PI, "must be > 0");
+    require(loop_min_gap >= 2, "loop_min_gap", loop_min_gap, "must be >= 2");
+    require(outlier_factor >= 1, "outlier_factor", outlier_factor, "must be >= 1");
+    require(min_outlier > 0, "min_outlier", min_outlier, "must be > 0");
+    require(min_links >= 1, "min_links", min_links, "must be >= 1");
+    require(rounds >= 1, "rounds", rounds, "must be >= 1");
+    require(min_link_rms >= 0, "min_link_rms", min_link_rms, "must be >= 0");
+}
+
 }  // namespace coopmap::merge

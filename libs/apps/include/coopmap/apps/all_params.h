@@ -33,6 +33,7 @@ struct AllParams {
     similarity::TopologyParams topology;
     similarity::IcpEvalParams icp;
     merge::MergeParams merge;
+    merge::RefineParams refine;
     eval::EvalParams eval;
     eval::FittingEvalParams eval_features;
 
@@ -55,6 +56,7 @@ struct AllParams {
         v("similarity.topology", topology);
         v("similarity.icp", icp);
         v("merge", merge);
+        v("merge.refine", refine);
         v("eval", eval);
         v("eval.features", eval_features);
     }

@@ -81,6 +81,7 @@ struct MergeReport {
     std::vector<merge::RobotEdge> edges;  ///< after the loop check (accepted / reason)
     merge::GlobalFrames frames;
     double load_time = 0, match_time = 0, merge_time = 0, write_time = 0;  ///< [s]
+    double refine_time = 0;  ///< [s] the joint refinement (included in merge_time)
 };
 
 /// The robot pairs of case 1 from "0-1,1-2". Throws std::invalid_argument on a malformed list

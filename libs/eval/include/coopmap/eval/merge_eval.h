@@ -17,6 +17,10 @@ struct RobotEstimate {
     core::Trajectory T_map_sensor;       ///< the robot's own trajectory (every frame)
     /// The robot's local-map frame in the global frame; nullopt when not merged.
     std::optional<mrpt::poses::CPose3D> T_global_map;
+    /// The merge's own global trajectory (robot_<k>.global.tum), which a joint refinement may
+    /// have bent; when set (and T_global_map is), the global poses are taken from it instead of
+    /// T_global_map + T_map_sensor.
+    std::optional<core::Trajectory> T_global_sensor;
 };
 
 /// An accepted robot pair of the merge (an edge), with its best keyframe pair's times.

@@ -9,6 +9,7 @@
 #include <mrpt/poses/CPose2D.h>
 
 #include <Eigen/Core>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -21,6 +22,9 @@ struct PairTransform {
     double score = 0;             ///< [m^2] two-way ICP score of the two keyframes (lower: better)
     double matched_fraction = 0;  ///< the smaller share of either keyframe matched
     mrpt::poses::CPose2D T_mapa_mapb;  ///< B's local-map frame in A's, through this pair
+    /// Covariance of the pair's ICP (B's sensor in A's sensor frame: x, y, phi), from its final
+    /// correspondences (registration::Icp2DResult::covariance: optimistic, points independent).
+    Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
 };
 
 /// The outcome of mergePair.
@@ -91,6 +95,22 @@ using similarity::freeSpaceConflict;
                                       const mrpt::poses::CPose2D& T_initial,
                                       const MergeParams& params,
                                       const similarity::IcpEvalParams& icp);
+
+/// The frame pairs over an overlap, with the keyframes placed by `pose_a` and `pose_b` (one per
+/// descriptor, in one common frame; nullopt: left out): each B keyframe with an A keyframe near
+/// it (the nearest by distance plus 1 m per radian of heading, within overlap_distance and
+/// overlap_heading) is aligned to it by ICP from the relative pose the poses give, and kept when
+/// it passes the ICP check and the ICP moved B's sensor by at most overlap_tolerance and
+/// consistency_rotation. The overlap fit collects its pairs so (pose_b = T (+) B's map poses);
+/// the joint refinement, again around its refined poses.
+/// Throws std::invalid_argument when the pose lists and the sequences differ in size.
+[[nodiscard]] std::vector<PairTransform> overlapFramePairs(
+    std::span<const similarity::KeyframeDescriptor> a,
+    std::span<const similarity::KeyframeDescriptor> b,
+    std::span<const std::optional<mrpt::poses::CPose2D>> pose_a,
+    std::span<const std::optional<mrpt::poses::CPose2D>> pose_b,
+    const MergeParams& params,
+    const similarity::IcpEvalParams& icp);
 
 /// Whether two map transforms agree at a point (B's map frame): the point's displacement and the
 /// heading difference within the tolerances.

@@ -111,4 +111,77 @@ struct MergeParams {
     COOPMAP_PARAMS_IO()
 };
 
+/// Beyond the paper: the joint refinement after the rigid merge (refineJointly, doc/merge.md).
+struct RefineParams {
+    bool enabled = true;       ///< refine the merged robots' trajectories in one pose graph
+    double step_sigma = 0.01;  ///< [m] chain edge: sigma of a step's position
+    double step_drift = 0.01;  ///< ... plus this per metre of the step
+    double step_sigma_rotation = 0.1 * M_PI / 180;  ///< [rad] chain edge: sigma of a step's turn
+    double step_drift_rotation = 0.1 * M_PI / 180;  ///< [rad/m] ... plus this per metre
+    double link_sigma = 0.02;                       ///< [m] an overlap link's position sigma
+    double link_sigma_rotation = 0.2 * M_PI / 180;  ///< [rad] and heading sigma
+    double link_covariance_scale = 10;      ///< x the ICP's covariance, added (0: isotropic links)
+    double loop_distance = 1.5;             ///< [m] own-map loops: keyframes this close in the map
+    double loop_heading = 45 * M_PI / 180;  ///< [rad] ... facing within this
+    int loop_min_gap = 20;                  ///< [keyframes] ... and this far apart in sequence
+    double outlier_factor = 3.0;  ///< a link whose residual exceeds this x the median is dropped
+    double min_outlier = 0.3;     ///< [m] ... but never one under this
+    int min_links = 3;            ///< fewer kept links between two robots: not refined
+    int rounds = 1;               ///< links collected again around the refined poses, re-solved
+    double min_link_rms = 0.03;   ///< [m] links agreeing with the rigid merge better: not refined
+
+    template <class V>
+    void visit(V& v) {
+        v.field("enabled",
+                enabled,
+                "beyond the paper: after the rigid merge, the merged robots' keyframe chains and "
+                "the frame pairs over their overlaps are solved as one pose graph, so a local map "
+                "may bend where the other robot saw it differently (robot_<k>.global.tum, "
+                "global_map.ply); T_global_robot stays the rigid transform");
+        v.field("step_sigma", step_sigma, "[m] chain edge: sigma of a keyframe step's position");
+        v.field("step_drift", step_drift, "chain edge: plus this many m per m of the step");
+        v.angle("step_sigma_rotation",
+                step_sigma_rotation,
+                "[deg] chain edge: sigma of a keyframe step's turn");
+        v.angle("step_drift_rotation",
+                step_drift_rotation,
+                "[deg] chain edge: plus this per m of the step");
+        v.field("link_sigma", link_sigma, "[m] overlap link (ICP of a frame pair): position sigma");
+        v.angle("link_sigma_rotation", link_sigma_rotation, "[deg] overlap link: heading sigma");
+        v.field("link_covariance_scale",
+                link_covariance_scale,
+                "overlap link: this many times the ICP's own covariance is added to the sigmas "
+                "(the ICP's treats points as independent; a corridor's axis stays free); 0 = "
+                "isotropic links");
+        v.field("loop_distance",
+                loop_distance,
+                "[m] own-map loops: a robot's keyframes this close in its map keep their relative "
+                "pose (its own loop closures are not undone)");
+        v.angle("loop_heading", loop_heading, "[deg] own-map loops: facing within this");
+        v.field("loop_min_gap",
+                loop_min_gap,
+                "[keyframes] own-map loops: at least this far apart in the sequence");
+        v.field("outlier_factor",
+                outlier_factor,
+                "a link whose residual at the rigid merge exceeds this many times the median is "
+                "dropped");
+        v.field("min_outlier", min_outlier, "[m] ... but never a link with a residual under this");
+        v.field("min_links",
+                min_links,
+                "two robots with fewer kept links between them are not refined");
+        v.field("min_link_rms",
+                min_link_rms,
+                "[m] the refinement is applied only when the links disagree with the rigid merge "
+                "by more than this RMS (else the maps agree within the ICP's noise and bending "
+                "them only adds it); 0 = always");
+        v.field("rounds",
+                rounds,
+                "rounds of the refinement: after the first (links = the overlap fit's frame "
+                "pairs), the frame pairs are collected again around the refined poses "
+                "([merge] overlap_distance, overlap_heading, overlap_tolerance) and solved again");
+    }
+    void validate() const;
+    COOPMAP_PARAMS_IO()
+};
+
 }  // namespace coopmap::merge
