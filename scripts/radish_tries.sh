@@ -37,7 +37,10 @@ dg = lambda v: "-" if v is None else f"{v:.2f} deg"
 print(f"{sys.argv[2]} {sys.argv[3]}%: true overlaps {p['true_overlaps']}, merged {p['merged']}, "
       f"false {p['false_merge']}, at the overlap {cm(p['translation_error_m'] if p['merged'] else None)} / "
       f"{dg(p['rotation_error_deg'] if p['merged'] else None)}, at its pair "
-      f"{cm(p.get('merge_pair_error_m'))} / {dg(p.get('merge_pair_error_deg'))}")
+      f"{cm(p.get('merge_pair_error_m'))} / {dg(p.get('merge_pair_error_deg'))}"
+      + (f"; rigid merge alone {cm(r['translation_error_m'])} / {dg(r['rotation_error_deg'])}"
+         if (r := json.load(open(sys.argv[1])).get("rigid", {}).get("pairs", [None])[0]) and p["merged"]
+         else ""))
 PY
     done
 done

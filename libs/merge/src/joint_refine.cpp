@@ -122,8 +122,7 @@ JointRefinement refineJointly(const std::vector<std::vector<CPose2D>>& T_map_key
                 for (std::size_t k = 0; k < M.size(); ++k) {
                     std::optional<std::size_t> best;
                     double best_d = p.loop_distance;
-                    for (std::size_t j = k + static_cast<std::size_t>(p.loop_min_gap);
-                         j < M.size();
+                    for (std::size_t j = k + static_cast<std::size_t>(p.loop_min_gap); j < M.size();
                          ++j) {
                         const double d = std::hypot(M[j].x() - M[k].x(), M[j].y() - M[k].y());
                         if (d < best_d && turn(M[j] - M[k]) < p.loop_heading) {
@@ -224,8 +223,9 @@ CPose2D correctionAt(const std::vector<double>& times,
                      const std::vector<CPose2D>& corrections,
                      double t) {
     if (times.empty() || times.size() != corrections.size())
-        throw std::invalid_argument("correctionAt: times and corrections differ in size or are "
-                                    "empty");
+        throw std::invalid_argument(
+            "correctionAt: times and corrections differ in size or are "
+            "empty");
     if (t <= times.front()) return corrections.front();
     if (t >= times.back()) return corrections.back();
     const auto it = std::upper_bound(times.begin(), times.end(), t);

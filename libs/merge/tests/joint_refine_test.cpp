@@ -29,7 +29,8 @@ struct Corridor {
         map_b.emplace_back(0, 0, 0);
         for (std::size_t k = 1; k < truth_b.size(); ++k) {
             const CPose2D step = truth_b[k] - truth_b[k - 1];
-            const CPose2D bent(step.x(), step.y(), step.phi() + bend_deg_per_m * M_PI / 180 * step.norm());
+            const CPose2D bent(
+                step.x(), step.y(), step.phi() + bend_deg_per_m * M_PI / 180 * step.norm());
             map_b.push_back(map_b.back() + bent);
         }
         for (std::size_t j = 0; j < truth_b.size(); ++j) {
@@ -90,7 +91,8 @@ TEST(RefineJointly, AWrongLinkIsDroppedAndDoesNotBendTheMaps) {
     Corridor c;
     const std::vector<std::optional<CPose2D>> T{CPose2D(), c.rigidB()};
     auto links = c.links;
-    links[40].T_a_b = CPose2D(links[40].T_a_b.x() + 3.0, links[40].T_a_b.y(), links[40].T_a_b.phi());
+    links[40].T_a_b =
+        CPose2D(links[40].T_a_b.x() + 3.0, links[40].T_a_b.y(), links[40].T_a_b.phi());
     const auto r = refineJointly({c.map_a, c.map_b}, T, links, 0, RefineParams{});
     ASSERT_TRUE(r.applied);
     // The wrong link, and at most its two neighbours (which it pulled in the first solve).

@@ -8,7 +8,6 @@
 #include <mrpt/poses/CPose2D.h>
 
 #include <Eigen/Core>
-
 #include <optional>
 #include <string>
 #include <vector>
@@ -34,9 +33,9 @@ struct JointRefinement {
     bool applied = false;  ///< false: T_global_keyframe is the rigid merge's (note says why)
     std::string note;
     std::size_t links_used = 0, links_dropped = 0;  ///< inter-robot links kept / dropped
-    std::vector<std::size_t> dropped;  ///< positions in `links` of the dropped ones
-    std::size_t own_loops = 0;  ///< proximity edges within each robot's own map
-    int iterations = 0;         ///< Levenberg-Marquardt iterations
+    std::vector<std::size_t> dropped;               ///< positions in `links` of the dropped ones
+    std::size_t own_loops = 0;                      ///< proximity edges within each robot's own map
+    int iterations = 0;                             ///< Levenberg-Marquardt iterations
     /// [m] RMS over the kept links of how far the graph puts B's keyframe from where the link
     /// puts it, before (rigid merge) and after.
     double link_rms_before = 0, link_rms_after = 0;
@@ -64,8 +63,9 @@ struct JointRefinement {
 /// The planar correction C with T_after = C + T_before (global frame), linearly interpolated in
 /// (x, y, phi) between the keyframes' corrections at time t (clamped at the ends). `times` and
 /// `corrections` have the same size (at least one).
-[[nodiscard]] mrpt::poses::CPose2D correctionAt(const std::vector<double>& times,
-                                                const std::vector<mrpt::poses::CPose2D>& corrections,
-                                                double t);
+[[nodiscard]] mrpt::poses::CPose2D correctionAt(
+    const std::vector<double>& times,
+    const std::vector<mrpt::poses::CPose2D>& corrections,
+    double t);
 
 }  // namespace coopmap::merge

@@ -127,7 +127,7 @@ struct RefineParams {
     double outlier_factor = 3.0;  ///< a link whose residual exceeds this x the median is dropped
     double min_outlier = 0.3;     ///< [m] ... but never one under this
     int min_links = 3;            ///< fewer kept links between two robots: not refined
-    int rounds = 1;               ///< links collected again around the refined poses, re-solved
+    int rounds = 2;               ///< links collected again around the refined poses, re-solved
     double min_link_rms = 0.03;   ///< [m] links agreeing with the rigid merge better: not refined
 
     template <class V>
