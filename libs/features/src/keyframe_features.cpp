@@ -641,11 +641,38 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
             std::size_t j = i;
             while (j + 1 < k && !used[j + 1] && big(j + 1) && joint[j] == Joint::Corner) ++j;
             if (i == j) {
-                const auto& L = pieces[i].line;
-                const auto first = static_cast<std::size_t>(pieces[i].first);
-                const auto count = static_cast<std::size_t>(pieces[i].last - pieces[i].first + 1);
-                if (isLine(L, std::span<const Eigen::Vector2d>(pc.ordered).subspan(first, count)))
-                    addPart(makeLine(L), {L}, pieces[i].first, pieces[i].last);
+                // Beyond the paper: up to line_end_trim stray points at the piece's ends (a
+                // voxel of the next wall at a corner, fewer than a polyline segment) may spoil
+                // the noise-aware line test, whose best split then puts a short segment over
+                // them; the piece is a line when it passes without them (least trimmed first).
+                const auto sub = [&](int fa, int fb) {
+                    return std::span<const Eigen::Vector2d>(pc.ordered)
+                        .subspan(static_cast<std::size_t>(fa),
+                                 static_cast<std::size_t>(fb - fa + 1));
+                };
+                const int a = pieces[i].first, b = pieces[i].last;
+                const int trim = std::clamp(p.line_end_trim, 0, p.min_segment_points - 1);
+                bool done = false;
+                for (int t = 0; t <= 2 * trim && !done; ++t) {
+                    for (int tf = std::max(0, t - trim); tf <= std::min(t, trim) && !done; ++tf) {
+                        const int fa = a + tf, fb = b - (t - tf);
+                        if (t > 0 && fb - fa + 1 < 2 * p.min_segment_points - 1) continue;
+                        const LineFit L = t == 0 ? pieces[i].line : fitLine(sub(fa, fb));
+                        if (!isLine(L, sub(fa, fb))) continue;
+                        // Only stray points: each trimmed end's outermost point lies more than
+                        // 2 x segment_error off the line (not the noise band of the wall).
+                        const auto off = [&](int q) {
+                            const Eigen::Vector2d nrm(-L.direction.y(), L.direction.x());
+                            return std::abs(
+                                (pc.ordered[static_cast<std::size_t>(q)] - L.centroid).dot(nrm));
+                        };
+                        if ((fa > a && off(a) <= 2 * p.segment_error) ||
+                            (fb < b && off(b) <= 2 * p.segment_error))
+                            continue;
+                        addPart(makeLine(L), {L}, fa, fb);
+                        done = true;
+                    }
+                }
             } else {
                 PolylineFit pl;
                 double E = 0;
@@ -747,7 +774,25 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
             for (std::size_t q = 0; q < pl.feet.size(); ++q)
                 column_inside =
                     column_inside || columnCorner(pl.segments[q], pl.segments[q + 1], pl.feet[q]);
-        if (arc_ok && (!pl.ok || c.error <= pl.error)) {
+        // Beyond the paper: a column-sized cluster (Step 2's candidates) that failed the column
+        // tests and gives a polyline of legs no longer than a column's face is a round column
+        // seen as two chords (two 3-point segments fit a small noisy arc as well as its
+        // circle), not a wall corner: a_c when the circle passes Step 2's tests without the
+        // comparison with two segments, else noise.
+        bool column_sized_corner = false;
+        if (pl.ok && !column_inside && !p.column_sized_polylines &&
+            (static_cast<int>(pc.ordered.size()) < p.num_thr ||
+             (p.column_max_extent > 0 && diameter(pc.ordered) <= p.column_max_extent))) {
+            column_sized_corner = true;
+            for (const auto& sgm : pl.segments)
+                column_sized_corner = column_sized_corner && sgm.length() <= p.column_max_side;
+        }
+        if (column_sized_corner) {
+            if (c.ok && c.error < p.circle_error && c.error < p.circle_relative_error * c.radius &&
+                c.radius >= p.column_radius_min && c.radius <= p.column_radius_max &&
+                c.span >= p.column_min_span && circleFacesSensor(c, pc.ordered))
+                add(makeArc(FeatureType::a_c, c), pc.cluster, {}, pc.all());
+        } else if (arc_ok && (!pl.ok || c.error <= pl.error)) {
             if (!peelArc(pc, c)) add(makeArc(FeatureType::a_w, c), pc.cluster, {}, pc.all());
         } else if (pl.ok && !column_inside) {
             add(makePolyline(pl), pc.cluster, pl.segments, pc.all());

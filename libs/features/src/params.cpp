@@ -80,6 +80,7 @@ void FittingParams::validate() const {
     require(min_segment_points >= 2, "min_segment_points", min_segment_points, "must be >= 2");
     require(segment_gap > 0, "segment_gap", segment_gap, "must be > 0");
     require(piece_min_points >= 2, "piece_min_points", piece_min_points, "must be >= 2");
+    require(line_end_trim >= 0, "line_end_trim", line_end_trim, "must be >= 0");
     require(corner_max_gap >= 0, "corner_max_gap", corner_max_gap, "must be >= 0");
     require(column_circle_ratio > 0, "column_circle_ratio", column_circle_ratio, "must be > 0");
     require(column_blunt_angle >= 0 && column_blunt_angle <= M_PI,

@@ -218,6 +218,57 @@ TEST(FitFeatures, SmallIrregularBlobIsNotAColumn) {
               << " of 200 (paper's error_c alone: " << paper_columns << ")\n";
 }
 
+// Beyond the paper (line_end_trim): a wall's cluster whose bearing order ends on one stray
+// voxel of the next wall (0.1-0.2 m off the line at a corner whose other leg is hidden) fails
+// the noise-aware line test when the best split puts a short segment over that voxel; the
+// segmentation's piece is then no line and the whole 4-6 m wall was lost (FrameRotation trial 4,
+// rotation 1.2). Such a wall is an l_w without the stray point; a real bend is not trimmed.
+TEST(FitFeatures, WallWithAStrayVoxelAtItsEndIsALine_RandomPoses) {
+    std::mt19937 rng(17);
+    std::uniform_real_distribution<double> U(0, 1);
+    FittingParams off;
+    off.line_end_trim = 0;
+    int lines = 0, lines_off = 0, clean_lines = 0, bent_lines = 0, bent_lines_off = 0;
+    const int trials = 60;
+    for (int trial = 0; trial < trials; ++trial) {
+        const double L = 4 + 2 * U(rng), d = 4 + 4 * U(rng), th = 2 * M_PI * U(rng);
+        const double sigma = 0.015 + 0.01 * U(rng);
+        std::normal_distribution<double> N(0, sigma);
+        const V2 dir(std::cos(th), std::sin(th)), nrm(-dir.y(), dir.x());
+        const V2 start = d * nrm - 0.5 * L * dir;
+        std::vector<Cluster> cl(1), bent(1);
+        for (double t = 0; t <= L; t += 0.13) {
+            cl[0].points.push_back(start + t * dir + N(rng) * nrm);
+            // The same wall with its last 0.4 m bent by 20 deg: a corner, not a stray voxel.
+            const double over = std::max(0.0, t - (L - 0.4));
+            bent[0].points.push_back(start + (t - over) * dir + over * std::cos(0.35) * dir +
+                                     (N(rng) + over * std::sin(0.35)) * nrm);
+        }
+        const auto longLine = [](const KeyframeFeatures& kf, double min_len) {
+            for (const auto& f : kf.features)
+                if (f.type == FeatureType::l_w && f.length() > min_len) return true;
+            return false;
+        };
+        auto clean = cl;
+        clean[0].max_height = 2.5;
+        clean_lines += longLine(fitFeatures(clean, FittingParams{}), 0.9 * L);
+        // One voxel of the next wall, 0.1-0.2 m off the line beyond the end, towards the sensor
+        // (the corner's other leg turns towards it; behind the line it would be hidden).
+        cl[0].points.push_back(start + (L + 0.05) * dir - (0.1 + 0.1 * U(rng)) * nrm);
+        for (auto* c : {&cl, &bent}) (*c)[0].max_height = 2.5;
+        lines += longLine(fitFeatures(cl, FittingParams{}), 0.9 * L);
+        lines_off += longLine(fitFeatures(cl, off), 0.9 * L);
+        bent_lines += longLine(fitFeatures(bent, FittingParams{}), L - 0.05);
+        bent_lines_off += longLine(fitFeatures(bent, off), L - 0.05);
+    }
+    std::cout << "walls with a stray end voxel as l_w: " << lines << " of " << trials
+              << " (line_end_trim 0: " << lines_off << "; without the stray voxel: " << clean_lines
+              << "); bent end taken into a line: " << bent_lines << " (" << bent_lines_off << ")\n";
+    EXPECT_GE(lines, clean_lines - trials / 20);  // the stray voxel costs (almost) nothing
+    EXPECT_LT(lines_off, clean_lines / 2);        // it cost half of the walls before
+    EXPECT_EQ(bent_lines, bent_lines_off);        // a bend is not trimmed into a line
+}
+
 TEST(FitFeatures, SmallRoundColumnsAtThreeCmNoiseAreColumns_SquareOnesStayCorners) {
     // The simulator's round columns (R 0.22-0.35 m) 5-9.5 m away at 3 cm range noise: 5-13
     // voxels that two 3-point segments fit as well as the circle. column_circle_ratio and

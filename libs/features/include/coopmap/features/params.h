@@ -120,6 +120,10 @@ struct FittingParams {
     /// Beyond the paper: fewest points of a straight piece of the segmentation (a pier's or a
     /// column's 0.3-0.6 m side face is 2-4 voxels; polylines still need min_segment_points)
     int piece_min_points = 3;
+    /// Beyond the paper: a straight piece of the segmentation that fails the line test is still
+    /// an l_w when it passes without up to this many stray points at each end (0: off; at
+    /// most min_segment_points - 1)
+    int line_end_trim = 3;
     double corner_max_gap = 0.3;  ///< [m] beyond the paper: foot to joint point for a corner
     /// [m] beyond the paper: clusters this small are column candidates at any point count
     double column_max_extent = 1.3;
@@ -133,6 +137,11 @@ struct FittingParams {
     /// least this (an arc's two chords, not a square corner; 0: off)
     double column_blunt_angle = 0;
     double column_max_side = 0.95;  ///< [m] beyond the paper: longest r_c leg inside a cluster
+    /// Beyond the paper: a column-sized cluster that fails the column tests may be a polyline
+    /// of legs no longer than column_max_side (false: a_c if its circle passes without the
+    /// comparison with two segments, else noise). On by default: false lifts the simulator's
+    /// a_c 93.1 -> 94.4 % but the ACES split is no longer merged (doc/features.md, feat9)
+    bool column_sized_polylines = true;
     /// Beyond the paper: line-like features whose facing end segments are collinear (their
     /// union within segment_error, the ends within bridge_max_offset of it) are one feature
     /// when the gap between them, up to bridge_max_gap, has no stretch longer than
@@ -205,6 +214,10 @@ struct FittingParams {
         v.field("piece_min_points",
                 piece_min_points,
                 "fewest points of a straight piece of the segmentation");
+        v.field("line_end_trim",
+                line_end_trim,
+                "segmentation: a piece is a line if it passes the line test without up to this "
+                "many stray points at each end (0: off)");
         v.field("corner_max_gap",
                 corner_max_gap,
                 "[m] segmentation: largest distance of a foot from the joint point");
@@ -221,6 +234,11 @@ struct FittingParams {
                 "[deg] ... or when those two segments meet at this interior angle or more (an "
                 "arc's two chords, not a square corner; 0: off)");
         v.field("column_max_side", column_max_side, "[m] longest leg of an r_c inside a cluster");
+        v.field("column_sized_polylines",
+                column_sized_polylines,
+                "a column-sized cluster failing the column tests may be a polyline of legs up to "
+                "column_max_side (false: a_c if its circle passes without the two-segment "
+                "comparison, else noise)");
         v.field(
             "bridge_max_gap",
             bridge_max_gap,
