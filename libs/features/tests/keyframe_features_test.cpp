@@ -218,16 +218,16 @@ TEST(FitFeatures, SmallIrregularBlobIsNotAColumn) {
               << " of 200 (paper's error_c alone: " << paper_columns << ")\n";
 }
 
-// Beyond the paper (line_end_trim): a wall's cluster whose bearing order ends on one stray
-// voxel of the next wall (0.1-0.2 m off the line at a corner whose other leg is hidden) fails
-// the noise-aware line test when the best split puts a short segment over that voxel; the
+// Beyond the paper (line_end_trim, off by default): a wall's cluster whose bearing order ends on
+// one stray voxel of the next wall (0.1-0.2 m off the line at a corner whose other leg is hidden)
+// fails the noise-aware line test when the best split puts a short segment over that voxel; the
 // segmentation's piece is then no line and the whole 4-6 m wall was lost (FrameRotation trial 4,
 // rotation 1.2). Such a wall is an l_w without the stray point; a real bend is not trimmed.
 TEST(FitFeatures, WallWithAStrayVoxelAtItsEndIsALine_RandomPoses) {
     std::mt19937 rng(17);
     std::uniform_real_distribution<double> U(0, 1);
-    FittingParams off;
-    off.line_end_trim = 0;
+    FittingParams off, on;  // off: the default
+    on.line_end_trim = 3;
     int lines = 0, lines_off = 0, clean_lines = 0, bent_lines = 0, bent_lines_off = 0;
     const int trials = 60;
     for (int trial = 0; trial < trials; ++trial) {
@@ -251,14 +251,14 @@ TEST(FitFeatures, WallWithAStrayVoxelAtItsEndIsALine_RandomPoses) {
         };
         auto clean = cl;
         clean[0].max_height = 2.5;
-        clean_lines += longLine(fitFeatures(clean, FittingParams{}), 0.9 * L);
+        clean_lines += longLine(fitFeatures(clean, on), 0.9 * L);
         // One voxel of the next wall, 0.1-0.2 m off the line beyond the end, towards the sensor
         // (the corner's other leg turns towards it; behind the line it would be hidden).
         cl[0].points.push_back(start + (L + 0.05) * dir - (0.1 + 0.1 * U(rng)) * nrm);
         for (auto* c : {&cl, &bent}) (*c)[0].max_height = 2.5;
-        lines += longLine(fitFeatures(cl, FittingParams{}), 0.9 * L);
+        lines += longLine(fitFeatures(cl, on), 0.9 * L);
         lines_off += longLine(fitFeatures(cl, off), 0.9 * L);
-        bent_lines += longLine(fitFeatures(bent, FittingParams{}), L - 0.05);
+        bent_lines += longLine(fitFeatures(bent, on), L - 0.05);
         bent_lines_off += longLine(fitFeatures(bent, off), L - 0.05);
     }
     std::cout << "walls with a stray end voxel as l_w: " << lines << " of " << trials
@@ -308,6 +308,45 @@ TEST(FitFeatures, SmallRoundColumnsAtThreeCmNoiseAreColumns_SquareOnesStayCorner
     EXPECT_GE(round_now, trials * 8 / 10);
     EXPECT_LE(square_ac, trials / 20);
     EXPECT_GE(square_rc, square_rc_before - trials / 50);
+}
+
+// column_sized_polylines = false (an option, off by default for the real ACES split): a
+// column-sized cluster that fails the column tests is never a corner of short legs; such p_f
+// were all on columns in the simulator. Round R 0.22-0.35 m columns at 3 cm noise that the
+// defaults take for a p_f become a_c (or noise); square columns seen at a corner stay r_c.
+TEST(FitFeatures, ColumnSizedCornersAreColumnsOrNoiseWithTheOption) {
+    std::mt19937 rng(23);
+    std::uniform_real_distribution<double> U(0, 1);
+    FittingParams opt;
+    opt.column_sized_polylines = false;
+    int pf_def = 0, pf_opt = 0, ac_def = 0, ac_opt = 0, rc_def = 0, rc_opt = 0;
+    const int trials = 300;
+    for (int trial = 0; trial < trials; ++trial) {
+        const double th = -M_PI + 2 * M_PI * U(rng), d = 3 + 7 * U(rng);
+        const V2 dir(std::cos(th), std::sin(th));
+        syn::Scene round;
+        round.columns.push_back({d * dir, 0.2 + 0.1 * U(rng), 3});
+        const auto rp = syn::scan2D(round, V2::Zero(), 0, 0.03, rng);
+        const int td = dominantType(computeFeatures2D(rp, ExtractionParams{}, FittingParams{}));
+        const int to = dominantType(computeFeatures2D(rp, ExtractionParams{}, opt));
+        pf_def += td == 2;
+        pf_opt += to == 2;
+        ac_def += td == 4;
+        ac_opt += to == 4;
+        syn::Scene square;
+        const double side = 0.5 + 0.3 * U(rng);
+        square.addBox(d * dir, side, side, th + (25 + 40 * U(rng)) * M_PI / 180);
+        const auto sp = syn::scan2D(square, V2::Zero(), 0, 0.03, rng);
+        rc_def += dominantType(computeFeatures2D(sp, ExtractionParams{}, FittingParams{})) == 5;
+        rc_opt += dominantType(computeFeatures2D(sp, ExtractionParams{}, opt)) == 5;
+    }
+    std::cout << "round columns p_f " << pf_def << " -> " << pf_opt << ", a_c " << ac_def << " -> "
+              << ac_opt << " of " << trials << "; square columns r_c " << rc_def << " -> " << rc_opt
+              << "\n";
+    EXPECT_GT(pf_def, trials / 50);  // measured 14 of 300: some round columns become corners
+    EXPECT_EQ(pf_opt, 0);
+    EXPECT_GT(ac_opt, ac_def);
+    EXPECT_GE(rc_opt, rc_def - trials / 50);
 }
 
 TEST(ComputeFeatures, ScanFrameAndKeyframeEntryPoints_SameAsPoints) {
@@ -386,8 +425,12 @@ TEST(ComputeFeatures, ClutterUnderHminIsDropped) {
 }
 
 /// The office scene through the whole 3D pipeline.
-KeyframeFeatures officeFeatures(
-    const V2& pos, double yaw, double sigma, std::mt19937& rng, double frame_rotation = 0) {
+KeyframeFeatures officeFeatures(const V2& pos,
+                                double yaw,
+                                double sigma,
+                                std::mt19937& rng,
+                                double frame_rotation = 0,
+                                const FittingParams& fp = {}) {
     auto f = syn::scan3D(syn::officeScene(), pos, yaw, sigma, rng, 0.85, 0.02, -0.03);
     const float c = static_cast<float>(std::cos(frame_rotation)),
                 s = static_cast<float>(std::sin(frame_rotation));
@@ -396,14 +439,18 @@ KeyframeFeatures officeFeatures(
         q.x = c * x - s * y;
         q.y = s * x + c * y;
     }
-    return computeFeatures(f.points, ExtractionParams{}, FittingParams{});
+    return computeFeatures(f.points, ExtractionParams{}, fp);
 }
 
 TEST(ComputeFeatures, OfficeRoom_ExpectedFeatures) {
     std::mt19937 rng(12);
     const auto kf = officeFeatures(V2(0.3, 0.2), 0.4, 0.01, rng);
     EXPECT_EQ(kf.ground_status, GroundStatus::Fitted);
-    // The connected walls form polylines, plus the two columns; the 0.4 m bin is dropped.
+    // The room's closed wall, cut by the square column's shadow into two clusters, gives two
+    // polylines without the bridging (the default), plus the two columns; the 0.4 m bin is
+    // dropped. What the slice shows (and the simulator's truth lists: test
+    // VisibleStructures.OfficeRoomSeenPastItsColumnsIsOnePolyline) is one polyline: the second
+    // is a duplicate, which the bridging of two polylines removes (below).
     EXPECT_EQ(kf.G[2] + kf.G[3], 2);
     EXPECT_EQ(kf.G[4], 1);
     EXPECT_EQ(kf.G[5], 1);
@@ -414,6 +461,19 @@ TEST(ComputeFeatures, OfficeRoom_ExpectedFeatures) {
             EXPECT_NEAR(f.sensor.radius, 0.25, 0.04);
         }
     }
+    FittingParams bridged;
+    bridged.bridge_max_gap = 6;
+    bridged.bridge_polylines = true;
+    std::mt19937 rng2(12);
+    const auto kb = officeFeatures(V2(0.3, 0.2), 0.4, 0.01, rng2, 0, bridged);
+    EXPECT_EQ(kb.G[2], 0);
+    EXPECT_EQ(kb.G[3], 1);  // the room: one polyline, five feet (its sixth corner is shadowed)
+    EXPECT_EQ(kb.G[4], 1);
+    EXPECT_EQ(kb.G[5], 1);
+    for (const auto& f : kb.features)
+        if (f.type == FeatureType::p_F) {
+            EXPECT_EQ(f.sensor.feet.size(), 5u);
+        }
 }
 
 // Beyond the paper (segmentation): a pier standing against a wall is one cluster with the wall;

@@ -252,6 +252,62 @@ TEST(VisibleStructures, ClosedRoomSeenWholeCountsEveryCorner) {
     EXPECT_EQ(v[0].last_part, 1);
 }
 
+// The furnished office of the features tests (`officeScene()` in synthetic_scene.h: one closed
+// room wall, a R 0.25 m column, a 0.5 m square column, a low bin) seen from the pose of
+// `ComputeFeatures.OfficeRoom_ExpectedFeatures` (0.3, 0.2, yaw 0.4 rad). The columns shadow
+// two stretches of the room's wall: the square column's the middle of its y = -4 leg, the round
+// column's the left leg next to the (-6, 4) corner. Truth lists the room as one polyline (the
+// leg cut by a shadow is one leg; the corner in the shadow ends the run), so the fit's two
+// polylines on either side of a shadow are one item and a duplicate (doc/features.md,
+// "Bridging across shadows").
+TEST(VisibleStructures, OfficeRoomSeenPastItsColumnsIsOnePolyline) {
+    const Scene s = parseScene(
+        R"({"ceiling_height": 3,
+      "walls": [{"id": "room", "closed": true,
+                 "points": [[-6, -4], [6, -4], [6, 1], [4.5, 1], [4.5, 4], [-6, 4]]}],
+      "round_columns": [{"id": "col", "center": [-3, 2], "radius": 0.25}],
+      "rect_columns": [{"id": "box", "center": [2.5, -2], "size": [0.5, 0.5],
+                        "yaw_deg": 17.19}],
+      "clutter": [{"id": "bin", "shape": "cylinder", "center": [-1.5, -2.5], "diameter": 0.4,
+                   "height": 0.8}],
+      "robots": [{"waypoints": [[0.3, 0.2], [1.2, 0.58]]}]})",
+        "office.json");
+    const SceneGeometry g(s);
+    LidarModelParams lp;
+    lp.range_noise = 0.01;
+    const Vlp16Simulator sim(g, lp);
+    RobotRoute route{.name = "r"};
+    route.waypoints = {{0.3, 0.2}, {0.3 + std::cos(0.4), 0.2 + std::sin(0.4)}};
+    const RobotMotion m(route, MotionParams{.bump_roll = 0, .bump_pitch = 0}, 0.0, 1);
+    Eigen::Isometry3d T_rs = Eigen::Isometry3d::Identity();
+    T_rs.translation().z() = 0.85;
+    std::mt19937_64 rng(1);
+    const LidarTurn turn = sim.simulateTurn(m, T_rs, 0.0, 0.0, rng);
+    // The square column's shadow on the y = -4 leg (the fit sees x 3.65-5.6 m empty there).
+    const auto hitsOnBottom = [&](double x0, double x1) {
+        return std::count_if(turn.returns.begin(), turn.returns.end(), [&](const LidarReturn& r) {
+            return r.primitive >= 0 && std::abs(r.world.y() + 4) < 0.05 && r.world.x() > x0 &&
+                   r.world.x() < x1;
+        });
+    };
+    EXPECT_EQ(hitsOnBottom(4.0, 5.2), 0);
+    EXPECT_GT(hitsOnBottom(2.5, 3.5), 0);
+    EXPECT_GT(hitsOnBottom(5.7, 6.0), 0);
+    const auto vis = visibleStructures(turn, g, m.isoWorldRobot(0) * T_rs, TruthParams{});
+    int walls = 0, polylines = 0, round = 0, rect = 0;
+    for (const auto& v : vis) {
+        const auto& id = g.structures()[static_cast<std::size_t>(v.structure)].id;
+        walls += id == "room";
+        polylines += id == "room" && v.type == StructureType::MultiCorner;
+        round += v.type == StructureType::RoundColumn;
+        rect += v.type == StructureType::RectColumn;
+    }
+    EXPECT_EQ(walls, 1);
+    EXPECT_EQ(polylines, 1);
+    EXPECT_EQ(round, 1);
+    EXPECT_EQ(rect, 1);
+}
+
 int facesSeenFrom(const Eigen::Vector2d& at) {
     const Scene s =
         parseScene(R"({"rect_columns": [{"id": "col", "center": [5, 0], "size": [1, 1]}],

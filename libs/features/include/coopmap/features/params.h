@@ -121,9 +121,11 @@ struct FittingParams {
     /// column's 0.3-0.6 m side face is 2-4 voxels; polylines still need min_segment_points)
     int piece_min_points = 3;
     /// Beyond the paper: a straight piece of the segmentation that fails the line test is still
-    /// an l_w when it passes without up to this many stray points at each end (0: off; at
-    /// most min_segment_points - 1)
-    int line_end_trim = 3;
+    /// an l_w when it passes without up to this many stray points at each end, each end's
+    /// outermost one more than 2 x segment_error off the line (0: off; at most
+    /// min_segment_points - 1). Off by default: 3 gives the simulator +3 l_w, but the ACES
+    /// split's merged pair moves from 0.9 to 5.9 deg of rotation error (doc/features.md, feat9)
+    int line_end_trim = 0;
     double corner_max_gap = 0.3;  ///< [m] beyond the paper: foot to joint point for a corner
     /// [m] beyond the paper: clusters this small are column candidates at any point count
     double column_max_extent = 1.3;
