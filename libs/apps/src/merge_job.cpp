@@ -205,6 +205,9 @@ Refined refineMerged(const std::vector<LocalMapData>& robots,
     out.result = merge::refineJointly(M, T, links, rep.frames.root, params);
     // Further rounds: the links collected again around the refined poses (the parts of the
     // overlap the rigid merge left too far apart come within reach), solved again.
+    merge::MergeParams around = all.merge;
+    if (params.link_distance > 0) around.overlap_distance = params.link_distance;
+    if (params.link_tolerance > 0) around.overlap_tolerance = params.link_tolerance;
     for (int round = 1; round < params.rounds && out.result.applied; ++round) {
         links.clear();
         for (std::size_t k = 0; k < rep.pairs.size(); ++k) {
@@ -219,7 +222,7 @@ Refined refineMerged(const std::vector<LocalMapData>& robots,
             const std::vector<std::optional<CPose2D>> pa(Ga.begin(), Ga.end()),
                 pb(Gb.begin(), Gb.end());
             for (const auto& pt : merge::overlapFramePairs(
-                     robots[ra].keyframes, robots[rb].keyframes, pa, pb, all.merge, all.icp))
+                     robots[ra].keyframes, robots[rb].keyframes, pa, pb, around, all.icp))
                 links.push_back({po.a,
                                  pt.a,
                                  po.b,

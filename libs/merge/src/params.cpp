@@ -74,6 +74,8 @@ void RefineParams::validate() const {
     require(min_outlier > 0, "min_outlier", min_outlier, "must be > 0");
     require(min_links >= 1, "min_links", min_links, "must be >= 1");
     require(rounds >= 1, "rounds", rounds, "must be >= 1");
+    require(link_distance >= 0, "link_distance", link_distance, "must be >= 0");
+    require(link_tolerance >= 0, "link_tolerance", link_tolerance, "must be >= 0");
     require(min_link_rms >= 0, "min_link_rms", min_link_rms, "must be >= 0");
 }
 

@@ -129,6 +129,9 @@ struct RefineParams {
     int min_links = 3;            ///< fewer kept links between two robots: not refined
     int rounds = 2;               ///< links collected again around the refined poses, re-solved
     double min_link_rms = 0.03;   ///< [m] links agreeing with the rigid merge better: not refined
+    double link_distance =
+        0;  ///< [m] later rounds' pair search radius (0: [merge] overlap_distance)
+    double link_tolerance = 0;  ///< [m] later rounds' ICP move limit (0: [merge] overlap_tolerance)
 
     template <class V>
     void visit(V& v) {
@@ -169,6 +172,14 @@ struct RefineParams {
         v.field("min_links",
                 min_links,
                 "two robots with fewer kept links between them are not refined");
+        v.field("link_distance",
+                link_distance,
+                "[m] rounds after the first: a B keyframe is linked to the nearest A keyframe "
+                "this close under the refined poses (0 = [merge] overlap_distance)");
+        v.field("link_tolerance",
+                link_tolerance,
+                "[m] rounds after the first: a link's ICP may move B's keyframe this far from the "
+                "refined poses (0 = [merge] overlap_tolerance)");
         v.field("min_link_rms",
                 min_link_rms,
                 "[m] the refinement is applied only when the links disagree with the rigid merge "
