@@ -184,6 +184,61 @@ TEST(CoopmapRun, ThreeRobotsMergeIntoOneGlobalMapAtTheTruth) {
     EXPECT_LT(T_match.distanceTo(T_merge), 0.01);
     EXPECT_LT(std::abs(std::remainder(T_match.phi() - T_merge.phi(), 2 * M_PI)), 0.002);
 
+    // The joint refinement forced on (its gate off): the outputs are bent, consistently. The
+    // rigid transforms are those of the run (same funnel and merge), the trajectories move by
+    // at most a few centimetres, the map keeps its points (but for voxels), and the evaluation's
+    // `rigid` block scores the rigid merge (the run's own figures, which had no refinement or an
+    // equal one).
+    std::ofstream(R.dir / "refine.ini") << "[similarity.attribute]\nkeep_fraction = 1\n"
+                                        << "[merge.refine]\nmin_link_rms = 0\n";
+    const auto rd = R.dir / "refined";
+    const auto rr =
+        runCoopmap("merge " + (out / "robot_0.localmap").string() + " " +
+                   (out / "robot_1.localmap").string() + " " + (out / "robot_2.localmap").string() +
+                   " -o " + rd.string() + " --config " + (R.dir / "refine.ini").string());
+    ASSERT_EQ(rr.exit_code, 0) << rr.err;
+    const auto mrf = readJson(rd / "merge.json");
+    double moved_most = 0;
+    ASSERT_TRUE(mrf["refinement"]["applied"].get<bool>()) << mrf["refinement"].dump();
+    EXPECT_GE(mrf["refinement"]["links_used"].get<int>(), 6);
+    for (std::size_t k = 0; k < 3; ++k) {
+        EXPECT_EQ(mrf["robots"][k]["T_global_robot"], m["robots"][k]["T_global_robot"]) << k;
+        const auto bent = coopmap::io::loadTum(rd / ("robot_" + std::to_string(k) + ".global.tum"));
+        const auto local = coopmap::io::loadTum(out / ("robot_" + std::to_string(k) + ".localmap") /
+                                                "trajectory.tum");
+        ASSERT_EQ(bent.size(), local.size()) << k;
+        const auto& t = m["robots"][k]["T_global_robot"];
+        const mrpt::poses::CPose3D T(t["x"].get<double>(),
+                                     t["y"].get<double>(),
+                                     t["z"].get<double>(),
+                                     t["yaw_deg"].get<double>() * M_PI / 180,
+                                     t["pitch_deg"].get<double>() * M_PI / 180,
+                                     t["roll_deg"].get<double>() * M_PI / 180);
+        double moved = 0;
+        for (std::size_t f = 0; f < bent.size(); ++f) {
+            EXPECT_EQ(bent[f].t, local[f].t);
+            moved = std::max(moved, bent[f].pose.distanceTo(T + local[f].pose));
+        }
+        EXPECT_LT(moved, 0.05) << k;
+        moved_most = std::max(moved_most, moved);
+    }
+    EXPECT_GT(moved_most, 1e-4);  // the corrections reached the written trajectories
+    // (Voxelised after the move: a point may change voxel.)
+    EXPECT_NEAR(static_cast<double>(coopmap::io::loadPly(rd / "global_map.ply").size()),
+                static_cast<double>(cloud.size()),
+                0.05 * static_cast<double>(cloud.size()));
+    const auto er = runCoopmap("eval " + rd.string() + " --truth " + R.dir.string() + " -o " +
+                               (rd / "metrics.json").string());
+    ASSERT_EQ(er.exit_code, 0) << er.err;
+    const auto jr = readJson(rd / "metrics.json");
+    for (std::size_t k = 0; k < 3; ++k) {
+        EXPECT_NEAR(jr["rigid"]["pairs"][k]["translation_error_m"].get<double>(),
+                    j["rigid"]["pairs"][k]["translation_error_m"].get<double>(),
+                    1e-9)
+            << k;
+        EXPECT_LT(jr["pairs"][k]["translation_error_m"].get<double>(), 0.1) << k;
+    }
+
     // Case 1 with a wrong pair list is refused before any work.
     const auto bad = runCoopmap("merge " + (out / "robot_0.localmap").string() + " " +
                                 (out / "robot_1.localmap").string() + " -o " +
