@@ -129,6 +129,35 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
     std::string scan_log =
         "t,icp_used,inliers,iterations,min_constraint,degenerate,keyscan,correction_m,"
         "correction_deg,odometry_scale,odometry_yaw_scale,hypothesis,multi_start,score\n";
+    const auto addScan = [&](const core::ScanFrame& scan) {
+        const auto& st = builder.addScan(scan);
+        char line[256];
+        std::snprintf(line,
+                      sizeof line,
+                      "%.6f,%d,%.3f,%d,%.1f,%d,%d,%.4f,%.3f,%.4f,%.4f,%d,%d,%.3f\n",
+                      scan.timestamp,
+                      st.icp_used ? 1 : 0,
+                      st.goodness,
+                      st.iterations,
+                      st.min_constraint,
+                      st.degenerate ? 1 : 0,
+                      st.keyscan ? 1 : 0,
+                      st.T_map_robot.distanceTo(st.prior),
+                      std::remainder(st.T_map_robot.phi() - st.prior.phi(), 2 * M_PI) * 180 / M_PI,
+                      st.odometry_scale,
+                      st.odometry_yaw_scale,
+                      st.hypothesis,
+                      st.multi_start ? 1 : 0,
+                      st.score);
+        scan_log += line;
+        if (builder.frames() % 200 == 0) core::report(progress, builder.frames(), 0, "scans");
+    };
+    // With odometry_interpolate a scan is held until the next odometry reading (or scan).
+    std::vector<core::ScanFrame> held;  // at most one
+    const auto flush = [&] {
+        for (const auto& h : held) addScan(h);
+        held.clear();
+    };
     while (auto s = reader.next()) {
         if (auto* imu = std::get_if<core::ImuSample>(&s->data)) {
             builder3d.addImu(*imu);
@@ -147,36 +176,22 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
         } else if (auto* odo = std::get_if<core::OdometrySample>(&s->data)) {
             builder.addOdometry(*odo);
             ++rep.odometry_samples;
+            if (!held.empty() && odo->timestamp >= held.front().timestamp) flush();
         } else if (auto* scan = std::get_if<core::ScanFrame>(&s->data)) {
             if (!labels.empty() &&
                 std::find(labels.begin(), labels.end(), s->sensor_label) == labels.end())
                 continue;
             if (sensor.empty()) sensor = s->sensor_label;
             if (s->sensor_label != sensor || is3d) continue;
-            const auto& st = builder.addScan(*scan);
-            char line[256];
-            std::snprintf(
-                line,
-                sizeof line,
-                "%.6f,%d,%.3f,%d,%.1f,%d,%d,%.4f,%.3f,%.4f,%.4f,%d,%d,%.3f\n",
-                scan->timestamp,
-                st.icp_used ? 1 : 0,
-                st.goodness,
-                st.iterations,
-                st.min_constraint,
-                st.degenerate ? 1 : 0,
-                st.keyscan ? 1 : 0,
-                st.T_map_robot.distanceTo(st.prior),
-                std::remainder(st.T_map_robot.phi() - st.prior.phi(), 2 * M_PI) * 180 / M_PI,
-                st.odometry_scale,
-                st.odometry_yaw_scale,
-                st.hypothesis,
-                st.multi_start ? 1 : 0,
-                st.score);
-            scan_log += line;
-            if (builder.frames() % 200 == 0) core::report(progress, builder.frames(), 0, "scans");
+            flush();
+            if (builder.holdsScans()) {
+                held.push_back(*scan);  // waits for the next odometry reading
+            } else {
+                addScan(*scan);
+            }
         }
     }
+    flush();
     if (is3d) {
         rep.path_kind = "3d";
         rep.frames = builder3d.frames();

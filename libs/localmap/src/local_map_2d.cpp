@@ -19,6 +19,8 @@ LocalMapBuilder2D::LocalMapBuilder2D(const ScanOdometry2DParams& odometry,
 void LocalMapBuilder2D::addOdometry(const core::OdometrySample& odo) {
     prev_odo_ = last_odo_;
     last_odo_ = odo;
+    odo_history_.push_back(odo);
+    if (odo_history_.size() > 32) odo_history_.pop_front();
     const auto& p = odometry_params_;
     if (p.jitter_xy <= 0 && p.jitter_yaw <= 0) return;
     std::normal_distribution<double> n01(0.0, 1.0);
@@ -26,11 +28,31 @@ void LocalMapBuilder2D::addOdometry(const core::OdometrySample& odo) {
     const double dx = p.jitter_xy * n01(jitter_rng_), dy = p.jitter_xy * n01(jitter_rng_);
     const double dphi = p.jitter_yaw * n01(jitter_rng_);
     last_odo_->T_odom_robot = mrpt::poses::CPose2D(T.x() + dx, T.y() + dy, T.phi() + dphi);
+    odo_history_.back() = *last_odo_;
+}
+
+std::optional<mrpt::poses::CPose2D> LocalMapBuilder2D::interpolatedOdometry(double t) const {
+    // The newest reading at or before t (arrival order; stamps may step backwards), and the one
+    // that arrived after it, if it is later in time.
+    for (std::size_t i = odo_history_.size(); i-- > 0;) {
+        const auto& a = odo_history_[i];
+        if (a.timestamp > t + 1e-6) continue;
+        if (i + 1 == odo_history_.size()) return a.T_odom_robot;
+        const auto& b = odo_history_[i + 1];
+        const double dt = b.timestamp - a.timestamp;
+        if (dt <= 1e-6) return a.T_odom_robot;
+        const double w = std::clamp((t - a.timestamp) / dt, 0.0, 1.0);
+        const auto inc = b.T_odom_robot - a.T_odom_robot;
+        return a.T_odom_robot + mrpt::poses::CPose2D(w * inc.x(), w * inc.y(), w * inc.phi());
+    }
+    return std::nullopt;
 }
 
 const ScanOdometry2DStep& LocalMapBuilder2D::addScan(const core::ScanFrame& scan) {
     std::optional<mrpt::poses::CPose2D> odo;
-    if (last_odo_ && last_odo_->timestamp <= scan.timestamp + 1e-6) {
+    if (odometry_params_.odometry_interpolate) {
+        odo = interpolatedOdometry(scan.timestamp);
+    } else if (last_odo_ && last_odo_->timestamp <= scan.timestamp + 1e-6) {
         odo = last_odo_->T_odom_robot;
         // Constant velocity from the last two readings up to the scan's time (at most twice
         // their interval ahead).

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 namespace {
@@ -113,6 +114,37 @@ TEST(LoopClosure2D, ClosingTheLoopRemovesMostOfTheDrift) {
         << "before " << before.end_error << " after " << after.end_error;
     EXPECT_GE(after.stats.accepted, 2);
     EXPECT_GE(after.stats.optimisations, 1);
+}
+
+TEST(LoopClosure2D, ClosesAtADriftBeyondTheOldGate) {
+    // A larger drift (2 % scale, 0.1 deg/m yaw): at the first revisit (path 100 m) the estimate
+    // is 3-4 m and 10 deg off (aces with jitter seed 11: 1.8 m / 2.4 deg, in a building whose
+    // walls give a smaller basin), within the search radius but beyond a 1.5 m start gate of the
+    // closure ICP, which then falls short (too few inliers) at every try but one, unconfirmed.
+    // The gate starting at 3 m (loop_icp_max_distance_start) reaches it.
+    const auto world = corridorLoop();
+    const auto truth = legs({{0, 0}, {30, 0}, {30, 20}, {0, 20}, {0, 0}, {30, 0}, {30, 10}});
+    const double scale = 0.02, yaw = 0.1 * M_PI / 180;
+    const auto before = runLoop(world, truth, scale, yaw, false);
+    ScanOdometry2DParams old_gate;
+    old_gate.loop_icp_max_distance_start = 1.5;
+    const auto narrow = runLoop(world, truth, scale, yaw, true, old_gate);
+    const auto wide = runLoop(world, truth, scale, yaw, true);
+    EXPECT_GE(ScanOdometry2DParams{}.loop_icp_max_distance_start, 3.0);
+    std::printf(
+        "drift end %.2f m; gate 1.5: end %.2f m, accepted %d; gate %.1f: end %.2f m, "
+        "accepted %d\n",
+        before.end_error,
+        narrow.end_error,
+        narrow.stats.accepted,
+        ScanOdometry2DParams{}.loop_icp_max_distance_start,
+        wide.end_error,
+        wide.stats.accepted);
+    EXPECT_GT(before.end_error, 3.0);
+    EXPECT_EQ(narrow.stats.accepted, 0);
+    EXPECT_GT(narrow.end_error, 0.9 * before.end_error);
+    EXPECT_LT(wide.end_error, 0.25 * before.end_error);
+    EXPECT_GE(wide.stats.accepted, 2);
 }
 
 TEST(LoopClosure2D, RejectsAClosureAlongAFeaturelessCorridor) {

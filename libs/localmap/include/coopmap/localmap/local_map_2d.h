@@ -10,6 +10,7 @@
 #include <coopmap/localmap/scan_odometry_2d.h>
 
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <optional>
 #include <random>
@@ -23,9 +24,14 @@ class LocalMapBuilder2D {
 public:
     LocalMapBuilder2D(const ScanOdometry2DParams& odometry, const MappingParams& mapping);
 
-    /// Wheel odometry; the latest sample at or before a scan's time is its prior. With
-    /// `jitter_xy`/`jitter_yaw` set, each reading is perturbed first (stability checks).
+    /// Wheel odometry; the latest sample at or before a scan's time is its prior (with
+    /// `odometry_interpolate`: interpolated between that sample and the next one, so the caller
+    /// should hold a scan back until a reading at or after its time has been added, see
+    /// holdsScans()). With `jitter_xy`/`jitter_yaw` set, each reading is perturbed first
+    /// (stability checks).
     void addOdometry(const core::OdometrySample& odo);
+    /// True when scans are best added after the next odometry reading (odometry_interpolate).
+    [[nodiscard]] bool holdsScans() const { return odometry_params_.odometry_interpolate; }
     /// One scan: aligned, appended to the trajectory, kept as a keyframe every N frames.
     const ScanOdometry2DStep& addScan(const core::ScanFrame& scan);
 
@@ -48,6 +54,9 @@ private:
     ScanOdometry2D odometry_;
     std::mt19937 jitter_rng_;
     std::optional<core::OdometrySample> last_odo_, prev_odo_;
+    std::deque<core::OdometrySample> odo_history_;  // the last readings (jittered), arrival order
+    /// Odometry at time t from odo_history_ (interpolated, or the newest reading at or before t).
+    [[nodiscard]] std::optional<mrpt::poses::CPose2D> interpolatedOdometry(double t) const;
     std::optional<mrpt::poses::CPose3D>
         T_sensor0_robot_;  // fixes the map frame at the first sensor
     std::unique_ptr<LoopClosure2D> loop_;

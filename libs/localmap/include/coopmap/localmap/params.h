@@ -212,6 +212,11 @@ struct ScanOdometry2DParams {
     /// Extrapolate the latest odometry reading to the scan's time (constant velocity from the
     /// last two readings) instead of taking it as is.
     bool odometry_extrapolate = false;
+    /// Interpolate the odometry to the scan's time between the readings before and after it
+    /// (the scan waits for the next reading; LocalMapBuilder2D::wantsOdometryAfter). The raw
+    /// CARMEN logs stamp a scan 0.05-0.18 s after the odometry reading it follows (aces);
+    /// that varying lag moves the prior along a corridor's axis, where the prior carries it.
+    bool odometry_interpolate = false;
     /// Also start the ICP from constant velocity (weaker prior) when it differs from the
     /// odometry prediction by more than hypothesis_min_distance / _angle; the better fit wins.
     bool constant_velocity_hypothesis = true;
@@ -239,7 +244,7 @@ struct ScanOdometry2DParams {
     double loop_search_radius_per_m = 0.03;  ///< ... growing by this per m travelled since
     double loop_max_search_radius = 6.0;     ///< [m] cap of the search radius
     double loop_submap_path = 6.0;  ///< [m] a submap: the nodes within this path of its node
-    double loop_icp_max_distance_start = 1.5;  ///< [m] correspondence gate of the closure ICP
+    double loop_icp_max_distance_start = 3.0;  ///< [m] correspondence gate of the closure ICP
     double loop_min_inliers = 0.5;     ///< share of the recent submap matched in the old one
     double loop_max_rms = 0.05;        ///< [m] closure ICP residual RMS
     double loop_min_constraint = 30;   ///< effective points facing each translation direction
@@ -340,6 +345,9 @@ struct ScanOdometry2DParams {
         v.field("odometry_extrapolate",
                 odometry_extrapolate,
                 "extrapolate the latest odometry reading to the scan time");
+        v.field("odometry_interpolate",
+                odometry_interpolate,
+                "interpolate the odometry to the scan time (the scan waits for the next reading)");
         v.field("constant_velocity_hypothesis",
                 constant_velocity_hypothesis,
                 "also start the ICP from constant velocity when the odometry disagrees with it");
