@@ -325,7 +325,9 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
                     const auto rk = alignPointToLine(s.map, pts, st, weak);
                     if (rk.inlier_fraction < P.min_inlier_fraction) continue;
                     const double sk = score(rk.pose);
-                    if (sk > best) {
+                    // A result that sees more of the map through the scan's free space than
+                    // it matches tightly is no match, however it compares with the first.
+                    if (sk > best && sk > P.multi_start_min_score) {
                         best = sk;
                         r = rk;
                         step.hypothesis = 3;

@@ -116,28 +116,28 @@ TEST(LoopClosure2D, ClosingTheLoopRemovesMostOfTheDrift) {
     EXPECT_GE(after.stats.optimisations, 1);
 }
 
-TEST(LoopClosure2D, ClosesAtADriftBeyondTheOldGate) {
+TEST(LoopClosure2D, AWiderClosureGateClosesAtALargerDrift) {
     // A larger drift (2 % scale, 0.1 deg/m yaw): at the first revisit (path 100 m) the estimate
     // is 3-4 m and 10 deg off (aces with jitter seed 11: 1.8 m / 2.4 deg, in a building whose
-    // walls give a smaller basin), within the search radius but beyond a 1.5 m start gate of the
-    // closure ICP, which then falls short (too few inliers) at every try but one, unconfirmed.
-    // The gate starting at 3 m (loop_icp_max_distance_start) reaches it.
+    // walls give a smaller basin), within the search radius but beyond the default 1.5 m start
+    // gate of the closure ICP (loop_icp_max_distance_start), which then falls short (too few
+    // inliers) at every try. Starting at 3 m it reaches it. (3 m is not the default: on the
+    // Radish logs it trades aces seed 11 for intel seeds 13-14, doc/localmap.md lz2d5.)
     const auto world = corridorLoop();
     const auto truth = legs({{0, 0}, {30, 0}, {30, 20}, {0, 20}, {0, 0}, {30, 0}, {30, 10}});
     const double scale = 0.02, yaw = 0.1 * M_PI / 180;
     const auto before = runLoop(world, truth, scale, yaw, false);
-    ScanOdometry2DParams old_gate;
-    old_gate.loop_icp_max_distance_start = 1.5;
-    const auto narrow = runLoop(world, truth, scale, yaw, true, old_gate);
-    const auto wide = runLoop(world, truth, scale, yaw, true);
-    EXPECT_GE(ScanOdometry2DParams{}.loop_icp_max_distance_start, 3.0);
+    ScanOdometry2DParams gate;
+    gate.loop_icp_max_distance_start = 1.5;
+    const auto narrow = runLoop(world, truth, scale, yaw, true, gate);
+    gate.loop_icp_max_distance_start = 3.0;
+    const auto wide = runLoop(world, truth, scale, yaw, true, gate);
     std::printf(
-        "drift end %.2f m; gate 1.5: end %.2f m, accepted %d; gate %.1f: end %.2f m, "
+        "drift end %.2f m; gate 1.5: end %.2f m, accepted %d; gate 3: end %.2f m, "
         "accepted %d\n",
         before.end_error,
         narrow.end_error,
         narrow.stats.accepted,
-        ScanOdometry2DParams{}.loop_icp_max_distance_start,
         wide.end_error,
         wide.stats.accepted);
     EXPECT_GT(before.end_error, 3.0);

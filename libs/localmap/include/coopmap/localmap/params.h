@@ -244,7 +244,7 @@ struct ScanOdometry2DParams {
     double loop_search_radius_per_m = 0.03;  ///< ... growing by this per m travelled since
     double loop_max_search_radius = 6.0;     ///< [m] cap of the search radius
     double loop_submap_path = 6.0;  ///< [m] a submap: the nodes within this path of its node
-    double loop_icp_max_distance_start = 3.0;  ///< [m] correspondence gate of the closure ICP
+    double loop_icp_max_distance_start = 1.5;  ///< [m] correspondence gate of the closure ICP
     double loop_min_inliers = 0.5;     ///< share of the recent submap matched in the old one
     double loop_max_rms = 0.05;        ///< [m] closure ICP residual RMS
     double loop_min_constraint = 30;   ///< effective points facing each translation direction
@@ -292,6 +292,9 @@ struct ScanOdometry2DParams {
     double multi_start_bin = 1 * M_PI / 180;             ///< [rad] bearing bin of the score
     double multi_start_see_through_weight = 1.0;
     double multi_start_margin = 0.03;
+    /// Another start's result must also score above this (aces t = 613.04 s: a scan that
+    /// matches nowhere, the best other start scored -0.43, moved 18.7 deg and broke the map).
+    double multi_start_min_score = 0.0;
 
     template <class V>
     void visit(V& v) {
@@ -456,6 +459,9 @@ struct ScanOdometry2DParams {
         v.field("multi_start_margin",
                 multi_start_margin,
                 "another start's result must score this much better to replace the first");
+        v.field("multi_start_min_score",
+                multi_start_min_score,
+                "another start's result must also score above this");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()

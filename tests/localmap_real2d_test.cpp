@@ -1,0 +1,92 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// `coopmap localmap` on the real ACES log: the multi-start scan matcher's score floor.
+#include <coopmap/test/helpers.h>
+#include <coopmap/test/shared_data.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+using coopmap::test::runCoopmap;
+namespace fs = std::filesystem;
+
+std::string q(const fs::path& p) {
+    std::string s;
+    s.append(1, '\'').append(p.string()).append(1, '\'');
+    return s;
+}
+std::string args(std::initializer_list<std::string> words) {
+    std::string s;
+    for (const auto& w : words) s.append(s.empty() ? "" : " ").append(w);
+    return s;
+}
+
+/// Scores of the scans.csv rows whose result came from another multi-start start
+/// (hypothesis 3), and whether that result was used.
+struct Switched {
+    double score = 0;
+    bool used = false;
+};
+std::vector<Switched> switchedScans(const fs::path& csv) {
+    std::ifstream in(csv);
+    std::string line;
+    std::getline(in, line);  // header
+    std::vector<Switched> out;
+    while (std::getline(in, line)) {
+        std::vector<std::string> f;
+        std::stringstream ss(line);
+        for (std::string c; std::getline(ss, c, ',');) f.push_back(c);
+        if (f.size() < 14 || f[11] != "3") continue;
+        out.push_back({std::stod(f[13]), f[1] == "1"});
+    }
+    return out;
+}
+
+TEST(CoopmapLocalmap, RealAcesMultiStartNeverSwitchesToANegativeScore) {
+    // ACES has a scan (stamp 613.04 s) that matches nowhere: the first ICP result matches 0.26
+    // of it. Without the floor the multi-start replaces it by another start's result that
+    // scores below zero (it sees more of the map through the scan's free space than it matches
+    // within 3 cm); with jitter seed 13 that result was within the plausibility limits (18.7
+    // deg, 0.55 m) and was used: ATE 20.6 m. With the floor (multi_start_min_score = 0) no
+    // switched result scores at or below zero.
+    const auto data = coopmap::test::sharedDataDir() / "real2d";
+    COOPMAP_NEEDS_SHARED_DATA(data);
+    const auto dir = coopmap::test::scratchDir("localmap_real_aces");
+    const auto split = runCoopmap(args({"split",
+                                        q(data / "aces.clf.bz2"),
+                                        "--ranges",
+                                        "0:",
+                                        "--truth",
+                                        q(data / "aces-corrected.log.gz"),
+                                        "-o",
+                                        q(dir / "data")}));
+    ASSERT_EQ(split.exit_code, 0) << split.err;
+    const auto run = [&](const std::string& name, const std::string& ini) {
+        // Jitter seed 1 (the no-jitter run happens not to switch at that scan).
+        std::ofstream(dir / (name + ".ini"))
+            << "[localmap.odometry_2d]\njitter_xy = 0.001\njitter_yaw = 0.01\njitter_seed = 1\n"
+            << ini;
+        const auto r = runCoopmap(args({"localmap",
+                                        q(dir / "data/robot_1.rawlog"),
+                                        "-o",
+                                        q(dir / name),
+                                        "-c",
+                                        q(dir / (name + ".ini"))}));
+        EXPECT_EQ(r.exit_code, 0) << r.err;
+        return switchedScans(dir / name / "scans.csv");
+    };
+    const auto floored = run("floor", "");
+    ASSERT_FALSE(floored.empty());
+    for (const auto& s : floored) EXPECT_GT(s.score, 0.0);
+    // The same run without the floor switches to negative scores (the mechanism is needed).
+    const auto unfloored = run("nofloor", "multi_start_min_score = -1e9\n");
+    int negative = 0;
+    for (const auto& s : unfloored) negative += s.score < 0;
+    EXPECT_GT(negative, 0);
+}
+
+}  // namespace
