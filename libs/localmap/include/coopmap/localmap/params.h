@@ -212,6 +212,11 @@ struct ScanOdometry2DParams {
     /// Extrapolate the latest odometry reading to the scan's time (constant velocity from the
     /// last two readings) instead of taking it as is.
     bool odometry_extrapolate = false;
+    /// Interpolate the odometry to the scan's time between the readings before and after it
+    /// (the scan waits for the next reading; LocalMapBuilder2D::wantsOdometryAfter). The raw
+    /// CARMEN logs stamp a scan 0.05-0.18 s after the odometry reading it follows (aces);
+    /// that varying lag moves the prior along a corridor's axis, where the prior carries it.
+    bool odometry_interpolate = false;
     /// Also start the ICP from constant velocity (weaker prior) when it differs from the
     /// odometry prediction by more than hypothesis_min_distance / _angle; the better fit wins.
     bool constant_velocity_hypothesis = true;
@@ -287,6 +292,9 @@ struct ScanOdometry2DParams {
     double multi_start_bin = 1 * M_PI / 180;             ///< [rad] bearing bin of the score
     double multi_start_see_through_weight = 1.0;
     double multi_start_margin = 0.03;
+    /// Another start's result must also score above this (aces t = 613.04 s: a scan that
+    /// matches nowhere, the best other start scored -0.43, moved 18.7 deg and broke the map).
+    double multi_start_min_score = 0.0;
 
     template <class V>
     void visit(V& v) {
@@ -340,6 +348,9 @@ struct ScanOdometry2DParams {
         v.field("odometry_extrapolate",
                 odometry_extrapolate,
                 "extrapolate the latest odometry reading to the scan time");
+        v.field("odometry_interpolate",
+                odometry_interpolate,
+                "interpolate the odometry to the scan time (the scan waits for the next reading)");
         v.field("constant_velocity_hypothesis",
                 constant_velocity_hypothesis,
                 "also start the ICP from constant velocity when the odometry disagrees with it");
@@ -448,6 +459,9 @@ struct ScanOdometry2DParams {
         v.field("multi_start_margin",
                 multi_start_margin,
                 "another start's result must score this much better to replace the first");
+        v.field("multi_start_min_score",
+                multi_start_min_score,
+                "another start's result must also score above this");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()
