@@ -273,9 +273,18 @@ int evalMergeDir(const fs::path& dir,
             std::cout << ", at its own best pair " << p.merge_pair_error_m << " m, "
                       << p.merge_pair_error_deg << " deg";
         if (p.rigid_bound_valid)
-            std::cout << "; the local maps allow no less than " << p.rigid_bound_translation_m
-                      << " m (at " << p.rigid_bound_rotation_deg << " deg) over the overlap";
+            std::cout << "; no rigid merge of these local maps does better than "
+                      << p.rigid_bound_translation_m << " m (at " << p.rigid_bound_rotation_deg
+                      << " deg) over the overlap";
         if (p.false_merge) std::cout << "  FALSE MERGE";
+    }
+    if (bent) {
+        std::cout << "\n  the rigid merge alone (T_global_robot):";
+        for (const auto& p : mr.pairs)
+            if (p.merged && p.true_overlaps)
+                std::cout << " robots " << p.a << "-" << p.b << " " << p.translation_error_m
+                          << " m, " << p.rotation_error_deg << " deg;";
+        std::cout << " ATE " << mr.ate_rmse_m << " m";
     }
     std::cout << "\n  false merges " << m.false_merges << ", missed merges " << m.missed_merges
               << "; end point error ";
