@@ -9,19 +9,10 @@
 
 namespace {
 using coopmap::test::runCoopmap;
+const auto& q = coopmap::test::quoted;
+const auto& args = coopmap::test::joinArgs;
 namespace fs = std::filesystem;
 
-std::string q(const fs::path& p) {
-    std::string s;
-    s.append(1, '\'').append(p.string()).append(1, '\'');
-    return s;
-}
-/// Joins words with spaces (append, not operator+: GCC 12 -Wrestrict false positive).
-std::string args(std::initializer_list<std::string> words) {
-    std::string s;
-    for (const auto& w : words) s.append(s.empty() ? "" : " ").append(w);
-    return s;
-}
 fs::path einride() { return coopmap::test::sharedDataDir() / "vlp16/einride_indoor_static.pcap"; }
 
 TEST(CoopmapConvert, Pcap_ReportsTurnsAndWritesRawlog) {

@@ -12,18 +12,9 @@
 
 namespace {
 using coopmap::test::runCoopmap;
+const auto& q = coopmap::test::quoted;
+const auto& args = coopmap::test::joinArgs;
 namespace fs = std::filesystem;
-
-std::string q(const fs::path& p) {
-    std::string s;
-    s.append(1, '\'').append(p.string()).append(1, '\'');
-    return s;
-}
-std::string args(std::initializer_list<std::string> words) {
-    std::string s;
-    for (const auto& w : words) s.append(s.empty() ? "" : " ").append(w);
-    return s;
-}
 
 /// Scores of the scans.csv rows whose result came from another multi-start start
 /// (hypothesis 3), and whether that result was used.

@@ -53,4 +53,16 @@ RunResult runCoopmap(const std::string& args) {
     return r;
 }
 
+std::string quoted(const fs::path& p) {
+    std::string s;
+    s.append(1, '\'').append(p.string()).append(1, '\'');
+    return s;
+}
+
+std::string joinArgs(std::initializer_list<std::string> words) {
+    std::string s;
+    for (const auto& w : words) s.append(s.empty() ? "" : " ").append(w);
+    return s;
+}
+
 }  // namespace coopmap::test

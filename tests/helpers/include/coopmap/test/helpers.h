@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <initializer_list>
 #include <string>
 
 namespace coopmap::test {
@@ -25,5 +26,10 @@ struct RunResult {
 };
 /// Runs the built `coopmap` binary with `args` (a shell-quoted string), capturing its output.
 RunResult runCoopmap(const std::string& args);
+
+/// A path in single quotes, for runCoopmap's shell line.
+std::string quoted(const std::filesystem::path& p);
+/// Joins words with spaces (append, not operator+: GCC 12 -Wrestrict false positive).
+std::string joinArgs(std::initializer_list<std::string> words);
 
 }  // namespace coopmap::test
