@@ -181,48 +181,15 @@ Refined refineMerged(const std::vector<LocalMapData>& robots,
             out.times[r].push_back(R.keyframe_poses[static_cast<std::size_t>(d.keyframe)].t);
         }
     }
-    std::vector<merge::KeyframeLink> links;
-    for (std::size_t k = 0; k < rep.pairs.size(); ++k) {
-        if (!rep.edges[k].accepted) continue;
-        const auto& po = rep.pairs[k];
-        const auto& m = po.merge;
-        const auto ra = static_cast<std::size_t>(po.a), rb = static_cast<std::size_t>(po.b);
-        if (M[ra].empty() || M[rb].empty()) continue;
-        const auto add = [&](const merge::PairTransform& pt) {
-            const auto ka = static_cast<std::size_t>(pt.a), kb = static_cast<std::size_t>(pt.b);
-            links.push_back(
-                {po.a, pt.a, po.b, pt.b, (-M[ra][ka]) + pt.T_mapa_mapb + M[rb][kb], pt.covariance});
-        };
-        if (m.overlap_fitted)
-            for (const auto& pt : m.overlap_pairs) add(pt);
-        else
-            for (std::size_t q = 0; q < m.pairs_used; ++q) add(m.pairs[q]);
-    }
-    if (!T[static_cast<std::size_t>(rep.frames.root)]) {
-        out.result.note = "the root robot's keyframes have no poses";
-        return out;
-    }
-    out.result = merge::refineJointly(M, T, links, rep.frames.root, params);
-    // Further rounds: the links collected again around the refined poses (the parts of the
-    // overlap the rigid merge left too far apart come within reach), solved again.
-    merge::MergeParams around = all.merge;
-    if (params.link_distance > 0) around.overlap_distance = params.link_distance;
-    if (params.link_tolerance > 0) around.overlap_tolerance = params.link_tolerance;
-    for (int round = 1; round < params.rounds && out.result.applied; ++round) {
-        links.clear();
+    // The links of every accepted pair of robots in the global frame: `pairsOf(po)` gives its
+    // frame pairs, each becomes the relative pose of its two keyframes.
+    const auto collect = [&](const auto& pairsOf) {
+        std::vector<merge::KeyframeLink> links;
         for (std::size_t k = 0; k < rep.pairs.size(); ++k) {
-            if (!rep.edges[k].accepted) continue;
             const auto& po = rep.pairs[k];
             const auto ra = static_cast<std::size_t>(po.a), rb = static_cast<std::size_t>(po.b);
-            if (M[ra].empty() || M[rb].empty() || out.result.T_global_keyframe[ra].empty() ||
-                out.result.T_global_keyframe[rb].empty())
-                continue;
-            const auto& Ga = out.result.T_global_keyframe[ra];
-            const auto& Gb = out.result.T_global_keyframe[rb];
-            const std::vector<std::optional<CPose2D>> pa(Ga.begin(), Ga.end()),
-                pb(Gb.begin(), Gb.end());
-            for (const auto& pt : merge::overlapFramePairs(
-                     robots[ra].keyframes, robots[rb].keyframes, pa, pb, around, all.icp))
+            if (!rep.edges[k].accepted || !T[ra] || !T[rb]) continue;
+            for (const auto& pt : pairsOf(po))
                 links.push_back({po.a,
                                  pt.a,
                                  po.b,
@@ -231,7 +198,46 @@ Refined refineMerged(const std::vector<LocalMapData>& robots,
                                      M[rb][static_cast<std::size_t>(pt.b)],
                                  pt.covariance});
         }
-        auto next = merge::refineJointly(M, T, links, rep.frames.root, params);
+        return links;
+    };
+    if (!T[static_cast<std::size_t>(rep.frames.root)]) {
+        out.result.note = "the root robot's keyframes have no poses";
+        return out;
+    }
+    // First round: the overlap fit's frame pairs (the submap pair's when the fit was not used).
+    out.result = merge::refineJointly(
+        M,
+        T,
+        collect([](const PairOutcome& po) {
+            const auto& m = po.merge;
+            return m.overlap_fitted
+                       ? m.overlap_pairs
+                       : std::vector<merge::PairTransform>(
+                             m.pairs.begin(),
+                             m.pairs.begin() + static_cast<std::ptrdiff_t>(m.pairs_used));
+        }),
+        rep.frames.root,
+        params);
+    // Further rounds: the links collected again around the refined poses (the parts of the
+    // overlap the rigid merge left too far apart come within reach), solved again.
+    merge::MergeParams around = all.merge;
+    if (params.link_distance > 0) around.overlap_distance = params.link_distance;
+    if (params.link_tolerance > 0) around.overlap_tolerance = params.link_tolerance;
+    for (int round = 1; round < params.rounds && out.result.applied; ++round) {
+        const auto& G = out.result.T_global_keyframe;
+        const auto refinedPairs = [&](const PairOutcome& po) {
+            const auto& Ga = G[static_cast<std::size_t>(po.a)];
+            const auto& Gb = G[static_cast<std::size_t>(po.b)];
+            const std::vector<std::optional<CPose2D>> pa(Ga.begin(), Ga.end()),
+                pb(Gb.begin(), Gb.end());
+            return merge::overlapFramePairs(robots[static_cast<std::size_t>(po.a)].keyframes,
+                                            robots[static_cast<std::size_t>(po.b)].keyframes,
+                                            pa,
+                                            pb,
+                                            around,
+                                            all.icp);
+        };
+        auto next = merge::refineJointly(M, T, collect(refinedPairs), rep.frames.root, params);
         if (!next.applied) break;
         next.iterations += out.result.iterations;
         out.result = std::move(next);

@@ -68,6 +68,26 @@ JointRefinement refineJointly(const std::vector<std::vector<CPose2D>>& T_map_key
         if (T_global_map[l.ra] && T_global_map[l.rb]) kept.push_back(&l);
     const std::size_t offered = kept.size();
 
+    // Own loops, per robot: per keyframe the nearest later one in its map within loop_distance
+    // and loop_heading, at least loop_min_gap keyframes on (they do not depend on the links).
+    std::vector<std::vector<std::pair<std::size_t, std::size_t>>> loops(n);
+    for (std::size_t r = 0; r < n && p.loop_distance > 0; ++r) {
+        if (!T_global_map[r]) continue;
+        const auto& M = T_map_keyframe[r];
+        for (std::size_t k = 0; k < M.size(); ++k) {
+            std::optional<std::size_t> best;
+            double best_d = p.loop_distance;
+            for (std::size_t j = k + static_cast<std::size_t>(p.loop_min_gap); j < M.size(); ++j) {
+                const double d = std::hypot(M[j].x() - M[k].x(), M[j].y() - M[k].y());
+                if (d < best_d && turn(M[j] - M[k]) < p.loop_heading) {
+                    best = j;
+                    best_d = d;
+                }
+            }
+            if (best) loops[r].emplace_back(k, *best);
+        }
+    }
+
     // The graph over the robots joined to the root through `ls`: node = offset[r] + k.
     std::vector<std::size_t> offset(n, 0);
     for (std::size_t r = 1; r < n; ++r) offset[r] = offset[r - 1] + T_map_keyframe[r - 1].size();
@@ -117,25 +137,11 @@ JointRefinement refineJointly(const std::vector<std::vector<CPose2D>>& T_map_key
                                       p.step_sigma + p.step_drift * len,
                                       p.step_sigma_rotation + p.step_drift_rotation * len));
             }
-            // Own loops: per keyframe the nearest later one in the map, far enough in sequence.
-            if (p.loop_distance > 0)
-                for (std::size_t k = 0; k < M.size(); ++k) {
-                    std::optional<std::size_t> best;
-                    double best_d = p.loop_distance;
-                    for (std::size_t j = k + static_cast<std::size_t>(p.loop_min_gap); j < M.size();
-                         ++j) {
-                        const double d = std::hypot(M[j].x() - M[k].x(), M[j].y() - M[k].y());
-                        if (d < best_d && turn(M[j] - M[k]) < p.loop_heading) {
-                            best = j;
-                            best_d = d;
-                        }
-                    }
-                    if (!best) continue;
-                    graph.insertEdge(id(r, k),
-                                     id(r, *best),
-                                     edge(M[*best] - M[k], p.link_sigma, p.link_sigma_rotation));
-                    ++out.own_loops;
-                }
+            for (const auto& [k, j] : loops[r]) {
+                graph.insertEdge(
+                    id(r, k), id(r, j), edge(M[j] - M[k], p.link_sigma, p.link_sigma_rotation));
+                ++out.own_loops;
+            }
         }
         for (const auto* l : ls) {
             auto e = edge(l->T_a_b, p.link_sigma, p.link_sigma_rotation);
