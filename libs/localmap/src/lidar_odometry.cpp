@@ -363,7 +363,10 @@ MotionEstimate estimateMotion(const FrameFeatures& prev,
                 }
                 return m;
             });
-        if (out.edge_matches < kMinMatches) x = x0;
+        if (out.edge_matches < kMinMatches)
+            x = x0;
+        else
+            out.horizontal_from_prior = false;
     }
     out.T_prev_cur = fromVector(x);
     return out;

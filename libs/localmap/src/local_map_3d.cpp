@@ -149,6 +149,29 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
     // the drift of several frames, and taken as velocity it overshoots (LOAM keeps odometry and
     // mapping apart the same way).
     if (prev_) T_prev_cur_ = last_.motion.T_prev_cur;
+    // ... except where the frames could not measure it (prior_from_map): a frame whose edges
+    // are too few keeps the prior's t_x, t_y and yaw, so along a plain corridor the odometry
+    // repeats the speed it had, and a robot that stops keeps it (the simulated lab's robot 2,
+    // stopped in a corridor with 6-9 edge matches a frame: 8.5 cm a frame between refinements,
+    // a 17 cm sawtooth in its last poses). After a refinement, such a stretch takes the
+    // horizontal velocity of the map poses since the previous refined frame (the displacement
+    // of one refined frame would overshoot: it holds the drift of several frames).
+    if (prev_) blind_since_refined_ = blind_since_refined_ || last_.motion.horizontal_from_prior;
+    if (last_.mapped && odometry_.prior_from_map && blind_since_refined_ && last_refined_) {
+        const auto& [t_ref, T_ref] = *last_refined_;
+        const double span = frame.timestamp - t_ref;
+        if (span > 0 && dt_frames > 0) {
+            const Eigen::Vector3d v = T_map_cur.getRotationMatrix().asEigen().transpose() *
+                                      (translation(T_map_cur) - translation(T_ref)) *
+                                      (dt_frames / span);
+            T_prev_cur_.x(v.x());
+            T_prev_cur_.y(v.y());
+        }
+    }
+    if (last_.mapped || frames_ == 0) {
+        last_refined_.emplace(frame.timestamp, T_map_cur);
+        blind_since_refined_ = false;
+    }
     last_.T_map_sensor = T_map_cur;
     trajectory_.push_back(frame.timestamp, T_map_cur);
     if (frames_ % static_cast<std::size_t>(mapping_.keyframe_every) == 0) {

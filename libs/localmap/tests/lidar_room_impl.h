@@ -11,6 +11,7 @@
 #include <functional>
 #include <limits>
 #include <random>
+#include <vector>
 
 namespace coopmap::localmap::test {
 
@@ -23,15 +24,28 @@ struct Box {
 inline const Box kRoom{{-6, -3, 0}, {10, 4, 3}};
 inline const Box kColumns[2] = {{{2, 1, 0}, {2.6, 1.6, 3}}, {{-3, -2, 0}, {-2.5, -1.4, 3}}};
 
+/// A room (its walls are the box's faces) and the boxes standing in it.
+struct World {
+    Box room;
+    std::vector<Box> columns;
+};
+/// kRoom with kColumns.
+inline const World& boxRoom() {
+    static const World w{kRoom, {kColumns[0], kColumns[1]}};
+    return w;
+}
+
 /// Distance along the unit ray (o, d) to the first surface.
-inline double castRay(const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
+inline double castRay(const Eigen::Vector3d& o,
+                      const Eigen::Vector3d& d,
+                      const World& world = boxRoom()) {
     double best = std::numeric_limits<double>::infinity();
     for (int a = 0; a < 3; ++a) {  // room: exit through the nearest wall
         if (std::abs(d[a]) < 1e-12) continue;
-        const double t = ((d[a] > 0 ? kRoom.hi[a] : kRoom.lo[a]) - o[a]) / d[a];
+        const double t = ((d[a] > 0 ? world.room.hi[a] : world.room.lo[a]) - o[a]) / d[a];
         if (t > 0) best = std::min(best, t);
     }
-    for (const auto& b : kColumns) {  // slab test
+    for (const auto& b : world.columns) {  // slab test
         double t0 = 0, t1 = std::numeric_limits<double>::infinity();
         bool hit = true;
         for (int a = 0; a < 3 && hit; ++a) {
@@ -57,7 +71,8 @@ using PoseAt = std::function<Eigen::Isometry3d(double)>;
 inline core::LidarFrame castTurn(const PoseAt& pose,
                                  double timestamp,
                                  double sigma = 0.0,
-                                 unsigned seed = 1) {
+                                 unsigned seed = 1,
+                                 const World& world = boxRoom()) {
     std::mt19937 rng(seed);
     std::normal_distribution<double> noise(0.0, sigma > 0 ? sigma : 1.0);
     core::LidarFrame f;
@@ -72,7 +87,7 @@ inline core::LidarFrame castTurn(const PoseAt& pose,
             const double el = (-15.0 + 2.0 * ring) * M_PI / 180;
             const Eigen::Vector3d d(
                 std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
-            double r = castRay(T.translation(), T.linear() * d);
+            double r = castRay(T.translation(), T.linear() * d, world);
             if (!std::isfinite(r) || r > 100) continue;
             if (sigma > 0) r += noise(rng);
             core::LidarPoint p;

@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <vector>
+
 #include "lidar_room_impl.h"
 
 namespace coopmap::localmap {
@@ -53,6 +56,62 @@ TEST(LocalMapBuilder3D, TranslationDeskewRemovesTheHalfSweepLag) {
     const double e_off = meanMovingError(off), e_on = meanMovingError(on);
     EXPECT_GT(e_off, 0.04);        // measured 5.3 cm
     EXPECT_LT(e_on, 0.5 * e_off);  // measured 2.3 cm
+}
+/// Position errors of a run in the box room that drives at kV for 1.5 s and then stands, with
+/// frame-to-frame matching that has no sharp edges (F_e) to measure t_x, t_y, yaw: what a plain
+/// corridor does to the motion along it (the simulated lab's robot 2 stood with 6-9 edge
+/// matches a frame, under the 10 the step needs). Only the map refinement (every mapping_every
+/// frames, on the f_e edges and planes) measures where the sensor is. Mean error of the frames
+/// while driving (after the first second) and of the frames from 0.3 s after the stop.
+std::pair<double, double> blindOdometryErrors(OdometryParams odometry) {
+    odometry.sharp_edges_per_sector = 0;
+    constexpr double kStart = 0.3, kStop = 1.8;
+    const auto pose = [&](double t) {
+        const double s = std::clamp(t, kStart, kStop) - kStart;
+        return test::planarPose(s, -2, 0.3, 0.1, kV, 0);
+    };
+    LocalMapBuilder3D b(odometry, MappingParams{});
+    const auto imu = test::constantGyro(-0.1, 3.3, 0.0);
+    std::size_t next_imu = 0;
+    const Eigen::Isometry3d T0 = pose(0);
+    double moving_sum = 0;
+    int moving_n = 0;
+    double standing_sum = 0;
+    int standing_n = 0;
+    for (int k = 0; k < 32; ++k) {
+        const double t = 0.1 * k;
+        const core::LidarFrame f = test::castTurn(
+            [&](double dt) { return pose(t + dt); }, t, 0.01, 200 + static_cast<unsigned>(k));
+        while (next_imu < imu.size() && imu[next_imu].timestamp <= t + f.duration())
+            b.addImu(imu[next_imu++]);
+        const auto& T = b.addFrame(f).T_map_sensor;
+        const Eigen::Vector3d truth = (T0.inverse() * pose(t)).translation();
+        if (t > kStart + 1.0 && t < kStop) {
+            moving_sum += (Eigen::Vector3d(T.x(), T.y(), T.z()) - truth).norm();
+            ++moving_n;
+        }
+        if (t > kStop + 0.25) {
+            standing_sum += (Eigen::Vector3d(T.x(), T.y(), T.z()) - truth).norm();
+            ++standing_n;
+        }
+    }
+    return {moving_sum / moving_n, standing_sum / standing_n};
+}
+
+// The next frame's prior takes its translation from the map poses (prior_from_map): with the
+// frame-to-frame motion alone, a frame that cannot measure translation repeats its prior, so the
+// odometry never learns the speed (and a robot that stops keeps it: the simulated lab's robot 2,
+// stopped in a corridor, moved 8.5 cm a frame between refinements, a 17 cm sawtooth).
+TEST(LocalMapBuilder3D, TheMotionPriorFollowsTheMapWhereFramesCannotSeeTranslation) {
+    OdometryParams off;
+    off.prior_from_map = false;
+    const auto [moving_off, standing_off] = blindOdometryErrors(off);
+    const auto [moving_on, standing_on] = blindOdometryErrors(OdometryParams{});
+    // Measured: driving 15.2 cm off, 0.9 cm on. Standing 1.5 cm off, 2.4 cm on: the refinement
+    // corrects only part of the way at once, and that lag becomes velocity for a few frames.
+    EXPECT_GT(moving_off, 0.08);  // a frame behind the refinements: about kV x 0.1 s
+    EXPECT_LT(moving_on, 0.2 * moving_off);
+    EXPECT_LT(standing_on, 0.05) << "off: " << standing_off;
 }
 }  // namespace
 }  // namespace coopmap::localmap

@@ -17,6 +17,9 @@ struct MotionEstimate {
     mrpt::poses::CPose3D T_prev_cur;  ///< current sensor pose in the previous one
     int plane_matches = 0;            ///< F_p points matched to ground plane blocks (step 1)
     int edge_matches = 0;             ///< F_e points matched to edge lines (step 2)
+    /// Step 2 had too few matches and kept the prior's [t_x, t_y, yaw] (a view without edges
+    /// to measure them, e.g. along a plain corridor).
+    bool horizontal_from_prior = true;
 };
 
 /// Two-step LM: F_p of `cur` against ground plane blocks of f_p of `prev` gives [t_z, roll,

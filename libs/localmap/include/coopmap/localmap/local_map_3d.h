@@ -66,7 +66,9 @@ private:
     Eigen::Vector3d gyro_bias_ = Eigen::Vector3d::Zero();
     std::deque<std::pair<double, mrpt::poses::CPose3D>> recent_;  // (time, T_map_sensor): bias
     std::size_t bias_updates_ = 0;
-    std::deque<std::pair<double, mrpt::poses::CPose3D>> map_poses_;  // deskew velocity window
+    std::deque<std::pair<double, mrpt::poses::CPose3D>> map_poses_;        // deskew velocity window
+    std::optional<std::pair<double, mrpt::poses::CPose3D>> last_refined_;  // prior_from_map
+    bool blind_since_refined_ = false;  // a frame since then kept the prior's t_x, t_y, yaw
 };
 
 }  // namespace coopmap::localmap

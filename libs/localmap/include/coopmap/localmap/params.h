@@ -29,14 +29,18 @@ struct OdometryParams {
     /// Frames over which the map poses give the translation-deskew velocity (0: the
     /// frame-to-frame motion, which feeds back through the deskew on featureless stretches).
     int deskew_velocity_window = 5;
-    double planar_voxel = 0.2;              ///< [m] voxel of f_p (LeGO-LOAM downsampling)
-    int gyro_bias_window = 0;               ///< standing frames compared with the gyro (0: no bias)
-    int lm_iterations = 10;                 ///< iteration cap of each Levenberg-Marquardt step
-    double max_correspondence = 1.0;        ///< [m] farther feature matches are ignored
-    double measurement_sigma = 0.03;        ///< [m] point-to-feature residual sigma
-    double max_motion_change = 0.05;        ///< [m] per frame off the prior: refine on the map now
-    double prior_sigma_translation = 0.05;  ///< [m] constant-velocity prior, per frame
-    double prior_sigma_rotation = 1 * M_PI / 180;         ///< [rad] rotation prior without IMU
+    double planar_voxel = 0.2;        ///< [m] voxel of f_p (LeGO-LOAM downsampling)
+    int gyro_bias_window = 0;         ///< standing frames compared with the gyro (0: no bias)
+    int lm_iterations = 10;           ///< iteration cap of each Levenberg-Marquardt step
+    double max_correspondence = 1.0;  ///< [m] farther feature matches are ignored
+    double measurement_sigma = 0.03;  ///< [m] point-to-feature residual sigma
+    double max_motion_change = 0.05;  ///< [m] per frame off the prior: refine on the map now
+    /// After a scan-to-map refinement that ends frames whose edges could not measure the motion
+    /// (beyond the paper), the prior's t_x, t_y are the map's velocity since the previous refined
+    /// frame; false: the frame-to-frame motion (the prior it kept).
+    bool prior_from_map = true;
+    double prior_sigma_translation = 0.05;         ///< [m] constant-velocity prior, per frame
+    double prior_sigma_rotation = 1 * M_PI / 180;  ///< [rad] rotation prior without IMU
     double prior_sigma_rotation_imu = 0.05 * M_PI / 180;  ///< [rad] IMU rotation prior, per frame
 
     template <class V>
@@ -75,6 +79,12 @@ struct OdometryParams {
             "max_motion_change",
             max_motion_change,
             "[m] a frame-to-frame result this far from the prior is refined on the map at once");
+        v.field("prior_from_map",
+                prior_from_map,
+                "beyond the paper: frames with too few edge matches keep the prior's t_x, t_y, "
+                "yaw, so along a plain corridor the odometry repeats its old speed (a robot that "
+                "stops keeps moving between refinements); after a refinement such frames take "
+                "the horizontal velocity of the map poses since the previous refined frame");
         v.field("prior_sigma_translation",
                 prior_sigma_translation,
                 "[m] constant-velocity translation prior sigma per frame");
