@@ -103,6 +103,7 @@ void writeOutputs(const fs::path& out_dir,
     if (rep.path_kind == "2d") {
         j["loop_closures"] = rep.loop_closures;
         j["graph_optimisations"] = rep.graph_optimisations;
+        j["final_pass_closures"] = rep.final_closures;
     }
     j["path_length_m"] = rep.path_length;
     j["processing_time_s"] = rep.processing_time;
@@ -212,6 +213,7 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
         throw std::runtime_error(rawlog.string() + ": no 2D laser scans or LiDAR turns" +
                                  (labels.empty() ? std::string() : " with the requested label") +
                                  " in this rawlog");
+    builder.finish();
     rep.path_kind = "2d";
     rep.frames = builder.frames();
     rep.keyframes = builder.keyframes().size();
@@ -219,6 +221,7 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
     if (const auto* loop = builder.loopClosure()) {
         rep.loop_closures = loop->stats().accepted;
         rep.graph_optimisations = loop->stats().optimisations;
+        rep.final_closures = loop->stats().final_accepted;
     }
     rep.path_length = builder.trajectory().pathLength();
     rep.processing_time =
@@ -232,12 +235,12 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
         // loops.csv: one line per loop-closure attempt (see LoopClosure2D::Attempt).
         std::string loops =
             "path_m,old_path_m,distance_m,radius_m,inliers,rms_m,min_constraint,correction_x,"
-            "correction_y,correction_deg,outcome\n";
+            "correction_y,correction_deg,outcome,round\n";
         for (const auto& a : loop->attempts()) {
             char line[256];
             std::snprintf(line,
                           sizeof line,
-                          "%.2f,%.2f,%.2f,%.2f,%.3f,%.4f,%.1f,%.3f,%.3f,%.2f,%d\n",
+                          "%.2f,%.2f,%.2f,%.2f,%.3f,%.4f,%.1f,%.3f,%.3f,%.2f,%d,%d\n",
                           a.path,
                           a.old_path,
                           a.distance,
@@ -248,7 +251,8 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
                           a.correction.x(),
                           a.correction.y(),
                           a.correction.phi() * 180 / M_PI,
-                          a.outcome);
+                          a.outcome,
+                          a.round);
             loops += line;
         }
         core::writeTextFileAtomically(out_dir / "loops.csv", loops);

@@ -106,6 +106,10 @@ const ScanOdometry2DStep& LocalMapBuilder2D::addScan(const core::ScanFrame& scan
     return last_step_;
 }
 
+void LocalMapBuilder2D::finish() {
+    if (loop_ && loop_->finalPass()) dirty_ = true;
+}
+
 const core::Trajectory& LocalMapBuilder2D::trajectory() const {
     if (dirty_) rebuild();
     return trajectory_;

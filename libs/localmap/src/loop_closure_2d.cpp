@@ -9,7 +9,9 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
-#include <unordered_map>
+#include <cstdint>
+#include <optional>
+#include <unordered_set>
 
 namespace coopmap::localmap {
 using mrpt::poses::CPose2D;
@@ -94,6 +96,109 @@ struct LoopClosure2D::Impl {
         ++stats.optimisations;
     }
 
+    /// A verified (or refused) match of node `cur`'s submap against old node `best`'s.
+    struct Match {
+        registration::Icp2DResult r;
+        bool fits = false;
+        Closure closure;
+    };
+
+    /// ICP of the submap of the nodes with path in [new_from, new_to] (expressed in node cur's
+    /// frame) against the submap of the nodes with path in [old_from, old_to] around node `best`,
+    /// from cur's estimate; nullopt when a submap has too few points. `radius` bounds how far the
+    /// result may move from the estimate (plus the first gate `gate`).
+    std::optional<Match> match(std::size_t cur,
+                               std::size_t best,
+                               double new_from,
+                               double new_to,
+                               double old_from,
+                               double old_to,
+                               double radius,
+                               double gate) const {
+        const Node& n = nodes[cur];
+        const Node& old = nodes[best];
+        const auto old_pts = submap(old_from, old_to);
+        auto new_pts_map = submap(new_from, new_to);
+        if (old_pts.size() < 30 || new_pts_map.size() < 30) return std::nullopt;
+        std::vector<Eigen::Vector2d> new_pts;
+        new_pts.reserve(new_pts_map.size());
+        const CPose2D inv = -n.pose;
+        for (const auto& p : new_pts_map) {
+            const auto q = inv.composePoint(mrpt::math::TPoint2D(p.x(), p.y()));
+            new_pts.emplace_back(q.x, q.y);
+        }
+        const registration::LineMap2D map(old_pts);
+        registration::Icp2DSettings settings;
+        settings.max_iterations = 50;
+        settings.max_distance_start = std::max(gate, params.icp_max_distance_end);
+        settings.max_distance_end = params.icp_max_distance_end;
+        settings.huber = params.icp_huber;
+        // Corridor closures (allowed with loop_degenerate_closures): the unconstrained direction
+        // is held at the estimate by a weak prior and left out of the edge (large variance).
+        const bool corridors = params.loop_degenerate_closures;
+        if (corridors) {
+            settings.degenerate_min_points = params.loop_min_constraint;
+            settings.prior_information.diagonal() << 1 / (radius * radius), 1 / (radius * radius),
+                1 / std::pow(params.loop_yaw_search + 0.5, 2);
+        }
+        const auto fits = [&](const registration::Icp2DResult& x) {
+            return x.inlier_fraction >= params.loop_min_inliers && x.rms <= params.loop_max_rms &&
+                   (x.min_constraint >= params.loop_min_constraint ||
+                    (corridors && x.min_constraint >= 0)) &&
+                   x.pose.distanceTo(n.pose) <= radius + gate;
+        };
+        Match m;
+        m.r = registration::alignPointToLine(map, new_pts, n.pose, settings);
+        // The estimate may be off in yaw by more than the ICP's basin (a single-scan failure
+        // since the old node was passed): retry from rotated starts, keep the best fit.
+        if (!fits(m.r) && params.loop_yaw_search > 0) {
+            const int steps = static_cast<int>(
+                std::floor(params.loop_yaw_search / params.loop_yaw_search_step + 1e-9));
+            for (int k = -steps; k <= steps; ++k) {
+                if (k == 0) continue;
+                const CPose2D start(
+                    n.pose.x(), n.pose.y(), n.pose.phi() + k * params.loop_yaw_search_step);
+                const auto rk = registration::alignPointToLine(map, new_pts, start, settings);
+                if (fits(rk) && (!fits(m.r) || rk.inlier_fraction > m.r.inlier_fraction)) m.r = rk;
+            }
+        }
+        m.fits = fits(m.r);
+        if (!m.fits) return m;
+        Eigen::Matrix3d cov = m.r.covariance;
+        if (!cov.allFinite()) cov = Eigen::Matrix3d::Identity() * 1e6;
+        if (m.r.min_constraint < params.loop_min_constraint) {
+            // The weak direction of the translation (largest variance) gets the search radius'
+            // variance: the closure says nothing along a corridor's axis.
+            const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov.topLeftCorner<2, 2>());
+            const Eigen::Vector2d u = es.eigenvectors().col(1);
+            cov.topLeftCorner<2, 2>() += radius * radius * 100 * u * u.transpose();
+        }
+        // In the old node's frame (the edge's), rotate the map-frame covariance.
+        const double c0 = std::cos(old.pose.phi()), s0 = std::sin(old.pose.phi());
+        Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+        R.topLeftCorner<2, 2>() << c0, s0, -s0, c0;
+        m.closure = Closure{best, cur, m.r.pose - old.pose, R * cov * R.transpose(), false};
+        return m;
+    }
+
+    Attempt attempt(std::size_t cur,
+                    std::size_t best,
+                    double distance,
+                    double radius,
+                    const Match& m,
+                    int round) const {
+        return {nodes[cur].path,
+                nodes[best].path,
+                distance,
+                radius,
+                m.r.inlier_fraction,
+                m.r.rms,
+                m.r.min_constraint,
+                m.r.pose - nodes[cur].pose,
+                m.fits ? 1 : 0,
+                round};
+    }
+
     /// Tries the nearest old node; returns true if the graph was optimised.
     bool search() {
         const std::size_t cur = nodes.size() - 1;
@@ -122,79 +227,20 @@ struct LoopClosure2D::Impl {
         ++stats.candidates;
         const Node& old = nodes[best];
         const double half = params.loop_submap_path;
-        const auto old_pts =
-            submap(old.path - half, std::min(old.path + half, n.path - params.loop_min_path));
-        auto new_pts_map = submap(n.path - half, n.path);
-        if (old_pts.size() < 30 || new_pts_map.size() < 30) return false;
-        // The recent submap in the current node's frame.
-        std::vector<Eigen::Vector2d> new_pts;
-        new_pts.reserve(new_pts_map.size());
-        const CPose2D inv = -n.pose;
-        for (const auto& p : new_pts_map) {
-            const auto q = inv.composePoint(mrpt::math::TPoint2D(p.x(), p.y()));
-            new_pts.emplace_back(q.x, q.y);
-        }
-        const registration::LineMap2D map(old_pts);
-        registration::Icp2DSettings settings;
-        settings.max_iterations = 50;
-        settings.max_distance_start =
-            std::max(params.loop_icp_max_distance_start, params.icp_max_distance_end);
-        settings.max_distance_end = params.icp_max_distance_end;
-        settings.huber = params.icp_huber;
-        // Corridor closures (allowed with loop_degenerate_closures): the unconstrained direction
-        // is held at the estimate by a weak prior and left out of the edge (large variance).
-        const bool corridors = params.loop_degenerate_closures;
-        if (corridors) {
-            settings.degenerate_min_points = params.loop_min_constraint;
-            settings.prior_information.diagonal() << 1 / (radius * radius), 1 / (radius * radius),
-                1 / std::pow(params.loop_yaw_search + 0.5, 2);
-        }
-        const auto fits = [&](const registration::Icp2DResult& x) {
-            return x.inlier_fraction >= params.loop_min_inliers && x.rms <= params.loop_max_rms &&
-                   (x.min_constraint >= params.loop_min_constraint ||
-                    (corridors && x.min_constraint >= 0)) &&
-                   x.pose.distanceTo(n.pose) <= radius + params.loop_icp_max_distance_start;
-        };
-        auto r = registration::alignPointToLine(map, new_pts, n.pose, settings);
-        // The estimate may be off in yaw by more than the ICP's basin (a single-scan failure
-        // since the old node was passed): retry from rotated starts, keep the best fit.
-        if (!fits(r) && params.loop_yaw_search > 0) {
-            const int steps = static_cast<int>(
-                std::floor(params.loop_yaw_search / params.loop_yaw_search_step + 1e-9));
-            for (int k = -steps; k <= steps; ++k) {
-                if (k == 0) continue;
-                const CPose2D start(
-                    n.pose.x(), n.pose.y(), n.pose.phi() + k * params.loop_yaw_search_step);
-                const auto rk = registration::alignPointToLine(map, new_pts, start, settings);
-                if (fits(rk) && (!fits(r) || rk.inlier_fraction > r.inlier_fraction)) r = rk;
-            }
-        }
-        attempts.push_back({n.path,
-                            old.path,
-                            best_d,
-                            radius,
-                            r.inlier_fraction,
-                            r.rms,
-                            r.min_constraint,
-                            r.pose - n.pose,
-                            0});
-        if (!fits(r)) return false;
+        const auto m = match(cur,
+                             best,
+                             n.path - half,
+                             n.path,
+                             old.path - half,
+                             std::min(old.path + half, n.path - params.loop_min_path),
+                             radius,
+                             params.loop_icp_max_distance_start);
+        if (!m) return false;
+        attempts.push_back(attempt(cur, best, best_d, radius, *m, 0));
+        if (!m->fits) return false;
         ++stats.verified;
-        attempts.back().outcome = 1;
-        Eigen::Matrix3d cov = r.covariance;
-        if (!cov.allFinite()) cov = Eigen::Matrix3d::Identity() * 1e6;
-        if (r.min_constraint < params.loop_min_constraint) {
-            // The weak direction of the translation (largest variance) gets the search radius'
-            // variance: the closure says nothing along a corridor's axis.
-            const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov.topLeftCorner<2, 2>());
-            const Eigen::Vector2d u = es.eigenvectors().col(1);
-            cov.topLeftCorner<2, 2>() += radius * radius * 100 * u * u.transpose();
-        }
-        // In the old node's frame (the edge's), rotate the map-frame covariance.
-        const double c0 = std::cos(old.pose.phi()), s0 = std::sin(old.pose.phi());
-        Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-        R.topLeftCorner<2, 2>() << c0, s0, -s0, c0;
-        Closure c{best, cur, r.pose - old.pose, R * cov * R.transpose(), false};
+        const auto& r = m->r;
+        Closure c = m->closure;
         bool accept = false;
         for (auto& o : recent) {
             if (o.new_node == cur || !consistent(o, c)) continue;
@@ -212,6 +258,93 @@ struct LoopClosure2D::Impl {
         optimise();
         return true;
     }
+
+    /// Residual of a closure against the current estimate (old node + measurement vs new node).
+    CPose2D residual(const Closure& c) const {
+        return (nodes[c.old_node].pose + c.T_old_new) - nodes[c.new_node].pose;
+    }
+
+    /// One round of the final batch pass; returns true if edges were added and optimised.
+    bool finalRound(int round) {
+        const double radius = params.loop_final_radius;
+        const double half = 0.5 * params.loop_submap_path;
+        std::vector<Closure> verified;
+        std::vector<std::size_t> attempt_of;
+        for (std::size_t cur = 1; cur < nodes.size(); ++cur) {
+            const Node& n = nodes[cur];
+            // The nearest old node of each stretch within the radius (nodes in path order; a
+            // stretch ends where the nodes leave the radius).
+            std::vector<std::pair<std::size_t, double>> best;
+            bool inside = false;
+            for (std::size_t i = 0; i < cur; ++i) {
+                if (n.path - nodes[i].path < params.loop_min_path) break;
+                const double d = nodes[i].pose.distance2DTo(n.pose.x(), n.pose.y());
+                if (d > radius) {
+                    inside = false;
+                    continue;
+                }
+                if (!inside)
+                    best.emplace_back(i, d);
+                else if (d < best.back().second)
+                    best.back() = {i, d};
+                inside = true;
+            }
+            for (const auto& [j, d] : best) {
+                if (linked.count(key(j, cur))) continue;
+                const Node& old = nodes[j];
+                ++stats.final_candidates;
+                const auto m = match(
+                    cur,
+                    j,
+                    n.path - half,
+                    n.path + half,
+                    old.path - params.loop_submap_path,
+                    std::min(old.path + params.loop_submap_path, n.path - params.loop_min_path),
+                    radius,
+                    params.loop_final_icp_max_distance_start);
+                if (!m) continue;
+                attempts.push_back(attempt(cur, j, d, radius, *m, round));
+                if (!m->fits) continue;
+                verified.push_back(m->closure);
+                attempt_of.push_back(attempts.size() - 1);
+            }
+        }
+        // Accept a verified match that agrees with the graph, or with another verified match
+        // whose new node is within loop_pending_path.
+        std::vector<bool> ok(verified.size(), false);
+        for (std::size_t a = 0; a < verified.size(); ++a) {
+            const CPose2D e = residual(verified[a]);
+            if (std::hypot(e.x(), e.y()) <= params.loop_consistency_xy &&
+                std::abs(e.phi()) <= params.loop_consistency_yaw) {
+                ok[a] = true;
+                continue;
+            }
+            for (std::size_t b = 0; b < verified.size() && !ok[a]; ++b) {
+                if (b == a || verified[b].new_node == verified[a].new_node) continue;
+                if (std::abs(nodes[verified[b].new_node].path - nodes[verified[a].new_node].path) >
+                    params.loop_pending_path)
+                    continue;
+                if (consistent(verified[b], verified[a])) ok[a] = true;
+            }
+        }
+        int added = 0;
+        for (std::size_t a = 0; a < verified.size(); ++a) {
+            if (!ok[a]) continue;
+            linked.insert(key(verified[a].old_node, verified[a].new_node));
+            addLoopEdge(verified[a]);
+            attempts[attempt_of[a]].outcome = 2;
+            ++stats.final_accepted;
+            ++added;
+        }
+        if (added == 0) return false;
+        optimise();
+        return true;
+    }
+
+    static std::uint64_t key(std::size_t a, std::size_t b) {
+        return (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint64_t>(b);
+    }
+    std::unordered_set<std::uint64_t> linked;  // (old, new) node pairs with a final-pass edge
 };
 
 LoopClosure2D::LoopClosure2D(const ScanOdometry2DParams& params)
@@ -260,6 +393,16 @@ bool LoopClosure2D::addKeyscan(const CPose2D& T_map_robot,
     if (path - s.last_check < p.loop_check_every) return false;
     s.last_check = path;
     return s.search();
+}
+
+bool LoopClosure2D::finalPass() {
+    auto& s = *impl_;
+    bool changed = false;
+    for (int k = 1; k <= s.params.loop_final_rounds; ++k) {
+        if (!s.finalRound(k)) break;
+        changed = true;
+    }
+    return changed;
 }
 
 CPose2D LoopClosure2D::correct(const CPose2D& old_pose, double path) const {

@@ -188,6 +188,12 @@ void ScanOdometry2DParams::validate() const {
             loop_min_inliers,
             "must be in (0, 1]");
     require(loop_max_rms > 0, "loop_max_rms", loop_max_rms, "must be > 0");
+    require(loop_final_rounds >= 0, "loop_final_rounds", loop_final_rounds, "must be >= 0");
+    require(loop_final_radius > 0, "loop_final_radius", loop_final_radius, "must be > 0");
+    require(loop_final_icp_max_distance_start >= icp_max_distance_end,
+            "loop_final_icp_max_distance_start",
+            loop_final_icp_max_distance_start,
+            "must be >= icp_max_distance_end");
     require(loop_odometry_sigma_xy > 0 && loop_odometry_sigma_yaw > 0 && loop_sigma_xy > 0 &&
                 loop_sigma_yaw > 0,
             "loop_odometry_sigma_xy",

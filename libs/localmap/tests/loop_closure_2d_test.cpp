@@ -166,6 +166,125 @@ TEST(LoopClosure2D, RejectsAClosureAlongAFeaturelessCorridor) {
     EXPECT_GT(loose.stats.verified, 0);
 }
 
+/// RMS position and heading error of the graph's nodes against the truth (node j was taken at
+/// step step_of[j]).
+struct NodeErrors {
+    double rms_xy = 0, rms_yaw_deg = 0;
+};
+NodeErrors nodeErrors(const LoopClosure2D& loop,
+                      const std::vector<std::size_t>& step_of,
+                      const std::vector<CPose2D>& truth) {
+    NodeErrors e;
+    for (std::size_t j = 0; j < loop.nodes(); ++j) {
+        const auto& t = truth[step_of[j]];
+        const auto& n = loop.nodePose(j);
+        e.rms_xy += std::pow(n.distance2DTo(t.x(), t.y()), 2);
+        e.rms_yaw_deg += std::pow(std::remainder(n.phi() - t.phi(), 2 * M_PI) * 180 / M_PI, 2);
+    }
+    const auto k = static_cast<double>(std::max<std::size_t>(loop.nodes(), 1));
+    e.rms_xy = std::sqrt(e.rms_xy / k);
+    e.rms_yaw_deg = std::sqrt(e.rms_yaw_deg / k);
+    return e;
+}
+
+/// Dead reckoning with a random-walk heading error (sigma `yaw_sigma` a step plus 1 % of each
+/// turn, as the scan-to-map odometry picks it up in turns) and a 1 % scale error, fed to the
+/// loop closure; then the final batch pass. Returns the node errors before and after it.
+struct FinalRun {
+    NodeErrors online, final;
+    LoopClosure2D::Stats stats;
+};
+FinalRun runFinal(const std::vector<Segment2D>& world,
+                  const std::vector<CPose2D>& truth,
+                  double yaw_sigma,
+                  double scale_error,
+                  ScanOdometry2DParams params = {}) {
+    std::mt19937 rng(11), noise(5);
+    std::normal_distribution<double> n01(0.0, 1.0);
+    params.loop_closure = true;
+    LoopClosure2D loop(params);
+    CPose2D est = truth.front();
+    double path = 0;
+    std::vector<std::size_t> step_of;
+    for (std::size_t i = 0; i < truth.size(); ++i) {
+        if (i > 0) {
+            const CPose2D inc = truth[i] - truth[i - 1];
+            const double len = inc.norm();
+            const double dyaw = yaw_sigma * n01(noise) + 0.01 * inc.phi();
+            est = est + CPose2D(inc.x() * (1 + scale_error), inc.y(), inc.phi() + dyaw);
+            path += len * (1 + scale_error);
+        }
+        const auto scan = coopmap::test::castScan2d(world, truth[i], 0.01, rng);
+        const bool optimised =
+            loop.addKeyscan(est, scan.points(), path, Eigen::Matrix3d::Identity() * 1e-4);
+        if (loop.nodes() > step_of.size()) step_of.push_back(i);
+        if (optimised) est = loop.correct(est, path);
+    }
+    FinalRun r;
+    r.online = nodeErrors(loop, step_of, truth);
+    loop.finalPass();
+    r.final = nodeErrors(loop, step_of, truth);
+    r.stats = loop.stats();
+    return r;
+}
+
+TEST(LoopClosure2D, TheFinalPassReducesTheHeadingErrorOfRevisits) {
+    // Two and a half rounds of the pillared corridor loop with a heading random walk (0.1 deg a
+    // 0.1 m step, 1 % of each turn) and 0.5 % scale error. The online closures are tried only
+    // every 6 m here and each needs a second agreeing one, so they tie the map at a few places
+    // (as on the Radish logs, where most tries fail the checks: aces 5-16 accepted over 323 m);
+    // the final pass matches every node against every old node near it, so the revisited
+    // stretches are held together along their whole length.
+    const auto world = corridorLoop();
+    const auto truth = legs({{0, 0},
+                             {30, 0},
+                             {30, 20},
+                             {0, 20},
+                             {0, 0},
+                             {30, 0},
+                             {30, 20},
+                             {0, 20},
+                             {0, 0},
+                             {30, 0},
+                             {30, 20}});
+    ScanOdometry2DParams p;
+    p.loop_final_rounds = 2;
+    p.loop_check_every = 6.0;
+    const auto r = runFinal(world, truth, 0.1 * M_PI / 180, 0.005, p);
+    std::printf(
+        "nodes: online %.3f m / %.3f deg rms, final pass %.3f m / %.3f deg rms; "
+        "online accepted %d, final %d of %d candidates\n",
+        r.online.rms_xy,
+        r.online.rms_yaw_deg,
+        r.final.rms_xy,
+        r.final.rms_yaw_deg,
+        r.stats.accepted - r.stats.final_accepted,
+        r.stats.final_accepted,
+        r.stats.final_candidates);
+    EXPECT_GE(r.stats.final_accepted, 100);
+    EXPECT_GT(r.online.rms_yaw_deg, 1.0);
+    EXPECT_LT(r.final.rms_yaw_deg, 0.5 * r.online.rms_yaw_deg);
+    EXPECT_LT(r.final.rms_xy, 0.4 * r.online.rms_xy);
+    // Off: nothing changes.
+    p.loop_final_rounds = 0;
+    const auto off = runFinal(world, truth, 0.1 * M_PI / 180, 0.005, p);
+    EXPECT_EQ(off.stats.final_accepted, 0);
+    EXPECT_DOUBLE_EQ(off.final.rms_yaw_deg, off.online.rms_yaw_deg);
+    EXPECT_DOUBLE_EQ(off.online.rms_yaw_deg, r.online.rms_yaw_deg);  // the online part is the same
+}
+
+TEST(LoopClosure2D, TheFinalPassAddsNoEdgeAlongAFeaturelessCorridor) {
+    const std::vector<Segment2D> world{{{-100, -1}, {100, -1}}, {{-100, 1}, {100, 1}}};
+    const auto truth = legs({{0, 0}, {35, 0}, {0, 0}});
+    ScanOdometry2DParams p;
+    p.loop_final_rounds = 2;
+    p.loop_check_every = 6.0;
+    const auto r = runFinal(world, truth, 0.0, 0.01, p);
+    EXPECT_GT(r.stats.final_candidates, 0);
+    EXPECT_EQ(r.stats.final_accepted, 0);
+    EXPECT_DOUBLE_EQ(r.final.rms_xy, r.online.rms_xy);
+}
+
 /// The builder on generated scans with drifting wheel odometry that the scan-to-map ICP is made
 /// to follow (a tight prior), so that the drift reaches the map and only the closures remove it.
 struct BuilderRun {

@@ -21,6 +21,7 @@ struct LocalMapReport {
     std::size_t level_floor_skipped = 0;      ///< 3D: refinements the floor gates left out
     int loop_closures = 0;                    ///< 2D path: loop edges accepted into the pose graph
     int graph_optimisations = 0;              ///< 2D path: pose-graph optimisations run
+    int final_closures = 0;                   ///< 2D path: edges added by the final batch pass
     std::size_t odometry_samples = 0;
     double path_length = 0;      ///< [m]
     double processing_time = 0;  ///< [s] wall time of the odometry (reading included)

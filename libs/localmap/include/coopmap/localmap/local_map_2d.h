@@ -35,6 +35,10 @@ public:
     /// One scan: aligned, appended to the trajectory, kept as a keyframe every N frames.
     const ScanOdometry2DStep& addScan(const core::ScanFrame& scan);
 
+    /// After the last scan: the loop closure's final batch pass (loop_final_rounds > 0), whose
+    /// optimised nodes re-place every frame (trajectory(), keyframes()). Call once.
+    void finish();
+
     /// T_map_sensor of every frame; with loop closure on, every frame's pose is re-interpolated
     /// from the optimised graph nodes around it (blended between the node before and after).
     [[nodiscard]] const core::Trajectory& trajectory() const;

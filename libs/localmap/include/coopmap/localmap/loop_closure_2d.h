@@ -38,6 +38,12 @@ public:
                     double path,
                     const Eigen::Matrix3d& covariance);
 
+    /// The final batch pass (loop_final_rounds > 0; see ScanOdometry2DParams): after the last
+    /// keyscan, every node is matched against the old nodes near it in the optimised graph, the
+    /// verified matches that agree with the graph or with each other become edges, and the graph
+    /// is re-optimised; repeated per round. Returns true if the graph changed.
+    bool finalPass();
+
     /// A pose estimated before the last optimisation, at path `path`, in the optimised frame
     /// (moved with the last node taken at or before that path).
     [[nodiscard]] mrpt::poses::CPose2D correct(const mrpt::poses::CPose2D& old_pose,
@@ -54,6 +60,7 @@ public:
     /// Counters: closures that passed the ICP checks, accepted ones, optimisations.
     struct Stats {
         int candidates = 0, verified = 0, accepted = 0, optimisations = 0;
+        int final_candidates = 0, final_accepted = 0;  ///< of the final pass
     };
     [[nodiscard]] const Stats& stats() const;
 
@@ -64,6 +71,7 @@ public:
         double inliers = 0, rms = 0, min_constraint = 0;
         mrpt::poses::CPose2D correction;  ///< ICP result relative to the current estimate
         int outcome = 0;  ///< 0: refused by the fit, 1: fits, unconfirmed, 2: accepted
+        int round = 0;    ///< 0: online; k: round k of the final pass
     };
     [[nodiscard]] const std::vector<Attempt>& attempts() const;
 

@@ -262,6 +262,16 @@ struct ScanOdometry2DParams {
     /// Accept closures constrained in one translation direction only (corridors); that
     /// direction is held at the estimate and left out of the edge.
     bool loop_degenerate_closures = false;
+    /// Final batch pass (doc/localmap.md, branch lz2d6), after the last scan: every node is
+    /// matched (recent-side submap of +-loop_submap_path / 2 around it) against the submap of
+    /// every old node within loop_final_radius in the optimised graph (the nearest one of each
+    /// stretch passed at least loop_min_path before); a verified match is added as an edge if it
+    /// agrees with the graph (loop_consistency_xy / _yaw) or with another verified match within
+    /// loop_pending_path; then the graph is optimised and the frames re-interpolated. Repeated
+    /// loop_final_rounds times (0 = off).
+    int loop_final_rounds = 0;
+    double loop_final_radius = 3.0;                  ///< [m]
+    double loop_final_icp_max_distance_start = 1.5;  ///< [m] first gate of the final pass' ICP
     /// Doubtful scan matches: an ICP result that moves its start by more than
     /// suspicious_correction_xy or _yaw is refused (the start kept) unless it matches clearly
     /// more scan points than the start does (by suspicious_min_gain of the scan); 0 = off.
@@ -414,6 +424,16 @@ struct ScanOdometry2DParams {
         v.field("loop_degenerate_closures",
                 loop_degenerate_closures,
                 "accept corridor closures (constrained across the axis only)");
+        v.field("loop_final_rounds",
+                loop_final_rounds,
+                "final batch pass after the last scan: rounds of dense node-to-old-node matching "
+                "and re-optimisation (0: off)");
+        v.field("loop_final_radius",
+                loop_final_radius,
+                "[m] final pass: old nodes within this distance of a node are tried");
+        v.field("loop_final_icp_max_distance_start",
+                loop_final_icp_max_distance_start,
+                "[m] final pass: first correspondence gate of the ICP");
         v.field("suspicious_correction_xy",
                 suspicious_correction_xy,
                 "[m] ICP corrections larger than this (or _yaw) need a clearly better fit than "
