@@ -269,7 +269,7 @@ struct ScanOdometry2DParams {
     /// agrees with the graph (loop_consistency_xy / _yaw) or with another verified match within
     /// loop_pending_path; then the graph is optimised and the frames re-interpolated. Repeated
     /// loop_final_rounds times (0 = off).
-    int loop_final_rounds = 0;
+    int loop_final_rounds = 2;
     double loop_final_radius = 3.0;                  ///< [m]
     double loop_final_icp_max_distance_start = 1.5;  ///< [m] first gate of the final pass' ICP
     /// Doubtful scan matches: an ICP result that moves its start by more than
