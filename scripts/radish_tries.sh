@@ -6,6 +6,7 @@
 # merge's own pair).
 # Usage: scripts/radish_tries.sh OUT_DIR [LOG...]   (LOG: intel aces fr079; default all three)
 #        PCTS="30 35 ..." sets the split points in % of the scans (default 30, 35, ..., 75).
+#        RUN_ARGS="-c FILE.ini" adds options to coopmap run.
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 B="${COOPMAP:-$here/build/bin/coopmap}"
@@ -27,7 +28,7 @@ for n in "${logs[@]}"; do
         D="$out/${n}_$pct"
         [ -f "$D/truth.json" ] ||
             "$B" split "$S/$log" --ranges "0:$k,$k:$N" --truth "$S/$truth" -o "$D" >"$D.split.log" 2>&1
-        "$B" run "$D/robot_1.rawlog" "$D/robot_2.rawlog" -o "$D/run" >"$D.run.log" 2>&1
+        "$B" run "$D/robot_1.rawlog" "$D/robot_2.rawlog" -o "$D/run" ${RUN_ARGS:-} >"$D.run.log" 2>&1
         "$B" eval "$D/run" --truth "$D" -o "$D/run/metrics.json" >"$D.eval.log" 2>&1
         python3 - "$D/run/metrics.json" "$n" "$pct" <<'PY'
 import json, sys

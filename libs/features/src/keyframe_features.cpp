@@ -6,13 +6,25 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 namespace coopmap::features {
 namespace {
 
+/// A short straight end piece of a segmented cluster (piece_min_points .. min_segment_points - 1
+/// points) at a corner of a line or polyline: too short to be a segment on its own, it may
+/// carry a wall on across a shadow (bridgeCollinear).
+struct Stub {
+    LineFit line;          ///< in the order of the feature's vertices
+    Eigen::Vector2d foot;  ///< its corner with the feature's end segment
+    std::vector<int> points;
+};
+
 struct Work {
     Feature f;
     std::vector<LineFit> elements;  ///< line-like elements (relations, main line)
+    /// Stubs before the first and after the last element, in the order of the vertices.
+    std::optional<Stub> stub_front, stub_back;
 };
 
 Feature makeLine(const LineFit& l) {
@@ -165,20 +177,51 @@ void bridgeCollinear(std::vector<Work>& found,
         std::vector<LineFit> segs;
         std::vector<Eigen::Vector2d> feet;
         std::vector<Eigen::Vector2d> vertices;
+        std::optional<Stub> front, back;
     };
     const auto chainOf = [](const Work& w) {
-        Chain c{w.elements, w.f.sensor.feet, w.f.sensor.vertices};
+        Chain c{w.elements, w.f.sensor.feet, w.f.sensor.vertices, w.stub_front, w.stub_back};
         return c;
     };
-    const auto reversed = [](Chain c) {
+    const auto flip = [](LineFit& l) {
+        std::swap(l.start, l.end);
+        l.direction = -l.direction;
+    };
+    const auto reversed = [&](Chain c) {
         std::reverse(c.segs.begin(), c.segs.end());
-        for (auto& l : c.segs) {
-            std::swap(l.start, l.end);
-            l.direction = -l.direction;
-        }
+        for (auto& l : c.segs) flip(l);
         std::reverse(c.feet.begin(), c.feet.end());
         std::reverse(c.vertices.begin(), c.vertices.end());
+        std::swap(c.front, c.back);
+        if (c.front) flip(c.front->line);
+        if (c.back) flip(c.back->line);
         return c;
+    };
+    // The chain carried on by its stub at the back (front): the stub is its last (first)
+    // segment, its corner a foot.
+    const auto extendBack = [](Chain c) {
+        const Stub st = *c.back;
+        c.back.reset();
+        c.segs.push_back(st.line);
+        c.feet.push_back(st.foot);
+        c.vertices.back() = st.foot;
+        c.vertices.push_back(st.line.end);
+        return c;
+    };
+    const auto extendFront = [](Chain c) {
+        const Stub st = *c.front;
+        c.front.reset();
+        c.segs.insert(c.segs.begin(), st.line);
+        c.feet.insert(c.feet.begin(), st.foot);
+        c.vertices.front() = st.foot;
+        c.vertices.insert(c.vertices.begin(), st.line.start);
+        return c;
+    };
+    const auto stubPoints = [&](const Stub& st, int cluster) {
+        std::vector<Eigen::Vector2d> out;
+        const auto& pts = clusters[static_cast<std::size_t>(cluster)].points;
+        for (const int q : st.points) out.push_back(pts[static_cast<std::size_t>(q)]);
+        return out;
     };
     // Points of segment k of a chain: the feature's points nearest to it.
     const auto segmentPoints =
@@ -202,6 +245,7 @@ void bridgeCollinear(std::vector<Work>& found,
         std::size_t a = 0, b = 0;
         Chain merged;
         double gap = std::numeric_limits<double>::infinity();
+        std::vector<int> stub_a, stub_b;  ///< points of the stubs the bridge carries on
     };
     for (;;) {
         Candidate best;
@@ -214,66 +258,79 @@ void bridgeCollinear(std::vector<Work>& found,
                 if (!p.bridge_polylines && found[i].f.type != FeatureType::l_w &&
                     found[j].f.type != FeatureType::l_w)
                     continue;
-                for (int ea = 0; ea < 2; ++ea)
-                    for (int eb = 0; eb < 2; ++eb) {
-                        // A ends (last segment) towards B's start (first segment).
-                        const Chain A = ea ? chainOf(found[i]) : reversed(chainOf(found[i]));
-                        const Chain B = eb ? chainOf(found[j]) : reversed(chainOf(found[j]));
-                        const auto shortLegs = [&](const Chain& c) {
-                            for (std::size_t q = 0; q + 1 < c.segs.size(); ++q)
-                                if ((c.vertices[q + 1] - c.vertices[q]).norm() <= p.column_max_side)
-                                    return true;
-                            return false;
-                        };
-                        if (shortLegs(A) || shortLegs(reversed(B))) continue;
-                        const LineFit& sa = A.segs.back();
-                        const LineFit& sb = B.segs.front();
-                        const Eigen::Vector2d va = A.vertices.back(), vb = B.vertices.front();
-                        const double gap = (vb - va).norm();
-                        if (gap > p.bridge_max_gap || gap >= best.gap) continue;
-                        // Cheap tests first: nearly parallel, B beyond A's end and A before B's.
-                        const bool stub =
-                            std::min(sa.length(), sb.length()) < p.bridge_short_segment;
-                        if (!stub &&
-                            std::abs(sa.direction.dot(sb.direction)) < std::cos(10 * M_PI / 180))
-                            continue;
-                        if ((vb - va).dot(sa.direction) < -0.3 ||
-                            (vb - va).dot(sb.direction) < -0.3)
-                            continue;
-                        const auto pa = featurePoints(found[i].f, clusters);
-                        const auto pb = featurePoints(found[j].f, clusters);
-                        auto u = segmentPoints(A, pa, A.segs.size() - 1);
-                        const auto ub = segmentPoints(B, pb, 0);
-                        u.insert(u.end(), ub.begin(), ub.end());
-                        LineFit L = fitLine(u);
-                        if (!(L.error < p.segment_error)) continue;
-                        if (L.direction.dot(vb - va) < 0) {
-                            L.direction = -L.direction;
-                            std::swap(L.start, L.end);
-                        }
-                        const Eigen::Vector2d nrm(-L.direction.y(), L.direction.x());
-                        if (std::abs((va - L.centroid).dot(nrm)) > p.bridge_max_offset ||
-                            std::abs((vb - L.centroid).dot(nrm)) > p.bridge_max_offset)
-                            continue;
-                        if (gap > p.bridge_free_gap && unshadowed(va, vb, L) > p.bridge_free_gap)
-                            continue;
-                        // The merged chain: A's segments but the last, the union line, B's but
-                        // the first; the feet next to the union line move onto it.
-                        Chain m;
-                        m.segs.assign(A.segs.begin(), A.segs.end() - 1);
-                        m.segs.push_back(L);
-                        m.segs.insert(m.segs.end(), B.segs.begin() + 1, B.segs.end());
-                        m.feet = A.feet;
-                        if (!m.feet.empty())
-                            m.feet.back() = intersectLines(A.segs[A.segs.size() - 2], L);
-                        std::vector<Eigen::Vector2d> bf = B.feet;
-                        if (!bf.empty()) bf.front() = intersectLines(L, B.segs[1]);
-                        m.feet.insert(m.feet.end(), bf.begin(), bf.end());
-                        m.vertices.push_back(A.segs.size() > 1 ? A.vertices.front() : L.start);
-                        m.vertices.insert(m.vertices.end(), m.feet.begin(), m.feet.end());
-                        m.vertices.push_back(B.segs.size() > 1 ? B.vertices.back() : L.end);
-                        best = {i, j, std::move(m), gap};
+                for (int e = 0; e < 16; ++e) {
+                    const int ea = e & 1, eb = (e >> 1) & 1;
+                    const bool use_sa = (e >> 2) & 1, use_sb = (e >> 3) & 1;
+                    // A ends (last segment) towards B's start (first segment), either
+                    // carried on by its stub there (a corner's short next leg).
+                    const Chain A0 = ea ? chainOf(found[i]) : reversed(chainOf(found[i]));
+                    const Chain B0 = eb ? chainOf(found[j]) : reversed(chainOf(found[j]));
+                    if ((use_sa && !A0.back) || (use_sb && !B0.front)) continue;
+                    const Chain A = use_sa ? extendBack(A0) : A0;
+                    const Chain B = use_sb ? extendFront(B0) : B0;
+                    const auto shortLegs = [&](const Chain& c) {
+                        for (std::size_t q = 0; q + 1 < c.segs.size(); ++q)
+                            if ((c.vertices[q + 1] - c.vertices[q]).norm() <= p.column_max_side)
+                                return true;
+                        return false;
+                    };
+                    if (shortLegs(A) || shortLegs(reversed(B))) continue;
+                    const LineFit& sa = A.segs.back();
+                    const LineFit& sb = B.segs.front();
+                    const Eigen::Vector2d va = A.vertices.back(), vb = B.vertices.front();
+                    const double gap = (vb - va).norm();
+                    if (gap > p.bridge_max_gap || gap >= best.gap) continue;
+                    // Cheap tests first: nearly parallel, B beyond A's end and A before B's.
+                    const bool stub = std::min(sa.length(), sb.length()) < p.bridge_short_segment;
+                    if (!stub &&
+                        std::abs(sa.direction.dot(sb.direction)) < std::cos(10 * M_PI / 180))
+                        continue;
+                    if ((vb - va).dot(sa.direction) < -0.3 || (vb - va).dot(sb.direction) < -0.3)
+                        continue;
+                    auto u = use_sa
+                                 ? stubPoints(*A0.back, found[i].f.cluster)
+                                 : segmentPoints(
+                                       A, featurePoints(found[i].f, clusters), A.segs.size() - 1);
+                    const auto ub = use_sb
+                                        ? stubPoints(*B0.front, found[j].f.cluster)
+                                        : segmentPoints(B, featurePoints(found[j].f, clusters), 0);
+                    u.insert(u.end(), ub.begin(), ub.end());
+                    LineFit L = fitLine(u);
+                    if (!(L.error < p.segment_error)) continue;
+                    if (L.direction.dot(vb - va) < 0) {
+                        L.direction = -L.direction;
+                        std::swap(L.start, L.end);
                     }
+                    const Eigen::Vector2d nrm(-L.direction.y(), L.direction.x());
+                    if (std::abs((va - L.centroid).dot(nrm)) > p.bridge_max_offset ||
+                        std::abs((vb - L.centroid).dot(nrm)) > p.bridge_max_offset)
+                        continue;
+                    if (gap > p.bridge_free_gap && unshadowed(va, vb, L) > p.bridge_free_gap)
+                        continue;
+                    // The merged chain: A's segments but the last, the union line, B's but
+                    // the first; the feet next to the union line move onto it.
+                    Chain m;
+                    m.segs.assign(A.segs.begin(), A.segs.end() - 1);
+                    m.segs.push_back(L);
+                    m.segs.insert(m.segs.end(), B.segs.begin() + 1, B.segs.end());
+                    m.feet = A.feet;
+                    if (!m.feet.empty())
+                        m.feet.back() = intersectLines(A.segs[A.segs.size() - 2], L);
+                    std::vector<Eigen::Vector2d> bf = B.feet;
+                    if (!bf.empty()) bf.front() = intersectLines(L, B.segs[1]);
+                    m.feet.insert(m.feet.end(), bf.begin(), bf.end());
+                    m.vertices.push_back(A.segs.size() > 1 ? A.vertices.front() : L.start);
+                    m.vertices.insert(m.vertices.end(), m.feet.begin(), m.feet.end());
+                    m.vertices.push_back(B.segs.size() > 1 ? B.vertices.back() : L.end);
+                    m.front = A.front;
+                    m.back = B.back;
+                    best = {i,
+                            j,
+                            std::move(m),
+                            gap,
+                            use_sa ? A0.back->points : std::vector<int>{},
+                            use_sb ? B0.front->points : std::vector<int>{}};
+                }
             }
         }
         if (!std::isfinite(best.gap)) return;
@@ -294,6 +351,18 @@ void bridgeCollinear(std::vector<Work>& found,
         A.f.sensor.vertices = m.vertices;
         A.f.sensor.feet = m.feet;
         A.elements = m.segs;
+        A.stub_front = m.front;
+        A.stub_back = m.back;
+        // The stubs' points join their features (the joint point is in both already).
+        const auto takeStub = [](Feature& f, const std::vector<int>& st) {
+            for (const int q : st)
+                if (std::find(f.points.begin(), f.points.end(), q) == f.points.end()) {
+                    f.points.push_back(q);
+                    ++f.num_points;
+                }
+        };
+        takeStub(A.f, best.stub_a);
+        takeStub(B.f, best.stub_b);
         if (B.f.cluster == A.f.cluster)
             A.f.points.insert(A.f.points.end(), B.f.points.begin(), B.f.points.end());
         else
@@ -331,7 +400,9 @@ double Feature::length() const {
     return L;
 }
 
-KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingParams& p) {
+KeyframeFeatures fitFeatures(std::span<const Cluster> clusters,
+                             const FittingParams& p,
+                             Viewpoint viewpoint) {
     KeyframeFeatures out;
     std::vector<Work> found;
     struct Pending {
@@ -354,7 +425,7 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
         f.num_points = static_cast<int>(f.points.size());
         f.max_height = cl.max_height;
         has_feature[static_cast<std::size_t>(ci)] = true;
-        found.push_back({std::move(f), std::move(elements)});
+        found.push_back({std::move(f), std::move(elements), std::nullopt, std::nullopt});
     };
     // A column faces the sensor: a round one is seen from outside, a rectangular one shows the
     // corner nearest to it (beyond the paper: a room corner seen from inside is no column).
@@ -495,10 +566,11 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
             Feature f;
             std::vector<LineFit> elements;
             int first, last;
+            std::optional<Stub> stub_front, stub_back;
         };
         std::vector<Part> parts;
         const auto addPart = [&](Feature f, std::vector<LineFit> el, int first, int last) {
-            parts.push_back({std::move(f), std::move(el), first, last});
+            parts.push_back({std::move(f), std::move(el), first, last, std::nullopt, std::nullopt});
         };
         enum class Joint { Break, Corner, Smooth };
         std::vector<Joint> joint(k > 0 ? k - 1 : 0, Joint::Break);
@@ -640,6 +712,7 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
             }
             std::size_t j = i;
             while (j + 1 < k && !used[j + 1] && big(j + 1) && joint[j] == Joint::Corner) ++j;
+            const std::size_t n_parts = parts.size();
             if (i == j) {
                 // Beyond the paper: up to line_end_trim stray points at the piece's ends (a
                 // voxel of the next wall at a corner, fewer than a polyline segment) may spoil
@@ -694,14 +767,29 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
                 pl.ok = true;
                 addPart(makePolyline(pl), pl.segments, pieces[i].first, pieces[j].last);
             }
+            // Short pieces at a corner of the run's ends: stubs the bridging may carry on.
+            if (parts.size() > n_parts) {
+                const auto stubAt = [&](std::size_t q, std::size_t jt) -> std::optional<Stub> {
+                    if (used[q] || big(q) || joint[jt] != Joint::Corner ||
+                        pieces[q].last - pieces[q].first + 1 < p.piece_min_points)
+                        return std::nullopt;
+                    return Stub{
+                        pieces[q].line, foot[jt], pc.range(pieces[q].first, pieces[q].last)};
+                };
+                if (i > 0) parts.back().stub_front = stubAt(i - 1, i - 1);
+                if (j + 1 < k) parts.back().stub_back = stubAt(j + 1, j);
+            }
             i = j + 1;
         }
         int covered = 0;  // points in straight pieces (features or not)
         for (const auto& pce : pieces)
             if (pce.line.error < p.segment_error) covered += pce.last - pce.first + 1;
         if (covered < p.segment_min_coverage * static_cast<double>(pc.ordered.size())) return;
-        for (auto& q : parts)
+        for (auto& q : parts) {
             add(std::move(q.f), pc.cluster, std::move(q.elements), pc.range(q.first, q.last));
+            found.back().stub_front = std::move(q.stub_front);
+            found.back().stub_back = std::move(q.stub_back);
+        }
     };
 
     // Beyond the paper: a wall arc that continues tangentially into straight walls (parking's
@@ -800,7 +888,9 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters, const FittingPar
             segmentCluster(pc);  // large clusters only: merged structures are large
         }
     }
-    bridgeCollinear(found, clusters, p);
+    // The shadow test needs one viewpoint: in a cloud gathered from several poses, points
+    // nearer to one pose's sensor shadow nothing of what the others saw.
+    if (viewpoint == Viewpoint::One) bridgeCollinear(found, clusters, p);
     for (std::size_t ci = 0; ci < clusters.size(); ++ci)
         if (!has_feature[ci]) ++out.noise_clusters;
     std::stable_sort(found.begin(), found.end(), [](const Work& a, const Work& b) {
@@ -885,7 +975,7 @@ KeyframeFeatures computeFeatures(std::span<const core::LidarPoint> points,
                                  const FittingParams& fp,
                                  const std::optional<Eigen::Vector3d>& gravity_up) {
     const ExtractionResult ex = extractClusters(points, ep, gravity_up);
-    KeyframeFeatures out = fitFeatures(ex.clusters, fp);
+    KeyframeFeatures out = fitFeatures(ex.clusters, fp, Viewpoint::One);
     out.ground_status = ex.ground_status;
     out.ground = ex.ground;
     out.counts = ex.counts;
@@ -896,7 +986,7 @@ KeyframeFeatures computeFeatures2D(std::span<const Eigen::Vector2d> points,
                                    const ExtractionParams& ep,
                                    const FittingParams& fp) {
     const ExtractionResult ex = extractClusters2D(points, ep);
-    KeyframeFeatures out = fitFeatures(ex.clusters, fp);
+    KeyframeFeatures out = fitFeatures(ex.clusters, fp, Viewpoint::One);
     out.ground_status = ex.ground_status;
     out.counts = ex.counts;
     return out;

@@ -218,15 +218,16 @@ TEST(FitFeatures, SmallIrregularBlobIsNotAColumn) {
               << " of 200 (paper's error_c alone: " << paper_columns << ")\n";
 }
 
-// Beyond the paper (line_end_trim, off by default): a wall's cluster whose bearing order ends on
-// one stray voxel of the next wall (0.1-0.2 m off the line at a corner whose other leg is hidden)
-// fails the noise-aware line test when the best split puts a short segment over that voxel; the
-// segmentation's piece is then no line and the whole 4-6 m wall was lost (FrameRotation trial 4,
-// rotation 1.2). Such a wall is an l_w without the stray point; a real bend is not trimmed.
+// Beyond the paper (line_end_trim, 3 by default since feat10): a wall's cluster whose bearing order
+// ends on one stray voxel of the next wall (0.1-0.2 m off the line at a corner whose other leg is
+// hidden) fails the noise-aware line test when the best split puts a short segment over that voxel;
+// the segmentation's piece is then no line and the whole 4-6 m wall was lost (FrameRotation trial
+// 4, rotation 1.2). Such a wall is an l_w without the stray point; a real bend is not trimmed.
 TEST(FitFeatures, WallWithAStrayVoxelAtItsEndIsALine_RandomPoses) {
     std::mt19937 rng(17);
     std::uniform_real_distribution<double> U(0, 1);
-    FittingParams off, on;  // off: the default
+    FittingParams off, on;
+    off.line_end_trim = 0;
     on.line_end_trim = 3;
     int lines = 0, lines_off = 0, clean_lines = 0, bent_lines = 0, bent_lines_off = 0;
     const int trials = 60;
@@ -310,15 +311,16 @@ TEST(FitFeatures, SmallRoundColumnsAtThreeCmNoiseAreColumns_SquareOnesStayCorner
     EXPECT_GE(square_rc, square_rc_before - trials / 50);
 }
 
-// column_sized_polylines = false (an option, off by default for the real ACES split): a
-// column-sized cluster that fails the column tests is never a corner of short legs; such p_f
-// were all on columns in the simulator. Round R 0.22-0.35 m columns at 3 cm noise that the
+// column_sized_polylines = false (the default since feat10; true before, for the real ACES
+// split): a column-sized cluster that fails the column tests is never a corner of short legs; such
+// p_f were all on columns in the simulator. Round R 0.22-0.35 m columns at 3 cm noise that the
 // defaults take for a p_f become a_c (or noise); square columns seen at a corner stay r_c.
 TEST(FitFeatures, ColumnSizedCornersAreColumnsOrNoiseWithTheOption) {
     std::mt19937 rng(23);
     std::uniform_real_distribution<double> U(0, 1);
-    FittingParams opt;
+    FittingParams opt, def;
     opt.column_sized_polylines = false;
+    def.column_sized_polylines = true;  // the previous default
     int pf_def = 0, pf_opt = 0, ac_def = 0, ac_opt = 0, rc_def = 0, rc_opt = 0;
     const int trials = 300;
     for (int trial = 0; trial < trials; ++trial) {
@@ -327,7 +329,7 @@ TEST(FitFeatures, ColumnSizedCornersAreColumnsOrNoiseWithTheOption) {
         syn::Scene round;
         round.columns.push_back({d * dir, 0.2 + 0.1 * U(rng), 3});
         const auto rp = syn::scan2D(round, V2::Zero(), 0, 0.03, rng);
-        const int td = dominantType(computeFeatures2D(rp, ExtractionParams{}, FittingParams{}));
+        const int td = dominantType(computeFeatures2D(rp, ExtractionParams{}, def));
         const int to = dominantType(computeFeatures2D(rp, ExtractionParams{}, opt));
         pf_def += td == 2;
         pf_opt += to == 2;
@@ -337,7 +339,7 @@ TEST(FitFeatures, ColumnSizedCornersAreColumnsOrNoiseWithTheOption) {
         const double side = 0.5 + 0.3 * U(rng);
         square.addBox(d * dir, side, side, th + (25 + 40 * U(rng)) * M_PI / 180);
         const auto sp = syn::scan2D(square, V2::Zero(), 0, 0.03, rng);
-        rc_def += dominantType(computeFeatures2D(sp, ExtractionParams{}, FittingParams{})) == 5;
+        rc_def += dominantType(computeFeatures2D(sp, ExtractionParams{}, def)) == 5;
         rc_opt += dominantType(computeFeatures2D(sp, ExtractionParams{}, opt)) == 5;
     }
     std::cout << "round columns p_f " << pf_def << " -> " << pf_opt << ", a_c " << ac_def << " -> "
@@ -729,8 +731,7 @@ class FrameRotation : public testing::TestWithParam<double> {};
 // should not change what is found. Measured: G is identical in ~85-95 % of (pose, rotation)
 // pairs; the rest differ by one feature (a 0.4-0.5 m wall stub at an occlusion edge that is or
 // is not a segment of its own, turning a p_F into a p_f or a cluster into noise).
-TEST_P(FrameRotation, KeepsG_RandomPoses) {
-    const double sigma = GetParam();
+void expectGKeptUnderFrameRotation(double sigma, const FittingParams& fp) {
     std::mt19937 rng(21);
     std::uniform_real_distribution<double> U(-1, 1);
     int same = 0, total = 0;
@@ -738,10 +739,10 @@ TEST_P(FrameRotation, KeepsG_RandomPoses) {
         const V2 pos(2 * U(rng), 1.5 * U(rng));
         const double yaw = M_PI * U(rng);
         std::mt19937 noise_a(100 + trial), noise_b(100 + trial);  // same noise draws
-        const auto ref = officeFeatures(pos, yaw, sigma, noise_a);
+        const auto ref = officeFeatures(pos, yaw, sigma, noise_a, 0, fp);
         for (const double rot : {0.3, 1.2, 2.5}) {
             std::mt19937 nb = noise_b;
-            const auto kf = officeFeatures(pos, yaw, sigma, nb, rot);
+            const auto kf = officeFeatures(pos, yaw, sigma, nb, rot, fp);
             ++total;
             int l1 = 0;
             for (std::size_t k = 0; k < kNumFeatureTypes; ++k) l1 += std::abs(kf.G[k] - ref.G[k]);
@@ -753,6 +754,18 @@ TEST_P(FrameRotation, KeepsG_RandomPoses) {
         }
     }
     EXPECT_GE(same, (8 * total) / 10) << "G changed under a frame rotation";
+}
+TEST_P(FrameRotation, KeepsG_RandomPoses) { expectGKeptUnderFrameRotation(GetParam(), {}); }
+// The same with the bridging on (bridge_max_gap, bridge_polylines; off by default). Trial 4,
+// rotation 1.2 rad, failed at every noise level (L1 3-5) while the room corner next to the
+// square column's shadow left a 4-voxel stub of the next leg on the far piece in one rotation
+// (a p_f, bridged across the shadow into one p_F) and a 3-voxel one in the other (no segment:
+// nothing bridged). With the stubs (doc/features.md, "Bridging") both rotations give the p_F.
+TEST_P(FrameRotation, KeepsG_RandomPoses_Bridged) {
+    FittingParams fp;
+    fp.bridge_max_gap = 6;
+    fp.bridge_polylines = true;
+    expectGKeptUnderFrameRotation(GetParam(), fp);
 }
 INSTANTIATE_TEST_SUITE_P(Sigmas, FrameRotation, testing::Values(0.0, 0.01, 0.02));
 

@@ -99,9 +99,18 @@ struct KeyframeFeatures {
     unsigned relation_kinds = 0;
 };
 
-/// Fitting (Sec. III-B.2, the four steps) on the clusters of one keyframe.
+/// Where the clusters were seen from. `One`: one sensor pose at the origin (a keyframe), so
+/// what lies nearer to the sensor shadows what lies behind it, and collinear line features
+/// may be bridged across such shadows (FittingParams::bridge_max_gap, doc/features.md
+/// "Bridging"). `Several`: a cloud gathered from several poses (the similarity stage's
+/// neighbourhoods), where nearer points shadow nothing: never bridged.
+enum class Viewpoint { Several, One };
+
+/// Fitting (Sec. III-B.2, the four steps) on the clusters of one keyframe (`Viewpoint::One`,
+/// the default) or of a cloud gathered from several poses (`Several`).
 [[nodiscard]] KeyframeFeatures fitFeatures(std::span<const Cluster> clusters,
-                                           const FittingParams& p);
+                                           const FittingParams& p,
+                                           Viewpoint viewpoint = Viewpoint::One);
 
 /// Extraction + fitting of a 3D keyframe.
 [[nodiscard]] KeyframeFeatures computeFeatures(

@@ -123,9 +123,8 @@ struct FittingParams {
     /// Beyond the paper: a straight piece of the segmentation that fails the line test is still
     /// an l_w when it passes without up to this many stray points at each end, each end's
     /// outermost one more than 2 x segment_error off the line (0: off; at most
-    /// min_segment_points - 1). Off by default: 3 gives the simulator +3 l_w, but the ACES
-    /// split's merged pair moves from 0.9 to 5.9 deg of rotation error (doc/features.md, feat9)
-    int line_end_trim = 0;
+    /// min_segment_points - 1). 3 (feat10; off in feat9, when the ACES split's merge suffered)
+    int line_end_trim = 3;
     double corner_max_gap = 0.3;  ///< [m] beyond the paper: foot to joint point for a corner
     /// [m] beyond the paper: clusters this small are column candidates at any point count
     double column_max_extent = 1.3;
@@ -141,15 +140,16 @@ struct FittingParams {
     double column_max_side = 0.95;  ///< [m] beyond the paper: longest r_c leg inside a cluster
     /// Beyond the paper: a column-sized cluster that fails the column tests may be a polyline
     /// of legs no longer than column_max_side (false: a_c if its circle passes without the
-    /// comparison with two segments, else noise). On by default: false lifts the simulator's
-    /// a_c 93.1 -> 94.4 % but the ACES split is no longer merged (doc/features.md, feat9)
-    bool column_sized_polylines = true;
+    /// comparison with two segments, else noise). False (feat10): the simulator's a_c
+    /// 93.1 -> 94.4 %; the real splits still merge (doc/features.md, feat9 / feat10)
+    bool column_sized_polylines = false;
     /// Beyond the paper: line-like features whose facing end segments are collinear (their
     /// union within segment_error, the ends within bridge_max_offset of it) are one feature
     /// when the gap between them, up to bridge_max_gap, has no stretch longer than
-    /// bridge_free_gap that nothing nearer to the sensor shadows (0: off). Off by default: the
-    /// similarity stage also fits clouds gathered from several keyframes (describeNeighbourhoods),
-    /// where "nearer to the sensor" is no shadow; measured on (doc/features.md, "Bridging"): 6 m
+    /// bridge_free_gap that nothing nearer to the sensor shadows (0: off). Only for clusters
+    /// seen from one viewpoint (fitFeatures' Viewpoint::One). Off by default until the
+    /// similarity stage fits its gathered neighbourhood clouds with Viewpoint::Several
+    /// (doc/features.md, "Bridging"); measured on: 6 m
     double bridge_max_gap = 0.0;
     double bridge_free_gap = 0.5;     ///< [m] longest unshadowed stretch (a door is 0.9 m)
     double bridge_max_offset = 0.06;  ///< [m] facing end points off the union line
