@@ -17,6 +17,7 @@ namespace {
 struct Stub {
     LineFit line;          ///< in the order of the feature's vertices
     Eigen::Vector2d foot;  ///< its corner with the feature's end segment
+    int cluster = -1;      ///< its cluster (a bridged feature's stub may be of a joined one)
     std::vector<int> points;
 };
 
@@ -217,9 +218,9 @@ void bridgeCollinear(std::vector<Work>& found,
         c.vertices.insert(c.vertices.begin(), st.line.start);
         return c;
     };
-    const auto stubPoints = [&](const Stub& st, int cluster) {
+    const auto stubPoints = [&](const Stub& st) {
         std::vector<Eigen::Vector2d> out;
-        const auto& pts = clusters[static_cast<std::size_t>(cluster)].points;
+        const auto& pts = clusters[static_cast<std::size_t>(st.cluster)].points;
         for (const int q : st.points) out.push_back(pts[static_cast<std::size_t>(q)]);
         return out;
     };
@@ -245,7 +246,7 @@ void bridgeCollinear(std::vector<Work>& found,
         std::size_t a = 0, b = 0;
         Chain merged;
         double gap = std::numeric_limits<double>::infinity();
-        std::vector<int> stub_a, stub_b;  ///< points of the stubs the bridge carries on
+        std::optional<Stub> stub_a, stub_b;  ///< the stubs the bridge carries on
     };
     for (;;) {
         Candidate best;
@@ -288,11 +289,11 @@ void bridgeCollinear(std::vector<Work>& found,
                     if ((vb - va).dot(sa.direction) < -0.3 || (vb - va).dot(sb.direction) < -0.3)
                         continue;
                     auto u = use_sa
-                                 ? stubPoints(*A0.back, found[i].f.cluster)
+                                 ? stubPoints(*A0.back)
                                  : segmentPoints(
                                        A, featurePoints(found[i].f, clusters), A.segs.size() - 1);
                     const auto ub = use_sb
-                                        ? stubPoints(*B0.front, found[j].f.cluster)
+                                        ? stubPoints(*B0.front)
                                         : segmentPoints(B, featurePoints(found[j].f, clusters), 0);
                     u.insert(u.end(), ub.begin(), ub.end());
                     LineFit L = fitLine(u);
@@ -328,8 +329,8 @@ void bridgeCollinear(std::vector<Work>& found,
                             j,
                             std::move(m),
                             gap,
-                            use_sa ? A0.back->points : std::vector<int>{},
-                            use_sb ? B0.front->points : std::vector<int>{}};
+                            use_sa ? A0.back : std::nullopt,
+                            use_sb ? B0.front : std::nullopt};
                 }
             }
         }
@@ -354,10 +355,18 @@ void bridgeCollinear(std::vector<Work>& found,
         A.stub_front = m.front;
         A.stub_back = m.back;
         // The stubs' points join their features (the joint point is in both already).
-        const auto takeStub = [](Feature& f, const std::vector<int>& st) {
-            for (const int q : st)
-                if (std::find(f.points.begin(), f.points.end(), q) == f.points.end()) {
-                    f.points.push_back(q);
+        const auto takeStub = [](Feature& f, const std::optional<Stub>& st) {
+            if (!st) return;
+            std::vector<int>* pts = st->cluster == f.cluster ? &f.points : nullptr;
+            for (auto& j : f.joined)
+                if (!pts && j.cluster == st->cluster) pts = &j.points;
+            if (!pts) {
+                f.joined.push_back({st->cluster, {}});
+                pts = &f.joined.back().points;
+            }
+            for (const int q : st->points)
+                if (std::find(pts->begin(), pts->end(), q) == pts->end()) {
+                    pts->push_back(q);
                     ++f.num_points;
                 }
         };
@@ -773,8 +782,10 @@ KeyframeFeatures fitFeatures(std::span<const Cluster> clusters,
                     if (used[q] || big(q) || joint[jt] != Joint::Corner ||
                         pieces[q].last - pieces[q].first + 1 < p.piece_min_points)
                         return std::nullopt;
-                    return Stub{
-                        pieces[q].line, foot[jt], pc.range(pieces[q].first, pieces[q].last)};
+                    return Stub{pieces[q].line,
+                                foot[jt],
+                                pc.cluster,
+                                pc.range(pieces[q].first, pieces[q].last)};
                 };
                 if (i > 0) parts.back().stub_front = stubAt(i - 1, i - 1);
                 if (j + 1 < k) parts.back().stub_back = stubAt(j + 1, j);
