@@ -761,10 +761,14 @@ TEST_P(FrameRotation, KeepsG_RandomPoses) { expectGKeptUnderFrameRotation(GetPar
 // square column's shadow left a 4-voxel stub of the next leg on the far piece in one rotation
 // (a p_f, bridged across the shadow into one p_F) and a 3-voxel one in the other (no segment:
 // nothing bridged). With the stubs (doc/features.md, "Bridging") both rotations give the p_F.
+// The bridged configuration feat10 measured (doc/features.md): bridging with line_end_trim 3 and
+// column-sized clusters never polylines (neither is a default, for the real splits' sake).
 TEST_P(FrameRotation, KeepsG_RandomPoses_Bridged) {
     FittingParams fp;
     fp.bridge_max_gap = 6;
     fp.bridge_polylines = true;
+    fp.line_end_trim = 3;
+    fp.column_sized_polylines = false;
     expectGKeptUnderFrameRotation(GetParam(), fp);
 }
 INSTANTIATE_TEST_SUITE_P(Sigmas, FrameRotation, testing::Values(0.0, 0.01, 0.02));

@@ -123,8 +123,11 @@ struct FittingParams {
     /// Beyond the paper: a straight piece of the segmentation that fails the line test is still
     /// an l_w when it passes without up to this many stray points at each end, each end's
     /// outermost one more than 2 x segment_error off the line (0: off; at most
-    /// min_segment_points - 1). 3 (feat10; off in feat9, when the ACES split's merge suffered)
-    int line_end_trim = 3;
+    /// min_segment_points - 1). Off by default: 3 gives the simulator +3 l_w (feat9), and with
+    /// column_sized_polylines = false 93.6 % overall (feat10), but on the 57 Radish splits
+    /// that pair gave fr079 a false merge (65 %: 11 m / 180 deg) and a miss, for two more right
+    /// ACES merges: the same totals, a false merge moved (doc/features.md, feat10)
+    int line_end_trim = 0;
     double corner_max_gap = 0.3;  ///< [m] beyond the paper: foot to joint point for a corner
     /// [m] beyond the paper: clusters this small are column candidates at any point count
     double column_max_extent = 1.3;
@@ -140,9 +143,9 @@ struct FittingParams {
     double column_max_side = 0.95;  ///< [m] beyond the paper: longest r_c leg inside a cluster
     /// Beyond the paper: a column-sized cluster that fails the column tests may be a polyline
     /// of legs no longer than column_max_side (false: a_c if its circle passes without the
-    /// comparison with two segments, else noise). False (feat10): the simulator's a_c
-    /// 93.1 -> 94.4 %; the real splits still merge (doc/features.md, feat9 / feat10)
-    bool column_sized_polylines = false;
+    /// comparison with two segments, else noise). On by default: false lifts the simulator's
+    /// a_c 93.1 -> 94.4 %, but see line_end_trim for what the pair does to the real splits
+    bool column_sized_polylines = true;
     /// Beyond the paper: line-like features whose facing end segments are collinear (their
     /// union within segment_error, the ends within bridge_max_offset of it) are one feature
     /// when the gap between them, up to bridge_max_gap, has no stretch longer than
