@@ -218,11 +218,12 @@ TEST(FitFeatures, SmallIrregularBlobIsNotAColumn) {
               << " of 200 (paper's error_c alone: " << paper_columns << ")\n";
 }
 
-// Beyond the paper (line_end_trim, 3 by default since feat10): a wall's cluster whose bearing order
-// ends on one stray voxel of the next wall (0.1-0.2 m off the line at a corner whose other leg is
-// hidden) fails the noise-aware line test when the best split puts a short segment over that voxel;
-// the segmentation's piece is then no line and the whole 4-6 m wall was lost (FrameRotation trial
-// 4, rotation 1.2). Such a wall is an l_w without the stray point; a real bend is not trimmed.
+// Beyond the paper (line_end_trim, off by default, 3 in feat10's measurements): a wall's cluster
+// whose bearing order ends on one stray voxel of the next wall (0.1-0.2 m off the line at a corner
+// whose other leg is hidden) fails the noise-aware line test when the best split puts a short
+// segment over that voxel; the segmentation's piece is then no line and the whole 4-6 m wall was
+// lost (FrameRotation trial 4, rotation 1.2). Such a wall is an l_w without the stray point; a real
+// bend is not trimmed.
 TEST(FitFeatures, WallWithAStrayVoxelAtItsEndIsALine_RandomPoses) {
     std::mt19937 rng(17);
     std::uniform_real_distribution<double> U(0, 1);
@@ -311,16 +312,17 @@ TEST(FitFeatures, SmallRoundColumnsAtThreeCmNoiseAreColumns_SquareOnesStayCorner
     EXPECT_GE(square_rc, square_rc_before - trials / 50);
 }
 
-// column_sized_polylines = false (the default since feat10; true before, for the real ACES
-// split): a column-sized cluster that fails the column tests is never a corner of short legs; such
-// p_f were all on columns in the simulator. Round R 0.22-0.35 m columns at 3 cm noise that the
-// defaults take for a p_f become a_c (or noise); square columns seen at a corner stay r_c.
+// column_sized_polylines = false (an option; the default stays true for the real splits,
+// doc/features.md "Lead's review of feat10"): a column-sized cluster that fails the column tests is
+// never a corner of short legs; such p_f were all on columns in the simulator. Round R 0.22-0.35 m
+// columns at 3 cm noise that the defaults take for a p_f become a_c (or noise); square columns seen
+// at a corner stay r_c.
 TEST(FitFeatures, ColumnSizedCornersAreColumnsOrNoiseWithTheOption) {
     std::mt19937 rng(23);
     std::uniform_real_distribution<double> U(0, 1);
     FittingParams opt, def;
     opt.column_sized_polylines = false;
-    def.column_sized_polylines = true;  // the previous default
+    def.column_sized_polylines = true;  // the default
     int pf_def = 0, pf_opt = 0, ac_def = 0, ac_opt = 0, rc_def = 0, rc_opt = 0;
     const int trials = 300;
     for (int trial = 0; trial < trials; ++trial) {

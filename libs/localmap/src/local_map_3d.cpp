@@ -148,7 +148,10 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
     // The next prior is the frame-to-frame motion, not the map-refined one: a refinement corrects
     // the drift of several frames, and taken as velocity it overshoots (LOAM keeps odometry and
     // mapping apart the same way).
-    if (prev_) T_prev_cur_ = last_.motion.T_prev_cur;
+    if (prev_) {
+        T_prev_cur_ = last_.motion.T_prev_cur;
+        blind_since_refined_ = blind_since_refined_ || last_.motion.horizontal_from_prior;
+    }
     // ... except where the frames could not measure it (prior_from_map): a frame whose edges
     // are too few keeps the prior's t_x, t_y and yaw, so along a plain corridor the odometry
     // repeats the speed it had, and a robot that stops keeps it (the simulated lab's robot 2,
@@ -156,7 +159,6 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
     // a 17 cm sawtooth in its last poses). After a refinement, such a stretch takes the
     // horizontal velocity of the map poses since the previous refined frame (the displacement
     // of one refined frame would overshoot: it holds the drift of several frames).
-    if (prev_) blind_since_refined_ = blind_since_refined_ || last_.motion.horizontal_from_prior;
     if (last_.mapped && odometry_.prior_from_map && blind_since_refined_ && last_refined_) {
         const auto& [t_ref, T_ref] = *last_refined_;
         const double span = frame.timestamp - t_ref;
