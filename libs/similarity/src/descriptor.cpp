@@ -159,7 +159,9 @@ std::vector<KeyframeDescriptor> describeNeighbourhoods(std::span<const KeyframeD
     for (std::size_t k = 0; k < seq.size(); ++k) {
         const auto pts = neighbourhoodPoints(seq, k, p.neighbours, p.neighbour_distance);
         const auto ext = features::extractClusters2D(pts, ep);
-        setFeatures(out[k], features::fitFeatures(ext.clusters, fp), fp.canonical_size);
+        setFeatures(out[k],
+                    features::fitFeatures(ext.clusters, fp, features::Viewpoint::Several),
+                    fp.canonical_size);
         auto& np = out[k].neighbourhood_points;
         np.clear();
         for (const auto& c : ext.clusters) np.insert(np.end(), c.points.begin(), c.points.end());
