@@ -283,6 +283,10 @@ RawlogReader::RawlogReader(const std::filesystem::path& path, RawlogReadOptions 
     impl_->options = std::move(options);
     if (!std::filesystem::is_regular_file(path))
         throw std::runtime_error(path.string() + ": no such file");
+    // An empty file (an interrupted copy or split) would otherwise read as a rawlog without
+    // observations, and the job would say "no 2D laser scans or LiDAR turns".
+    if (std::filesystem::file_size(path) == 0)
+        throw std::runtime_error(path.string() + ": empty file (0 bytes), not a rawlog");
     if (!impl_->in.open(path.string())) throw std::runtime_error(path.string() + ": cannot open");
 }
 

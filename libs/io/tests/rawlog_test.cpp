@@ -185,6 +185,19 @@ TEST(RawlogReader, TruncatedFileNamesFileAndOffset) {
     }
 }
 
+TEST(RawlogReader, EmptyFileIsAnErrorThatSaysSo) {
+    const auto dir = test::scratchDir("rawlog_empty");
+    std::ofstream(dir / "empty.rawlog").close();
+    try {
+        io::RawlogReader r(dir / "empty.rawlog");
+        FAIL() << "no error";
+    } catch (const std::runtime_error& e) {
+        const std::string msg = e.what();
+        EXPECT_NE(msg.find("empty.rawlog"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("empty file"), std::string::npos) << msg;
+    }
+}
+
 // Fuzz-style: truncations and bit flips of a small rawlog give an error or fewer samples, never
 // a crash.
 TEST(RawlogReader, FuzzedFilesNeverCrash) {
