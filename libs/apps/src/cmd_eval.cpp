@@ -211,6 +211,7 @@ int evalMergeDir(const fs::path& dir,
              {"horizontal_error_m", p.horizontal_error_m},
              {"vertical_error_m", p.vertical_error_m},
              {"yaw_error_deg", p.yaw_error_deg},
+             {"yaw_bias_deg", p.yaw_bias_deg},
              {"tilt_error_deg", p.tilt_error_deg},
              {"origin_error_m", p.origin_error_m},
              {"origin_error_deg", p.origin_error_deg},
@@ -264,8 +265,9 @@ int evalMergeDir(const fs::path& dir,
         if (p.merged && p.true_overlaps)
             std::cout << ", error at the overlap " << p.translation_error_m << " m, "
                       << p.rotation_error_deg << " deg (in the plane " << p.horizontal_error_m
-                      << " m, yaw " << p.yaw_error_deg << " deg; out of it " << p.vertical_error_m
-                      << " m, tilt " << p.tilt_error_deg << " deg)";
+                      << " m, yaw " << p.yaw_error_deg << " deg, of which a bias of "
+                      << p.yaw_bias_deg << " deg; out of it " << p.vertical_error_m << " m, tilt "
+                      << p.tilt_error_deg << " deg)";
         if (p.merged)
             std::cout << ", origin error " << p.origin_error_m << " m, " << p.origin_error_deg
                       << " deg";

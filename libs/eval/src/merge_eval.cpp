@@ -123,7 +123,7 @@ MergeMetrics evaluateMerge(const std::vector<RobotEstimate>& robots,
             pm.merged = robots[a].T_global_map && robots[b].T_global_map;
             for (const auto& e : edges)
                 pm.edge |= (e.a == pm.a && e.b == pm.b) || (e.a == pm.b && e.b == pm.a);
-            double se_t = 0, se_r = 0, se_h = 0, se_v = 0, se_yaw = 0, se_tilt = 0;
+            double se_t = 0, se_r = 0, se_h = 0, se_v = 0, se_yaw = 0, se_tilt = 0, sum_yaw = 0;
             std::size_t count = 0;
             // The rigid bound: per true overlap, B's keyframe in its map and A's map pose with
             // the true relative pose.
@@ -152,6 +152,7 @@ MergeMetrics evaluateMerge(const std::vector<RobotEstimate>& robots,
                     se_h += d.x() * d.x() + d.y() * d.y();
                     se_v += d.z() * d.z();
                     se_yaw += d.yaw() * d.yaw();
+                    sum_yaw += d.yaw();
                     se_tilt += std::pow(rotationAngle(CPose3D(0, 0, 0, -d.yaw(), 0, 0) + d), 2);
                     ++count;
                     scored.push_back({i, j, d});
@@ -164,6 +165,7 @@ MergeMetrics evaluateMerge(const std::vector<RobotEstimate>& robots,
                 pm.horizontal_error_m = std::sqrt(se_h / c);
                 pm.vertical_error_m = std::sqrt(se_v / c);
                 pm.yaw_error_deg = std::sqrt(se_yaw / c) * 180 / M_PI;
+                pm.yaw_bias_deg = sum_yaw / c * 180 / M_PI;
                 pm.tilt_error_deg = std::sqrt(se_tilt / c) * 180 / M_PI;
             }
             if (const auto bound = rigidBound(bound_lb, bound_q)) {

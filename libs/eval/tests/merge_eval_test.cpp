@@ -57,6 +57,30 @@ TEST(EvaluateMerge, TheRigidBoundIsZeroWithoutDriftAndEqualsTheErrorOfTheRightTr
     EXPECT_LT(p.translation_error_m, 1e-6);
 }
 
+// A transform turned by delta: every overlap's yaw is delta off, so the bias is the RMS. Frame
+// noise of +-delta on B's map with the right transform: the same RMS, no bias.
+TEST(EvaluateMerge, TheYawBiasSeparatesTheTransformFromTheFramesNoise) {
+    const double delta = 0.2 * M_PI / 180;
+    const CPose3D T_world_mapb(5, 3, 0, 0.4, 0, 0);
+    {
+        const auto [est, truth] = lineScene(0.0, CPose3D(5, 3, 0, 0.4 + delta, 0, 0));
+        const auto p = evaluateMerge(est, truth, {}, false, coopmap::eval::EvalParams{}).pairs[0];
+        EXPECT_NEAR(p.yaw_error_deg, 0.2, 1e-6);
+        EXPECT_NEAR(p.yaw_bias_deg, 0.2, 1e-6);
+    }
+    auto [est, truth] = lineScene(0.0, T_world_mapb);
+    coopmap::core::Trajectory noisy;
+    int k = 0;
+    for (const auto& sp : est[1].T_map_sensor) {
+        const double e = (k++ % 2 == 0 ? 1 : -1) * delta;
+        noisy.push_back(sp.t, sp.pose + CPose3D(0, 0, 0, e, 0, 0));
+    }
+    est[1].T_map_sensor = noisy;
+    const auto p = evaluateMerge(est, truth, {}, false, coopmap::eval::EvalParams{}).pairs[0];
+    EXPECT_NEAR(p.yaw_error_deg, 0.2, 1e-6);
+    EXPECT_LT(std::abs(p.yaw_bias_deg), 0.2 / 5);
+}
+
 TEST(EvaluateMerge, NoRigidTransformBeatsTheBoundOnADriftingMap) {
     const double drift = 0.5;  // deg per metre of B's map
     const auto [est0, truth] = lineScene(drift, std::nullopt);

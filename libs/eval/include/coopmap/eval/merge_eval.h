@@ -40,6 +40,10 @@ struct PairMergeMetrics {
     double translation_error_m = 0, rotation_error_deg = 0;
     /// The same split: in the floor plane (x, y; yaw) and out of it (z; roll and pitch).
     double horizontal_error_m = 0, vertical_error_m = 0, yaw_error_deg = 0, tilt_error_deg = 0;
+    /// Signed mean of the yaw errors over the true overlaps: what one rigid transform is wrong
+    /// by. yaw_error_deg is its RMS, so the rest of that is the local maps' frame-to-frame yaw
+    /// noise, which no transform removes.
+    double yaw_bias_deg = 0;
     /// Error of the transform between the two robots' first poses (drift up to the overlap
     /// included).
     double origin_error_m = 0, origin_error_deg = 0;
