@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "coopmap/sim/lidar.h"
 
+#include <coopmap/io/vlp16.h>
 #include <mrpt/maps/CPointsMapXYZI.h>
 #include <mrpt/system/datetime.h>
 
@@ -16,6 +17,12 @@ Vlp16Simulator::Vlp16Simulator(const SceneGeometry& geometry, const LidarModelPa
     column_period_ = 1.0 / (params_.rotation_rate * columns_);
     dirs_.resize(static_cast<std::size_t>(columns_) * Vlp16::kLasers);
     const double omega = 2 * M_PI * params_.rotation_rate;  // [rad/s]
+    const auto manual = io::vlp16::Calibration::vlp16();
+    for (int k = 0; k < Vlp16::kLasers; ++k)
+        origins_[static_cast<std::size_t>(k)] = Eigen::Vector3d(
+            0,
+            0,
+            params_.vertical_offsets ? manual.vertical_offset[static_cast<std::size_t>(k)] : 0);
     for (int c = 0; c < columns_; ++c) {
         for (int k = 0; k < Vlp16::kLasers; ++k) {
             // The head turns clockwise seen from above (as the real sensor): the bearing in the
@@ -48,8 +55,10 @@ LidarTurn Vlp16Simulator::simulateTurn(const RobotMotion& motion,
         const Eigen::Vector3d o = T_ws.translation();
         for (int k = 0; k < Vlp16::kLasers; ++k) {
             const Eigen::Vector3d& ds = dirs_[static_cast<std::size_t>(c) * Vlp16::kLasers + k];
+            const Eigen::Vector3d& os = origins_[static_cast<std::size_t>(k)];
             const Eigen::Vector3d dw = T_ws.linear() * ds;
-            const auto hit = geometry_.castRay(o, dw, params_.max_range);
+            const Eigen::Vector3d ow = o + T_ws.linear() * os;  // the laser's own origin
+            const auto hit = geometry_.castRay(ow, dw, params_.max_range);
             // Draw every random number whether or not it is used, so that one change in the
             // scene does not reshuffle the noise of every later return.
             const double n = noise(rng), in = inoise(rng), drop = u01(rng);
@@ -66,8 +75,8 @@ LidarTurn Vlp16Simulator::simulateTurn(const RobotMotion& motion,
             const double incidence = std::abs(hit->normal.dot(dw));
             const double refl = geometry_.reflectivity(*hit) * (0.35 + 0.65 * incidence) + in;
             ret.intensity = static_cast<float>(std::clamp(std::round(refl), 1.0, 255.0));
-            ret.point = (ds * r).cast<float>();
-            ret.world = (o + dw * hit->range).cast<float>();
+            ret.point = (os + ds * r).cast<float>();
+            ret.world = (ow + dw * hit->range).cast<float>();
             turn.returns.push_back(ret);
         }
     }

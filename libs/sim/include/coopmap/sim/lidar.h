@@ -11,6 +11,7 @@
 #include <mrpt/obs/CObservationPointCloud.h>
 
 #include <Eigen/Geometry>
+#include <array>
 #include <cstdint>
 #include <random>
 #include <vector>
@@ -73,6 +74,7 @@ private:
     double column_period_ = 0;
     std::vector<Eigen::Vector3d>
         dirs_;  ///< [column * 16 + laser] unit direction in the sensor frame
+    std::array<Eigen::Vector3d, Vlp16::kLasers> origins_{};  ///< [laser] in the sensor frame
 };
 
 /// The turn as a core::LidarFrame (points in the sensor frame, per-point time and ring).

@@ -16,6 +16,11 @@ struct LidarModelParams {
     double max_range = 100.0;     ///< [m]
     double dropout = 0.01;        ///< probability that a return is lost
     double mount_height = 0.85;   ///< [m] sensor above the floor (paper Sec. IV)
+    /// Each laser fires from its vertical offset in the head (VLP-16 manual, 11.2 mm for the
+    /// -15 deg laser ... -11.2 mm for the +15 deg one), as a real sensor does and as the decoder
+    /// assumes by default ([io.vlp16] vertical_offsets). Without it the decoded floor is a
+    /// cone, about 0.07 deg steep between 3 and 10 m.
+    bool vertical_offsets = true;
 
     template <class V>
     void visit(V& v) {
@@ -25,6 +30,10 @@ struct LidarModelParams {
         v.field("max_range", max_range, "[m] farthest return");
         v.field("dropout", dropout, "probability that a return is lost");
         v.field("mount_height", mount_height, "[m] sensor height above the floor");
+        v.field("vertical_offsets",
+                vertical_offsets,
+                "each laser fires from its vertical offset of the VLP-16 manual (as [io.vlp16] "
+                "vertical_offsets decodes)");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()
