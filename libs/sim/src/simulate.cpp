@@ -202,7 +202,8 @@ SimulateResult simulate(const Scene& scene,
                                              T_robot_sensor,
                                              opt.lidar.rotation_rate,
                                              opt.lidar.min_range,
-                                             opt.lidar.max_range);
+                                             opt.lidar.max_range,
+                                             opt.lidar.vertical_offsets);
                 } else {
                     arch << *toPointCloudObservation(turn, "VLP16", T_robot_sensor);
                 }

@@ -28,7 +28,8 @@ Scan::Ptr encodeVlp16Turn(const LidarTurn& turn,
                           const mrpt::poses::CPose3D& T_robot_sensor,
                           double rotation_rate,
                           double min_range,
-                          double max_range) {
+                          double max_range,
+                          bool vertical_offsets) {
     constexpr int kColumnsPerPacket = 2 * Scan::BLOCKS_PER_PACKET;
     if (turn.columns % kColumnsPerPacket != 0)
         throw std::invalid_argument("encodeVlp16Turn: columns must be a multiple of 24");
@@ -40,6 +41,12 @@ Scan::Ptr encodeVlp16Turn(const LidarTurn& turn,
     obs->minRange = min_range;
     obs->maxRange = max_range;
     obs->calibration = mrpt::obs::VelodyneCalibration::LoadDefaultCalibration("VLP16");
+    if (vertical_offsets) {
+        const auto manual = io::vlp16::Calibration::vlp16();
+        for (std::size_t i = 0; i < obs->calibration.laser_corrections.size() && i < 16; ++i)
+            obs->calibration.laser_corrections[i].verticalOffsetCorrection =
+                manual.vertical_offset[i];
+    }
 
     // One firing per column, clockwise azimuth 2 pi c / columns, the project's packet encoder.
     const double column_period = 1.0 / (rotation_rate * turn.columns);

@@ -1,4 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include <coopmap/io/params.h>
+#include <coopmap/io/velodyne_obs.h>
+#include <coopmap/io/vlp16.h>
 #include <coopmap/sim/lidar.h>
 #include <coopmap/sim/vlp16_packets.h>
 #include <gtest/gtest.h>
@@ -72,11 +75,14 @@ TEST(Vlp16Simulator, StandingStillEveryRangeIsExact) {
     ASSERT_EQ(turn.returns.size(), 1800u * 16u);  // a closed room: every ray returns
     EXPECT_DOUBLE_EQ(turn.timestamp, 100.0);
     const Eigen::Vector3d o(3, 6, 0.85);
+    const auto manual = io::vlp16::Calibration::vlp16();
     float last_time = -1;
     for (const auto& r : turn.returns) {
-        const Eigen::Vector3d d = r.point.cast<double>().normalized();
-        ASSERT_NEAR(r.range, boxRange(o, d), 1e-4);
-        ASSERT_NEAR(r.point.norm(), r.range, 1e-4);
+        // Each laser fires from its vertical offset in the head (VLP-16 manual).
+        const Eigen::Vector3d os(0, 0, manual.vertical_offset[r.laser]);
+        const Eigen::Vector3d d = (r.point.cast<double>() - os).normalized();
+        ASSERT_NEAR(r.range, boxRange(o + os, d), 1e-4);
+        ASSERT_NEAR((r.point.cast<double>() - os).norm(), r.range, 1e-4);
         ASSERT_GT(r.time, last_time);
         last_time = r.time;
         ASSERT_LT(r.time, 0.1);
@@ -186,8 +192,8 @@ TEST(EncodeVlp16Turn, PacketsDecodeBackToTheCastPoints) {
     const RobotMotion m(scene.robots[0], MotionParams{}, 0.0, 1);
     std::mt19937_64 rng(9);
     const LidarTurn turn = sim.simulateTurn(m, mount(0.85), 6.0, 1.7e9, rng);
-    const auto obs =
-        encodeVlp16Turn(turn, "VLP16", mrpt::poses::CPose3D(0, 0, 0.85, 0, 0, 0), 10.0, 0.4, 100);
+    const auto obs = encodeVlp16Turn(
+        turn, "VLP16", mrpt::poses::CPose3D(0, 0, 0.85, 0, 0, 0), 10.0, 0.4, 100, true);
     ASSERT_EQ(obs->scan_packets.size(), 75u);
     EXPECT_EQ(obs->scan_packets[0].velodyne_model_ID, 0x22);
     EXPECT_EQ(obs->scan_packets[0].laser_return_mode, 0x37);
@@ -201,6 +207,37 @@ TEST(EncodeVlp16Turn, PacketsDecodeBackToTheCastPoints) {
         const auto it = all.find({r.column, r.laser});
         ASSERT_NE(it, all.end());
         ASSERT_NEAR(it->second, r.range, 0.001 + 1e-5);  // float ranges
+    }
+    // Our decoder with the default [io.vlp16] calibration (the manual's vertical offsets) gives
+    // back the cast points: the simulator and the decoder agree on the sensor's geometry.
+    const auto manual = io::vlp16::Calibration::vlp16();
+    {
+        const io::Vlp16Params vp;
+        const core::LidarFrame f = io::toLidarFrame(*obs, vp.calibration(), vp.decodeOptions());
+        std::map<std::pair<int, int>, const LidarReturn*> by_ring;  // (column, ring)
+        for (const auto& r : turn.returns) by_ring[{r.column, Vlp16::ring(r.laser)}] = &r;
+        ASSERT_GT(f.points.size(), turn.returns.size() * 9 / 10);
+        double worst_ours = 0;
+        for (const auto& p : f.points) {
+            const Eigen::Vector3d q(p.x, p.y, p.z);
+            const int col =
+                static_cast<int>(std::lround(
+                    std::fmod(-std::atan2(q.y(), q.x()) * 180 / M_PI + 360, 360) / 0.2)) %
+                1800;
+            const LidarReturn* best = nullptr;
+            double d = 1e9;
+            for (int dc = -2; dc <= 2; ++dc) {
+                const auto it = by_ring.find({(col + dc + 1800) % 1800, p.ring});
+                if (it == by_ring.end()) continue;
+                const double di = (it->second->point.cast<double>() - q).norm();
+                if (di < d) d = di, best = it->second;
+            }
+            ASSERT_NE(best, nullptr) << "ring " << p.ring << " col " << col;
+            worst_ours = std::max(worst_ours, d);
+            // 1 mm range rounding + 0.01 deg azimuth units.
+            ASSERT_LT(d, 0.0011 + 1.8e-4 * best->range) << "ring " << p.ring << " col " << col;
+        }
+        RecordProperty("worst_decode_error_mm", std::to_string(worst_ours * 1e3));
     }
     // MRPT's own decoder gives the same points (x, y, z in the sensor frame) for what it decodes.
     mrpt::obs::CObservationVelodyneScan::TGeneratePointCloudParameters gp;
@@ -231,8 +268,12 @@ TEST(EncodeVlp16Turn, PacketsDecodeBackToTheCastPoints) {
         }
         ASSERT_NE(best, nullptr) << i;
         // 2 mm quantisation (1 mm rounding) + MRPT's integer 0.01 deg azimuths (it truncates the
-        // per-laser timing correction: up to 0.014 deg measured, 2.5e-4 rad).
-        ASSERT_LT(best_d, 0.001 + 2.5e-4 * best->range)
+        // per-laser timing correction: up to 0.014 deg measured, 2.5e-4 rad) + MRPT applies the
+        // vertical offset as for an HDL (xy - off sin(el), z + off cos(el)), not as the VLP-16
+        // manual does (z + off): up to 2.9 mm apart for the -15 deg laser's 11.2 mm.
+        const double el = Vlp16::elevation(laser), off = std::abs(manual.vertical_offset[laser]);
+        ASSERT_LT(best_d,
+                  0.001 + 2.5e-4 * best->range + off * (std::abs(std::sin(el)) + 1 - std::cos(el)))
             << "laser " << laser << " col " << best->column;
         worst = std::max(worst, best_d);
         ++matched;
