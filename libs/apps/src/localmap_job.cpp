@@ -129,13 +129,14 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
     // scans.csv: one line per 2D scan (what the ICP did), for diagnosing the odometry.
     std::string scan_log =
         "t,icp_used,inliers,iterations,min_constraint,degenerate,keyscan,correction_m,"
-        "correction_deg,odometry_scale,odometry_yaw_scale,hypothesis,multi_start,score\n";
+        "correction_deg,odometry_scale,odometry_yaw_scale,hypothesis,multi_start,score,"
+        "odometry_weight\n";
     const auto addScan = [&](const core::ScanFrame& scan) {
         const auto& st = builder.addScan(scan);
         char line[256];
         std::snprintf(line,
                       sizeof line,
-                      "%.6f,%d,%.3f,%d,%.1f,%d,%d,%.4f,%.3f,%.4f,%.4f,%d,%d,%.3f\n",
+                      "%.6f,%d,%.3f,%d,%.1f,%d,%d,%.4f,%.3f,%.4f,%.4f,%d,%d,%.3f,%.3f\n",
                       scan.timestamp,
                       st.icp_used ? 1 : 0,
                       st.goodness,
@@ -149,7 +150,8 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
                       st.odometry_yaw_scale,
                       st.hypothesis,
                       st.multi_start ? 1 : 0,
-                      st.score);
+                      st.score,
+                      builder.odometryWeight());
         scan_log += line;
         if (builder.frames() % 200 == 0) core::report(progress, builder.frames(), 0, "scans");
     };

@@ -31,29 +31,45 @@ void LocalMapBuilder2D::addOdometry(const core::OdometrySample& odo) {
     odo_history_.back() = *last_odo_;
 }
 
-std::optional<mrpt::poses::CPose2D> LocalMapBuilder2D::interpolatedOdometry(double t) const {
+std::optional<mrpt::poses::CPose2D> LocalMapBuilder2D::interpolatedOdometry(double t) {
     // The newest reading at or before t (arrival order; stamps may step backwards), and the one
-    // that arrived after it, if it is later in time.
+    // that arrived after it, if it is later in time and their stamps are plausible for the
+    // motion between them (no burst, no gap: interpolationTrusted()).
+    odometry_weight_ = -1;
     for (std::size_t i = odo_history_.size(); i-- > 0;) {
         const auto& a = odo_history_[i];
         if (a.timestamp > t + 1e-6) continue;
+        odometry_weight_ = 0;
         if (i + 1 == odo_history_.size()) return a.T_odom_robot;
         const auto& b = odo_history_[i + 1];
-        const double dt = b.timestamp - a.timestamp;
-        if (dt <= 1e-6) return a.T_odom_robot;
-        const double w = std::clamp((t - a.timestamp) / dt, 0.0, 1.0);
         const auto inc = b.T_odom_robot - a.T_odom_robot;
+        if (!interpolationTrusted(odometry_params_, b.timestamp - a.timestamp, inc)) {
+            odometry_weight_ = -2;
+            return a.T_odom_robot;
+        }
+        const double w = std::clamp((t - a.timestamp) / (b.timestamp - a.timestamp), 0.0, 1.0);
+        odometry_weight_ = w;
         return a.T_odom_robot + mrpt::poses::CPose2D(w * inc.x(), w * inc.y(), w * inc.phi());
     }
     return std::nullopt;
 }
 
+bool interpolationTrusted(const ScanOdometry2DParams& p,
+                          double dt,
+                          const mrpt::poses::CPose2D& increment) {
+    if (dt <= 1e-6 || dt > p.interpolate_max_interval) return false;
+    return increment.norm() <= p.interpolate_max_speed * dt &&
+           std::abs(increment.phi()) <= p.interpolate_max_turn_rate * dt;
+}
+
 const ScanOdometry2DStep& LocalMapBuilder2D::addScan(const core::ScanFrame& scan) {
     std::optional<mrpt::poses::CPose2D> odo;
+    odometry_weight_ = -1;
     if (odometry_params_.odometry_interpolate) {
         odo = interpolatedOdometry(scan.timestamp);
     } else if (last_odo_ && last_odo_->timestamp <= scan.timestamp + 1e-6) {
         odo = last_odo_->T_odom_robot;
+        odometry_weight_ = 0;
         // Constant velocity from the last two readings up to the scan's time (at most twice
         // their interval ahead).
         if (odometry_params_.odometry_extrapolate && prev_odo_) {

@@ -52,3 +52,92 @@ TEST(LocalMapBuilder2D, InterpolatesTheOdometryToTheScanTime) {
 }
 
 }  // namespace
+
+namespace {
+/// A second scan's prior and odometry weight: the first scan at t = 0 after a reading at 0 (the
+/// robot at at(0)); then reading `a` = (stamp, true time), the scan (stamped `scan_stamp`, cast
+/// from the pose at `scan_time`), reading `b`, the scan held for `b` as localmap_job does.
+struct PriorCase {
+    CPose2D prior;
+    double weight = 0;
+};
+CPose2D at(double t) { return CPose2D(2 + t, 3, 0.5 * t); }
+PriorCase heldScanPrior(const ScanOdometry2DParams& p,
+                        std::pair<double, double> a,
+                        double scan_stamp,
+                        double scan_time,
+                        std::pair<double, double> b) {
+    LocalMapBuilder2D builder(p, coopmap::localmap::MappingParams{});
+    std::mt19937 rng(5);
+    const auto world = coopmap::test::room2d();
+    builder.addOdometry({0.0, at(0.0)});
+    auto scan = coopmap::test::castScan2d(world, at(0.0), 0.0, rng);
+    scan.timestamp = 0.0;
+    builder.addScan(scan);
+    builder.addOdometry({a.first, at(a.second)});
+    builder.addOdometry({b.first, at(b.second)});
+    scan = coopmap::test::castScan2d(world, at(scan_time), 0.0, rng);
+    scan.timestamp = scan_stamp;
+    PriorCase c;
+    c.prior = builder.addScan(scan).prior;
+    c.weight = builder.odometryWeight();
+    return c;
+}
+}  // namespace
+
+TEST(LocalMapBuilder2D, InterpolatesOnlyBetweenReadingsWhoseStampsFitTheirMotion) {
+    ScanOdometry2DParams gated;
+    gated.loop_closure = false;
+    gated.odometry_interpolate = true;
+    ScanOdometry2DParams plain = gated;  // the interpolation without the stamp check
+    plain.interpolate_max_speed = plain.interpolate_max_turn_rate = 1e9;
+    plain.interpolate_max_interval = 1e9;
+    const auto motion = [](double t) { return at(t) - at(0.0); };  // the map frame: robot 0
+    const auto err = [](const CPose2D& p, const CPose2D& q) {
+        return std::pair(p.distanceTo(q), std::abs(std::remainder(p.phi() - q.phi(), 2 * M_PI)));
+    };
+
+    // A burst (as in the raw intel log): the scan was taken at reading a's pose (1.0 s) and a,
+    // the scan and reading b (measured at 1.1 s) were delivered and stamped within 0.6 ms:
+    // 0.1 m and 2.9 deg between stamps 0.6 ms apart (167 m/s). Plain interpolation puts the
+    // scan half way to b; the check keeps reading a.
+    {
+        const auto p = heldScanPrior(plain, {1.0, 1.0}, 1.0003, 1.0, {1.0006, 1.1});
+        const auto g = heldScanPrior(gated, {1.0, 1.0}, 1.0003, 1.0, {1.0006, 1.1});
+        EXPECT_NEAR(p.weight, 0.5, 1e-3);
+        EXPECT_GT(err(p.prior, motion(1.0)).first, 0.04);
+        EXPECT_GT(err(p.prior, motion(1.0)).second, 1.2 * M_PI / 180);
+        EXPECT_EQ(g.weight, -2);  // the latest reading, the stamps not trusted
+        EXPECT_LT(err(g.prior, motion(1.0)).first, 1e-9);
+        EXPECT_LT(err(g.prior, motion(1.0)).second, 1e-9);
+    }
+    // A gap: reading a on time, then a 1.8 s stall; the scan (taken at a's pose) and reading b
+    // (measured 0.1 s after a) both stamped on delivery. 0.1 m in 1.8 s is a plausible speed,
+    // but no reading for 1.8 s is not a plausible rate: the latest reading again.
+    {
+        const auto p = heldScanPrior(plain, {1.0, 1.0}, 2.7, 1.0, {2.8, 1.1});
+        const auto g = heldScanPrior(gated, {1.0, 1.0}, 2.7, 1.0, {2.8, 1.1});
+        EXPECT_GT(p.weight, 0.9);
+        EXPECT_GT(err(p.prior, motion(1.0)).first, 0.08);
+        EXPECT_EQ(g.weight, -2);
+        EXPECT_LT(err(g.prior, motion(1.0)).first, 1e-9);
+    }
+    // Regular stamps (0.2 s apart, 1 m/s, 29 deg/s): interpolated to the scan's time either way.
+    {
+        const auto p = heldScanPrior(plain, {0.9, 0.9}, 1.0, 1.0, {1.1, 1.1});
+        const auto g = heldScanPrior(gated, {0.9, 0.9}, 1.0, 1.0, {1.1, 1.1});
+        EXPECT_NEAR(g.weight, 0.5, 1e-6);
+        EXPECT_LT(g.prior.distanceTo(p.prior), 1e-9);
+        EXPECT_LT(err(g.prior, motion(1.0)).first, 2e-3);
+        EXPECT_LT(err(g.prior, motion(1.0)).second, 1e-3);
+        EXPECT_GT(err(at(0.9) - at(0.0), motion(1.0)).first, 0.09);  // the latest reading's error
+    }
+    // Too fast a turn between regular stamps (0.2 s, 100 deg: 500 deg/s) is not trusted either.
+    {
+        ScanOdometry2DParams p = gated;
+        EXPECT_FALSE(coopmap::localmap::interpolationTrusted(p, 0.2, CPose2D(0.1, 0, 1.745)));
+        EXPECT_TRUE(coopmap::localmap::interpolationTrusted(p, 0.2, CPose2D(0.1, 0, 0.5)));
+        EXPECT_FALSE(coopmap::localmap::interpolationTrusted(p, 0.2, CPose2D(0.5, 0, 0)));
+        EXPECT_FALSE(coopmap::localmap::interpolationTrusted(p, 0.0, CPose2D(0, 0, 0)));
+    }
+}

@@ -18,6 +18,14 @@
 
 namespace coopmap::localmap {
 
+/// Whether two odometry readings stamped dt apart, `increment` apart in pose, carry stamps that
+/// interpolation can use: 0 < dt <= interpolate_max_interval, and the motion between them no
+/// faster than interpolate_max_speed / interpolate_max_turn_rate (a burst of readings delivered
+/// together, or a gap in the log, fails it).
+[[nodiscard]] bool interpolationTrusted(const ScanOdometry2DParams& p,
+                                        double dt,
+                                        const mrpt::poses::CPose2D& increment);
+
 /// Feeds scans and odometry in time order; keeps the trajectory of every frame and one keyframe
 /// every `keyframe_every` frames. The map frame is the first scan's sensor pose.
 class LocalMapBuilder2D {
@@ -32,6 +40,11 @@ public:
     void addOdometry(const core::OdometrySample& odo);
     /// True when scans are best added after the next odometry reading (odometry_interpolate).
     [[nodiscard]] bool holdsScans() const { return odometry_params_.odometry_interpolate; }
+    /// How the last scan's odometry prior was taken: the interpolation weight in [0, 1] between
+    /// the reading at or before it and the next one (0: the latest reading, no next one or no
+    /// interpolation), -2: the latest reading because the two readings' stamps were not
+    /// trusted (interpolationTrusted), -1: no reading at or before the scan.
+    [[nodiscard]] double odometryWeight() const { return odometry_weight_; }
     /// One scan: aligned, appended to the trajectory, kept as a keyframe every N frames.
     const ScanOdometry2DStep& addScan(const core::ScanFrame& scan);
 
@@ -59,8 +72,10 @@ private:
     std::mt19937 jitter_rng_;
     std::optional<core::OdometrySample> last_odo_, prev_odo_;
     std::deque<core::OdometrySample> odo_history_;  // the last readings (jittered), arrival order
-    /// Odometry at time t from odo_history_ (interpolated, or the newest reading at or before t).
-    [[nodiscard]] std::optional<mrpt::poses::CPose2D> interpolatedOdometry(double t) const;
+    /// Odometry at time t from odo_history_ (interpolated, or the newest reading at or before t);
+    /// sets odometry_weight_.
+    [[nodiscard]] std::optional<mrpt::poses::CPose2D> interpolatedOdometry(double t);
+    double odometry_weight_ = -1;
     std::optional<mrpt::poses::CPose3D>
         T_sensor0_robot_;  // fixes the map frame at the first sensor
     std::unique_ptr<LoopClosure2D> loop_;

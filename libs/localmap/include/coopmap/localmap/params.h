@@ -227,6 +227,17 @@ struct ScanOdometry2DParams {
     /// CARMEN logs stamp a scan 0.05-0.18 s after the odometry reading it follows (aces);
     /// that varying lag moves the prior along a corridor's axis, where the prior carries it.
     bool odometry_interpolate = false;
+    /// The interpolation trusts the stamps of the two readings around the scan only when the
+    /// odometry's motion between them is a plausible one for their interval: at most
+    /// `interpolate_max_speed` and `interpolate_max_turn_rate`, over at most
+    /// `interpolate_max_interval`. Otherwise the latest reading at or before the scan is its
+    /// prior, as without interpolation. The raw intel log delivers its messages in bursts: 48 %
+    /// of its scans fall between readings stamped under 10 ms apart that moved 3 cm (36-46 m/s,
+    /// up to 4000 deg/s), 15 % between readings 0.5-1.8 s apart; aces and fr079 are regular
+    /// (0.11-0.33 s, under 0.9 m/s and 70 deg/s), so this changes nothing there.
+    double interpolate_max_speed = 2.0;                   ///< [m/s]
+    double interpolate_max_turn_rate = 180 * M_PI / 180;  ///< [rad/s]
+    double interpolate_max_interval = 0.5;                ///< [s]
     /// Also start the ICP from constant velocity (weaker prior) when it differs from the
     /// odometry prediction by more than hypothesis_min_distance / _angle; the better fit wins.
     bool constant_velocity_hypothesis = true;
@@ -371,6 +382,15 @@ struct ScanOdometry2DParams {
         v.field("odometry_interpolate",
                 odometry_interpolate,
                 "interpolate the odometry to the scan time (the scan waits for the next reading)");
+        v.field("interpolate_max_speed",
+                interpolate_max_speed,
+                "[m/s] odometry readings moving faster between their stamps are not interpolated");
+        v.angle("interpolate_max_turn_rate",
+                interpolate_max_turn_rate,
+                "[deg/s] ... nor turning faster");
+        v.field("interpolate_max_interval",
+                interpolate_max_interval,
+                "[s] ... nor stamped further apart (a gap): the latest reading is the prior");
         v.field("constant_velocity_hypothesis",
                 constant_velocity_hypothesis,
                 "also start the ICP from constant velocity when the odometry disagrees with it");
