@@ -34,7 +34,7 @@ void LocalMapBuilder2D::addOdometry(const core::OdometrySample& odo) {
 std::optional<mrpt::poses::CPose2D> LocalMapBuilder2D::interpolatedOdometry(double t) {
     // The newest reading at or before t (arrival order; stamps may step backwards), and the one
     // that arrived after it, if it is later in time and their stamps are plausible for the
-    // motion between them (no burst, no gap: interpolationTrusted()).
+    // motion between them (not a burst: interpolationTrusted()).
     odometry_weight_ = -1;
     for (std::size_t i = odo_history_.size(); i-- > 0;) {
         const auto& a = odo_history_[i];
@@ -57,7 +57,7 @@ std::optional<mrpt::poses::CPose2D> LocalMapBuilder2D::interpolatedOdometry(doub
 bool interpolationTrusted(const ScanOdometry2DParams& p,
                           double dt,
                           const mrpt::poses::CPose2D& increment) {
-    if (dt <= 1e-6 || dt > p.interpolate_max_interval) return false;
+    if (dt <= 1e-6) return false;
     return increment.norm() <= p.interpolate_max_speed * dt &&
            std::abs(increment.phi()) <= p.interpolate_max_turn_rate * dt;
 }

@@ -135,10 +135,6 @@ void ScanOdometry2DParams::validate() const {
             "interpolate_max_turn_rate",
             interpolate_max_turn_rate * 180 / M_PI,
             "must be > 0");
-    require(interpolate_max_interval > 0,
-            "interpolate_max_interval",
-            interpolate_max_interval,
-            "must be > 0");
     require(hypothesis_min_distance >= 0,
             "hypothesis_min_distance",
             hypothesis_min_distance,

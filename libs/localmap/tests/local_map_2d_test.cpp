@@ -91,14 +91,14 @@ TEST(LocalMapBuilder2D, InterpolatesOnlyBetweenReadingsWhoseStampsFitTheirMotion
     gated.odometry_interpolate = true;
     ScanOdometry2DParams plain = gated;  // the interpolation without the stamp check
     plain.interpolate_max_speed = plain.interpolate_max_turn_rate = 1e9;
-    plain.interpolate_max_interval = 1e9;
     const auto motion = [](double t) { return at(t) - at(0.0); };  // the map frame: robot 0
     const auto err = [](const CPose2D& p, const CPose2D& q) {
         return std::pair(p.distanceTo(q), std::abs(std::remainder(p.phi() - q.phi(), 2 * M_PI)));
     };
 
-    // A burst (as in the raw intel log): the scan was taken at reading a's pose (1.0 s) and a,
-    // the scan and reading b (measured at 1.1 s) were delivered and stamped within 0.6 ms:
+    // A burst (as in the raw intel log, where each scan carries the pose of the reading logged
+    // just before it): the scan was taken at reading a's pose (1.0 s) and a, the scan and
+    // reading b (measured at 1.1 s) were delivered and stamped within 0.6 ms:
     // 0.1 m and 2.9 deg between stamps 0.6 ms apart (167 m/s). Plain interpolation puts the
     // scan half way to b; the check keeps reading a.
     {
@@ -111,16 +111,17 @@ TEST(LocalMapBuilder2D, InterpolatesOnlyBetweenReadingsWhoseStampsFitTheirMotion
         EXPECT_LT(err(g.prior, motion(1.0)).first, 1e-9);
         EXPECT_LT(err(g.prior, motion(1.0)).second, 1e-9);
     }
-    // A gap: reading a on time, then a 1.8 s stall; the scan (taken at a's pose) and reading b
-    // (measured 0.1 s after a) both stamped on delivery. 0.1 m in 1.8 s is a plausible speed,
-    // but no reading for 1.8 s is not a plausible rate: the latest reading again.
+    // A gap (as in aces at 542.75 s: 2.95 s without a message, the odometry turned 61 deg):
+    // readings 2 s apart whose motion (2 m, 57 deg) fits the interval, the scan stamped near
+    // its end. The stamps are trusted and the scan interpolated; the latest reading would be
+    // 1.9 m off.
     {
-        const auto p = heldScanPrior(plain, {1.0, 1.0}, 2.7, 1.0, {2.8, 1.1});
-        const auto g = heldScanPrior(gated, {1.0, 1.0}, 2.7, 1.0, {2.8, 1.1});
-        EXPECT_GT(p.weight, 0.9);
-        EXPECT_GT(err(p.prior, motion(1.0)).first, 0.08);
-        EXPECT_EQ(g.weight, -2);
-        EXPECT_LT(err(g.prior, motion(1.0)).first, 1e-9);
+        const auto p = heldScanPrior(plain, {1.0, 1.0}, 2.9, 2.9, {3.0, 3.0});
+        const auto g = heldScanPrior(gated, {1.0, 1.0}, 2.9, 2.9, {3.0, 3.0});
+        EXPECT_NEAR(g.weight, 0.95, 1e-6);
+        EXPECT_LT(g.prior.distanceTo(p.prior), 1e-9);
+        EXPECT_LT(err(g.prior, motion(2.9)).first, 0.05);
+        EXPECT_GT(err(at(1.0) - at(0.0), motion(2.9)).first, 1.5);
     }
     // Regular stamps (0.2 s apart, 1 m/s, 29 deg/s): interpolated to the scan's time either way.
     {

@@ -19,9 +19,9 @@
 namespace coopmap::localmap {
 
 /// Whether two odometry readings stamped dt apart, `increment` apart in pose, carry stamps that
-/// interpolation can use: 0 < dt <= interpolate_max_interval, and the motion between them no
-/// faster than interpolate_max_speed / interpolate_max_turn_rate (a burst of readings delivered
-/// together, or a gap in the log, fails it).
+/// interpolation can use: dt > 0 and the motion between them no faster than
+/// interpolate_max_speed / interpolate_max_turn_rate (a burst of readings delivered and stamped
+/// together fails it; a long interval does not).
 [[nodiscard]] bool interpolationTrusted(const ScanOdometry2DParams& p,
                                         double dt,
                                         const mrpt::poses::CPose2D& increment);

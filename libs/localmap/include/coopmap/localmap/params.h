@@ -228,16 +228,16 @@ struct ScanOdometry2DParams {
     /// that varying lag moves the prior along a corridor's axis, where the prior carries it.
     bool odometry_interpolate = false;
     /// The interpolation trusts the stamps of the two readings around the scan only when the
-    /// odometry's motion between them is a plausible one for their interval: at most
-    /// `interpolate_max_speed` and `interpolate_max_turn_rate`, over at most
-    /// `interpolate_max_interval`. Otherwise the latest reading at or before the scan is its
-    /// prior, as without interpolation. The raw intel log delivers its messages in bursts: 48 %
-    /// of its scans fall between readings stamped under 10 ms apart that moved 3 cm (36-46 m/s,
-    /// up to 4000 deg/s), 15 % between readings 0.5-1.8 s apart; aces and fr079 are regular
-    /// (0.11-0.33 s, under 0.9 m/s and 70 deg/s), so this changes nothing there.
+    /// odometry's motion between them is possible in their interval: at most
+    /// `interpolate_max_speed` and `interpolate_max_turn_rate`. Otherwise (a burst of readings
+    /// stamped together) the latest reading at or before the scan is its prior, as without
+    /// interpolation. The raw intel log delivers its messages in bursts: 48 % of its scans fall
+    /// between readings stamped under 10 ms apart that moved 2-4 cm (36-46 m/s, up to 4000
+    /// deg/s); aces and fr079 are regular (under 0.9 m/s and 70 deg/s between readings). Long
+    /// intervals are trusted: aces has a 2.95 s gap over which the odometry turned 61 deg, with
+    /// the scan stamped at its end, where the latest reading would be 60 deg off.
     double interpolate_max_speed = 2.0;                   ///< [m/s]
     double interpolate_max_turn_rate = 180 * M_PI / 180;  ///< [rad/s]
-    double interpolate_max_interval = 0.5;                ///< [s]
     /// Also start the ICP from constant velocity (weaker prior) when it differs from the
     /// odometry prediction by more than hypothesis_min_distance / _angle; the better fit wins.
     bool constant_velocity_hypothesis = true;
@@ -385,12 +385,10 @@ struct ScanOdometry2DParams {
         v.field("interpolate_max_speed",
                 interpolate_max_speed,
                 "[m/s] odometry readings moving faster between their stamps are not interpolated");
-        v.angle("interpolate_max_turn_rate",
-                interpolate_max_turn_rate,
-                "[deg/s] ... nor turning faster");
-        v.field("interpolate_max_interval",
-                interpolate_max_interval,
-                "[s] ... nor stamped further apart (a gap): the latest reading is the prior");
+        v.angle(
+            "interpolate_max_turn_rate",
+            interpolate_max_turn_rate,
+            "[deg/s] ... nor turning faster (a burst of stamps: the latest reading is the prior)");
         v.field("constant_velocity_hypothesis",
                 constant_velocity_hypothesis,
                 "also start the ICP from constant velocity when the odometry disagrees with it");
