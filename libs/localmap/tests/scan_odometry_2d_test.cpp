@@ -132,3 +132,52 @@ TEST(ScanOdometry2D, MultiStartKeepsGoodMatches) {
     EXPECT_LT(off, 0.3);
     EXPECT_LT(on, 0.3);
 }
+
+namespace {
+/// Ten scans down the room with right odometry (the map), then one scan that matches the map
+/// loosely everywhere: cast in the room stretched by `stretch` about the robot (no pose lines
+/// its walls up with the map's within a few cm, as when the map memory disagrees with what is
+/// seen) and a wall across part of the view. The step of that scan.
+coopmap::localmap::ScanOdometry2DStep looseScanStep(double keep_prior_below, double stretch) {
+    std::mt19937 rng(11);
+    const auto world = coopmap::test::room2d();
+    ScanOdometry2DParams p;
+    p.multi_start_keep_prior_below = keep_prior_below;
+    ScanOdometry2D odo{p};
+    const CPose2D origin(2, 3, 0.0);
+    for (int i = 0; i < 10; ++i) {
+        const CPose2D truth(2 + 0.1 * i, 3, 0.0);
+        (void)odo.process(coopmap::test::castScan2d(world, truth, 0.01, rng), truth - origin);
+    }
+    const CPose2D truth(3.0, 3, 0.0);
+    auto other = world;
+    const Eigen::Vector2d c(truth.x(), truth.y());
+    for (auto& seg : other) {
+        seg.a = c + stretch * (seg.a - c);
+        seg.b = c + stretch * (seg.b - c);
+    }
+    other.push_back({Eigen::Vector2d(4.0, 3.5), Eigen::Vector2d(4.5, 5.0)});
+    return odo.process(coopmap::test::castScan2d(other, truth, 0.01, rng), truth - origin);
+}
+}  // namespace
+
+TEST(ScanOdometry2D, MultiStartKeepsThePriorWhenNoStartMatchesTightly) {
+    // The odometry is right. With the room stretched by 6 % every start scores about 0.1 (a
+    // tenth of the scan within 3 cm of the map's lines): the least bad result, 0.46 m off
+    // along the room, is used unless multi_start_keep_prior_below (0.2) keeps the prior.
+    const CPose2D truth = CPose2D(3.0, 3, 0.0) - CPose2D(2, 3, 0);
+    const auto off = looseScanStep(0.0, 1.06);
+    const auto on = looseScanStep(0.2, 1.06);
+    EXPECT_TRUE(off.multi_start);
+    EXPECT_LT(off.score, 0.2);
+    EXPECT_TRUE(off.icp_used);
+    EXPECT_GT(off.T_map_robot.distanceTo(truth), 0.3);
+    EXPECT_TRUE(on.no_tight_match);
+    EXPECT_FALSE(on.icp_used);
+    EXPECT_LT(on.T_map_robot.distanceTo(truth), 0.02);
+    // The same scan from the room as mapped: matched, the option changes nothing.
+    const auto same_off = looseScanStep(0.0, 1.0), same_on = looseScanStep(0.2, 1.0);
+    EXPECT_FALSE(same_on.no_tight_match);
+    EXPECT_LT(same_on.T_map_robot.distanceTo(truth), 0.02);
+    EXPECT_LT(same_on.T_map_robot.distanceTo(same_off.T_map_robot), 1e-9);
+}
