@@ -287,7 +287,6 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
         // Doubtful match: also start from the other prior and from yaw offsets, and let a score
         // that discriminates (tight gate, see-through) choose.
         const auto& P = s.params;
-        bool no_tight_match = false;
         if (P.multi_start) {
             const bool turn = std::abs(increment.phi()) >= P.multi_start_turn ||
                               std::abs(s.last_increment.phi()) >= P.multi_start_turn;
@@ -335,10 +334,6 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
                         step.score = sk;
                     }
                 }
-                // No start matches tightly: keep the start rather than the least bad result.
-                if (P.multi_start_keep_prior_below > 0 &&
-                    step.score < P.multi_start_keep_prior_below)
-                    no_tight_match = true;
             }
         }
         step.goodness = r.inlier_fraction;
@@ -359,13 +354,11 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
                 at_icp.matched_fraction < at_start.matched_fraction + s.params.suspicious_min_gain;
             step.doubtful = doubtful;
         }
-        step.no_tight_match = no_tight_match;
-        if (r.inlier_fraction >= s.params.min_inlier_fraction && plausible && !doubtful &&
-            !no_tight_match) {
+        if (r.inlier_fraction >= s.params.min_inlier_fraction && plausible && !doubtful) {
             estimate = r.pose;
             step.icp_used = true;
             step.covariance = r.covariance;
-        } else if (doubtful || no_tight_match) {
+        } else if (doubtful) {
             estimate = start;
         }
         if (s.params.odometry_calibration && odo_increment)

@@ -326,11 +326,6 @@ struct ScanOdometry2DParams {
     /// Another start's result must also score above this (aces t = 613.04 s: a scan that
     /// matches nowhere, the best other start scored -0.43, moved 18.7 deg and broke the map).
     double multi_start_min_score = 0.0;
-    /// When the multi-start was tried and even the result kept scores below this, no start
-    /// matches the map tightly: the scan keeps its start (the prior) instead of an ICP result
-    /// (0: off). The intel stall (t = 2229.94 s) is such a scan: every start scores 0.03-0.16,
-    /// and the result taken turned the map by 6.5-7 deg in 4 of 64 runs.
-    double multi_start_keep_prior_below = 0.0;
 
     template <class V>
     void visit(V& v) {
@@ -515,9 +510,6 @@ struct ScanOdometry2DParams {
         v.field("multi_start_min_score",
                 multi_start_min_score,
                 "another start's result must also score above this");
-        v.field("multi_start_keep_prior_below",
-                multi_start_keep_prior_below,
-                "a multi-start scan whose best result scores below this keeps its prior (0: off)");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()

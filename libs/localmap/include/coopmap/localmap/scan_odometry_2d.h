@@ -31,7 +31,6 @@ struct ScanOdometry2DStep {
     double odometry_scale = 1;      ///< translation factor of the odometry calibration
     double odometry_yaw_scale = 1;  ///< yaw factor of the odometry calibration
     bool doubtful = false;          ///< a large correction without a clearly better fit (refused)
-    bool no_tight_match = false;    ///< multi-start: no result scored multi_start_keep_prior_below
     double path = 0;                ///< [m] path travelled up to this scan (estimate)
     /// Covariance (x, y, phi) of the scan-to-map ICP result (Icp2DResult::covariance); large
     /// when the ICP was not used.
