@@ -19,16 +19,31 @@ LocalMapBuilder2D::LocalMapBuilder2D(const ScanOdometry2DParams& odometry,
 void LocalMapBuilder2D::addOdometry(const core::OdometrySample& odo) {
     prev_odo_ = last_odo_;
     last_odo_ = odo;
-    odo_history_.push_back(odo);
-    if (odo_history_.size() > 32) odo_history_.pop_front();
     const auto& p = odometry_params_;
-    if (p.jitter_xy <= 0 && p.jitter_yaw <= 0) return;
-    std::normal_distribution<double> n01(0.0, 1.0);
-    const auto& T = odo.T_odom_robot;
-    const double dx = p.jitter_xy * n01(jitter_rng_), dy = p.jitter_xy * n01(jitter_rng_);
-    const double dphi = p.jitter_yaw * n01(jitter_rng_);
-    last_odo_->T_odom_robot = mrpt::poses::CPose2D(T.x() + dx, T.y() + dy, T.phi() + dphi);
-    odo_history_.back() = *last_odo_;
+    if (p.jitter_xy > 0 || p.jitter_yaw > 0) {
+        std::normal_distribution<double> n01(0.0, 1.0);
+        const auto& T = odo.T_odom_robot;
+        const double dx = p.jitter_xy * n01(jitter_rng_), dy = p.jitter_xy * n01(jitter_rng_);
+        const double dphi = p.jitter_yaw * n01(jitter_rng_);
+        last_odo_->T_odom_robot = mrpt::poses::CPose2D(T.x() + dx, T.y() + dy, T.phi() + dphi);
+    }
+    // Readings in a row (up to this one) whose intervals fit their motion; the log is taken as
+    // regular until an interval shows otherwise.
+    auto clean = static_cast<std::size_t>(p.interpolate_clean_readings);
+    if (!odo_history_.empty()) {
+        clean = 0;
+        const auto& prev = odo_history_.back();
+        if (interpolationTrusted(p,
+                                 last_odo_->timestamp - prev.timestamp,
+                                 last_odo_->T_odom_robot - prev.T_odom_robot))
+            clean = odo_clean_.back() + 1;
+    }
+    odo_history_.push_back(*last_odo_);
+    odo_clean_.push_back(clean);
+    if (odo_history_.size() > 32) {
+        odo_history_.pop_front();
+        odo_clean_.pop_front();
+    }
 }
 
 std::optional<mrpt::poses::CPose2D> LocalMapBuilder2D::interpolatedOdometry(double t) {
@@ -43,7 +58,12 @@ std::optional<mrpt::poses::CPose2D> LocalMapBuilder2D::interpolatedOdometry(doub
         if (i + 1 == odo_history_.size()) return a.T_odom_robot;
         const auto& b = odo_history_[i + 1];
         const auto inc = b.T_odom_robot - a.T_odom_robot;
-        if (!interpolationTrusted(odometry_params_, b.timestamp - a.timestamp, inc)) {
+        // The interval a-b must fit its motion, and so must the ones before it: in a stretch
+        // of the log that delivers its messages in bursts, the stamps are arrival times even
+        // where an interval looks plausible.
+        if (!interpolationTrusted(odometry_params_, b.timestamp - a.timestamp, inc) ||
+            odo_clean_[i + 1] <
+                static_cast<std::size_t>(odometry_params_.interpolate_clean_readings)) {
             odometry_weight_ = -2;
             return a.T_odom_robot;
         }

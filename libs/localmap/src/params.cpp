@@ -135,6 +135,10 @@ void ScanOdometry2DParams::validate() const {
             "interpolate_max_turn_rate",
             interpolate_max_turn_rate * 180 / M_PI,
             "must be > 0");
+    require(interpolate_clean_readings >= 0,
+            "interpolate_clean_readings",
+            interpolate_clean_readings,
+            "must be >= 0");
     require(hypothesis_min_distance >= 0,
             "hypothesis_min_distance",
             hypothesis_min_distance,

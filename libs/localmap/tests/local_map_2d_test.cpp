@@ -3,6 +3,7 @@
 #include <coopmap/test/room2d.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 namespace {
@@ -26,6 +27,8 @@ CPose2D secondPrior(bool interpolate) {
     auto scan = coopmap::test::castScan2d(world, at(0.0), 0.0, rng);
     scan.timestamp = 0.0;
     b.addScan(scan);
+    // Regular readings every 50 ms in between (the stamp check wants a clean stretch).
+    for (int k = 1; k < 18; ++k) b.addOdometry({0.05 * k, at(0.05 * k)});
     b.addOdometry({0.9, at(0.9)});
     // The reading after the scan: with interpolation the scan is held for it (holdsScans()).
     EXPECT_EQ(b.holdsScans(), interpolate);
@@ -55,8 +58,10 @@ TEST(LocalMapBuilder2D, InterpolatesTheOdometryToTheScanTime) {
 
 namespace {
 /// A second scan's prior and odometry weight: the first scan at t = 0 after a reading at 0 (the
-/// robot at at(0)); then reading `a` = (stamp, true time), the scan (stamped `scan_stamp`, cast
-/// from the pose at `scan_time`), reading `b`, the scan held for `b` as localmap_job does.
+/// robot at at(0)), readings every 50 ms on time up to reading `a` = (stamp, true time), the
+/// scan (stamped `scan_stamp`, cast from the pose at `scan_time`), reading `b`; the scan held
+/// for `b` as localmap_job does. With `burst_back` >= 0 the reading that many readings before
+/// `a` is stamped 0.3 ms after the one before it (a burst there).
 struct PriorCase {
     CPose2D prior;
     double weight = 0;
@@ -66,7 +71,8 @@ PriorCase heldScanPrior(const ScanOdometry2DParams& p,
                         std::pair<double, double> a,
                         double scan_stamp,
                         double scan_time,
-                        std::pair<double, double> b) {
+                        std::pair<double, double> b,
+                        int burst_back = -1) {
     LocalMapBuilder2D builder(p, coopmap::localmap::MappingParams{});
     std::mt19937 rng(5);
     const auto world = coopmap::test::room2d();
@@ -74,6 +80,11 @@ PriorCase heldScanPrior(const ScanOdometry2DParams& p,
     auto scan = coopmap::test::castScan2d(world, at(0.0), 0.0, rng);
     scan.timestamp = 0.0;
     builder.addScan(scan);
+    const int n = static_cast<int>(std::lround(a.second / 0.05));  // readings before a, and 0
+    for (int k = 1; k < n; ++k) {
+        const bool burst = n - k == burst_back;
+        builder.addOdometry({burst ? 0.05 * (k - 1) + 3e-4 : 0.05 * k, at(0.05 * k)});
+    }
     builder.addOdometry({a.first, at(a.second)});
     builder.addOdometry({b.first, at(b.second)});
     scan = coopmap::test::castScan2d(world, at(scan_time), 0.0, rng);
@@ -91,6 +102,7 @@ TEST(LocalMapBuilder2D, InterpolatesOnlyBetweenReadingsWhoseStampsFitTheirMotion
     gated.odometry_interpolate = true;
     ScanOdometry2DParams plain = gated;  // the interpolation without the stamp check
     plain.interpolate_max_speed = plain.interpolate_max_turn_rate = 1e9;
+    plain.interpolate_clean_readings = 0;
     const auto motion = [](double t) { return at(t) - at(0.0); };  // the map frame: robot 0
     const auto err = [](const CPose2D& p, const CPose2D& q) {
         return std::pair(p.distanceTo(q), std::abs(std::remainder(p.phi() - q.phi(), 2 * M_PI)));
@@ -132,6 +144,21 @@ TEST(LocalMapBuilder2D, InterpolatesOnlyBetweenReadingsWhoseStampsFitTheirMotion
         EXPECT_LT(err(g.prior, motion(1.0)).first, 2e-3);
         EXPECT_LT(err(g.prior, motion(1.0)).second, 1e-3);
         EXPECT_GT(err(at(0.9) - at(0.0), motion(1.0)).first, 0.09);  // the latest reading's error
+    }
+    // A burst 5 readings before the scan: the stamps around the scan look regular (0.2 s),
+    // but the stretch is not clean for 16 readings yet, so the latest reading again; once 16
+    // clean intervals have passed (the burst 17 readings back), interpolated.
+    {
+        const auto g5 = heldScanPrior(gated, {0.9, 0.9}, 1.0, 1.0, {1.1, 1.1}, 5);
+        const auto g17 = heldScanPrior(gated, {0.9, 0.9}, 1.0, 1.0, {1.1, 1.1}, 17);
+        ScanOdometry2DParams any = gated;
+        any.interpolate_clean_readings = 0;
+        const auto a5 = heldScanPrior(any, {0.9, 0.9}, 1.0, 1.0, {1.1, 1.1}, 5);
+        EXPECT_EQ(g5.weight, -2);
+        EXPECT_LT(err(g5.prior, at(0.9) - at(0.0)).first, 1e-9);
+        EXPECT_NEAR(g17.weight, 0.5, 1e-6);
+        EXPECT_NEAR(a5.weight, 0.5, 1e-6);
+        EXPECT_LT(err(g17.prior, motion(1.0)).first, 2e-3);
     }
     // Too fast a turn between regular stamps (0.2 s, 100 deg: 500 deg/s) is not trusted either.
     {

@@ -72,6 +72,7 @@ private:
     std::mt19937 jitter_rng_;
     std::optional<core::OdometrySample> last_odo_, prev_odo_;
     std::deque<core::OdometrySample> odo_history_;  // the last readings (jittered), arrival order
+    std::deque<std::size_t> odo_clean_;  // per reading: readings in a row whose intervals fit
     /// Odometry at time t from odo_history_ (interpolated, or the newest reading at or before t);
     /// sets odometry_weight_.
     [[nodiscard]] std::optional<mrpt::poses::CPose2D> interpolatedOdometry(double t);

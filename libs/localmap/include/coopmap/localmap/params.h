@@ -238,6 +238,12 @@ struct ScanOdometry2DParams {
     /// the scan stamped at its end, where the latest reading would be 60 deg off.
     double interpolate_max_speed = 2.0;                   ///< [m/s]
     double interpolate_max_turn_rate = 180 * M_PI / 180;  ///< [rad/s]
+    /// ... and only when the last `interpolate_clean_readings` reading intervals up to the
+    /// later reading all passed that check: in a stretch delivered in bursts the stamps are
+    /// arrival times even where one interval looks plausible. The intel log: 16023 of its 26914
+    /// reading intervals fail the check, and 2.4 % of its readings end 16 clean ones; aces: 1
+    /// interval fails, fr079: none.
+    int interpolate_clean_readings = 16;
     /// Also start the ICP from constant velocity (weaker prior) when it differs from the
     /// odometry prediction by more than hypothesis_min_distance / _angle; the better fit wins.
     bool constant_velocity_hypothesis = true;
@@ -389,6 +395,9 @@ struct ScanOdometry2DParams {
             "interpolate_max_turn_rate",
             interpolate_max_turn_rate,
             "[deg/s] ... nor turning faster (a burst of stamps: the latest reading is the prior)");
+        v.field("interpolate_clean_readings",
+                interpolate_clean_readings,
+                "... and only after this many reading intervals in a row passed that check");
         v.field("constant_velocity_hypothesis",
                 constant_velocity_hypothesis,
                 "also start the ICP from constant velocity when the odometry disagrees with it");
