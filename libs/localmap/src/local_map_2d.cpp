@@ -32,10 +32,14 @@ void LocalMapBuilder2D::addOdometry(const core::OdometrySample& odo) {
     auto clean = static_cast<std::size_t>(p.interpolate_clean_readings);
     if (!odo_history_.empty()) {
         clean = 0;
+        // A repeated reading (same stamp, no motion; aces has one) neither breaks nor extends
+        // the run.
         const auto& prev = odo_history_.back();
-        if (interpolationTrusted(p,
-                                 last_odo_->timestamp - prev.timestamp,
-                                 last_odo_->T_odom_robot - prev.T_odom_robot))
+        const auto inc = last_odo_->T_odom_robot - prev.T_odom_robot;
+        const double dt = last_odo_->timestamp - prev.timestamp;
+        if (std::abs(dt) <= 1e-6 && inc.norm() < 1e-9 && std::abs(inc.phi()) < 1e-9)
+            clean = odo_clean_.back();
+        else if (interpolationTrusted(p, dt, inc))
             clean = odo_clean_.back() + 1;
     }
     odo_history_.push_back(*last_odo_);
