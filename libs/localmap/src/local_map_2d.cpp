@@ -17,30 +17,28 @@ LocalMapBuilder2D::LocalMapBuilder2D(const ScanOdometry2DParams& odometry,
 }
 
 void LocalMapBuilder2D::addOdometry(const core::OdometrySample& odo) {
+    const auto& p = odometry_params_;
+    // Readings in a row (up to this one) whose intervals fit their motion, from the readings as
+    // given (before any jitter); the log is taken as regular until an interval shows otherwise.
+    // A repeated reading (same stamp, same pose; aces has one) neither breaks nor extends it.
+    std::size_t clean = static_cast<std::size_t>(p.interpolate_clean_readings);
+    if (last_raw_odo_) {
+        const auto inc = odo.T_odom_robot - last_raw_odo_->T_odom_robot;
+        const double dt = odo.timestamp - last_raw_odo_->timestamp;
+        if (std::abs(dt) <= 1e-6 && inc.norm() < 1e-9 && std::abs(inc.phi()) < 1e-9)
+            clean = odo_clean_.back();
+        else
+            clean = interpolationTrusted(p, dt, inc) ? odo_clean_.back() + 1 : 0;
+    }
+    last_raw_odo_ = odo;
     prev_odo_ = last_odo_;
     last_odo_ = odo;
-    const auto& p = odometry_params_;
     if (p.jitter_xy > 0 || p.jitter_yaw > 0) {
         std::normal_distribution<double> n01(0.0, 1.0);
         const auto& T = odo.T_odom_robot;
         const double dx = p.jitter_xy * n01(jitter_rng_), dy = p.jitter_xy * n01(jitter_rng_);
         const double dphi = p.jitter_yaw * n01(jitter_rng_);
         last_odo_->T_odom_robot = mrpt::poses::CPose2D(T.x() + dx, T.y() + dy, T.phi() + dphi);
-    }
-    // Readings in a row (up to this one) whose intervals fit their motion; the log is taken as
-    // regular until an interval shows otherwise.
-    auto clean = static_cast<std::size_t>(p.interpolate_clean_readings);
-    if (!odo_history_.empty()) {
-        clean = 0;
-        // A repeated reading (same stamp, no motion; aces has one) neither breaks nor extends
-        // the run.
-        const auto& prev = odo_history_.back();
-        const auto inc = last_odo_->T_odom_robot - prev.T_odom_robot;
-        const double dt = last_odo_->timestamp - prev.timestamp;
-        if (std::abs(dt) <= 1e-6 && inc.norm() < 1e-9 && std::abs(inc.phi()) < 1e-9)
-            clean = odo_clean_.back();
-        else if (interpolationTrusted(p, dt, inc))
-            clean = odo_clean_.back() + 1;
     }
     odo_history_.push_back(*last_odo_);
     odo_clean_.push_back(clean);

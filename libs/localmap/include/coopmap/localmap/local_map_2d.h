@@ -71,6 +71,7 @@ private:
     ScanOdometry2D odometry_;
     std::mt19937 jitter_rng_;
     std::optional<core::OdometrySample> last_odo_, prev_odo_;
+    std::optional<core::OdometrySample> last_raw_odo_;  // as given (no jitter)
     std::deque<core::OdometrySample> odo_history_;  // the last readings (jittered), arrival order
     std::deque<std::size_t> odo_clean_;  // per reading: readings in a row whose intervals fit
     /// Odometry at time t from odo_history_ (interpolated, or the newest reading at or before t);
