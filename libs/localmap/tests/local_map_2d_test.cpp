@@ -160,6 +160,29 @@ TEST(LocalMapBuilder2D, InterpolatesOnlyBetweenReadingsWhoseStampsFitTheirMotion
         EXPECT_NEAR(a5.weight, 0.5, 1e-6);
         EXPECT_LT(err(g17.prior, motion(1.0)).first, 2e-3);
     }
+    // A repeated reading (same stamp, same pose, as aces has one) 5 readings back, with jitter
+    // on: the check uses the readings as given, and a repeat neither breaks nor extends the run.
+    {
+        ScanOdometry2DParams j = gated;
+        j.jitter_xy = 0.001;
+        j.jitter_yaw = 0.01 * M_PI / 180;
+        LocalMapBuilder2D builder(j, coopmap::localmap::MappingParams{});
+        std::mt19937 rng(5);
+        const auto world = coopmap::test::room2d();
+        builder.addOdometry({0.0, at(0.0)});
+        auto scan = coopmap::test::castScan2d(world, at(0.0), 0.0, rng);
+        scan.timestamp = 0.0;
+        builder.addScan(scan);
+        for (int k = 1; k <= 18; ++k) {
+            builder.addOdometry({0.05 * k, at(0.05 * k)});
+            if (k == 13) builder.addOdometry({0.05 * k, at(0.05 * k)});
+        }
+        builder.addOdometry({1.1, at(1.1)});
+        scan = coopmap::test::castScan2d(world, at(1.0), 0.0, rng);
+        scan.timestamp = 1.0;
+        builder.addScan(scan);
+        EXPECT_NEAR(builder.odometryWeight(), 0.5, 1e-6);
+    }
     // Too fast a turn between regular stamps (0.2 s, 100 deg: 500 deg/s) is not trusted either.
     {
         ScanOdometry2DParams p = gated;
