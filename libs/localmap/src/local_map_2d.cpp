@@ -17,43 +17,81 @@ LocalMapBuilder2D::LocalMapBuilder2D(const ScanOdometry2DParams& odometry,
 }
 
 void LocalMapBuilder2D::addOdometry(const core::OdometrySample& odo) {
+    const auto& p = odometry_params_;
+    // Readings in a row (up to this one) whose intervals fit their motion, from the readings as
+    // given (before any jitter); the log is taken as regular until an interval shows otherwise.
+    // A repeated reading (same stamp, same pose; aces has one) neither breaks nor extends it.
+    std::size_t clean = static_cast<std::size_t>(p.interpolate_clean_readings);
+    if (last_raw_odo_) {
+        const auto inc = odo.T_odom_robot - last_raw_odo_->T_odom_robot;
+        const double dt = odo.timestamp - last_raw_odo_->timestamp;
+        if (std::abs(dt) <= 1e-6 && inc.norm() < 1e-9 && std::abs(inc.phi()) < 1e-9)
+            clean = odo_clean_.back();
+        else
+            clean = interpolationTrusted(p, dt, inc) ? odo_clean_.back() + 1 : 0;
+    }
+    last_raw_odo_ = odo;
     prev_odo_ = last_odo_;
     last_odo_ = odo;
-    odo_history_.push_back(odo);
-    if (odo_history_.size() > 32) odo_history_.pop_front();
-    const auto& p = odometry_params_;
-    if (p.jitter_xy <= 0 && p.jitter_yaw <= 0) return;
-    std::normal_distribution<double> n01(0.0, 1.0);
-    const auto& T = odo.T_odom_robot;
-    const double dx = p.jitter_xy * n01(jitter_rng_), dy = p.jitter_xy * n01(jitter_rng_);
-    const double dphi = p.jitter_yaw * n01(jitter_rng_);
-    last_odo_->T_odom_robot = mrpt::poses::CPose2D(T.x() + dx, T.y() + dy, T.phi() + dphi);
-    odo_history_.back() = *last_odo_;
+    if (p.jitter_xy > 0 || p.jitter_yaw > 0) {
+        std::normal_distribution<double> n01(0.0, 1.0);
+        const auto& T = odo.T_odom_robot;
+        const double dx = p.jitter_xy * n01(jitter_rng_), dy = p.jitter_xy * n01(jitter_rng_);
+        const double dphi = p.jitter_yaw * n01(jitter_rng_);
+        last_odo_->T_odom_robot = mrpt::poses::CPose2D(T.x() + dx, T.y() + dy, T.phi() + dphi);
+    }
+    odo_history_.push_back(*last_odo_);
+    odo_clean_.push_back(clean);
+    if (odo_history_.size() > 32) {
+        odo_history_.pop_front();
+        odo_clean_.pop_front();
+    }
 }
 
-std::optional<mrpt::poses::CPose2D> LocalMapBuilder2D::interpolatedOdometry(double t) const {
+std::optional<mrpt::poses::CPose2D> LocalMapBuilder2D::interpolatedOdometry(double t) {
     // The newest reading at or before t (arrival order; stamps may step backwards), and the one
-    // that arrived after it, if it is later in time.
+    // that arrived after it, if it is later in time and their stamps are plausible for the
+    // motion between them (not a burst: interpolationTrusted()).
+    odometry_weight_ = -1;
     for (std::size_t i = odo_history_.size(); i-- > 0;) {
         const auto& a = odo_history_[i];
         if (a.timestamp > t + 1e-6) continue;
+        odometry_weight_ = 0;
         if (i + 1 == odo_history_.size()) return a.T_odom_robot;
         const auto& b = odo_history_[i + 1];
-        const double dt = b.timestamp - a.timestamp;
-        if (dt <= 1e-6) return a.T_odom_robot;
-        const double w = std::clamp((t - a.timestamp) / dt, 0.0, 1.0);
         const auto inc = b.T_odom_robot - a.T_odom_robot;
+        // The interval a-b must fit its motion, and so must the ones before it: in a stretch
+        // of the log that delivers its messages in bursts, the stamps are arrival times even
+        // where an interval looks plausible.
+        if (!interpolationTrusted(odometry_params_, b.timestamp - a.timestamp, inc) ||
+            odo_clean_[i + 1] <
+                static_cast<std::size_t>(odometry_params_.interpolate_clean_readings)) {
+            odometry_weight_ = -2;
+            return a.T_odom_robot;
+        }
+        const double w = std::clamp((t - a.timestamp) / (b.timestamp - a.timestamp), 0.0, 1.0);
+        odometry_weight_ = w;
         return a.T_odom_robot + mrpt::poses::CPose2D(w * inc.x(), w * inc.y(), w * inc.phi());
     }
     return std::nullopt;
 }
 
+bool interpolationTrusted(const ScanOdometry2DParams& p,
+                          double dt,
+                          const mrpt::poses::CPose2D& increment) {
+    if (dt <= 1e-6) return false;
+    return increment.norm() <= p.interpolate_max_speed * dt &&
+           std::abs(increment.phi()) <= p.interpolate_max_turn_rate * dt;
+}
+
 const ScanOdometry2DStep& LocalMapBuilder2D::addScan(const core::ScanFrame& scan) {
     std::optional<mrpt::poses::CPose2D> odo;
+    odometry_weight_ = -1;
     if (odometry_params_.odometry_interpolate) {
         odo = interpolatedOdometry(scan.timestamp);
     } else if (last_odo_ && last_odo_->timestamp <= scan.timestamp + 1e-6) {
         odo = last_odo_->T_odom_robot;
+        odometry_weight_ = 0;
         // Constant velocity from the last two readings up to the scan's time (at most twice
         // their interval ahead).
         if (odometry_params_.odometry_extrapolate && prev_odo_) {

@@ -227,6 +227,23 @@ struct ScanOdometry2DParams {
     /// CARMEN logs stamp a scan 0.05-0.18 s after the odometry reading it follows (aces);
     /// that varying lag moves the prior along a corridor's axis, where the prior carries it.
     bool odometry_interpolate = false;
+    /// The interpolation trusts the stamps of the two readings around the scan only when the
+    /// odometry's motion between them is possible in their interval: at most
+    /// `interpolate_max_speed` and `interpolate_max_turn_rate`. Otherwise (a burst of readings
+    /// stamped together) the latest reading at or before the scan is its prior, as without
+    /// interpolation. The raw intel log delivers its messages in bursts: 48 % of its scans fall
+    /// between readings stamped under 10 ms apart that moved 2-4 cm (36-46 m/s, up to 4000
+    /// deg/s); aces and fr079 are regular (under 0.9 m/s and 70 deg/s between readings). Long
+    /// intervals are trusted: aces has a 2.95 s gap over which the odometry turned 61 deg, with
+    /// the scan stamped at its end, where the latest reading would be 60 deg off.
+    double interpolate_max_speed = 2.0;                   ///< [m/s]
+    double interpolate_max_turn_rate = 180 * M_PI / 180;  ///< [rad/s]
+    /// ... and only when the last `interpolate_clean_readings` reading intervals up to the
+    /// later reading all passed that check: in a stretch delivered in bursts the stamps are
+    /// arrival times even where one interval looks plausible. The intel log: 16023 of its 26914
+    /// reading intervals fail the check, and 2.4 % of its readings end 16 clean ones; aces: 1
+    /// interval fails, fr079: none.
+    int interpolate_clean_readings = 16;
     /// Also start the ICP from constant velocity (weaker prior) when it differs from the
     /// odometry prediction by more than hypothesis_min_distance / _angle; the better fit wins.
     bool constant_velocity_hypothesis = true;
@@ -371,6 +388,16 @@ struct ScanOdometry2DParams {
         v.field("odometry_interpolate",
                 odometry_interpolate,
                 "interpolate the odometry to the scan time (the scan waits for the next reading)");
+        v.field("interpolate_max_speed",
+                interpolate_max_speed,
+                "[m/s] odometry readings moving faster between their stamps are not interpolated");
+        v.angle(
+            "interpolate_max_turn_rate",
+            interpolate_max_turn_rate,
+            "[deg/s] ... nor turning faster (a burst of stamps: the latest reading is the prior)");
+        v.field("interpolate_clean_readings",
+                interpolate_clean_readings,
+                "... and only after this many reading intervals in a row passed that check");
         v.field("constant_velocity_hypothesis",
                 constant_velocity_hypothesis,
                 "also start the ICP from constant velocity when the odometry disagrees with it");
