@@ -67,6 +67,15 @@ struct PriorCase {
     double weight = 0;
 };
 CPose2D at(double t) { return CPose2D(2 + t, 3, 0.5 * t); }
+/// The reading at t = 0 and the first scan, cast at at(0).
+void addFirstScan(LocalMapBuilder2D& builder,
+                  const std::vector<coopmap::test::Segment2D>& world,
+                  std::mt19937& rng) {
+    builder.addOdometry({0.0, at(0.0)});
+    auto scan = coopmap::test::castScan2d(world, at(0.0), 0.0, rng);
+    scan.timestamp = 0.0;
+    builder.addScan(scan);
+}
 PriorCase heldScanPrior(const ScanOdometry2DParams& p,
                         std::pair<double, double> a,
                         double scan_stamp,
@@ -76,10 +85,7 @@ PriorCase heldScanPrior(const ScanOdometry2DParams& p,
     LocalMapBuilder2D builder(p, coopmap::localmap::MappingParams{});
     std::mt19937 rng(5);
     const auto world = coopmap::test::room2d();
-    builder.addOdometry({0.0, at(0.0)});
-    auto scan = coopmap::test::castScan2d(world, at(0.0), 0.0, rng);
-    scan.timestamp = 0.0;
-    builder.addScan(scan);
+    addFirstScan(builder, world, rng);
     const int n = static_cast<int>(std::lround(a.second / 0.05));  // readings before a, and 0
     for (int k = 1; k < n; ++k) {
         const bool burst = n - k == burst_back;
@@ -87,7 +93,7 @@ PriorCase heldScanPrior(const ScanOdometry2DParams& p,
     }
     builder.addOdometry({a.first, at(a.second)});
     builder.addOdometry({b.first, at(b.second)});
-    scan = coopmap::test::castScan2d(world, at(scan_time), 0.0, rng);
+    auto scan = coopmap::test::castScan2d(world, at(scan_time), 0.0, rng);
     scan.timestamp = scan_stamp;
     PriorCase c;
     c.prior = builder.addScan(scan).prior;
@@ -169,16 +175,13 @@ TEST(LocalMapBuilder2D, InterpolatesOnlyBetweenReadingsWhoseStampsFitTheirMotion
         LocalMapBuilder2D builder(j, coopmap::localmap::MappingParams{});
         std::mt19937 rng(5);
         const auto world = coopmap::test::room2d();
-        builder.addOdometry({0.0, at(0.0)});
-        auto scan = coopmap::test::castScan2d(world, at(0.0), 0.0, rng);
-        scan.timestamp = 0.0;
-        builder.addScan(scan);
+        addFirstScan(builder, world, rng);
         for (int k = 1; k <= 18; ++k) {
             builder.addOdometry({0.05 * k, at(0.05 * k)});
             if (k == 13) builder.addOdometry({0.05 * k, at(0.05 * k)});
         }
         builder.addOdometry({1.1, at(1.1)});
-        scan = coopmap::test::castScan2d(world, at(1.0), 0.0, rng);
+        auto scan = coopmap::test::castScan2d(world, at(1.0), 0.0, rng);
         scan.timestamp = 1.0;
         builder.addScan(scan);
         EXPECT_NEAR(builder.odometryWeight(), 0.5, 1e-6);
