@@ -185,6 +185,28 @@ std::map<std::pair<int, int>, double> decodeAll(const mrpt::obs::CObservationVel
     return out;
 }
 
+/// Simulated returns by (column, laser id or ring).
+using ReturnIndex = std::map<std::pair<int, int>, const LidarReturn*>;
+
+/// The return with key `id` nearest to the decoded point q, among the columns within 2 of q's
+/// azimuth (0.2 deg columns, clockwise from +x); nullptr if there is none.
+std::pair<const LidarReturn*, double> nearestReturn(const ReturnIndex& by,
+                                                    const Eigen::Vector3d& q,
+                                                    int id) {
+    const int col = static_cast<int>(std::lround(
+                        std::fmod(-std::atan2(q.y(), q.x()) * 180 / M_PI + 360, 360) / 0.2)) %
+                    1800;
+    const LidarReturn* best = nullptr;
+    double best_d = 1e9;
+    for (int dc = -2; dc <= 2; ++dc) {
+        const auto it = by.find({(col + dc + 1800) % 1800, id});
+        if (it == by.end()) continue;
+        const double d = (it->second->point.cast<double>() - q).norm();
+        if (d < best_d) best_d = d, best = it->second;
+    }
+    return {best, best_d};
+}
+
 TEST(EncodeVlp16Turn, PacketsDecodeBackToTheCastPoints) {
     const Scene scene = boxScene();
     const SceneGeometry g(scene);
@@ -214,28 +236,17 @@ TEST(EncodeVlp16Turn, PacketsDecodeBackToTheCastPoints) {
     {
         const io::Vlp16Params vp;
         const core::LidarFrame f = io::toLidarFrame(*obs, vp.calibration(), vp.decodeOptions());
-        std::map<std::pair<int, int>, const LidarReturn*> by_ring;  // (column, ring)
+        ReturnIndex by_ring;  // (column, ring)
         for (const auto& r : turn.returns) by_ring[{r.column, Vlp16::ring(r.laser)}] = &r;
         ASSERT_GT(f.points.size(), turn.returns.size() * 9 / 10);
         double worst_ours = 0;
         for (const auto& p : f.points) {
-            const Eigen::Vector3d q(p.x, p.y, p.z);
-            const int col =
-                static_cast<int>(std::lround(
-                    std::fmod(-std::atan2(q.y(), q.x()) * 180 / M_PI + 360, 360) / 0.2)) %
-                1800;
-            const LidarReturn* best = nullptr;
-            double d = 1e9;
-            for (int dc = -2; dc <= 2; ++dc) {
-                const auto it = by_ring.find({(col + dc + 1800) % 1800, p.ring});
-                if (it == by_ring.end()) continue;
-                const double di = (it->second->point.cast<double>() - q).norm();
-                if (di < d) d = di, best = it->second;
-            }
-            ASSERT_NE(best, nullptr) << "ring " << p.ring << " col " << col;
+            const auto [best, d] = nearestReturn(by_ring, Eigen::Vector3d(p.x, p.y, p.z), p.ring);
+            ASSERT_NE(best, nullptr) << "ring " << p.ring << " time " << p.time;
             worst_ours = std::max(worst_ours, d);
             // 1 mm range rounding + 0.01 deg azimuth units.
-            ASSERT_LT(d, 0.0011 + 1.8e-4 * best->range) << "ring " << p.ring << " col " << col;
+            ASSERT_LT(d, 0.0011 + 1.8e-4 * best->range)
+                << "ring " << p.ring << " col " << best->column;
         }
         RecordProperty("worst_decode_error_mm", std::to_string(worst_ours * 1e3));
     }
@@ -246,26 +257,15 @@ TEST(EncodeVlp16Turn, PacketsDecodeBackToTheCastPoints) {
     obs->generatePointCloud(gp);
     const auto& pc = obs->point_cloud;
     ASSERT_GT(pc.size(), 0u);
-    std::map<std::pair<int, int>, const LidarReturn*> by_key;
+    ReturnIndex by_key;  // (column, laser)
     for (const auto& r : turn.returns) by_key[{r.column, r.laser}] = &r;
     std::size_t matched = 0;
     double worst = 0;
     for (std::size_t i = 0; i < pc.size(); ++i) {
         const int laser = pc.laser_id[i];
-        const Eigen::Vector3d p(pc.x[i], pc.y[i], pc.z[i]);
-        // Find the simulated return of this laser whose direction is closest.
-        const LidarReturn* best = nullptr;
-        double best_d = 1e9;
-        const int col_guess =
-            static_cast<int>(
-                std::lround(std::fmod(-std::atan2(p.y(), p.x()) * 180 / M_PI + 360, 360) / 0.2)) %
-            1800;
-        for (int dc = -2; dc <= 2; ++dc) {
-            const auto it = by_key.find({(col_guess + dc + 1800) % 1800, laser});
-            if (it == by_key.end()) continue;
-            const double d = (it->second->point.cast<double>() - p).norm();
-            if (d < best_d) best_d = d, best = it->second;
-        }
+        // The simulated return of this laser whose direction is closest.
+        const auto [best, best_d] =
+            nearestReturn(by_key, Eigen::Vector3d(pc.x[i], pc.y[i], pc.z[i]), laser);
         ASSERT_NE(best, nullptr) << i;
         // 2 mm quantisation (1 mm rounding) + MRPT's integer 0.01 deg azimuths (it truncates the
         // per-laser timing correction: up to 0.014 deg measured, 2.5e-4 rad) + MRPT applies the
