@@ -5,6 +5,7 @@
 #include <coopmap/localmap/lidar_features.h>
 #include <coopmap/localmap/local_map_3d.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <variant>
@@ -12,7 +13,8 @@
 namespace {
 using namespace coopmap;
 
-/// The first `n` turns and the IMU of robot 1 in the lab (simulated once into a temporary folder).
+/// The turns and the IMU of robot 1 in the lab, its whole run (simulated once into a temporary
+/// folder).
 struct Lab {
     std::vector<core::LidarFrame> frames;
     std::vector<std::vector<core::ImuSample>> imu;  // samples before each frame
@@ -21,12 +23,12 @@ struct Lab {
 const Lab& lab() {
     static const Lab data = [] {
         Lab d;
-        const auto dir = std::filesystem::temp_directory_path() / "coopmap_localmap_bench";
+        const auto dir = std::filesystem::temp_directory_path() / "coopmap_localmap_bench_run";
         const auto rawlog = dir / "robot_1.rawlog";
         if (!std::filesystem::exists(rawlog)) {
             const std::string cmd = std::string(COOPMAP_BENCH_COOPMAP_EXE) +
-                                    " simulate --scene lab --max-turns 120 --no-top-view --out " +
-                                    dir.string() + " > /dev/null";
+                                    " simulate --scene lab --no-top-view --out " + dir.string() +
+                                    " > /dev/null";
             if (std::system(cmd.c_str()) != 0) throw std::runtime_error("bench: cannot simulate");
         }
         io::RawlogReader reader(rawlog, io::RawlogReadOptions{});
@@ -51,7 +53,9 @@ void BM_ExtractFeatures(benchmark::State& state) {
 }
 BENCHMARK(BM_ExtractFeatures)->Unit(benchmark::kMillisecond);
 
-/// Frames/s of the whole 3D path (features, deskew, two-step LM, mapping every 3rd frame).
+/// Frames/s of the whole 3D path (features, deskew, two-step LM, mapping every 3rd frame), over
+/// the first 100 turns and over the whole run (501 turns, 57 m: the map grows, and the
+/// refinement searches more of it).
 void BM_LocalMap3D(benchmark::State& state) {
     const auto& d = lab();
     const auto n = static_cast<std::size_t>(state.range(0));
@@ -62,8 +66,10 @@ void BM_LocalMap3D(benchmark::State& state) {
             benchmark::DoNotOptimize(b.addFrame(d.frames[i]));
         }
     }
-    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * state.range(0));
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) *
+                            static_cast<std::int64_t>(std::min(n, d.frames.size())));
 }
 BENCHMARK(BM_LocalMap3D)->Arg(100)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LocalMap3D)->Arg(100000)->Iterations(2)->Unit(benchmark::kMillisecond);
 
 }  // namespace

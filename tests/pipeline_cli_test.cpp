@@ -150,6 +150,10 @@ TEST(CoopmapLocalmap, SimulatedVlp16GivesAnAccurateLocalMap) {
     EXPECT_EQ(stats["path"], "3d");
     EXPECT_EQ(stats["keyframes"], 6);
     EXPECT_GT(stats["frames_per_s"].get<double>(), 0.0);
+    // the builders' share of the wall time: more than zero, at most all of it
+    EXPECT_GT(stats["odometry_time_s"].get<double>(), 0.0);
+    EXPECT_LE(stats["odometry_time_s"].get<double>(), stats["processing_time_s"].get<double>());
+    EXPECT_GE(stats["odometry_frames_per_s"].get<double>(), stats["frames_per_s"].get<double>());
     mrpt::maps::CSimpleMap sm;
     ASSERT_TRUE(sm.loadFromFile((dir / "lm" / "keyframes.simplemap").string()));
     EXPECT_EQ(sm.size(), 6u);

@@ -30,7 +30,8 @@ int cmdLocalmap(int argc, char** argv) {
     clearTerminalProgress();
     std::cout << "coopmap localmap: " << rep.frames << " frames (" << rep.path_kind << "), "
               << rep.keyframes << " keyframes, " << rep.path_length << " m, "
-              << rep.frames_per_second << " frames/s; " << rep.prior_only_frames
+              << rep.frames_per_second << " frames/s (" << rep.odometry_frames_per_second
+              << " in the odometry alone); " << rep.prior_only_frames
               << " frames kept the odometry prior; wrote " << out.getValue() << "/\n";
     return 0;
 }

@@ -108,7 +108,17 @@ void writeOutputs(const fs::path& out_dir,
     j["path_length_m"] = rep.path_length;
     j["processing_time_s"] = rep.processing_time;
     j["frames_per_s"] = rep.frames_per_second;
+    j["odometry_time_s"] = rep.odometry_time;
+    j["odometry_frames_per_s"] = rep.odometry_frames_per_second;
     core::writeTextFileAtomically(out_dir / "stats.json", j.dump(2) + "\n");
+}
+}  // namespace
+
+namespace {
+void setOdometryTime(LocalMapReport& rep, std::chrono::steady_clock::duration in_builder) {
+    rep.odometry_time = std::chrono::duration<double>(in_builder).count();
+    rep.odometry_frames_per_second =
+        rep.odometry_time > 0 ? static_cast<double>(rep.frames) / rep.odometry_time : 0;
 }
 }  // namespace
 
@@ -119,6 +129,7 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
                            const core::ProgressFn& progress) {
     if (!fs::exists(rawlog)) throw std::runtime_error(rawlog.string() + ": no such file");
     const auto t0 = std::chrono::steady_clock::now();
+    std::chrono::steady_clock::duration in_builder{};  // inside addFrame / addScan
     io::RawlogReadOptions opts;
     io::RawlogReader reader(rawlog, opts);
     localmap::LocalMapBuilder2D builder(params.odometry_2d, params.mapping);
@@ -132,7 +143,9 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
         "correction_deg,odometry_scale,odometry_yaw_scale,hypothesis,multi_start,score,"
         "odometry_weight\n";
     const auto addScan = [&](const core::ScanFrame& scan) {
+        const auto ts = std::chrono::steady_clock::now();
         const auto& st = builder.addScan(scan);
+        in_builder += std::chrono::steady_clock::now() - ts;
         char line[256];
         std::snprintf(line,
                       sizeof line,
@@ -173,7 +186,9 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
                 is3d = true;
             }
             if (s->sensor_label != sensor || !is3d) continue;
+            const auto ts = std::chrono::steady_clock::now();
             builder3d.addFrame(*turn);
+            in_builder += std::chrono::steady_clock::now() - ts;
             if (builder3d.frames() % 50 == 0)
                 core::report(progress, builder3d.frames(), 0, "turns");
         } else if (auto* odo = std::get_if<core::OdometrySample>(&s->data)) {
@@ -207,6 +222,7 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         rep.frames_per_second =
             rep.processing_time > 0 ? static_cast<double>(rep.frames) / rep.processing_time : 0;
+        setOdometryTime(rep, in_builder);
         fs::create_directories(out_dir);
         writeOutputs(out_dir, builder3d.trajectory(), builder3d.keyframes(), params, rep, rawlog);
         return rep;
@@ -215,7 +231,9 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
         throw std::runtime_error(rawlog.string() + ": no 2D laser scans or LiDAR turns" +
                                  (labels.empty() ? std::string() : " with the requested label") +
                                  " in this rawlog");
+    const auto tf = std::chrono::steady_clock::now();
     builder.finish();
+    in_builder += std::chrono::steady_clock::now() - tf;
     rep.path_kind = "2d";
     rep.frames = builder.frames();
     rep.keyframes = builder.keyframes().size();
@@ -230,6 +248,7 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     rep.frames_per_second =
         rep.processing_time > 0 ? static_cast<double>(rep.frames) / rep.processing_time : 0;
+    setOdometryTime(rep, in_builder);
     fs::create_directories(out_dir);
     writeOutputs(out_dir, builder.trajectory(), builder.keyframes(), params, rep, rawlog);
     core::writeTextFileAtomically(out_dir / "scans.csv", scan_log);

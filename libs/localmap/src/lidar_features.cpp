@@ -126,7 +126,7 @@ RangeImage segmentRangeImage(RangeImage img, const OdometryParams& params, int* 
     return img;
 }
 
-std::vector<float> smoothness(const RangeImage& img) {
+std::vector<float> smoothness(const RangeImage& img, bool signed_sum) {
     std::vector<float> c(img.range.size(), -1.0f);
     std::vector<std::size_t> ring;
     for (int r = 0; r < img.rows; ++r) {
@@ -139,10 +139,12 @@ std::vector<float> smoothness(const RangeImage& img) {
         for (int i = kNeighbours; i + kNeighbours < n; ++i) {
             const float ri = img.range[ring[static_cast<std::size_t>(i)]];
             float sum = 0;
-            for (int j = i - kNeighbours; j <= i + kNeighbours; ++j)
-                sum += std::abs(ri - img.range[ring[static_cast<std::size_t>(j)]]);
-            // eq. 3: C = sum_k |r_j - r_k| / (|S| r_j)
-            c[ring[static_cast<std::size_t>(i)]] = sum / (2.0f * kNeighbours * ri);
+            for (int j = i - kNeighbours; j <= i + kNeighbours; ++j) {
+                const float d = ri - img.range[ring[static_cast<std::size_t>(j)]];
+                sum += signed_sum ? d : std::abs(d);
+            }
+            // eq. 3: C = sum_k |r_j - r_k| / (|S| r_j); LOAM: |sum_k (r_j - r_k)| / (|S| r_j)
+            c[ring[static_cast<std::size_t>(i)]] = std::abs(sum) / (2.0f * kNeighbours * ri);
         }
     }
     return c;
@@ -164,18 +166,19 @@ FeatureCloud thinToVoxels(const FeatureCloud& in, double voxel) {
     };
     std::unordered_map<std::uint64_t, Cell> cells;
     cells.reserve(in.size());
-    std::vector<std::uint64_t> keys(in.size());
+    std::vector<Cell*> cell_of(in.size());
     std::vector<Cell*> order;  // voxels in first-seen order (the output keeps the scan order)
     for (std::size_t i = 0; i < in.size(); ++i) {
-        keys[i] = voxelKey(in.points[i], inv);
-        Cell& c = cells[keys[i]];
+        Cell& c = cells[voxelKey(in.points[i], inv)];  // rehashing keeps the nodes in place
         if (c.n == 0) order.push_back(&c);
+        cell_of[i] = &c;
         c.sum += in.points[i];
         ++c.n;
     }
+    for (Cell* c : order) c->sum /= static_cast<float>(c->n);  // now the centroid
     for (std::size_t i = 0; i < in.size(); ++i) {
-        Cell& c = cells.find(keys[i])->second;
-        const float d2 = (in.points[i] - c.sum / static_cast<float>(c.n)).squaredNorm();
+        Cell& c = *cell_of[i];
+        const float d2 = (in.points[i] - c.sum).squaredNorm();
         if (d2 < c.best_d2) {
             c.best = i;
             c.best_d2 = d2;
@@ -198,7 +201,7 @@ FrameFeatures extractFeatures(const core::LidarFrame& frame, const OdometryParam
     RangeImage img = projectToRangeImage(frame, params);
     img = labelGround(std::move(img), frame, params);
     img = segmentRangeImage(std::move(img), params, &f.segments);
-    const std::vector<float> c = smoothness(img);
+    const std::vector<float> c = smoothness(img, params.smoothness_signed_sum);
     for (auto l : img.label) {
         f.ground_points += l == kGroundCell;
         f.segmented_points += l > 0;
@@ -222,12 +225,31 @@ FrameFeatures extractFeatures(const core::LidarFrame& frame, const OdometryParam
             }
         }
     }
+    if (params.parallel_beam_ratio > 0) {
+        const auto ratio = static_cast<float>(params.parallel_beam_ratio);
+        for (int r = 0; r < img.rows; ++r) {
+            for (int col = 1; col + 1 < img.cols; ++col) {
+                const std::size_t a = img.cell(r, col - 1), k = img.cell(r, col),
+                                  b = img.cell(r, col + 1);
+                if (img.point[a] < 0 || img.point[k] < 0 || img.point[b] < 0) continue;
+                const float rk = img.range[k];
+                if (std::abs(img.range[a] - rk) > ratio * rk &&
+                    std::abs(img.range[b] - rk) > ratio * rk)
+                    blocked[k] = 1;
+            }
+        }
+    }
 
     const int sector_cols = img.cols / params.num_sectors;
     const float edge_thr = static_cast<float>(params.edge_threshold);
     const float surf_thr = static_cast<float>(params.surf_threshold);
     std::vector<std::size_t> cand;
     FeatureCloud planar_all, planar_ground_all;
+    for (FeatureCloud* fc : {&planar_all, &planar_ground_all}) {  // most points are planar
+        fc->points.reserve(frame.points.size());
+        fc->times.reserve(frame.points.size());
+        fc->rings.reserve(frame.points.size());
+    }
     for (int r = 0; r < img.rows; ++r) {
         for (int s = 0; s < params.num_sectors; ++s) {
             cand.clear();

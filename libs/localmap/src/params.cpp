@@ -15,6 +15,7 @@ void OdometryParams::validate() const {
     require(segment_theta > 0, "segment_theta", segment_theta * 180 / M_PI, "must be > 0");
     require(min_segment_points >= 1, "min_segment_points", min_segment_points, "must be >= 1");
     require(edge_threshold > 0, "edge_threshold", edge_threshold, "must be > 0");
+    require(parallel_beam_ratio >= 0, "parallel_beam_ratio", parallel_beam_ratio, "must be >= 0");
     require(surf_threshold > 0, "surf_threshold", surf_threshold, "must be > 0");
     require(sharp_edges_per_sector >= 0 && sharp_edges_per_sector <= edges_per_sector,
             "sharp_edges_per_sector",

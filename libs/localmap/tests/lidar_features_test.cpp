@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <random>
 
 #include "lidar_room_impl.h"
 
@@ -102,6 +104,29 @@ TEST(Smoothness, MatchesEquation3) {
     EXPECT_GE(c[5], 0.0f);
 }
 
+// A straight range ramp (a plain wall seen obliquely) scores by its slope in eq. 3 as printed,
+// as much as a real corner does, and nothing with the signed sum (LOAM), where only the kink
+// remains.
+TEST(Smoothness, TheSignedSumIgnoresALinearSlope) {
+    RangeImage img;
+    img.rows = 1;
+    img.cols = 40;
+    img.range.resize(40);
+    for (int i = 0; i < 40; ++i)  // a ramp up to column 20, then down: a corner at 20
+        img.range[static_cast<std::size_t>(i)] =
+            5.0f + 0.1f * static_cast<float>(std::min(i, 40 - i));
+    img.point.assign(40, 0);
+    img.label.assign(40, 1);
+    const auto paper = smoothness(img);
+    const auto loam = smoothness(img, true);
+    // on the ramp: sum_k |r_j - r_k| = 0.1 * 2 * (1 + ... + 5) = 3
+    EXPECT_NEAR(paper[10], 3.0 / (10 * 6.0), 1e-5);
+    EXPECT_NEAR(loam[10], 0.0, 1e-5);
+    // at the corner both see it: the ranges around are all 0.1 * |k| lower
+    EXPECT_NEAR(paper[20], 3.0 / (10 * 7.0), 1e-5);
+    EXPECT_NEAR(loam[20], 3.0 / (10 * 7.0), 1e-5);
+}
+
 // A wall's scan line in scan order (increasing x): the kept point of each 0.2 m voxel must sit at
 // its voxel's centroid on average, and not depend on the order of the points. Keeping the first
 // point of each voxel (the previous rule) shifts them by about -0.1 m along the scan.
@@ -138,6 +163,41 @@ TEST(LidarFeatures, ThinningIsUnbiasedAlongTheScan) {
     ASSERT_EQ(kept_rev.size(), kept.size());
     for (std::size_t i = 0; i < kept.size(); ++i)
         EXPECT_EQ(kept.points[i], kept_rev.points[kept.size() - 1 - i]);
+}
+
+// Many voxels (the voxel table starts small and grows several times): one point per voxel,
+// the voxels in first-seen order, each the point nearest its voxel's centroid.
+TEST(LidarFeatures, ThinningKeepsEveryVoxelOnceInFirstSeenOrder) {
+    constexpr double kVoxel = 0.2;
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> u(0.02f, 0.18f);
+    std::vector<std::array<int, 3>> cells;
+    for (int x = -30; x < 30; ++x)
+        for (int y = -20; y < 20; ++y)
+            for (int z = 0; z < 10; ++z) cells.push_back({x, y, z});
+    std::shuffle(cells.begin(), cells.end(), rng);
+    FeatureCloud in;
+    for (int pass = 0; pass < 3; ++pass)  // three points per voxel, the voxels in the same order
+        for (const auto& c : cells) {
+            core::LidarPoint p;
+            p.x = static_cast<float>(c[0] * kVoxel) + u(rng);
+            p.y = static_cast<float>(c[1] * kVoxel) + u(rng);
+            p.z = static_cast<float>(c[2] * kVoxel) + u(rng);
+            in.add(p);
+        }
+    const FeatureCloud out = thinToVoxels(in, kVoxel);
+    ASSERT_EQ(out.size(), cells.size());
+    const std::size_t n = cells.size();
+    for (std::size_t i = 0; i < n; ++i) {
+        const Eigen::Vector3f centroid =
+            (in.points[i] + in.points[n + i] + in.points[2 * n + i]) / 3.0f;
+        std::size_t nearest = i;
+        for (const std::size_t k : {n + i, 2 * n + i})
+            if ((in.points[k] - centroid).squaredNorm() <
+                (in.points[nearest] - centroid).squaredNorm())
+                nearest = k;
+        ASSERT_EQ(out.points[i], in.points[nearest]) << "voxel " << i;
+    }
 }
 
 TEST(ExtractFeatures, SetsAreNestedAndEdgesOffTheFloor) {

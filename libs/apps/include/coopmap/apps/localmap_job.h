@@ -26,6 +26,10 @@ struct LocalMapReport {
     double path_length = 0;      ///< [m]
     double processing_time = 0;  ///< [s] wall time of the odometry (reading included)
     double frames_per_second = 0;
+    /// [s] time spent in the builders alone (odometry, mapping, keyframes, the 2D path's final
+    /// pose-graph pass; not the reading, decompression and decoding of the rawlog)
+    double odometry_time = 0;
+    double odometry_frames_per_second = 0;
 };
 
 /// Builds the local map of one robot's rawlog and writes, each file atomically, into `out_dir`:

@@ -74,8 +74,9 @@ struct FrameFeatures {
 };
 
 /// Smoothness C (eq. 3) of every kept cell (ground or segment) along its ring, over the 5 kept
-/// neighbours on each side; -1 where undefined (empty, noise, ring ends).
-[[nodiscard]] std::vector<float> smoothness(const RangeImage& image);
+/// neighbours on each side; -1 where undefined (empty, noise, ring ends). signed_sum: the sum
+/// of the differences is taken before its absolute value (LOAM), not of their absolute values.
+[[nodiscard]] std::vector<float> smoothness(const RangeImage& image, bool signed_sum = false);
 
 /// One point per voxel of size voxel [m]: the point nearest the centroid of the voxel's points,
 /// so the choice does not depend on the order of the points. Voxels in first-seen order.

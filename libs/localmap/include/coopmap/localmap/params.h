@@ -15,9 +15,18 @@ struct OdometryParams {
     /// 0.2 deg column spacing (1.7 cm at 5 m); with 3 cm noise (VLP-16 spec, our simulator) it
     /// cuts every wall into slivers under 30 points and the features vanish: 10 deg measured.
     double segment_theta = 10 * M_PI / 180;
-    int min_segment_points = 30;     ///< smaller clusters are noise
-    int num_sectors = 6;             ///< 6 sub-images of 300 columns
-    double edge_threshold = 0.1;     ///< smoothness C above: edge candidate
+    int min_segment_points = 30;  ///< smaller clusters are noise
+    int num_sectors = 6;          ///< 6 sub-images of 300 columns
+    double edge_threshold = 0.1;  ///< smoothness C above: edge candidate
+    /// Eq. 3 as printed sums |r_j - r_k|, so any steep range slope scores: a plain wall seen at
+    /// a grazing angle gives the largest C of its sector, and those "edges" lie where the beams
+    /// graze, a place that moves with the sensor. true: |sum (r_j - r_k)| as in LOAM (eq. 1)
+    /// and LeGO-LOAM's code, where a linear slope cancels and corners and depth jumps remain.
+    bool smoothness_signed_sum = false;
+    /// LeGO-LOAM's parallel-beam test: a point whose range differs from both ring neighbours'
+    /// by more than this share of its range lies on a surface nearly parallel to the beam and is
+    /// no feature (0.02 in LeGO-LOAM; 0: off).
+    double parallel_beam_ratio = 0.0;
     double surf_threshold = 0.1;     ///< smoothness C below: planar candidate
     int sharp_edges_per_sector = 2;  ///< |F_e| per ring and sector
     int edges_per_sector = 20;       ///< |f_e| per ring and sector
@@ -54,6 +63,14 @@ struct OdometryParams {
         v.field("min_segment_points", min_segment_points, "segments with fewer points are noise");
         v.field("num_sectors", num_sectors, "sectors for even feature selection");
         v.field("edge_threshold", edge_threshold, "smoothness above which a point is an edge");
+        v.field("smoothness_signed_sum",
+                smoothness_signed_sum,
+                "smoothness as |sum of range differences| (LOAM) instead of eq. 3's sum of "
+                "|differences|, which ranks walls seen at a grazing angle as edges");
+        v.field("parallel_beam_ratio",
+                parallel_beam_ratio,
+                "points whose range differs from both ring neighbours' by more than this share "
+                "are on surfaces parallel to the beam, no features (LeGO-LOAM 0.02; 0: off)");
         v.field("surf_threshold", surf_threshold, "smoothness below which a point is planar");
         v.field("sharp_edges_per_sector", sharp_edges_per_sector, "sharpest edges kept (F_e)");
         v.field("edges_per_sector", edges_per_sector, "edge candidates kept (f_e)");
