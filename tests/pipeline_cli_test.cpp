@@ -8,10 +8,12 @@
 #include <coopmap/test/helpers.h>
 #include <coopmap/test/room2d.h>
 #include <coopmap/test/room_rawlog.h>
+#include <coopmap/test/shared_data.h>
 #include <gtest/gtest.h>
 #include <mrpt/maps/CSimpleMap.h>
 #include <mrpt/obs/CObservationOdometry.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -223,4 +225,43 @@ TEST(CoopmapLocalmap, LevelFloorHoldsTheTilt) {
     EXPECT_LT(on, 0.6 * off) << "mean tilt error on " << on << " deg, off " << off << " deg";
 }
 
+}  // namespace
+
+namespace {
+// Real data: the standing VLP-16 of the einride capture (no IMU). Its first and last turns are
+// partial and skipped, and every pose stays within 3 cm and 1 deg of the first (measured 1.3 cm
+// and 0.5 deg; with the partial turns used and the refinement's IMU tilt prior it was 4.6 cm
+// and 1.7 deg). A gap limit under the full turns' own (a 25-30 deg sector without returns)
+// leaves no turn, which is an error naming the file.
+TEST(CoopmapLocalmap, RealStandingVlp16StaysPut) {
+    const fs::path pcap = coopmap::test::sharedDataDir() / "vlp16/einride_indoor_static.pcap";
+    COOPMAP_NEEDS_SHARED_DATA(pcap);
+    const auto dir = coopmap::test::scratchDir("localmap_cli_einride");
+    auto r = runCoopmap("convert " + pcap.string() + " -o " + (dir / "e.rawlog").string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    r = runCoopmap("localmap " + (dir / "e.rawlog").string() + " -o " + (dir / "lm").string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    std::ifstream sf(dir / "lm" / "stats.json");
+    const auto stats = nlohmann::json::parse(sf);
+    EXPECT_EQ(stats["frames"], 12);
+    EXPECT_EQ(stats["partial_turns_skipped"], 2);
+    const auto est = coopmap::io::loadTum(dir / "lm" / "trajectory.tum");
+    ASSERT_EQ(est.size(), 12u);
+    double worst_m = 0, worst_deg = 0;
+    for (const auto& p : est) {
+        worst_m = std::max(worst_m, p.pose.translation().norm());
+        const Eigen::AngleAxisd a(p.pose.getRotationMatrix().asEigen());
+        worst_deg = std::max(worst_deg, a.angle() * 180 / M_PI);
+    }
+    EXPECT_LT(worst_m, 0.03);
+    EXPECT_LT(worst_deg, 1.0);
+
+    std::ofstream(dir / "gap.ini") << "[localmap.odometry]\nmax_azimuth_gap = 20\n";
+    r = runCoopmap("localmap " + (dir / "e.rawlog").string() + " -o " + (dir / "none").string() +
+                   " -c " + (dir / "gap.ini").string());
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_NE(r.err.find("e.rawlog"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("all 14 LiDAR turns are partial"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "none" / "trajectory.tum"));
+}
 }  // namespace

@@ -99,6 +99,7 @@ void writeOutputs(const fs::path& out_dir,
     if (rep.path_kind == "3d") {
         j["level_floor_refinements"] = rep.level_floor_refinements;
         j["level_floor_skipped"] = rep.level_floor_skipped;
+        j["partial_turns_skipped"] = rep.partial_turns;
     }
     if (rep.path_kind == "2d") {
         j["loop_closures"] = rep.loop_closures;
@@ -215,6 +216,12 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
         rep.frames = builder3d.frames();
         rep.keyframes = builder3d.keyframes().size();
         rep.prior_only_frames = builder3d.priorOnlyFrames();
+        rep.partial_turns = builder3d.partialTurns();
+        if (rep.frames == 0)
+            throw std::runtime_error(rawlog.string() + ": all " +
+                                     std::to_string(rep.partial_turns) +
+                                     " LiDAR turns are partial (an azimuth gap over "
+                                     "[localmap.odometry] max_azimuth_gap): no local map");
         rep.level_floor_refinements = builder3d.levelFloorRefinements();
         rep.level_floor_skipped = builder3d.levelFloorSkipped();
         rep.path_length = builder3d.trajectory().pathLength();

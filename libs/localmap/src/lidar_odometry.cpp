@@ -543,7 +543,8 @@ MapMatch FeatureMap::refine(const FrameFeatures& f,
                             const mrpt::poses::CPose3D& prior,
                             const OdometryParams& odometry,
                             const FloorPlane* floor_sensor,
-                            const FloorPlane* floor_map) {
+                            const FloorPlane* floor_map,
+                            bool imu_aided) {
     MapMatch out;
     out.T_map_sensor = prior;
     const Eigen::Vector3f c(static_cast<float>(prior.x()),
@@ -571,8 +572,11 @@ MapMatch FeatureMap::refine(const FrameFeatures& f,
     const double w_t =
         std::pow(odometry.measurement_sigma / params_.map_prior_sigma_translation, 2);
     const double w_yaw = std::pow(odometry.measurement_sigma / params_.map_prior_sigma_rotation, 2);
+    // The tight tilt prior trusts the IMU-aided odometry's roll and pitch. Without an IMU they
+    // are the frame-to-frame LM's, which drift where the turns see little floor: the real
+    // einride capture (a standing sensor, no IMU) pitched 1.7 deg in 14 turns under 0.05 deg.
     const double w_tilt =
-        params_.map_prior_sigma_tilt > 0
+        imu_aided && params_.map_prior_sigma_tilt > 0
             ? std::pow(odometry.measurement_sigma / params_.map_prior_sigma_tilt, 2)
             : w_yaw;
     const Eigen::Vector3d w_r(w_tilt, w_tilt, w_yaw);

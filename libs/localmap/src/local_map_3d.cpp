@@ -91,6 +91,15 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
         return f;
     };
     const FrameFeatures raw = extractFeatures(frame, odometry_);
+    // A partial turn (a capture's first or last): matched against full ones it pulls the pose
+    // by tenths of a degree (the real einride capture's first turn, 60 % of a revolution).
+    if (raw.azimuth_gap > odometry_.max_azimuth_gap) {
+        ++partial_turns_;
+        last_ = LidarOdometryStep{};
+        last_.partial = true;
+        last_.T_map_sensor = T_map_prev_;
+        return last_;
+    }
     SweepMotion sweep = sweepFor(T_prev_cur_, T_map_prev_ + prior);
     FrameFeatures f = deskewAll(raw, sweep);
 
@@ -122,7 +131,8 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
                                        T_map_cur,
                                        odometry_,
                                        floor ? &*floor : nullptr,
-                                       floor_map_ ? &*floor_map_ : nullptr);
+                                       floor_map_ ? &*floor_map_ : nullptr,
+                                       have_imu);
         if (m.floor_used)
             ++floor_used_;
         else if (mapping_.level_floor)

@@ -23,6 +23,7 @@ void OdometryParams::validate() const {
             "must be in [0, edges_per_sector]");
     require(flat_per_sector >= 0, "flat_per_sector", flat_per_sector, "must be >= 0");
     require(min_range >= 0, "min_range", min_range, "must be >= 0");
+    require(max_azimuth_gap > 0, "max_azimuth_gap", max_azimuth_gap * 180 / M_PI, "must be > 0");
     require(planar_voxel > 0, "planar_voxel", planar_voxel, "must be > 0");
     require(gyro_bias_window >= 0, "gyro_bias_window", gyro_bias_window, "must be >= 0");
     require(deskew_velocity_window >= 0,

@@ -101,3 +101,25 @@ TEST(EstimateMotion, ForwardStepsGiveNoMeanPitch) {
 }
 }  // namespace
 }  // namespace coopmap::localmap
+namespace coopmap::localmap {
+namespace {
+// The refinement's tilt prior: with an IMU it is tight (map_prior_sigma_tilt, 0.05 deg) and the
+// prior's pitch stays; without an IMU it is as loose as yaw's (0.5 deg), and a prior pitched
+// by 1 deg comes back to the room's floor and walls (measured: 0.09 deg left; 0.52 deg held).
+TEST(FeatureMap, WithoutAnImuTheRefinementCorrectsTheTilt) {
+    const OdometryParams op;
+    FeatureMap map{MappingParams{}};
+    map.insert(extractFeatures(staticTurn(0, 0, 0, 0.01), op), mrpt::poses::CPose3D());
+    const auto turn = extractFeatures(
+        test::castTurn([](double) { return test::planarPose(0, 0, 0, 0, 0, 0); }, 0.0, 0.01, 2),
+        op);
+    const mrpt::poses::CPose3D prior(0, 0, 0, 0, 1.0 * M_PI / 180, 0);
+    const auto free = map.refine(turn, prior, op, nullptr, nullptr, /*imu_aided=*/false);
+    const auto held = map.refine(turn, prior, op, nullptr, nullptr, /*imu_aided=*/true);
+    ASSERT_TRUE(free.ok);
+    ASSERT_TRUE(held.ok);
+    EXPECT_LT(std::abs(free.T_map_sensor.pitch()), 0.2 * M_PI / 180) << free.T_map_sensor;
+    EXPECT_GT(std::abs(held.T_map_sensor.pitch()), 0.4 * M_PI / 180) << held.T_map_sensor;
+}
+}  // namespace
+}  // namespace coopmap::localmap

@@ -115,3 +115,34 @@ TEST(LocalMapBuilder3D, TheMotionPriorFollowsTheMapWhereFramesCannotSeeTranslati
 }
 }  // namespace
 }  // namespace coopmap::localmap
+namespace coopmap::localmap {
+namespace {
+// A capture's first turn is often partial (the real einride pcap's: 60 % of a revolution). It
+// is skipped, counted, and the next full turn starts the map; full turns are all kept.
+TEST(LocalMapBuilder3D, APartialTurnIsSkipped) {
+    const auto still = [](double) { return test::planarPose(0, -2, 0.3, 0.1, 0, 0); };
+    core::LidarFrame partial = test::castTurn(still, 0.0, 0.01, 1);
+    std::erase_if(partial.points, [](const core::LidarPoint& p) {  // keep 216 of 360 deg
+        return std::atan2(p.y, p.x) > 0.6 * M_PI || std::atan2(p.y, p.x) < -0.6 * M_PI;
+    });
+    EXPECT_GT(extractFeatures(partial, OdometryParams{}).azimuth_gap, 140 * M_PI / 180);
+    EXPECT_LT(extractFeatures(test::castTurn(still, 0.0), OdometryParams{}).azimuth_gap,
+              1 * M_PI / 180);
+
+    LocalMapBuilder3D b(OdometryParams{}, MappingParams{});
+    EXPECT_TRUE(b.addFrame(partial).partial);
+    for (int k = 1; k <= 3; ++k)
+        EXPECT_FALSE(b.addFrame(test::castTurn(still, 0.1 * k, 0.01, 1 + k)).partial);
+    EXPECT_EQ(b.partialTurns(), 1u);
+    EXPECT_EQ(b.frames(), 3u);
+    ASSERT_EQ(b.trajectory().size(), 3u);
+    EXPECT_NEAR(b.trajectory()[0].t, 0.1, 1e-9);  // the map starts there
+
+    OdometryParams keep_all;
+    keep_all.max_azimuth_gap = 2 * M_PI;
+    LocalMapBuilder3D all(keep_all, MappingParams{});
+    EXPECT_FALSE(all.addFrame(partial).partial);
+    EXPECT_EQ(all.frames(), 1u);
+}
+}  // namespace
+}  // namespace coopmap::localmap

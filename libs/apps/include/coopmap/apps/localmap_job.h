@@ -19,6 +19,7 @@ struct LocalMapReport {
     std::size_t prior_only_frames = 0;        ///< frames whose scan match was refused
     std::size_t level_floor_refinements = 0;  ///< 3D: refinements held to the level floor
     std::size_t level_floor_skipped = 0;      ///< 3D: refinements the floor gates left out
+    std::size_t partial_turns = 0;            ///< 3D: partial turns skipped (not in frames)
     int loop_closures = 0;                    ///< 2D path: loop edges accepted into the pose graph
     int graph_optimisations = 0;              ///< 2D path: pose-graph optimisations run
     int final_closures = 0;                   ///< 2D path: edges added by the final batch pass

@@ -68,6 +68,9 @@ struct FrameFeatures {
     FeatureCloud flat_ground;    ///< F_p: the flattest ground points per ring and sector
     FeatureCloud planar;         ///< f_p: C < surf_threshold (ground and segments), voxelised
     FeatureCloud planar_ground;  ///< the ground points of f_p, not voxelised (plane blocks, step 1)
+    /// [rad] the widest span of azimuth without a return on any ring (2 pi: no returns); a
+    /// partial turn leaves the rest of the revolution empty
+    double azimuth_gap = 0;
     std::size_t ground_points = 0;     ///< cells labelled ground
     std::size_t segmented_points = 0;  ///< cells in kept segments
     int segments = 0;

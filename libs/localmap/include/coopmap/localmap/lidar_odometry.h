@@ -73,11 +73,15 @@ public:
     /// map_radius of the prior's position; the prior is a soft constraint (map_prior_sigma_*).
     /// With `floor_sensor` (the turn's floor, sensor frame) and `floor_map` (the map's level
     /// floor), the turn's floor is also held to the map's (MappingParams::level_floor_*).
+    /// `imu_aided`: the prior's roll and pitch come from an IMU-aided odometry and take
+    /// map_prior_sigma_tilt; without an IMU they are no better than its yaw and take
+    /// map_prior_sigma_rotation.
     [[nodiscard]] MapMatch refine(const FrameFeatures& f,
                                   const mrpt::poses::CPose3D& prior,
                                   const OdometryParams& odometry,
                                   const FloorPlane* floor_sensor = nullptr,
-                                  const FloorPlane* floor_map = nullptr);
+                                  const FloorPlane* floor_map = nullptr,
+                                  bool imu_aided = true);
     [[nodiscard]] std::size_t planarSize() const;
     [[nodiscard]] std::size_t edgeSize() const;
 

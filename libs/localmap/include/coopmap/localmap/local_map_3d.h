@@ -20,6 +20,7 @@ struct LidarOdometryStep {
     mrpt::poses::CPose3D T_map_sensor;
     MotionEstimate motion;  ///< frame-to-frame result (identity for the first frame)
     bool mapped = false;    ///< a scan-to-map refinement ran and was accepted
+    bool partial = false;   ///< a partial turn (OdometryParams::max_azimuth_gap), skipped
 };
 
 /// Feed IMU samples and LiDAR turns in time order. Keeps T_map_sensor of every frame (the map
@@ -36,6 +37,9 @@ public:
     [[nodiscard]] std::size_t frames() const { return frames_; }
     /// Mapping frames whose refinement was refused (the odometry pose was kept).
     [[nodiscard]] std::size_t priorOnlyFrames() const { return prior_only_; }
+    /// Turns skipped as partial (OdometryParams::max_azimuth_gap): not in frames() nor in the
+    /// trajectory.
+    [[nodiscard]] std::size_t partialTurns() const { return partial_turns_; }
     /// Refinements in which the level-floor constraint took part, and those it was gated out of.
     [[nodiscard]] std::size_t levelFloorRefinements() const { return floor_used_; }
     [[nodiscard]] std::size_t levelFloorSkipped() const { return floor_skipped_; }
@@ -63,6 +67,7 @@ private:
     std::vector<core::Keyframe> keyframes_;
     LidarOdometryStep last_;
     std::size_t frames_ = 0, prior_only_ = 0, floor_used_ = 0, floor_skipped_ = 0;
+    std::size_t partial_turns_ = 0;
     Eigen::Vector3d gyro_bias_ = Eigen::Vector3d::Zero();
     std::deque<std::pair<double, mrpt::poses::CPose3D>> recent_;  // (time, T_map_sensor): bias
     std::size_t bias_updates_ = 0;

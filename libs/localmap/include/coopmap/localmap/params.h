@@ -32,6 +32,9 @@ struct OdometryParams {
     int edges_per_sector = 20;       ///< |f_e| per ring and sector
     int flat_per_sector = 4;         ///< |F_p| per ring and sector
     double min_range = 0.4;          ///< [m] closer returns are dropped
+    /// [rad] turns with a wider azimuth span without any return are partial (a capture's first
+    /// or last turn) and skipped; 2 pi keeps every turn
+    double max_azimuth_gap = 90 * M_PI / 180;
     bool use_imu = true;             ///< IMU deskew and rotation prior
     bool deskew = true;              ///< remove the motion distortion of each point
     bool deskew_translation = true;  ///< deskew the translation too (doc/localmap.md)
@@ -76,6 +79,10 @@ struct OdometryParams {
         v.field("edges_per_sector", edges_per_sector, "edge candidates kept (f_e)");
         v.field("flat_per_sector", flat_per_sector, "flattest ground points kept (F_p)");
         v.field("min_range", min_range, "[m] closer returns are dropped");
+        v.angle("max_azimuth_gap",
+                max_azimuth_gap,
+                "[deg] turns with a wider azimuth span without any return are partial (a "
+                "capture's first or last turn) and skipped (360: keep all)");
         v.field("use_imu", use_imu, "deskew with the IMU and use it as the rotation prior");
         v.field("deskew", deskew, "deskew every point by its own time");
         v.field("deskew_translation",
@@ -135,7 +142,8 @@ struct MappingParams {
     double map_prior_sigma_rotation = 0.5 * M_PI / 180;  ///< [rad] odometry prior of the refinement
     /// [rad] the same prior about the map's horizontal axes (roll, pitch), where the odometry
     /// is IMU-aided and the map's floor and walls constrain weakly (a looser prior let the
-    /// refinement pitch a flat-floor run by 2.7 deg, doc/localmap.md). 0: as yaw.
+    /// refinement pitch a flat-floor run by 2.7 deg, doc/localmap.md). 0: as yaw. Without an
+    /// IMU the tilt takes map_prior_sigma_rotation (FeatureMap::refine).
     double map_prior_sigma_tilt = 0.05 * M_PI / 180;
     /// Ours, beyond the paper: the floor is one level plane (a building's storey). The turn's own
     /// floor plane, fitted to its ground points within level_floor_range, is held to the floor
@@ -179,7 +187,8 @@ struct MappingParams {
                 "[deg] odometry rotation prior sigma of the refinement (about the vertical)");
         v.angle("map_prior_sigma_tilt",
                 map_prior_sigma_tilt,
-                "[deg] odometry rotation prior sigma about the horizontal axes (0: as yaw)");
+                "[deg] odometry rotation prior sigma about the horizontal axes, with an IMU "
+                "(0, or no IMU: as yaw)");
         v.field(
             "level_floor",
             level_floor,
