@@ -196,23 +196,28 @@ FeatureCloud thinToVoxels(const FeatureCloud& in, double voxel) {
     return out;
 }
 
+namespace {
+/// [rad] the widest run of columns without a return on any ring, round the wrap.
+double widestAzimuthGap(const RangeImage& img) {
+    std::vector<char> seen(static_cast<std::size_t>(img.cols), 0);
+    for (int r = 0; r < img.rows; ++r)
+        for (int col = 0; col < img.cols; ++col)
+            if (img.point[img.cell(r, col)] >= 0) seen[static_cast<std::size_t>(col)] = 1;
+    int widest = 0, run = 0;
+    for (int k = 0; k < 2 * img.cols && widest < img.cols; ++k) {  // twice round: wraps
+        run = seen[static_cast<std::size_t>(k % img.cols)] ? 0 : run + 1;
+        widest = std::max(widest, run);
+    }
+    return 2 * M_PI * std::min(widest, img.cols) / img.cols;
+}
+}  // namespace
+
 FrameFeatures extractFeatures(const core::LidarFrame& frame, const OdometryParams& params) {
     FrameFeatures f;
     RangeImage img = projectToRangeImage(frame, params);
     img = labelGround(std::move(img), frame, params);
     img = segmentRangeImage(std::move(img), params, &f.segments);
-    {
-        std::vector<char> seen(static_cast<std::size_t>(img.cols), 0);
-        for (int r = 0; r < img.rows; ++r)
-            for (int col = 0; col < img.cols; ++col)
-                if (img.point[img.cell(r, col)] >= 0) seen[static_cast<std::size_t>(col)] = 1;
-        int widest = 0, run = 0;
-        for (int k = 0; k < 2 * img.cols && widest < img.cols; ++k) {  // twice round: wraps
-            run = seen[static_cast<std::size_t>(k % img.cols)] ? 0 : run + 1;
-            widest = std::max(widest, std::min(run, img.cols));
-        }
-        f.azimuth_gap = 2 * M_PI * widest / img.cols;
-    }
+    f.azimuth_gap = widestAzimuthGap(img);
     const std::vector<float> c = smoothness(img, params.smoothness_signed_sum);
     for (auto l : img.label) {
         f.ground_points += l == kGroundCell;

@@ -165,8 +165,8 @@ TEST(LidarFeatures, ThinningIsUnbiasedAlongTheScan) {
         EXPECT_EQ(kept.points[i], kept_rev.points[kept.size() - 1 - i]);
 }
 
-// Many voxels (the voxel table starts small and grows several times): one point per voxel,
-// the voxels in first-seen order, each the point nearest its voxel's centroid.
+// Many voxels, three points each: one point per voxel, the voxels in first-seen order, each the
+// point nearest its voxel's centroid.
 TEST(LidarFeatures, ThinningKeepsEveryVoxelOnceInFirstSeenOrder) {
     constexpr double kVoxel = 0.2;
     std::mt19937 rng(7);
