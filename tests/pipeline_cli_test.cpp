@@ -230,7 +230,7 @@ TEST(CoopmapLocalmap, LevelFloorHoldsTheTilt) {
 namespace {
 // Real data: the standing VLP-16 of the einride capture (no IMU). Its first and last turns are
 // partial and skipped, and every pose stays within 3 cm and 1 deg of the first (measured 1.3 cm
-// and 0.5 deg; with the partial turns used and the refinement's IMU tilt prior it was 4.6 cm
+// and 0.3 deg; with the partial turns used and the refinement's IMU tilt prior it was 4.6 cm
 // and 1.7 deg). A gap limit under the full turns' own (a 25-30 deg sector without returns)
 // leaves no turn, which is an error naming the file.
 TEST(CoopmapLocalmap, RealStandingVlp16StaysPut) {

@@ -14,10 +14,15 @@ core::LidarFrame staticTurn(double x, double y, double yaw, double sigma = 0.0) 
     return castTurn([=](double) { return planarPose(0, x, y, yaw, 0, 0); }, 0.0, sigma);
 }
 
+// The LM converges to the data from a perturbed prior (1.1 / 0.6 / 0.6 deg, 6 cm) when the prior
+// is weak: here the no-IMU rotation prior of 1 deg a frame. The default, 0.2 deg, holds back a
+// part of so large a one-frame offset (0.12 deg of the 0.57 deg in roll, measured).
 TEST(EstimateMotion, IdentityOnTheSameFrame) {
-    const auto f = extractFeatures(staticTurn(0, 0, 0), OdometryParams{});
-    const auto m = estimateMotion(
-        f, f, mrpt::poses::CPose3D(0.05, -0.03, 0.02, 0.02, 0.01, -0.01), OdometryParams{});
+    OdometryParams weak;
+    weak.prior_sigma_rotation = 1 * M_PI / 180;
+    const auto f = extractFeatures(staticTurn(0, 0, 0), weak);
+    const auto m =
+        estimateMotion(f, f, mrpt::poses::CPose3D(0.05, -0.03, 0.02, 0.02, 0.01, -0.01), weak);
     EXPECT_GT(m.plane_matches, 50);
     EXPECT_GT(m.edge_matches, 10);
     EXPECT_NEAR(m.T_prev_cur.x(), 0, 0.01);

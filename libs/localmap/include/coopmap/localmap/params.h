@@ -51,8 +51,12 @@ struct OdometryParams {
     /// (beyond the paper), the prior's t_x, t_y are the map's velocity since the previous refined
     /// frame; false: the frame-to-frame motion (the prior it kept).
     bool prior_from_map = true;
-    double prior_sigma_translation = 0.05;         ///< [m] constant-velocity prior, per frame
-    double prior_sigma_rotation = 1 * M_PI / 180;  ///< [rad] rotation prior without IMU
+    double prior_sigma_translation = 0.05;  ///< [m] constant-velocity prior, per frame
+    /// [rad] constant-velocity rotation prior without IMU, per frame. 1 deg let a standing real
+    /// VLP-16 (einride capture) roll and pitch by 0.4-0.5 deg between refinements; 0.2 deg
+    /// halves that, and the simulated runs with use_imu = false are as good or better
+    /// (doc/localmap.md, round 8).
+    double prior_sigma_rotation = 0.2 * M_PI / 180;
     double prior_sigma_rotation_imu = 0.05 * M_PI / 180;  ///< [rad] IMU rotation prior, per frame
 
     template <class V>
