@@ -113,9 +113,7 @@ void writeOutputs(const fs::path& out_dir,
     j["odometry_frames_per_s"] = rep.odometry_frames_per_second;
     core::writeTextFileAtomically(out_dir / "stats.json", j.dump(2) + "\n");
 }
-}  // namespace
 
-namespace {
 void setOdometryTime(LocalMapReport& rep, std::chrono::steady_clock::duration in_builder) {
     rep.odometry_time = std::chrono::duration<double>(in_builder).count();
     rep.odometry_frames_per_second =
@@ -130,7 +128,12 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
                            const core::ProgressFn& progress) {
     if (!fs::exists(rawlog)) throw std::runtime_error(rawlog.string() + ": no such file");
     const auto t0 = std::chrono::steady_clock::now();
-    std::chrono::steady_clock::duration in_builder{};  // inside addFrame / addScan
+    std::chrono::steady_clock::duration in_builder{};  // inside the builders
+    const auto inBuilder = [&](const auto& call) {
+        const auto ts = std::chrono::steady_clock::now();
+        call();
+        in_builder += std::chrono::steady_clock::now() - ts;
+    };
     io::RawlogReadOptions opts;
     io::RawlogReader reader(rawlog, opts);
     localmap::LocalMapBuilder2D builder(params.odometry_2d, params.mapping);
@@ -144,9 +147,9 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
         "correction_deg,odometry_scale,odometry_yaw_scale,hypothesis,multi_start,score,"
         "odometry_weight\n";
     const auto addScan = [&](const core::ScanFrame& scan) {
-        const auto ts = std::chrono::steady_clock::now();
-        const auto& st = builder.addScan(scan);
-        in_builder += std::chrono::steady_clock::now() - ts;
+        const localmap::ScanOdometry2DStep* step = nullptr;
+        inBuilder([&] { step = &builder.addScan(scan); });
+        const auto& st = *step;
         char line[256];
         std::snprintf(line,
                       sizeof line,
@@ -187,9 +190,7 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
                 is3d = true;
             }
             if (s->sensor_label != sensor || !is3d) continue;
-            const auto ts = std::chrono::steady_clock::now();
-            builder3d.addFrame(*turn);
-            in_builder += std::chrono::steady_clock::now() - ts;
+            inBuilder([&] { builder3d.addFrame(*turn); });
             if (builder3d.frames() % 50 == 0)
                 core::report(progress, builder3d.frames(), 0, "turns");
         } else if (auto* odo = std::get_if<core::OdometrySample>(&s->data)) {
@@ -238,9 +239,7 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
         throw std::runtime_error(rawlog.string() + ": no 2D laser scans or LiDAR turns" +
                                  (labels.empty() ? std::string() : " with the requested label") +
                                  " in this rawlog");
-    const auto tf = std::chrono::steady_clock::now();
-    builder.finish();
-    in_builder += std::chrono::steady_clock::now() - tf;
+    inBuilder([&] { builder.finish(); });
     rep.path_kind = "2d";
     rep.frames = builder.frames();
     rep.keyframes = builder.keyframes().size();
