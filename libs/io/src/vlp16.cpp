@@ -9,6 +9,7 @@
 #include <numeric>
 #include <stdexcept>
 #include <string>
+#include <unordered_map>
 
 namespace coopmap::io::vlp16 {
 namespace {
@@ -113,6 +114,31 @@ std::vector<core::LidarPoint> decodePackets(std::span<const Packet> packets,
     }
     const std::uint32_t t0_us = packetInfo(packets.front()).gps_us;
     const int firings = options.first_firing_only ? 1 : kFiringsPerBlock;
+    // A return's azimuth is its block's plus a delta that depends only on the block's rotation
+    // (`gap`, whole 0.01 deg units) and the return's firing, channel and azimuth offset. So the
+    // point takes cos / sin of the block's azimuth (once a block) rotated by the delta's, kept per
+    // gap value (the sensor turns at a steady rate, so a few values serve the whole turn): two
+    // sincos a block instead of one a return. Against sincos of the summed angle this differs by
+    // rounding only (a few 1e-16 relative; test Vlp16Decode.RotatedAzimuthMatchesTheDirectAngle).
+    struct Delta {
+        std::array<double, kFiringsPerBlock * kChannels> c, s;
+    };
+    std::unordered_map<int, Delta> deltas;
+    const auto deltaFor = [&](double gap) -> const Delta& {
+        const int key = static_cast<int>(std::lround(gap));
+        auto [it, fresh] = deltas.try_emplace(key);
+        if (fresh) {
+            for (int f = 0; f < kFiringsPerBlock; ++f)
+                for (int c = 0; c < kChannels; ++c) {
+                    const double t_fire = c * kChannelTime + f * kFiringTime;
+                    const double d = gap * t_fire / (2 * kFiringTime) * 0.01 * kDeg -
+                                     calibration.azimuth_offset[c];
+                    it->second.c[f * kChannels + c] = std::cos(d);
+                    it->second.s[f * kChannels + c] = std::sin(d);
+                }
+        }
+        return it->second;
+    };
 
     for (std::size_t k = 0; k < packets.size(); ++k) {
         const Packet& p = packets[k];
@@ -145,6 +171,9 @@ std::vector<core::LidarPoint> decodePackets(std::span<const Packet> packets,
                 if (gap < 0) gap += 36000;
             }
             const int seq0 = dual ? (b / 2) * 2 : 2 * b;  // firing sequence index in the packet
+            const double a_block = az * 0.01 * kDeg;
+            const double cos_b = std::cos(a_block), sin_b = std::sin(a_block);
+            const Delta& delta = deltaFor(gap);
             for (int f = 0; f < firings; ++f) {
                 for (int c = 0; c < kChannels; ++c) {
                     const std::size_t r_at =
@@ -161,12 +190,14 @@ std::vector<core::LidarPoint> decodePackets(std::span<const Packet> packets,
                     const double range = raw * kDistanceUnit + calibration.distance_offset[c];
                     if (range < options.min_range || range > options.max_range) continue;
                     const double t_fire = c * kChannelTime + f * kFiringTime;
-                    const double az_units = az + gap * t_fire / (2 * kFiringTime);
-                    const double a = az_units * 0.01 * kDeg - calibration.azimuth_offset[c];
+                    const std::size_t k = static_cast<std::size_t>(f * kChannels + c);
+                    // cos / sin of a = a_block + delta
+                    const double cos_a = cos_b * delta.c[k] - sin_b * delta.s[k];
+                    const double sin_a = sin_b * delta.c[k] + cos_b * delta.s[k];
                     const double xy = range * cos_el[c];
                     core::LidarPoint pt;
-                    pt.x = static_cast<float>(xy * std::cos(a));
-                    pt.y = static_cast<float>(-xy * std::sin(a));
+                    pt.x = static_cast<float>(xy * cos_a);
+                    pt.y = static_cast<float>(-xy * sin_a);
                     pt.z = static_cast<float>(range * sin_el[c] + calibration.vertical_offset[c]);
                     pt.intensity = p[r_at + 2];
                     pt.time = static_cast<float>(t_packet + seq0 * kFiringTime + t_fire);

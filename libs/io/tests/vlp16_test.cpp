@@ -71,6 +71,45 @@ TEST(Vlp16Decode, ExactPoints_HandBuiltPacket) {
     EXPECT_NEAR(pts[0].z, -std::sin(15 * kDeg), 1e-6);
 }
 
+// The decoder rotates cos / sin of the block's azimuth by the return's delta (kept per block
+// rotation) instead of taking sincos of each return's angle: the points must be the direct
+// angle's to float rounding, with uneven block rotations and per-channel azimuth offsets.
+TEST(Vlp16Decode, RotatedAzimuthMatchesTheDirectAngle) {
+    Packet p = handBuiltPacket(0, 0);
+    constexpr std::array<int, kBlocks> kAz = {
+        35950, 35989, 29, 70, 108, 150, 190, 229, 271, 310, 352, 390};  // rotations of 38-42 units
+    for (int b = 0; b < kBlocks; ++b) {
+        p[b * 100 + 2] = static_cast<std::uint8_t>(kAz[b] & 0xFF);
+        p[b * 100 + 3] = static_cast<std::uint8_t>(kAz[b] >> 8);
+        for (int k = 0; k < 32; ++k) {  // ranges up to 100 m
+            const int d = 1000 + 1517 * ((7 * b + k) % 33);
+            p[b * 100 + 4 + k * 3] = static_cast<std::uint8_t>(d & 0xFF);
+            p[b * 100 + 5 + k * 3] = static_cast<std::uint8_t>(d >> 8);
+        }
+    }
+    Calibration cal = Calibration::vlp16Nominal();
+    for (int c = 0; c < kChannels; ++c) cal.azimuth_offset[c] = (0.1 * c - 0.7) * kDeg;
+    const auto pts = decodePackets(std::span(&p, 1), cal);
+    ASSERT_EQ(pts.size(), 384u);
+    std::size_t i = 0;
+    for (int b = 0; b < kBlocks; ++b) {
+        const int next = b + 1 < kBlocks ? kAz[b + 1] : kAz[b] + (kAz[b] - kAz[b - 1]);
+        const double gap = (next - kAz[b] + 36000) % 36000;
+        for (int f = 0; f < 2; ++f)
+            for (int c = 0; c < 16; ++c, ++i) {
+                const int k = f * 16 + c;
+                const double r = (1000 + 1517 * ((7 * b + k) % 33)) * 0.002;
+                const double el = (c % 2 == 0 ? -15 + c : c) * kDeg;
+                const double t_fire = c * 2.304e-6 + f * 55.296e-6;
+                const double az =
+                    (kAz[b] + gap * t_fire / 110.592e-6) * 0.01 * kDeg - cal.azimuth_offset[c];
+                const double tol = 1.2e-7 * r;  // a float's rounding of a coordinate <= r
+                EXPECT_NEAR(pts[i].x, r * std::cos(el) * std::cos(az), tol) << b << ' ' << k;
+                EXPECT_NEAR(pts[i].y, -r * std::cos(el) * std::sin(az), tol) << b << ' ' << k;
+            }
+    }
+}
+
 TEST(Vlp16Decode, VerticalOffsetsOfTheManualCalibration) {
     const Packet p = handBuiltPacket(0, 0);
     const auto nominal = decodePackets(std::span(&p, 1), Calibration::vlp16Nominal());
