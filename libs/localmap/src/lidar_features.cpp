@@ -18,6 +18,47 @@ constexpr int kNeighbours = 5;  // smoothness neighbours on each side (LeGO-LOAM
 constexpr double kVerticalFov = 30.0 * M_PI / 180.0;
 
 using detail::voxelKey;
+
+/// atan2(y, x) within 2.1e-8 rad (Abramowitz & Stegun 4.4.49: atan t for |t| <= 1 within 2e-8,
+/// folded to the other octants exactly), at a fraction of the libm call's cost.
+double atan2Approx(double y, double x) {
+    const double ax = std::abs(x), ay = std::abs(y);
+    const double hi = std::max(ax, ay);
+    if (hi == 0) return 0;
+    const double t = std::min(ax, ay) / hi, s = t * t;
+    double a =
+        t *
+        (1 +
+         s * (-0.3333314528 +
+              s * (0.1999355085 +
+                   s * (-0.1420889944 +
+                        s * (0.1065626393 +
+                             s * (-0.0752896400 +
+                                  s * (0.0429096138 + s * (-0.0161657367 + s * 0.0028662257))))))));
+    if (ay > ax) a = M_PI_2 - a;
+    if (x < 0) a = M_PI - a;
+    return y < 0 ? -a : a;
+}
+
+/// The range image column of a point: its clockwise azimuth times `bin` (columns a radian),
+/// rounded to the nearest (firings sit on the 0.2 deg grid, truncation would split them at bin
+/// edges); a point just short of a full turn gives `cols`, which the caller wraps to 0.
+/// atan2Approx is within 2.1e-8 rad of atan2, 6e-6 of a column at 1800 columns, so it decides
+/// the column unless the azimuth lies within kColumnMargin of a rounding edge; there libm's
+/// atan2 does. So the column is always the one atan2 gives (test
+/// RangeImage.ColumnsAreTheDoubleAtan2sAtRoundingEdges), at a fraction of its cost (atan2 and
+/// lround were 13 % of the 3D odometry's instructions).
+constexpr double kColumnMargin = 1e-4;  // [columns]
+int columnOf(float x, float y, double bin) {
+    double az = -atan2Approx(y, x);
+    if (az < 0) az += 2 * M_PI;
+    const double u = az * bin;  // >= 0
+    const double whole = static_cast<double>(static_cast<int>(u));
+    if (std::abs(u - whole - 0.5) > kColumnMargin) return static_cast<int>(u + 0.5);
+    az = -std::atan2(static_cast<double>(y), static_cast<double>(x));  // clockwise
+    if (az < 0) az += 2 * M_PI;
+    return static_cast<int>(std::lround(az * bin));
+}
 }  // namespace
 
 RangeImage projectToRangeImage(const core::LidarFrame& frame, const OdometryParams& params) {
@@ -35,10 +76,7 @@ RangeImage projectToRangeImage(const core::LidarFrame& frame, const OdometryPara
         if (p.ring >= img.rows) continue;
         const float r = std::sqrt(p.x * p.x + p.y * p.y + p.z * p.z);
         if (!(r >= min_r) || !std::isfinite(r)) continue;
-        double az = -std::atan2(static_cast<double>(p.y), static_cast<double>(p.x));  // clockwise
-        if (az < 0) az += 2 * M_PI;
-        // nearest bin: firings sit on the 0.2 deg grid, truncation would split them at bin edges
-        int col = static_cast<int>(std::lround(az * bin));
+        int col = columnOf(p.x, p.y, bin);
         if (col >= img.cols) col -= img.cols;
         const std::size_t c = img.cell(p.ring, col);
         if (img.point[c] >= 0 && img.range[c] <= r) continue;

@@ -34,6 +34,47 @@ TEST(ProjectToRangeImage, OneCellPerReturn_RowIsRing) {
     EXPECT_GT(static_cast<double>(filled), 0.98 * static_cast<double>(f.points.size()));
 }
 
+// The projection takes a point's column from the float atan2 except near a rounding edge (a
+// speed-up, lidar_features.cpp columnOf): the columns must be the double atan2's, also for
+// points within a few 1e-7 rad of an edge, where the float atan2 alone rounds some the other way.
+TEST(RangeImage, ColumnsAreTheDoubleAtan2sAtRoundingEdges) {
+    const OdometryParams params;
+    const double bin = params.num_columns / (2 * M_PI);
+    const auto columnFrom = [&](double az) {
+        if (az < 0) az += 2 * M_PI;
+        return static_cast<int>(std::lround(az * bin)) % params.num_columns;
+    };
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> off(-3e-4, 3e-4), range(1.0, 60.0);
+    core::LidarFrame f;
+    for (int r = 0; r < 16; ++r)
+        for (int k = 0; k < params.num_columns; k += 2) {  // every other edge: one point a cell
+            const double az = (k + 0.5 + off(rng)) / bin;  // clockwise, near the k / k+1 edge
+            const double d = range(rng);
+            core::LidarPoint p;
+            p.x = static_cast<float>(d * std::cos(az));
+            p.y = static_cast<float>(-d * std::sin(az));
+            p.ring = static_cast<std::uint16_t>(r);
+            f.points.push_back(p);
+        }
+    const auto img = projectToRangeImage(f, params);
+    std::vector<int> col_of(f.points.size(), -1);
+    for (int r = 0; r < img.rows; ++r)
+        for (int c = 0; c < img.cols; ++c)
+            if (const auto i = img.point[img.cell(r, c)]; i >= 0)
+                col_of[static_cast<std::size_t>(i)] = c;
+    std::size_t float_differs = 0;
+    for (std::size_t i = 0; i < f.points.size(); ++i) {
+        const auto& p = f.points[i];
+        const int want =
+            columnFrom(-std::atan2(static_cast<double>(p.y), static_cast<double>(p.x)));
+        ASSERT_EQ(col_of[i], want) << "point " << i;
+        float_differs += columnFrom(-static_cast<double>(std::atan2(p.y, p.x))) != want;
+    }
+    // the case is hard enough: the float atan2 alone would put some points in the other column
+    EXPECT_GT(float_differs, 0u);
+}
+
 TEST(ProjectToRangeImage, DropsCloseAndEmpty) {
     core::LidarFrame f;
     core::LidarPoint p;
