@@ -115,46 +115,43 @@ RangeImage segmentRangeImage(RangeImage img, const OdometryParams& params, int* 
     const double tan_theta = std::tan(params.segment_theta);
     const double sin_h = std::sin(alpha_h), cos_h = std::cos(alpha_h);
     const double sin_v = std::sin(alpha_v), cos_v = std::cos(alpha_v);
+    const int rows = img.rows, cols = img.cols;
+    std::int32_t* const label = img.label.data();
+    const float* const range = img.range.data();
+    // Breadth first from each unlabelled cell; the queue holds the segment's cells in visiting
+    // order (row, column), neighbours up, down, left, right (the column wraps round the turn).
     std::vector<std::pair<int, int>> queue;
-    std::vector<std::size_t> members;
     queue.reserve(img.range.size());
     int next_id = 1, kept = 0;
-    for (int r0 = 0; r0 < img.rows; ++r0) {
-        for (int c0 = 0; c0 < img.cols; ++c0) {
-            if (img.label[img.cell(r0, c0)] != kUnlabelled) continue;
+    for (int r0 = 0; r0 < rows; ++r0) {
+        for (int c0 = 0; c0 < cols; ++c0) {
+            if (label[img.cell(r0, c0)] != kUnlabelled) continue;
             const int id = next_id++;
             queue.clear();
-            members.clear();
             queue.emplace_back(r0, c0);
-            img.label[img.cell(r0, c0)] = id;
+            label[img.cell(r0, c0)] = id;
             for (std::size_t q = 0; q < queue.size(); ++q) {
                 const auto [r, c] = queue[q];
-                const std::size_t cc = img.cell(r, c);
-                members.push_back(cc);
-                const double d0 = img.range[cc];
-                const int nb[4][2] = {{r - 1, c}, {r + 1, c}, {r, c - 1}, {r, c + 1}};
-                for (int k = 0; k < 4; ++k) {
-                    const int nr = nb[k][0];
-                    int nc = nb[k][1];
-                    if (nr < 0 || nr >= img.rows) continue;
-                    if (nc < 0) nc += img.cols;
-                    if (nc >= img.cols) nc -= img.cols;
+                const double d0 = range[img.cell(r, c)];
+                // LeGO-LOAM: beta = atan2(d2 sin a, d1 - d2 cos a) > theta joins the neighbour
+                const auto visit = [&](int nr, int nc, double s, double co) {
                     const std::size_t nn = img.cell(nr, nc);
-                    if (img.label[nn] != kUnlabelled) continue;
-                    const double d1 = std::max(d0, static_cast<double>(img.range[nn]));
-                    const double d2 = std::min(d0, static_cast<double>(img.range[nn]));
-                    const bool vertical = k < 2;
-                    const double s = vertical ? sin_v : sin_h, co = vertical ? cos_v : cos_h;
-                    // LeGO-LOAM: beta = atan2(d2 sin a, d1 - d2 cos a) > theta
+                    if (label[nn] != kUnlabelled) return;
+                    const double dn = range[nn];
+                    const double d1 = std::max(d0, dn), d2 = std::min(d0, dn);
                     const double num = d2 * s, den = d1 - d2 * co;
                     if (den <= 0 || num > tan_theta * den) {
-                        img.label[nn] = id;
+                        label[nn] = id;
                         queue.emplace_back(nr, nc);
                     }
-                }
+                };
+                if (r > 0) visit(r - 1, c, sin_v, cos_v);
+                if (r + 1 < rows) visit(r + 1, c, sin_v, cos_v);
+                visit(r, c > 0 ? c - 1 : cols - 1, sin_h, cos_h);
+                visit(r, c + 1 < cols ? c + 1 : 0, sin_h, cos_h);
             }
-            if (static_cast<int>(members.size()) < params.min_segment_points) {
-                for (auto m : members) img.label[m] = kNoiseCell;
+            if (static_cast<int>(queue.size()) < params.min_segment_points) {
+                for (const auto& [r, c] : queue) label[img.cell(r, c)] = kNoiseCell;
             } else {
                 ++kept;
             }
