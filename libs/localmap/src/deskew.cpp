@@ -37,6 +37,65 @@ Eigen::Quaterniond integrateGyro(std::span<const core::ImuSample> imu,
     return q.normalized();
 }
 
+namespace {
+/// Steps through the samples from ta to tb (piecewise constant, as integrateGyro): calls
+/// f(t_mid, dt, R_a_t, specific force in the sensor frame) per piece; returns R_a_b.
+template <class F>
+Eigen::Quaterniond forEachPiece(std::span<const core::ImuSample> imu,
+                                const Eigen::Matrix3d& R_sensor_imu,
+                                double ta,
+                                double tb,
+                                F&& f) {
+    Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+    if (imu.empty() || tb <= ta) return q;
+    auto it = std::upper_bound(imu.begin(), imu.end(), ta, [](double t, const core::ImuSample& s) {
+        return t < s.timestamp;
+    });
+    std::size_t k = it == imu.begin() ? 0 : static_cast<std::size_t>(it - imu.begin() - 1);
+    double t = ta;
+    while (t < tb) {
+        const double t_next =
+            k + 1 < imu.size() ? std::min(tb, std::max(t, imu[k + 1].timestamp)) : tb;
+        const double dt = t_next - t;
+        const Eigen::Vector3d w = R_sensor_imu * imu[k].gyro;
+        // the rotation at the piece's middle
+        const Eigen::Quaterniond q_mid = q * expRotation(w * (0.5 * dt));
+        f(t + 0.5 * dt, dt, q_mid.toRotationMatrix(), (R_sensor_imu * imu[k].accel).eval());
+        q = q * expRotation(w * dt);
+        t = t_next;
+        if (k + 1 < imu.size()) ++k;
+    }
+    return q.normalized();
+}
+}  // namespace
+
+Eigen::Vector3d imuTranslation(std::span<const core::ImuSample> imu,
+                               const Eigen::Matrix3d& R_sensor_imu,
+                               double t0,
+                               double t1,
+                               double t2,
+                               const Eigen::Matrix3d& R_prev,
+                               const Eigen::Vector3d& t_prev,
+                               const Eigen::Vector3d& g1) {
+    if (!(t1 > t0) || !(t2 > t1)) return t_prev;
+    // int_t0^t1 (t - t0) R_1_t f(t) dt, first in the frame at t0 (R_0_t), then turned to t1
+    Eigen::Vector3d back = Eigen::Vector3d::Zero();
+    const Eigen::Quaterniond q01 = forEachPiece(
+        imu, R_sensor_imu, t0, t1, [&](double t, double dt, const auto& R_0t, const auto& f) {
+            back += (t - t0) * dt * (R_0t * f);
+        });
+    const Eigen::Matrix3d R_10 = q01.toRotationMatrix().transpose();
+    back = R_10 * back + 0.5 * (t1 - t0) * (t1 - t0) * g1;
+    Eigen::Vector3d fwd = Eigen::Vector3d::Zero();
+    forEachPiece(
+        imu, R_sensor_imu, t1, t2, [&](double t, double dt, const auto& R_1t, const auto& f) {
+            fwd += (t2 - t) * dt * (R_1t * f);
+        });
+    fwd += 0.5 * (t2 - t1) * (t2 - t1) * g1;
+    const Eigen::Vector3d v1 = (R_prev.transpose() * t_prev + back) / (t1 - t0);
+    return v1 * (t2 - t1) + fwd;
+}
+
 SweepMotion::SweepMotion(std::span<const core::ImuSample> imu,
                          const Eigen::Matrix3d& R_sensor_imu,
                          double t0,

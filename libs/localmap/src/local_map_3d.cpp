@@ -9,6 +9,10 @@ namespace coopmap::localmap {
 namespace {
 constexpr double kStandstillTranslation = 0.05;  // [m] LiDAR poses this close: standing
 constexpr double kImuKeep = 2.0;  // [s] IMU history kept behind the latest frame (bias window)
+constexpr double kGravityWindow = 0.5;          // [s] standing IMU samples giving gravity
+constexpr std::size_t kGravityMinSamples = 20;  // ... at least this many
+constexpr double kStandingForce = 0.15;  // [m/s^2] samples' specific force this near their mean
+constexpr double kStandingRate = 0.02;   // [rad/s] and the gyro under this: standing
 
 Eigen::Vector3d translation(const mrpt::poses::CPose3D& T) { return {T.x(), T.y(), T.z()}; }
 
@@ -49,6 +53,22 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
     if (prev_ && have_imu)
         prior = withRotation(
             T_prev_cur_, integrateGyro(imu_scratch_, R_sensor_imu, prev_time_, frame.timestamp));
+    // ... and with imu_translation, the previous translation plus what the accelerometer says
+    // changed (a robot pulling away: the constant-velocity prior lags it by a dt^2 a frame).
+    if (prev_ && have_imu && odometry_.imu_translation && g_map_ && prev_prev_time_) {
+        const Eigen::Vector3d t =
+            imuTranslation(imu_scratch_,
+                           R_sensor_imu,
+                           *prev_prev_time_,
+                           prev_time_,
+                           frame.timestamp,
+                           T_prev_cur_.getRotationMatrix().asEigen(),
+                           translation(T_prev_cur_),
+                           T_map_prev_.getRotationMatrix().asEigen().transpose() * *g_map_);
+        prior.x(t.x());
+        prior.y(t.y());
+        prior.z(t.z());
+    }
 
     // Deskew to the turn's start: first with the prior, then (below) again with the estimated
     // motion. Matching the prior-deskewed turn against a turn deskewed with its own estimate
@@ -200,11 +220,36 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
     map_poses_.emplace_back(frame.timestamp, T_map_cur);
     while (map_poses_.size() > static_cast<std::size_t>(odometry_.deskew_velocity_window) + 1)
         map_poses_.pop_front();
+    if (have_imu && odometry_.imu_translation && !g_map_)
+        g_map_ = standingGravity(T_map_cur, R_sensor_imu);
     prev_ = std::move(f);
+    if (frames_ > 0) prev_prev_time_ = prev_time_;
     prev_time_ = frame.timestamp;
     T_map_prev_ = T_map_cur;
     ++frames_;
     return last_;
+}
+
+std::optional<Eigen::Vector3d> LocalMapBuilder3D::standingGravity(
+    const mrpt::poses::CPose3D& T_map_cur, const Eigen::Matrix3d& R_sensor_imu) const {
+    // The mean specific force of the IMU samples of the last kGravityWindow while the robot stands
+    // (recordings usually start so) is minus gravity; standing: every sample's force within
+    // kStandingForce of the mean, and the gyro still.
+    const double t_end = imu_scratch_.back().timestamp;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    std::size_t n = 0;
+    for (const auto& s : imu_scratch_)
+        if (s.timestamp >= t_end - kGravityWindow) {
+            mean += s.accel;
+            ++n;
+        }
+    if (n < kGravityMinSamples) return std::nullopt;
+    mean /= static_cast<double>(n);
+    for (const auto& s : imu_scratch_)
+        if (s.timestamp >= t_end - kGravityWindow &&
+            ((s.accel - mean).norm() > kStandingForce || s.gyro.norm() > kStandingRate))
+            return std::nullopt;
+    return (-(T_map_cur.getRotationMatrix().asEigen() * R_sensor_imu * mean)).eval();
 }
 
 void LocalMapBuilder3D::updateGyroBias(double t,

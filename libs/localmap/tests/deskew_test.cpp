@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include "lidar_room_impl.h"
 
 namespace coopmap::localmap {
@@ -32,6 +34,93 @@ TEST(IntegrateGyro, RotatesRatesIntoTheSensorFrame) {
     const Eigen::AngleAxisd a(integrateGyro(imu, R_sensor_imu, 0.0, 0.2));
     EXPECT_NEAR(a.angle(), 0.1, 1e-9);
     EXPECT_NEAR(std::abs(a.axis().y()), 1.0, 1e-9);  // IMU z is sensor -y
+}
+
+/// A level sensor at p(t) with yaw(t) in a world of gravity (0, 0, -9.81); its IMU at the sensor
+/// (the sensor frame), sampled at 200 Hz with each piece's middle value (the integrators hold a
+/// sample over its piece).
+struct PlanarMotion {
+    std::function<Eigen::Vector3d(double)> p, a;  // position, acceleration (world)
+    double yaw_rate = 0;
+    Eigen::Matrix3d R(double t) const {
+        return Eigen::AngleAxisd(yaw_rate * t, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    }
+    std::vector<core::ImuSample> imu(double t_end) const {
+        std::vector<core::ImuSample> out;
+        for (double t = 0; t < t_end; t += 0.005) {
+            core::ImuSample s;
+            s.timestamp = t;
+            const double tm = t + 0.0025;
+            s.gyro = {0, 0, yaw_rate};
+            s.accel = R(tm).transpose() * (a(tm) - Eigen::Vector3d(0, 0, -9.81));
+            out.push_back(s);
+        }
+        return out;
+    }
+    /// The true motion from t0 to t1 (rotation, translation in the frame at t0).
+    std::pair<Eigen::Matrix3d, Eigen::Vector3d> motion(double t0, double t1) const {
+        return {R(t0).transpose() * R(t1), R(t0).transpose() * (p(t1) - p(t0))};
+    }
+};
+
+Eigen::Vector3d imuPrior(const PlanarMotion& m, double t0, double t1, double t2) {
+    const auto imu = m.imu(3.0);
+    const auto [R_prev, t_prev] = m.motion(t0, t1);
+    return imuTranslation(imu,
+                          Eigen::Matrix3d::Identity(),
+                          t0,
+                          t1,
+                          t2,
+                          R_prev,
+                          t_prev,
+                          m.R(t1).transpose() * Eigen::Vector3d(0, 0, -9.81));
+}
+
+// A robot pulling away (0.8 m/s^2 forward, turning 30 deg/s): the accelerometer gives the
+// frame's translation within a tenth of a millimetre, where the previous motion (the
+// constant-velocity prior) is 8 mm short.
+TEST(ImuTranslation, GivesTheSpeedUpTheConstantVelocityPriorMisses) {
+    PlanarMotion m;
+    m.yaw_rate = 30 * M_PI / 180;
+    const double acc = 0.8;
+    // speed v(t) = acc t along the heading yaw_rate t
+    m.p = [&](double t) {
+        // integral of acc s (cos w s, sin w s) ds
+        const double w = m.yaw_rate;
+        return Eigen::Vector3d(acc * (std::cos(w * t) + w * t * std::sin(w * t) - 1) / (w * w),
+                               acc * (std::sin(w * t) - w * t * std::cos(w * t)) / (w * w),
+                               0);
+    };
+    m.a = [&](double t) {
+        const double w = m.yaw_rate, v = acc * t;
+        const Eigen::Vector3d head(std::cos(w * t), std::sin(w * t), 0),
+            left(-head.y(), head.x(), 0);
+        return (acc * head + v * w * left).eval();  // along-track and centripetal
+    };
+    const auto truth = m.motion(1.1, 1.2).second;
+    const auto cv = m.motion(1.0, 1.1).second;
+    EXPECT_GT((cv - truth).norm(), 0.007);
+    EXPECT_LT((imuPrior(m, 1.0, 1.1, 1.2) - truth).norm(), 1e-4);
+    // uneven frame times
+    EXPECT_LT((imuPrior(m, 1.0, 1.13, 1.21) - m.motion(1.13, 1.21).second).norm(), 1e-4);
+}
+
+// A constant twist (1 m/s on a circle at 60 deg/s): the previous motion again, the centripetal
+// acceleration and the turned frame cancelling.
+TEST(ImuTranslation, AConstantTwistRepeatsThePreviousMotion) {
+    PlanarMotion m;
+    m.yaw_rate = 60 * M_PI / 180;
+    const double v = 1.0, r = v / m.yaw_rate;
+    m.p = [&](double t) {
+        return Eigen::Vector3d(r * std::sin(m.yaw_rate * t), r * (1 - std::cos(m.yaw_rate * t)), 0);
+    };
+    m.a = [&](double t) {
+        const double w = m.yaw_rate;
+        return Eigen::Vector3d(-r * w * w * std::sin(w * t), r * w * w * std::cos(w * t), 0);
+    };
+    const auto prev = m.motion(2.0, 2.1).second;
+    EXPECT_LT((imuPrior(m, 2.0, 2.1, 2.2) - prev).norm(), 1e-4);
+    EXPECT_LT((m.motion(2.1, 2.2).second - prev).norm(), 1e-12);
 }
 
 TEST(Deskew, LowersTheDistortionOfAMovingTurningSensor) {

@@ -22,6 +22,26 @@ namespace coopmap::localmap {
                                                double ta,
                                                double tb);
 
+/// The translation of the sensor from frame time t1 to t2 (in the sensor frame at t1) that the
+/// accelerometer gives on top of the previous motion (beyond the paper): `t_prev` is the
+/// previous frame's translation from t0 to t1 and `R_prev` its rotation (both in the frame at
+/// t0); `g1` is gravity in the sensor frame at t1 [m/s^2]. With the sensor's acceleration a(t)
+/// in the frame at t1 (the rotated specific force plus g1),
+///   v(t1) = (R_prev^T t_prev + int_t0^t1 (t - t0) a dt) / (t1 - t0)
+///   result = v(t1) (t2 - t1) + int_t1^t2 (t2 - t) a dt,
+/// exact for any a(t) the samples hold (piecewise constant). A constant twist (a robot on a
+/// circle at constant speed) gives the previous motion again, through the centripetal
+/// acceleration; a robot speeding up gets the speed-up the constant-velocity prior misses. The
+/// IMU is taken at the sensor's origin (no lever arm).
+[[nodiscard]] Eigen::Vector3d imuTranslation(std::span<const core::ImuSample> imu,
+                                             const Eigen::Matrix3d& R_sensor_imu,
+                                             double t0,
+                                             double t1,
+                                             double t2,
+                                             const Eigen::Matrix3d& R_prev,
+                                             const Eigen::Vector3d& t_prev,
+                                             const Eigen::Vector3d& g1);
+
 /// The sensor motion within one turn, T_start_t for t in [0, duration]: rotation tabulated in
 /// fine steps, translation linear in time.
 class SweepMotion {

@@ -48,6 +48,10 @@ public:
     [[nodiscard]] const Eigen::Vector3d& gyroBias() const { return gyro_bias_; }
 
 private:
+    /// Gravity in the map frame from the IMU samples of the last half second, if the robot stood
+    /// still over them (imu_translation).
+    [[nodiscard]] std::optional<Eigen::Vector3d> standingGravity(
+        const mrpt::poses::CPose3D& T_map_cur, const Eigen::Matrix3d& R_sensor_imu) const;
     void updateGyroBias(double t,
                         const mrpt::poses::CPose3D& T_map_cur,
                         const Eigen::Matrix3d& R_sensor_imu);
@@ -59,7 +63,9 @@ private:
     FeatureMap map_;
     std::optional<FrameFeatures> prev_;
     double prev_time_ = 0;
-    mrpt::poses::CPose3D T_prev_cur_;  // last motion, the constant-velocity prior
+    std::optional<double> prev_prev_time_;  // the frame before prev_ (imu_translation)
+    std::optional<Eigen::Vector3d> g_map_;  // [m/s^2] gravity in the map frame (imu_translation)
+    mrpt::poses::CPose3D T_prev_cur_;       // last motion, the constant-velocity prior
     mrpt::poses::CPose3D T_map_prev_;
     std::optional<mrpt::poses::CPose3D> last_insert_;
     std::optional<FloorPlane> floor_map_;  // the first turn's floor, map frame (level_floor)

@@ -58,6 +58,9 @@ struct OdometryParams {
     /// (doc/localmap.md, round 8).
     double prior_sigma_rotation = 0.2 * M_PI / 180;
     double prior_sigma_rotation_imu = 0.05 * M_PI / 180;  ///< [rad] IMU rotation prior, per frame
+    /// Beyond the paper: the translation prior adds the accelerometer's change of velocity to
+    /// the previous motion (imuTranslation), once gravity is known from a standing start.
+    bool imu_translation = false;
 
     template <class V>
     void visit(V& v) {
@@ -121,6 +124,10 @@ struct OdometryParams {
         v.angle("prior_sigma_rotation_imu",
                 prior_sigma_rotation_imu,
                 "[deg] IMU rotation prior sigma per frame");
+        v.field("imu_translation",
+                imu_translation,
+                "beyond the paper: the translation prior adds the accelerometer's change of "
+                "velocity to the previous motion (gravity from a standing start)");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()
