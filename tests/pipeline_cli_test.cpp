@@ -182,6 +182,51 @@ std::vector<double> tiltErrors(const std::filesystem::path& lm,
     return out;
 }
 
+/// The largest single-frame spike of a local map's horizontal position error against the
+/// simulator's truth (both relative to their first frame): |e_k - (e_k-1 + e_k+1) / 2| [m].
+double largestSpike(const std::filesystem::path& lm, const std::filesystem::path& gt_tum) {
+    const auto est = coopmap::io::loadTum(lm / "trajectory.tum");
+    const auto gt = coopmap::io::loadTum(gt_tum);
+    std::vector<Eigen::Vector2d> err;
+    const auto g0 = gt.interpolate(est[0].t);
+    for (const auto& e : est) {
+        const auto g = gt.interpolate(e.t);
+        if (!g || !g0) continue;
+        const auto rel = *g - *g0;
+        err.emplace_back(e.pose.x() - rel.x(), e.pose.y() - rel.y());
+    }
+    double worst = 0;
+    for (std::size_t k = 1; k + 1 < err.size(); ++k)
+        worst = std::max(worst, (err[k] - 0.5 * (err[k - 1] + err[k + 1])).norm());
+    return worst;
+}
+
+// In parking's entry channel the frame-to-frame result swings from frame to frame (few edges),
+// and checked only against its prior (the previous, swung result) a frame 10 cm short was kept
+// off the map: a single-frame spike. check_motion_against_map also checks it against the map
+// poses' velocity and refines such frames.
+TEST(CoopmapLocalmap, ParkingChannelFramesDoNotSpike) {
+    const auto dir = coopmap::test::scratchDir("localmap_cli_spikes");
+    auto r = runCoopmap(
+        "simulate --scene parking --seed 2 --robots 1 --max-turns 60 "
+        "--no-top-view --out " +
+        (dir / "sim").string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    for (const char* v : {"false", "true"})
+        std::ofstream(dir / (std::string(v) + ".ini"))
+            << "[localmap.odometry]\ncheck_motion_against_map = " << v << "\n";
+    const auto spike = [&](const std::string& v) {
+        const auto out = dir / ("lm_" + v);
+        const auto rr = runCoopmap("localmap " + (dir / "sim" / "robot_1.rawlog").string() +
+                                   " -o " + out.string() + " -c " + (dir / (v + ".ini")).string());
+        EXPECT_EQ(rr.exit_code, 0) << rr.err;
+        return largestSpike(out, dir / "sim" / "robot_1.gt.tum");
+    };
+    const double off = spike("false"), on = spike("true");
+    EXPECT_GT(off, 0.08);  // measured 11.6 cm
+    EXPECT_LT(on, 0.07);   // measured 5.5 cm
+}
+
 // On a flat floor (no bumps) the map refinement used to pitch the lab run by up to 2.7 deg within
 // its first 50 turns (a 0.5 deg rotation prior about every axis); the tilt prior holds it.
 TEST(CoopmapLocalmap, FlatFloorRunDoesNotPitch) {

@@ -132,6 +132,21 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
         // a result is a weak match (a featureless view); the map decides at once.
         suspicious = (translation(last_.motion.T_prev_cur) - translation(prior)).norm() >
                      odometry_.max_motion_change;
+        // The prior is the previous frame-to-frame result, which swings where the edges are few
+        // (parking's channel): checked against it alone, a frame that swings back by less than
+        // max_motion_change is kept off the map (a single-frame spike of up to 10 cm). So the
+        // result is also checked against the map poses' recent velocity.
+        if (odometry_.check_motion_against_map && map_poses_.size() >= 2) {
+            const auto& [ta, Ta] = map_poses_.front();
+            const auto& [tb, Tb] = map_poses_.back();
+            if (tb > ta) {
+                const Eigen::Vector3d t_ref =
+                    T_map_prev_.getRotationMatrix().asEigen().transpose() *
+                    (translation(Tb) - translation(Ta)) * (dt_frames / (tb - ta));
+                suspicious = suspicious || (translation(last_.motion.T_prev_cur) - t_ref).norm() >
+                                               odometry_.max_motion_change;
+            }
+        }
         T_map_cur = T_map_prev_ + last_.motion.T_prev_cur;
         if (odometry_.deskew) {
             sweep = sweepFor(last_.motion.T_prev_cur, T_map_cur);

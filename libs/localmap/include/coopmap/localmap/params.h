@@ -61,6 +61,9 @@ struct OdometryParams {
     /// Beyond the paper: the translation prior adds the accelerometer's change of velocity to
     /// the previous motion (imuTranslation), once gravity is known from a standing start.
     bool imu_translation = false;
+    /// Beyond the paper: a frame-to-frame result over max_motion_change from the map poses'
+    /// velocity of the last deskew_velocity_window frames is refined on the map at once too.
+    bool check_motion_against_map = true;
 
     template <class V>
     void visit(V& v) {
@@ -128,6 +131,11 @@ struct OdometryParams {
                 imu_translation,
                 "beyond the paper: the translation prior adds the accelerometer's change of "
                 "velocity to the previous motion (gravity from a standing start)");
+        v.field("check_motion_against_map",
+                check_motion_against_map,
+                "beyond the paper: a frame-to-frame result over max_motion_change from the map "
+                "poses' recent velocity is refined on the map at once too (not only one that far "
+                "from the prior)");
     }
     void validate() const;
     COOPMAP_PARAMS_IO()
