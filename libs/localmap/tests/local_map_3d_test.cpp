@@ -103,10 +103,15 @@ std::pair<double, double> blindOdometryErrors(OdometryParams odometry) {
 // odometry never learns the speed (and a robot that stops keeps it: the simulated lab's robot 2,
 // stopped in a corridor, moved 8.5 cm a frame between refinements, a 17 cm sawtooth).
 TEST(LocalMapBuilder3D, TheMotionPriorFollowsTheMapWhereFramesCannotSeeTranslation) {
-    OdometryParams off;
+    // check_motion_against_map is a second cure of the same lag (it refines the frames that
+    // fall behind the map's velocity: 0.83 cm driving with prior_from_map off), so it is off
+    // here to see the prior's own effect.
+    OdometryParams on;
+    on.check_motion_against_map = false;
+    OdometryParams off = on;
     off.prior_from_map = false;
     const auto [moving_off, standing_off] = blindOdometryErrors(off);
-    const auto [moving_on, standing_on] = blindOdometryErrors(OdometryParams{});
+    const auto [moving_on, standing_on] = blindOdometryErrors(on);
     // Measured: driving 15.2 cm off, 0.9 cm on. Standing 1.5 cm off, 2.4 cm on: the refinement
     // corrects only part of the way at once, and that lag becomes velocity for a few frames.
     EXPECT_GT(moving_off, 0.08);  // a frame behind the refinements: about kV x 0.1 s
