@@ -2,6 +2,7 @@
 #include "coopmap/localmap/deskew.h"
 
 #include <algorithm>
+#include <type_traits>
 
 namespace coopmap::localmap {
 namespace {
@@ -12,12 +13,20 @@ Eigen::Quaterniond expRotation(const Eigen::Vector3d& w) {
     if (a < 1e-12) return Eigen::Quaterniond::Identity();
     return Eigen::Quaterniond(Eigen::AngleAxisd(a, w / a));
 }
-}  // namespace
 
-Eigen::Quaterniond integrateGyro(std::span<const core::ImuSample> imu,
-                                 const Eigen::Matrix3d& R_sensor_imu,
-                                 double ta,
-                                 double tb) {
+struct NoCallback {};  ///< forEachPiece for the rotation alone
+
+/// Steps through the samples from ta to tb, each held over its piece [t_k, t_k+1) (the
+/// nearest one's outside their span): calls f(t_mid, dt, R_a_mid, specific force in the sensor
+/// frame) per piece (unless f is NoCallback), R_a_mid the rotation at the piece's middle;
+/// returns R_a_b (maps vectors in
+/// the frame at tb to the frame at ta).
+template <class F>
+Eigen::Quaterniond forEachPiece(std::span<const core::ImuSample> imu,
+                                const Eigen::Matrix3d& R_sensor_imu,
+                                double ta,
+                                double tb,
+                                F&& f) {
     Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
     if (imu.empty() || tb <= ta) return q;
     // first sample whose interval [t_k, t_{k+1}) contains ta
@@ -30,44 +39,25 @@ Eigen::Quaterniond integrateGyro(std::span<const core::ImuSample> imu,
         const double t_next =
             k + 1 < imu.size() ? std::min(tb, std::max(t, imu[k + 1].timestamp)) : tb;
         const Eigen::Vector3d w = R_sensor_imu * imu[k].gyro;
+        if constexpr (!std::is_same_v<std::decay_t<F>, NoCallback>) {
+            const double dt = t_next - t;
+            const Eigen::Quaterniond q_mid = q * expRotation(w * (0.5 * dt));
+            f(t + 0.5 * dt, dt, q_mid.toRotationMatrix(), (R_sensor_imu * imu[k].accel).eval());
+        }
         q = q * expRotation(w * (t_next - t));
         t = t_next;
         if (k + 1 < imu.size()) ++k;
     }
     return q.normalized();
 }
-
-namespace {
-/// Steps through the samples from ta to tb (piecewise constant, as integrateGyro): calls
-/// f(t_mid, dt, R_a_t, specific force in the sensor frame) per piece; returns R_a_b.
-template <class F>
-Eigen::Quaterniond forEachPiece(std::span<const core::ImuSample> imu,
-                                const Eigen::Matrix3d& R_sensor_imu,
-                                double ta,
-                                double tb,
-                                F&& f) {
-    Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
-    if (imu.empty() || tb <= ta) return q;
-    auto it = std::upper_bound(imu.begin(), imu.end(), ta, [](double t, const core::ImuSample& s) {
-        return t < s.timestamp;
-    });
-    std::size_t k = it == imu.begin() ? 0 : static_cast<std::size_t>(it - imu.begin() - 1);
-    double t = ta;
-    while (t < tb) {
-        const double t_next =
-            k + 1 < imu.size() ? std::min(tb, std::max(t, imu[k + 1].timestamp)) : tb;
-        const double dt = t_next - t;
-        const Eigen::Vector3d w = R_sensor_imu * imu[k].gyro;
-        // the rotation at the piece's middle
-        const Eigen::Quaterniond q_mid = q * expRotation(w * (0.5 * dt));
-        f(t + 0.5 * dt, dt, q_mid.toRotationMatrix(), (R_sensor_imu * imu[k].accel).eval());
-        q = q * expRotation(w * dt);
-        t = t_next;
-        if (k + 1 < imu.size()) ++k;
-    }
-    return q.normalized();
-}
 }  // namespace
+
+Eigen::Quaterniond integrateGyro(std::span<const core::ImuSample> imu,
+                                 const Eigen::Matrix3d& R_sensor_imu,
+                                 double ta,
+                                 double tb) {
+    return forEachPiece(imu, R_sensor_imu, ta, tb, NoCallback{});
+}
 
 Eigen::Vector3d imuTranslation(std::span<const core::ImuSample> imu,
                                const Eigen::Matrix3d& R_sensor_imu,
