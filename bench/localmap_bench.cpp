@@ -53,14 +53,17 @@ void BM_ExtractFeatures(benchmark::State& state) {
 }
 BENCHMARK(BM_ExtractFeatures)->Unit(benchmark::kMillisecond);
 
-/// Frames/s of the whole 3D path (features, deskew, two-step LM, mapping every 3rd frame), over
+/// Frames/s of the whole 3D path (features, deskew, two-step LM, mapping every 3rd frame or every
+/// frame), over
 /// the first 100 turns and over the whole run (501 turns, 57 m: the map grows, and the
 /// refinement searches more of it).
 void BM_LocalMap3D(benchmark::State& state) {
     const auto& d = lab();
     const auto n = static_cast<std::size_t>(state.range(0));
     for (auto _ : state) {
-        localmap::LocalMapBuilder3D b(localmap::OdometryParams{}, localmap::MappingParams{});
+        localmap::MappingParams mapping;
+        if (state.range(1) > 0) mapping.mapping_every = static_cast<int>(state.range(1));
+        localmap::LocalMapBuilder3D b(localmap::OdometryParams{}, mapping);
         for (std::size_t i = 0; i < n && i < d.frames.size(); ++i) {
             for (const auto& s : d.imu[i]) b.addImu(s);
             benchmark::DoNotOptimize(b.addFrame(d.frames[i]));
@@ -69,7 +72,12 @@ void BM_LocalMap3D(benchmark::State& state) {
     state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) *
                             static_cast<std::int64_t>(std::min(n, d.frames.size())));
 }
-BENCHMARK(BM_LocalMap3D)->Arg(100)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_LocalMap3D)->Arg(100000)->Iterations(2)->Unit(benchmark::kMillisecond);
+// Args: turns, mapping_every (0 = the default).
+BENCHMARK(BM_LocalMap3D)->Args({100, 0})->Args({100, 1})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LocalMap3D)
+    ->Args({100000, 0})
+    ->Args({100000, 1})
+    ->Iterations(2)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace

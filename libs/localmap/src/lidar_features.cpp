@@ -199,20 +199,19 @@ FeatureCloud thinToVoxels(const FeatureCloud& in, double voxel) {
         std::size_t best = 0;
         float best_d2 = std::numeric_limits<float>::infinity();
     };
-    std::unordered_map<std::uint64_t, Cell> cells;
-    cells.reserve(in.size());
-    std::vector<Cell*> cell_of(in.size());
-    std::vector<Cell*> order;  // voxels in first-seen order (the output keeps the scan order)
+    detail::VoxelIndex index(in.size() / 2);
+    std::vector<Cell> cells;  // in first-seen order (the output keeps the scan order)
+    std::vector<std::uint32_t> cell_of(in.size());
     for (std::size_t i = 0; i < in.size(); ++i) {
-        Cell& c = cells[voxelKey(in.points[i], inv)];  // rehashing keeps the nodes in place
-        if (c.n == 0) order.push_back(&c);
-        cell_of[i] = &c;
-        c.sum += in.points[i];
-        ++c.n;
+        const auto [c, created] = index.insert(voxelKey(in.points[i], inv));
+        if (created) cells.emplace_back();
+        cell_of[i] = c;
+        cells[c].sum += in.points[i];
+        ++cells[c].n;
     }
-    for (Cell* c : order) c->sum /= static_cast<float>(c->n);  // now the centroid
+    for (Cell& c : cells) c.sum /= static_cast<float>(c.n);  // now the centroid
     for (std::size_t i = 0; i < in.size(); ++i) {
-        Cell& c = *cell_of[i];
+        Cell& c = cells[cell_of[i]];
         const float d2 = (in.points[i] - c.sum).squaredNorm();
         if (d2 < c.best_d2) {
             c.best = i;
@@ -220,13 +219,13 @@ FeatureCloud thinToVoxels(const FeatureCloud& in, double voxel) {
         }
     }
     FeatureCloud out;
-    out.points.reserve(order.size());
-    out.times.reserve(order.size());
-    out.rings.reserve(order.size());
-    for (const Cell* c : order) {
-        out.points.push_back(in.points[c->best]);
-        out.times.push_back(in.times[c->best]);
-        out.rings.push_back(in.rings[c->best]);
+    out.points.reserve(cells.size());
+    out.times.reserve(cells.size());
+    out.rings.reserve(cells.size());
+    for (const Cell& c : cells) {
+        out.points.push_back(in.points[c.best]);
+        out.times.push_back(in.times[c.best]);
+        out.rings.push_back(in.rings[c.best]);
     }
     return out;
 }

@@ -241,6 +241,25 @@ TEST(LidarFeatures, ThinningKeepsEveryVoxelOnceInFirstSeenOrder) {
     }
 }
 
+// One point per voxel: more voxels than the voxel table is first sized for (half the points),
+// so it grows while filling; every point must come out, in order.
+TEST(LidarFeatures, ThinningOfDistinctVoxelsKeepsEveryPointInOrder) {
+    constexpr double kVoxel = 0.2;
+    FeatureCloud in;
+    for (int x = -40; x < 40; ++x)
+        for (int y = -25; y < 25; ++y)
+            for (int z = -3; z < 3; ++z) {
+                core::LidarPoint p;
+                p.x = static_cast<float>((x + 0.5) * kVoxel);
+                p.y = static_cast<float>((y + 0.5) * kVoxel);
+                p.z = static_cast<float>((z + 0.5) * kVoxel);
+                in.add(p);
+            }
+    const FeatureCloud out = thinToVoxels(in, kVoxel);
+    ASSERT_EQ(out.size(), in.size());
+    for (std::size_t i = 0; i < in.size(); ++i) ASSERT_EQ(out.points[i], in.points[i]) << i;
+}
+
 TEST(ExtractFeatures, SetsAreNestedAndEdgesOffTheFloor) {
     const OdometryParams params;
     const auto f = roomTurn(0.01);
