@@ -82,11 +82,9 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
                                       const mrpt::poses::CPose3D& T_map_start) {
         if (!prev_ || !odometry_.deskew_translation) return Eigen::Vector3d::Zero().eval();
         if (odometry_.deskew_velocity_window > 0) {
-            if (map_poses_.size() < 2) return Eigen::Vector3d::Zero().eval();
-            const auto& [ta, Ta] = map_poses_.front();
-            const auto& [tb, Tb] = map_poses_.back();
-            if (tb - ta <= 0) return Eigen::Vector3d::Zero().eval();
-            const Eigen::Vector3d v_map = (translation(Tb) - translation(Ta)) / (tb - ta);
+            const std::optional<MapMotion> m = recentMapMotion();
+            if (!m) return Eigen::Vector3d::Zero().eval();
+            const Eigen::Vector3d v_map = m->displacement / m->span;
             return (duration * T_map_start.getRotationMatrix().asEigen().transpose() * v_map)
                 .eval();
         }
@@ -136,13 +134,11 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
         // (parking's channel): checked against it alone, a frame that swings back by less than
         // max_motion_change is kept off the map (a single-frame spike of up to 10 cm). So the
         // result is also checked against the map poses' recent velocity.
-        if (odometry_.check_motion_against_map && map_poses_.size() >= 2) {
-            const auto& [ta, Ta] = map_poses_.front();
-            const auto& [tb, Tb] = map_poses_.back();
-            if (tb > ta) {
+        if (odometry_.check_motion_against_map) {
+            if (const std::optional<MapMotion> m = recentMapMotion()) {
                 const Eigen::Vector3d t_ref =
-                    T_map_prev_.getRotationMatrix().asEigen().transpose() *
-                    (translation(Tb) - translation(Ta)) * (dt_frames / (tb - ta));
+                    T_map_prev_.getRotationMatrix().asEigen().transpose() * m->displacement *
+                    (dt_frames / m->span);
                 suspicious = suspicious || (translation(last_.motion.T_prev_cur) - t_ref).norm() >
                                                odometry_.max_motion_change;
             }
@@ -243,6 +239,14 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
     T_map_prev_ = T_map_cur;
     ++frames_;
     return last_;
+}
+
+std::optional<LocalMapBuilder3D::MapMotion> LocalMapBuilder3D::recentMapMotion() const {
+    if (map_poses_.size() < 2) return std::nullopt;
+    const auto& [ta, Ta] = map_poses_.front();
+    const auto& [tb, Tb] = map_poses_.back();
+    if (tb - ta <= 0) return std::nullopt;
+    return MapMotion{translation(Tb) - translation(Ta), tb - ta};
 }
 
 std::optional<Eigen::Vector3d> LocalMapBuilder3D::standingGravity(

@@ -48,6 +48,13 @@ public:
     [[nodiscard]] const Eigen::Vector3d& gyroBias() const { return gyro_bias_; }
 
 private:
+    /// The map poses' displacement (map frame) over the last deskew_velocity_window frames and
+    /// the time it took; none without two poses or a positive span.
+    struct MapMotion {
+        Eigen::Vector3d displacement;
+        double span;
+    };
+    [[nodiscard]] std::optional<MapMotion> recentMapMotion() const;
     /// Gravity in the map frame from the IMU samples of the last half second, if the robot stood
     /// still over them (imu_translation).
     [[nodiscard]] std::optional<Eigen::Vector3d> standingGravity(
