@@ -73,10 +73,15 @@ void BM_LocalMap3D(benchmark::State& state) {
                             static_cast<std::int64_t>(std::min(n, d.frames.size())));
 }
 // Args: turns, mapping_every (0 = the default).
-BENCHMARK(BM_LocalMap3D)->Args({100, 0})->Args({100, 1})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LocalMap3D)
+    ->Args({100, 0})
+    ->Args({100, 1})
+    ->Args({100, 2})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LocalMap3D)
     ->Args({100000, 0})
     ->Args({100000, 1})
+    ->Args({100000, 2})
     ->Iterations(2)
     ->Unit(benchmark::kMillisecond);
 

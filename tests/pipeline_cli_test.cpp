@@ -290,6 +290,9 @@ TEST(CoopmapLocalmap, RealStandingVlp16StaysPut) {
     const auto stats = nlohmann::json::parse(sf);
     EXPECT_EQ(stats["frames"], 12);
     EXPECT_EQ(stats["partial_turns_skipped"], 2);
+    // every mapping_every-th (3rd) frame after the first is refined, at least: 3, 6, 9
+    EXPECT_GE(stats["map_refinements"], 3);
+    EXPECT_LE(stats["map_refinements"], 11);
     const auto est = coopmap::io::loadTum(dir / "lm" / "trajectory.tum");
     ASSERT_EQ(est.size(), 12u);
     double worst_m = 0, worst_deg = 0;

@@ -97,6 +97,7 @@ void writeOutputs(const fs::path& out_dir,
     j["odometry_samples"] = rep.odometry_samples;
     j["prior_only_frames"] = rep.prior_only_frames;
     if (rep.path_kind == "3d") {
+        j["map_refinements"] = rep.map_refinements;
         j["level_floor_refinements"] = rep.level_floor_refinements;
         j["level_floor_skipped"] = rep.level_floor_skipped;
         j["partial_turns_skipped"] = rep.partial_turns;
@@ -223,6 +224,7 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
                                      std::to_string(rep.partial_turns) +
                                      " LiDAR turns are partial (an azimuth gap over "
                                      "[localmap.odometry] max_azimuth_gap): no local map");
+        rep.map_refinements = builder3d.refinements();
         rep.level_floor_refinements = builder3d.levelFloorRefinements();
         rep.level_floor_skipped = builder3d.levelFloorSkipped();
         rep.path_length = builder3d.trajectory().pathLength();

@@ -158,6 +158,7 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
             ? fitFloor(f.planar_ground, mapping_.level_floor_range)
             : std::nullopt;
     if (refine) {
+        ++refinements_;
         const MapMatch m = map_.refine(f,
                                        T_map_cur,
                                        odometry_,

@@ -17,6 +17,7 @@ struct LocalMapReport {
     std::size_t frames = 0;
     std::size_t keyframes = 0;
     std::size_t prior_only_frames = 0;        ///< frames whose scan match was refused
+    std::size_t map_refinements = 0;          ///< 3D: scan-to-map refinements run
     std::size_t level_floor_refinements = 0;  ///< 3D: refinements held to the level floor
     std::size_t level_floor_skipped = 0;      ///< 3D: refinements the floor gates left out
     std::size_t partial_turns = 0;            ///< 3D: partial turns skipped (not in frames)

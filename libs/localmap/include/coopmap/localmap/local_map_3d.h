@@ -40,6 +40,8 @@ public:
     /// Turns skipped as partial (OdometryParams::max_azimuth_gap): not in frames() nor in the
     /// trajectory.
     [[nodiscard]] std::size_t partialTurns() const { return partial_turns_; }
+    /// Scan-to-map refinements run (every mapping_every-th frame and the frames checked out).
+    [[nodiscard]] std::size_t refinements() const { return refinements_; }
     /// Refinements in which the level-floor constraint took part, and those it was gated out of.
     [[nodiscard]] std::size_t levelFloorRefinements() const { return floor_used_; }
     [[nodiscard]] std::size_t levelFloorSkipped() const { return floor_skipped_; }
@@ -79,7 +81,7 @@ private:
     core::Trajectory trajectory_;
     std::vector<core::Keyframe> keyframes_;
     LidarOdometryStep last_;
-    std::size_t frames_ = 0, prior_only_ = 0, floor_used_ = 0, floor_skipped_ = 0;
+    std::size_t frames_ = 0, prior_only_ = 0, floor_used_ = 0, floor_skipped_ = 0, refinements_ = 0;
     std::size_t partial_turns_ = 0;
     Eigen::Vector3d gyro_bias_ = Eigen::Vector3d::Zero();
     std::deque<std::pair<double, mrpt::poses::CPose3D>> recent_;  // (time, T_map_sensor): bias
