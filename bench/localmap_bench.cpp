@@ -53,10 +53,9 @@ void BM_ExtractFeatures(benchmark::State& state) {
 }
 BENCHMARK(BM_ExtractFeatures)->Unit(benchmark::kMillisecond);
 
-/// Frames/s of the whole 3D path (features, deskew, two-step LM, mapping every 3rd frame or every
-/// frame), over
-/// the first 100 turns and over the whole run (501 turns, 57 m: the map grows, and the
-/// refinement searches more of it).
+/// Frames/s of the whole 3D path (features, deskew, two-step LM, scan-to-map refinement every
+/// mapping_every-th frame), over the first 100 turns and over the whole run (501 turns, 57 m:
+/// the map grows, and the refinement searches more of it).
 void BM_LocalMap3D(benchmark::State& state) {
     const auto& d = lab();
     const auto n = static_cast<std::size_t>(state.range(0));

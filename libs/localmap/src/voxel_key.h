@@ -20,13 +20,9 @@ inline std::uint64_t voxelKey(const Eigen::Vector3f& p, float inv) {
     return (q(p.x()) << 42) | (q(p.y()) << 21) | q(p.z());
 }
 
-}  // namespace coopmap::localmap::detail
-
-namespace coopmap::localmap::detail {
-
 /// Voxel key -> dense index (0, 1, 2, ... in first-seen order), open addressing with linear
-/// probing. Thinning a turn's f_p (~15k points into ~4k voxels) with std::unordered_map spent
-/// most of its time allocating nodes and chasing them; this table is two flat arrays.
+/// probing: two flat arrays, where std::unordered_map allocated a node per voxel (a turn's f_p
+/// thins to about 4k voxels).
 class VoxelIndex {
 public:
     /// Room for `expected` keys without rehashing.
@@ -38,11 +34,8 @@ public:
     /// The index of `key`, and whether it was new (then index == the previous size()).
     std::pair<std::uint32_t, bool> insert(std::uint64_t key) {
         if (2 * (size_ + 1) > keys_.size()) grow();
-        std::size_t i = slot(key);
-        while (keys_[i] != kEmpty) {
-            if (keys_[i] == key) return {values_[i], false};
-            i = (i + 1) & mask_;
-        }
+        const std::size_t i = find(key);
+        if (keys_[i] == key) return {values_[i], false};
         keys_[i] = key;
         values_[i] = static_cast<std::uint32_t>(size_);
         return {static_cast<std::uint32_t>(size_++), true};
@@ -56,8 +49,12 @@ private:
     std::size_t mask_ = 0, size_ = 0;
     int shift_ = 0;
 
-    [[nodiscard]] std::size_t slot(std::uint64_t key) const {
-        return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> shift_);  // Fibonacci
+    /// The slot holding `key`, or the empty one where it would go (linear probing from its
+    /// Fibonacci hash).
+    [[nodiscard]] std::size_t find(std::uint64_t key) const {
+        auto i = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> shift_);
+        while (keys_[i] != kEmpty && keys_[i] != key) i = (i + 1) & mask_;
+        return i;
     }
     void reset(std::size_t cap) {
         keys_.assign(cap, kEmpty);
@@ -72,8 +69,7 @@ private:
         reset(2 * keys.size());
         for (std::size_t j = 0; j < keys.size(); ++j) {
             if (keys[j] == kEmpty) continue;
-            std::size_t i = slot(keys[j]);
-            while (keys_[i] != kEmpty) i = (i + 1) & mask_;
+            const std::size_t i = find(keys[j]);
             keys_[i] = keys[j];
             values_[i] = values[j];
         }
