@@ -17,7 +17,9 @@ using namespace coopmap;
 /// folder).
 struct Lab {
     std::vector<core::LidarFrame> frames;
-    std::vector<std::vector<core::ImuSample>> imu;  // samples before each frame
+    /// The samples to add before each frame: up to the first at or after its last firing, as
+    /// `coopmap localmap` feeds the builder (the simulator writes a turn's samples after it).
+    std::vector<std::vector<core::ImuSample>> imu;
 };
 
 const Lab& lab() {
@@ -32,14 +34,17 @@ const Lab& lab() {
             if (std::system(cmd.c_str()) != 0) throw std::runtime_error("bench: cannot simulate");
         }
         io::RawlogReader reader(rawlog, io::RawlogReadOptions{});
-        std::vector<core::ImuSample> pending;
+        std::vector<core::ImuSample> all;
         while (auto s = reader.next()) {
-            if (auto* i = std::get_if<core::ImuSample>(&s->data)) pending.push_back(*i);
-            if (auto* f = std::get_if<core::LidarFrame>(&s->data)) {
-                d.frames.push_back(*f);
-                d.imu.push_back(std::move(pending));
-                pending.clear();
-            }
+            if (auto* i = std::get_if<core::ImuSample>(&s->data)) all.push_back(*i);
+            if (auto* f = std::get_if<core::LidarFrame>(&s->data)) d.frames.push_back(*f);
+        }
+        std::size_t next = 0;
+        for (const auto& f : d.frames) {
+            const double end = f.timestamp + f.duration();
+            auto& group = d.imu.emplace_back();
+            while (next < all.size() && all[next].timestamp < end) group.push_back(all[next++]);
+            if (next < all.size()) group.push_back(all[next++]);  // the first at or after it
         }
         return d;
     }();

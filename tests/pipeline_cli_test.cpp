@@ -15,6 +15,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <numeric>
@@ -268,6 +269,44 @@ TEST(CoopmapLocalmap, LevelFloorHoldsTheTilt) {
     const double on = meanTilt("on", "");
     const double off = meanTilt("off", " -c " + (dir / "off.ini").string());
     EXPECT_LT(on, 0.6 * off) << "mean tilt error on " << on << " deg, off " << off << " deg";
+}
+
+/// The RMS (deg) over a local map's frames of the error of each frame-to-frame rotation against
+/// the simulator's truth: a pose that jumps from one frame to the next shows here even when it
+/// stays near the truth on average.
+double frameToFrameRotationRms(const std::filesystem::path& lm,
+                               const std::filesystem::path& gt_tum) {
+    const auto est = coopmap::io::loadTum(lm / "trajectory.tum");
+    const auto gt = coopmap::io::loadTum(gt_tum);
+    double sum = 0;
+    int n = 0;
+    for (std::size_t k = 1; k < est.size(); ++k) {
+        const auto ga = gt.interpolate(est[k - 1].t), gb = gt.interpolate(est[k].t);
+        if (!ga || !gb) continue;
+        const auto d_est = est[k].pose - est[k - 1].pose, d_gt = *gb - *ga;
+        const Eigen::AngleAxisd e((d_est - d_gt).getRotationMatrix().asEigen());
+        sum += std::pow(e.angle() * 180 / M_PI, 2);
+        ++n;
+    }
+    return n > 0 ? std::sqrt(sum / n) : 1e9;
+}
+
+// A turn is stamped at its first firing and the simulator writes its IMU samples after it, as
+// a recording may. Handed to the builder at once, the turn was deskewed (and the next prior
+// integrated) with the last gyro rate before it held over the whole sweep: on the bumpy floor
+// (roll and pitch change by up to 3 deg/s) every refined frame jumped in tilt. `coopmap
+// localmap` now holds a turn until the IMU has covered it. Lab robot 1's first 60 turns:
+// frame-to-frame rotation error 0.20 deg RMS before, 0.043 deg now.
+TEST(CoopmapLocalmap, TurnsWaitForTheirImuSamples) {
+    const auto dir = coopmap::test::scratchDir("localmap_cli_imu_wait");
+    auto r = runCoopmap("simulate --scene lab --max-turns 60 --no-top-view --out " +
+                        (dir / "sim").string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    r = runCoopmap("localmap " + (dir / "sim" / "robot_1.rawlog").string() + " -o " +
+                   (dir / "lm").string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(coopmap::io::loadTum(dir / "lm" / "trajectory.tum").size(), 60u);
+    EXPECT_LT(frameToFrameRotationRms(dir / "lm", dir / "sim" / "robot_1.gt.tum"), 0.1);
 }
 
 }  // namespace

@@ -19,6 +19,7 @@
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 namespace coopmap::apps {
 namespace fs = std::filesystem;
@@ -179,9 +180,26 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
         for (const auto& h : held) addScan(h);
         held.clear();
     };
+    // A turn waits for the IMU samples of its own sweep: a recording may store a turn's IMU
+    // samples after the turn (which is stamped at its first firing; the simulator writes it so,
+    // and a driver that logs a turn once it is complete need not), and the deskew and the next
+    // prior integrate the gyro over the turn. Without them the last rate before the turn is held
+    // over it: on the simulated bumpy floor (0.5 deg of roll and pitch every 1.5 m) the refined
+    // frames' tilt jumped by 0.18 deg RMS, 0.05 deg on a flat floor (doc/localmap.md, round 11).
+    // The turn goes to the builder once a sample at or after its last firing is in, or at the
+    // next turn, or at the end of the log.
+    std::optional<core::LidarFrame> held3d;
+    double held3d_end = 0;  // [s] its last firing
+    const auto flush3d = [&] {
+        if (!held3d) return;
+        inBuilder([&] { builder3d.addFrame(*held3d); });
+        held3d.reset();
+        if (builder3d.frames() % 50 == 0) core::report(progress, builder3d.frames(), 0, "turns");
+    };
     while (auto s = reader.next()) {
         if (auto* imu = std::get_if<core::ImuSample>(&s->data)) {
             builder3d.addImu(*imu);
+            if (held3d && imu->timestamp >= held3d_end) flush3d();
         } else if (auto* turn = std::get_if<core::LidarFrame>(&s->data)) {
             if (!labels.empty() &&
                 std::find(labels.begin(), labels.end(), s->sensor_label) == labels.end())
@@ -191,9 +209,9 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
                 is3d = true;
             }
             if (s->sensor_label != sensor || !is3d) continue;
-            inBuilder([&] { builder3d.addFrame(*turn); });
-            if (builder3d.frames() % 50 == 0)
-                core::report(progress, builder3d.frames(), 0, "turns");
+            flush3d();
+            held3d = std::move(*turn);
+            held3d_end = held3d->timestamp + held3d->duration();
         } else if (auto* odo = std::get_if<core::OdometrySample>(&s->data)) {
             builder.addOdometry(*odo);
             ++rep.odometry_samples;
@@ -213,6 +231,7 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
         }
     }
     flush();
+    flush3d();
     if (is3d) {
         rep.path_kind = "3d";
         rep.frames = builder3d.frames();
