@@ -16,6 +16,20 @@ constexpr double kStandingRate = 0.02;   // [rad/s] and the gyro under this: sta
 
 Eigen::Vector3d translation(const mrpt::poses::CPose3D& T) { return {T.x(), T.y(), T.z()}; }
 
+/// The velocity (sensor frame, m/s) of a constant twist from pose a to pose b over span seconds:
+/// the chord in the rotation halfway between the two. Under a constant yaw rate the chord points
+/// along the heading at half time; rotated by the end pose's rotation instead, it lags the turn
+/// by half the span (a 5-frame window at 7.5 deg/s: 2 deg, a systematic sideways deskew error
+/// that turned parking robot 1's first 90 deg bend 0.1-0.16 deg short, doc/localmap.md round 11).
+Eigen::Vector3d twistVelocity(const mrpt::poses::CPose3D& Ta,
+                              const mrpt::poses::CPose3D& Tb,
+                              double span) {
+    const Eigen::Quaterniond qa(Ta.getRotationMatrix().asEigen());
+    const Eigen::Quaterniond qb(Tb.getRotationMatrix().asEigen());
+    const Eigen::Quaterniond q_mid = qa.slerp(0.5, qb);
+    return q_mid.conjugate() * (translation(Tb) - translation(Ta)) / span;
+}
+
 mrpt::poses::CPose3D withRotation(const mrpt::poses::CPose3D& T, const Eigen::Quaterniond& q) {
     mrpt::math::CMatrixDouble44 M;
     M.asEigen().setIdentity();
@@ -78,22 +92,18 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
     // The translation within the turn: the velocity of the map poses over the last
     // deskew_velocity_window frames (anchored to the map, so a weak frame-to-frame estimate on
     // a featureless stretch does not feed back through the deskew), or the motion given.
-    const auto sweepTranslation = [&](const mrpt::poses::CPose3D& T_motion,
-                                      const mrpt::poses::CPose3D& T_map_start) {
+    const auto sweepTranslation = [&](const mrpt::poses::CPose3D& T_motion) {
         if (!prev_ || !odometry_.deskew_translation) return Eigen::Vector3d::Zero().eval();
         if (odometry_.deskew_velocity_window > 0) {
             const std::optional<MapMotion> m = recentMapMotion();
             if (!m) return Eigen::Vector3d::Zero().eval();
-            const Eigen::Vector3d v_map = m->displacement / m->span;
-            return (duration * T_map_start.getRotationMatrix().asEigen().transpose() * v_map)
-                .eval();
+            return (duration * m->velocity_sensor).eval();
         }
         return Eigen::Vector3d(sweep_share * translation(T_motion));
     };
-    const auto sweepFor = [&](const mrpt::poses::CPose3D& T_motion,
-                              const mrpt::poses::CPose3D& T_map_start) {
+    const auto sweepFor = [&](const mrpt::poses::CPose3D& T_motion) {
         if (!odometry_.deskew || duration <= 0) return SweepMotion();
-        const Eigen::Vector3d t_sweep = sweepTranslation(T_motion, T_map_start);
+        const Eigen::Vector3d t_sweep = sweepTranslation(T_motion);
         if (have_imu)
             return SweepMotion(imu_scratch_, R_sensor_imu, frame.timestamp, duration, t_sweep);
         const Eigen::Quaterniond q(T_motion.getRotationMatrix().asEigen());
@@ -118,7 +128,7 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
         last_.T_map_sensor = T_map_prev_;
         return last_;
     }
-    SweepMotion sweep = sweepFor(T_prev_cur_, T_map_prev_ + prior);
+    SweepMotion sweep = sweepFor(T_prev_cur_);
     FrameFeatures f = deskewAll(raw, sweep);
 
     last_ = LidarOdometryStep{};
@@ -136,16 +146,14 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
         // result is also checked against the map poses' recent velocity.
         if (odometry_.check_motion_against_map) {
             if (const std::optional<MapMotion> m = recentMapMotion()) {
-                const Eigen::Vector3d t_ref =
-                    T_map_prev_.getRotationMatrix().asEigen().transpose() * m->displacement *
-                    (dt_frames / m->span);
+                const Eigen::Vector3d t_ref = m->velocity_sensor * dt_frames;
                 suspicious = suspicious || (translation(last_.motion.T_prev_cur) - t_ref).norm() >
                                                odometry_.max_motion_change;
             }
         }
         T_map_cur = T_map_prev_ + last_.motion.T_prev_cur;
         if (odometry_.deskew) {
-            sweep = sweepFor(last_.motion.T_prev_cur, T_map_cur);
+            sweep = sweepFor(last_.motion.T_prev_cur);
             f = deskewAll(raw, sweep);
         }
     }
@@ -205,9 +213,7 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
         const auto& [t_ref, T_ref] = *last_refined_;
         const double span = frame.timestamp - t_ref;
         if (span > 0 && dt_frames > 0) {
-            const Eigen::Vector3d v = T_map_cur.getRotationMatrix().asEigen().transpose() *
-                                      (translation(T_map_cur) - translation(T_ref)) *
-                                      (dt_frames / span);
+            const Eigen::Vector3d v = twistVelocity(T_ref, T_map_cur, span) * dt_frames;
             T_prev_cur_.x(v.x());
             T_prev_cur_.y(v.y());
         }
@@ -247,7 +253,7 @@ std::optional<LocalMapBuilder3D::MapMotion> LocalMapBuilder3D::recentMapMotion()
     const auto& [ta, Ta] = map_poses_.front();
     const auto& [tb, Tb] = map_poses_.back();
     if (tb - ta <= 0) return std::nullopt;
-    return MapMotion{translation(Tb) - translation(Ta), tb - ta};
+    return MapMotion{twistVelocity(Ta, Tb, tb - ta), tb - ta};
 }
 
 std::optional<Eigen::Vector3d> LocalMapBuilder3D::standingGravity(

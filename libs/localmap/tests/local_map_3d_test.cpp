@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <variant>
 #include <vector>
 
 #include "lidar_room_impl.h"
@@ -14,16 +15,17 @@ constexpr double kMoveAt = 0.5;       // [s] the sensor stands, then drives
 constexpr double kV = 1.3, kW = 0.3;  // [m/s], [rad/s]
 constexpr int kTurns = 20;
 
-Eigen::Isometry3d truePose(double t) {
+Eigen::Isometry3d truePose(double t, double w = kW) {
     return t < kMoveAt ? test::planarPose(0, -2, 0.3, 0.1, 0, 0)
-                       : test::planarPose(t - kMoveAt, -2, 0.3, 0.1, kV, kW);
+                       : test::planarPose(t - kMoveAt, -2, 0.3, 0.1, kV, w);
 }
 
 /// Mean position error of the moving frames of a run in the box room.
 double meanMovingError(const OdometryParams& odometry) {
+    constexpr double w = kW;
     LocalMapBuilder3D b(odometry, MappingParams{});
     auto imu = test::constantGyro(-0.1, kMoveAt - 0.005, 0.0);
-    const auto moving = test::constantGyro(kMoveAt, kTurns * 0.1 + 0.2, kW);
+    const auto moving = test::constantGyro(kMoveAt, kTurns * 0.1 + 0.2, w);
     imu.insert(imu.end(), moving.begin(), moving.end());
     std::size_t next_imu = 0;
     const Eigen::Isometry3d T0 = truePose(0);
@@ -32,12 +34,12 @@ double meanMovingError(const OdometryParams& odometry) {
     for (int k = 0; k < kTurns; ++k) {
         const double t = 0.1 * k;
         const core::LidarFrame f =
-            test::castTurn([t](double dt) { return truePose(t + dt); }, t, 0.01, 10 + k);
+            test::castTurn([t, w](double dt) { return truePose(t + dt, w); }, t, 0.01, 10 + k);
         while (next_imu < imu.size() && imu[next_imu].timestamp <= t + f.duration())
             b.addImu(imu[next_imu++]);
         const auto& step = b.addFrame(f);
         if (t < kMoveAt + 0.3) continue;
-        const Eigen::Vector3d truth = (T0.inverse() * truePose(t)).translation();
+        const Eigen::Vector3d truth = (T0.inverse() * truePose(t, w)).translation();
         const auto& T = step.T_map_sensor;
         sum += (Eigen::Vector3d(T.x(), T.y(), T.z()) - truth).norm();
         ++n;
@@ -57,6 +59,52 @@ TEST(LocalMapBuilder3D, TranslationDeskewRemovesTheHalfSweepLag) {
     EXPECT_GT(e_off, 0.04);        // measured 5.3 cm
     EXPECT_LT(e_on, 0.5 * e_off);  // measured 2.3 cm
 }
+
+// The sweep's translation is the map poses' recent velocity as a constant twist: the chord of
+// the window in the rotation halfway through it. Rotated into the current frame's rotation, it
+// lagged the turn by half the window, a sideways deskew error that grows with the yaw rate. The
+// deskewed turns (a keyframe every frame) placed at the true pose of their start must lie on the
+// room's surfaces.
+double meanDeskewedSurfaceDistance(double w) {
+    OdometryParams odometry;
+    odometry.deskew_translation = true;
+    odometry.deskew_velocity_window = 5;
+    MappingParams mapping;
+    mapping.keyframe_every = 1;
+    LocalMapBuilder3D b(odometry, mapping);
+    auto imu = test::constantGyro(-0.1, kMoveAt - 0.005, 0.0);
+    const auto moving = test::constantGyro(kMoveAt, kTurns * 0.1 + 0.2, w);
+    imu.insert(imu.end(), moving.begin(), moving.end());
+    std::size_t next_imu = 0;
+    for (int k = 0; k < kTurns; ++k) {
+        const double t = 0.1 * k;
+        const core::LidarFrame f =
+            test::castTurn([t, w](double dt) { return truePose(t + dt, w); }, t, 0.0, 10 + k);
+        while (next_imu < imu.size() && imu[next_imu].timestamp <= t + f.duration())
+            b.addImu(imu[next_imu++]);
+        b.addFrame(f);
+    }
+    double sum = 0;
+    int n = 0;
+    for (const auto& kf : b.keyframes()) {
+        if (kf.timestamp < kMoveAt + 0.6) continue;  // a full velocity window of moving frames
+        const Eigen::Isometry3d T = truePose(kf.timestamp, w);
+        for (const auto& p : std::get<core::LidarFrame>(kf.data).points) {
+            sum += test::surfaceDistance(T * Eigen::Vector3d(p.x, p.y, p.z));
+            ++n;
+        }
+    }
+    return sum / n;
+}
+TEST(LocalMapBuilder3D, TranslationDeskewFollowsATurn) {
+    const double straight = meanDeskewedSurfaceDistance(0.0),
+                 turning = meanDeskewedSurfaceDistance(1.0);
+    // Measured: 1.3 mm straight; at 1 rad/s 2.6 mm, 12.8 mm with the velocity in the current
+    // rotation (8.8 mm at 0.6 rad/s).
+    EXPECT_LT(straight, 0.002);
+    EXPECT_LT(turning, 0.005);
+}
+
 /// Position errors of a run in the box room that drives at kV for 1.5 s and then stands, with
 /// frame-to-frame matching that has no sharp edges (F_e) to measure t_x, t_y, yaw: what a plain
 /// corridor does to the motion along it (the simulated lab's robot 2 stood with 6-9 edge

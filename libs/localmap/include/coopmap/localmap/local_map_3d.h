@@ -50,11 +50,12 @@ public:
     [[nodiscard]] const Eigen::Vector3d& gyroBias() const { return gyro_bias_; }
 
 private:
-    /// The map poses' displacement (map frame) over the last deskew_velocity_window frames and
-    /// the time it took; none without two poses or a positive span.
+    /// The map poses' velocity over the last deskew_velocity_window frames in the sensor frame
+    /// (constant twist: the chord between the first and last pose, in the rotation halfway
+    /// between theirs), and the time it took; none without two poses or a positive span.
     struct MapMotion {
-        Eigen::Vector3d displacement;
-        double span;
+        Eigen::Vector3d velocity_sensor;  // [m/s]
+        double span;                      // [s]
     };
     [[nodiscard]] std::optional<MapMotion> recentMapMotion() const;
     /// Gravity in the map frame from the IMU samples of the last half second, if the robot stood
