@@ -53,8 +53,13 @@ void BM_SimulateAndEncodeTurn(benchmark::State& state) {
     for (auto _ : state) {
         const double t = (i % turns) * 0.1;
         auto turn = l.lidar.simulateTurn(l.motion, l.T_rs, t, 0.0, rng);
-        auto obs = encodeVlp16Turn(
-            turn, "VLP16", mrpt::poses::CPose3D(0, 0, 0.85, 0, 0, 0), 10.0, 0.4, 100);
+        auto obs = encodeVlp16Turn(turn,
+                                   "VLP16",
+                                   mrpt::poses::CPose3D(0, 0, 0.85, 0, 0, 0),
+                                   10.0,
+                                   0.4,
+                                   100,
+                                   LidarModelParams{}.vertical_offsets);
         benchmark::DoNotOptimize(obs);
         if (i % 10 == 0) {
             auto vis = visibleStructures(
