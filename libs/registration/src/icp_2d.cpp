@@ -178,7 +178,9 @@ struct Icp2DSolver {
             H += map.weights_[j] * J * J.transpose();
             C += map.weights_[j] * n * n.transpose();
         }
-        r.min_constraint = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(C).eigenvalues()(0);
+        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(C);
+        r.min_constraint = es.eigenvalues()(0);
+        r.weak_direction = es.eigenvectors().col(0);
         r.inlier_fraction = static_cast<double>(inliers) / static_cast<double>(scan.size());
         r.rms = inliers ? std::sqrt(sum2 / inliers) : 0.0;
         // Gauss-Newton covariance of the pose from the final correspondences: sigma^2 H^-1, with

@@ -69,6 +69,8 @@ struct Icp2DResult {
     /// Smallest translational constraint of the final inliers (effective points, see
     /// Icp2DSettings::degenerate_min_points); always computed.
     double min_constraint = 0;
+    /// Unit translation direction (map frame) of that smallest constraint; its sign is arbitrary.
+    Eigen::Vector2d weak_direction = Eigen::Vector2d::UnitX();
     bool degenerate = false;  ///< a translation direction was left to the prior (last iteration)
     /// Covariance of `pose` (x, y, phi) from the final correspondences: sigma^2 (J^T W J)^-1 with
     /// sigma the inlier residual RMS; directions the scan does not constrain (a corridor's
