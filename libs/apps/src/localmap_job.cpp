@@ -146,7 +146,7 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
     std::string scan_log =
         "t,icp_used,inliers,iterations,min_constraint,degenerate,keyscan,correction_m,"
         "correction_deg,odometry_scale,odometry_yaw_scale,hypothesis,multi_start,score,"
-        "odometry_weight\n";
+        "odometry_weight,weak_correction_m,weak_held\n";
     const auto addScan = [&](const core::ScanFrame& scan) {
         const localmap::ScanOdometry2DStep* step = nullptr;
         inBuilder([&] { step = &builder.addScan(scan); });
@@ -154,7 +154,7 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
         char line[256];
         std::snprintf(line,
                       sizeof line,
-                      "%.6f,%d,%.3f,%d,%.1f,%d,%d,%.4f,%.3f,%.4f,%.4f,%d,%d,%.3f,%.3f\n",
+                      "%.6f,%d,%.3f,%d,%.1f,%d,%d,%.4f,%.3f,%.4f,%.4f,%d,%d,%.3f,%.3f,%.4f,%d\n",
                       scan.timestamp,
                       st.icp_used ? 1 : 0,
                       st.goodness,
@@ -169,7 +169,10 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
                       st.hypothesis,
                       st.multi_start ? 1 : 0,
                       st.score,
-                      builder.odometryWeight());
+                      builder.odometryWeight(),
+                      st.weak_direction.dot(Eigen::Vector2d(st.T_map_robot.x() - st.prior.x(),
+                                                            st.T_map_robot.y() - st.prior.y())),
+                      st.weak_held ? 1 : 0);
         scan_log += line;
         if (builder.frames() % 200 == 0) core::report(progress, builder.frames(), 0, "scans");
     };

@@ -122,6 +122,9 @@ void ScanOdometry2DParams::validate() const {
             "must be >= 0");
     require(
         degenerate_min_points >= 0, "degenerate_min_points", degenerate_min_points, "must be >= 0");
+    require(
+        weak_gate_min_points >= 0, "weak_gate_min_points", weak_gate_min_points, "must be >= 0");
+    require(weak_gate_sigmas > 0, "weak_gate_sigmas", weak_gate_sigmas, "must be > 0");
     require(calibration_window > 0, "calibration_window", calibration_window, "must be > 0");
     require(calibration_min_points >= 0,
             "calibration_min_points",

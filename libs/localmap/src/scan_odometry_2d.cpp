@@ -35,6 +35,11 @@ std::vector<Eigen::Vector2d> robotPoints(const core::ScanFrame& scan,
 
 double angleDiff(double a, double b) { return std::remainder(a - b, 2 * M_PI); }
 
+/// `u` or -u, whichever points ahead of the robot at `pose` (not behind its heading).
+Eigen::Vector2d ahead(const Eigen::Vector2d& u, const CPose2D& pose) {
+    return u.dot(Eigen::Vector2d(std::cos(pose.phi()), std::sin(pose.phi()))) < 0 ? -u : u;
+}
+
 }  // namespace
 
 std::vector<Eigen::Vector2d> deskewedRobotPoints(const core::ScanFrame& scan,
@@ -247,6 +252,9 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
         settings.degenerate_min_points = s.params.degenerate_min_points;
         settings.prior_information.diagonal() << 1 / (sxy * sxy), 1 / (sxy * sxy),
             1 / (syaw * syaw);
+        Icp2DSettings weak_settings = settings;  // the weaker prior of the other starts
+        weak_settings.prior_information /=
+            s.params.no_odometry_prior_scale * s.params.no_odometry_prior_scale;
         auto r = alignPointToLine(s.map, pts, prior, settings);
         // Second hypothesis: constant velocity (the last ICP motion), when the wheels disagree
         // with it. Wheel odometry can be wrong outright (fr079: reversing reads as forward
@@ -336,9 +344,31 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
                 }
             }
         }
+        // Odometry gate: along a weakly constrained direction a correction far beyond what the
+        // start's prior allows is the map's own lagging copy of the walls (or a few clutter
+        // points) pulling, not the robot; that direction is held at the start.
+        if (P.weak_gate_min_points > 0 && r.min_constraint < P.weak_gate_min_points) {
+            const Eigen::Vector2d u = r.weak_direction;
+            const double along =
+                u.dot(Eigen::Vector2d(r.pose.x() - start.x(), r.pose.y() - start.y()));
+            const bool cv_start = step.hypothesis == 1;
+            const double sigma = cv_start ? sxy * P.no_odometry_prior_scale : sxy;
+            if (std::abs(along) > P.weak_gate_sigmas * sigma) {
+                // Hold: 1 mm along u, the start's own prior elsewhere (the weak one after a
+                // multi-start or rescue switch, whose starts were turned).
+                Icp2DSettings held = step.hypothesis == 0 ? settings : weak_settings;
+                constexpr double kHold = 1e-3;  // [m]
+                held.prior_information.topLeftCorner<2, 2>() += u * u.transpose() / (kHold * kHold);
+                const CPose2D from(
+                    r.pose.x() - along * u.x(), r.pose.y() - along * u.y(), r.pose.phi());
+                r = alignPointToLine(s.map, pts, from, held);
+                step.weak_held = true;
+            }
+        }
         step.goodness = r.inlier_fraction;
         step.degenerate = r.degenerate;
         step.min_constraint = r.min_constraint;
+        step.weak_direction = ahead(r.weak_direction, prior);
         step.iterations = r.iterations;
         const bool plausible = r.pose.distanceTo(start) <= s.params.max_correction &&
                                std::abs(angleDiff(r.pose.phi(), start.phi())) <= 0.35;

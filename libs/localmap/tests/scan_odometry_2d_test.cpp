@@ -132,3 +132,64 @@ TEST(ScanOdometry2D, MultiStartKeepsGoodMatches) {
     EXPECT_LT(off, 0.3);
     EXPECT_LT(on, 0.3);
 }
+
+namespace {
+using coopmap::test::Segment2D;
+
+/// A 2 m wide corridor along x whose ends are out of range, and a box across it (a cart, 0.8 m
+/// wide, 0.3 m deep) whose near face is at `box_x`.
+std::vector<Segment2D> corridorWithBox(double box_x) {
+    std::vector<Segment2D> w{{{-100, -1}, {200, -1}}, {{-100, 1}, {200, 1}}};
+    const double x0 = box_x, x1 = box_x + 0.3, y0 = -0.4, y1 = 0.4;
+    w.push_back({{x0, y0}, {x0, y1}});
+    w.push_back({{x0, y1}, {x1, y1}});
+    w.push_back({{x1, y1}, {x1, y0}});
+    w.push_back({{x1, y0}, {x0, y0}});
+    return w;
+}
+
+/// The robot drives along the corridor at 5 cm a scan with exact odometry; a cart stands 3 m
+/// ahead while the map is built and then is pushed away at 25 cm a scan. Nothing but the cart
+/// faces the corridor's axis. Returns the largest error of the estimate [m].
+double corridorCartError(const ScanOdometry2DParams& p) {
+    std::mt19937 rng(3);
+    ScanOdometry2D odo{p};
+    double worst = 0, box = 3.0;
+    for (int i = 0; i < 60; ++i) {
+        const CPose2D truth(0.05 * i, 0.0, 0.0);
+        if (i >= 30) box += 0.25;
+        const auto step =
+            odo.process(coopmap::test::castScan2d(corridorWithBox(box), truth, 0.005, rng), truth);
+        worst = std::max(worst, step.T_map_robot.distanceTo(truth));
+    }
+    return worst;
+}
+}  // namespace
+
+TEST(ScanOdometry2D, WeakGateHoldsACorridorSlideAgainstTheOdometry) {
+    // The cart drags the scans back along the axis (its moved face matches its older copies in
+    // the map); the walls cannot stop it. The gate holds the axis at the odometry.
+    ScanOdometry2DParams p;  // the defaults: gate on
+    const double on = corridorCartError(p);
+    p.weak_gate_min_points = 0;
+    const double off = corridorCartError(p);
+    EXPECT_GT(off, 0.3);
+    EXPECT_LT(on, 0.05);
+}
+
+TEST(ScanOdometry2D, WeakGateLeavesWellConstrainedCorrections) {
+    // In the room every direction is constrained: a 0.3 m wheel slip (the odometry jumps
+    // sideways in one scan) is still corrected by the ICP with the gate on.
+    std::mt19937 rng(5);
+    const auto world = coopmap::test::room2d();
+    const auto truth = coopmap::test::loopPath2d();
+    ScanOdometry2D odo{ScanOdometry2DParams{}};
+    double worst = 0;
+    for (std::size_t i = 0; i < 60; ++i) {
+        CPose2D odom = truth[i] - truth[0];
+        if (i >= 30) odom = CPose2D(0, 0.3, 0) + odom;
+        const auto step = odo.process(coopmap::test::castScan2d(world, truth[i], 0.01, rng), odom);
+        worst = std::max(worst, step.T_map_robot.distanceTo(truth[i] - truth[0]));
+    }
+    EXPECT_LT(worst, 0.05);
+}

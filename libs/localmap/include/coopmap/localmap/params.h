@@ -252,6 +252,17 @@ struct ScanOdometry2DParams {
     /// Effective line-like points facing a translation direction below which that direction is
     /// left to the prior (corridors); 0 = off. See registration::Icp2DSettings.
     double degenerate_min_points = 5;
+    /// Odometry gate along the weakest direction (doc/localmap.md, branch stall2d): when the
+    /// scan constrains its weakest translation direction by fewer than weak_gate_min_points
+    /// effective points, an ICP result that moves its start along that direction by more than
+    /// weak_gate_sigmas times the start's prior sigma (the odometry's, or the constant-velocity
+    /// one) is matched again with that direction held at the start; 0 = off. In a corridor a
+    /// few door frames or a person can pull a scan 0.1-0.4 m along the axis against an odometry
+    /// step of 5 cm, and the map and the pose drift apart until a later scan takes a wrong yaw
+    /// minimum (intel t = 2229.94 s, jitter seed 27). The level is the one the calibration and
+    /// the closures take as well constrained (calibration_min_points, loop_min_constraint).
+    double weak_gate_min_points = 30;
+    double weak_gate_sigmas = 5;
     /// Stability check: every odometry reading is moved by N(0, jitter_xy) in x and y and
     /// N(0, jitter_yaw) in yaw (independent per reading, seeded by jitter_seed); 0 = off.
     /// Online odometry calibration: the wheel-odometry increments are scaled (translation and
@@ -414,6 +425,13 @@ struct ScanOdometry2DParams {
                 degenerate_min_points,
                 "translation directions constrained by fewer effective scan points are left to "
                 "the prior (corridors; 0: off)");
+        v.field("weak_gate_min_points",
+                weak_gate_min_points,
+                "a weakest translation direction constrained by fewer effective points is gated "
+                "against the prior (0: off)");
+        v.field("weak_gate_sigmas",
+                weak_gate_sigmas,
+                "ICP corrections along it beyond this many prior sigmas are held at the start");
         v.field("odometry_calibration",
                 odometry_calibration,
                 "scale the odometry by factors fitted online to the ICP increments");

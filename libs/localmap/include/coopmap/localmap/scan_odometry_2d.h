@@ -24,14 +24,19 @@ struct ScanOdometry2DStep {
     bool degenerate = false;  ///< a translation direction was left to the prior (corridor)
     /// ICP start that won: 0 = odometry, 1 = constant velocity, 2 = rescue, 3 = multi-start
     int hypothesis = 0;
-    bool multi_start = false;       ///< the match was doubtful and retried from several starts
-    double score = 0;               ///< multi-start score of the result kept (when multi_start)
-    double min_constraint = 0;      ///< ICP's weakest translational constraint (effective points)
+    bool multi_start = false;   ///< the match was doubtful and retried from several starts
+    double score = 0;           ///< multi-start score of the result kept (when multi_start)
+    double min_constraint = 0;  ///< ICP's weakest translational constraint (effective points)
+    /// Unit direction (map frame) of that weakest constraint, signed to point ahead of the prior.
+    Eigen::Vector2d weak_direction = Eigen::Vector2d::UnitX();
     mrpt::poses::CPose2D prior;     ///< T_map_robot predicted from odometry before the ICP
     double odometry_scale = 1;      ///< translation factor of the odometry calibration
     double odometry_yaw_scale = 1;  ///< yaw factor of the odometry calibration
     bool doubtful = false;          ///< a large correction without a clearly better fit (refused)
-    double path = 0;                ///< [m] path travelled up to this scan (estimate)
+    /// The correction along the weakest direction was beyond the odometry gate and that direction
+    /// was held at the start (ScanOdometry2DParams::weak_gate_min_points).
+    bool weak_held = false;
+    double path = 0;  ///< [m] path travelled up to this scan (estimate)
     /// Covariance (x, y, phi) of the scan-to-map ICP result (Icp2DResult::covariance); large
     /// when the ICP was not used.
     Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity() * 1e6;
