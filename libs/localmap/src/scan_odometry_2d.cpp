@@ -275,11 +275,6 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
             }
         }
         const CPose2D& start = step.hypothesis == 1 ? cv_prior : prior;
-        // The translation the result started from and that start's prior sigma (the odometry's,
-        // or the constant-velocity one), for the odometry gate below.
-        const double cv_sxy = sxy * s.params.no_odometry_prior_scale;
-        CPose2D gate_start = start;
-        double gate_sigma = step.hypothesis == 1 ? cv_sxy : sxy;
         // A poor match (in-place turns, clutter): also start from yaw offsets around the
         // start, with the weak prior; the best-fitting result wins.
         if (s.params.rescue_below_inliers > 0 &&
@@ -334,8 +329,7 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
                 const double s0 = score(r.pose);
                 step.score = s0;
                 double best = s0 + P.multi_start_margin;
-                for (std::size_t i = 0; i < starts.size(); ++i) {
-                    const CPose2D& st = starts[i];
+                for (const auto& st : starts) {
                     const auto rk = alignPointToLine(s.map, pts, st, weak);
                     if (rk.inlier_fraction < P.min_inlier_fraction) continue;
                     const double sk = score(rk.pose);
@@ -346,10 +340,6 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
                         r = rk;
                         step.hypothesis = 3;
                         step.score = sk;
-                        const bool from_other = T_odom_robot && i == 0;
-                        gate_start = from_other ? other : start;
-                        const bool cv = from_other ? &other == &cv_prior : &start == &cv_prior;
-                        gate_sigma = cv ? cv_sxy : sxy;
                     }
                 }
             }
@@ -360,8 +350,10 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
         if (P.weak_gate_min_points > 0 && r.min_constraint < P.weak_gate_min_points) {
             const Eigen::Vector2d u = r.weak_direction;
             const double along =
-                u.dot(Eigen::Vector2d(r.pose.x() - gate_start.x(), r.pose.y() - gate_start.y()));
-            if (std::abs(along) > P.weak_gate_sigmas * gate_sigma) {
+                u.dot(Eigen::Vector2d(r.pose.x() - start.x(), r.pose.y() - start.y()));
+            const bool cv_start = step.hypothesis == 1;
+            const double sigma = cv_start ? sxy * P.no_odometry_prior_scale : sxy;
+            if (std::abs(along) > P.weak_gate_sigmas * sigma) {
                 // Hold: 1 mm along u, the start's own prior elsewhere (the weak one after a
                 // multi-start or rescue switch, whose starts were turned).
                 Icp2DSettings held = step.hypothesis == 0 ? settings : weak_settings;
