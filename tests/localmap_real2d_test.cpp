@@ -74,7 +74,10 @@ TEST(CoopmapLocalmap, RealAcesMultiStartNeverSwitchesToANegativeScore) {
     ASSERT_FALSE(floored.empty());
     for (const auto& s : floored) EXPECT_GT(s.score, 0.0);
     // The same run without the floor switches to negative scores (the mechanism is needed).
-    const auto unfloored = run("nofloor", "multi_start_min_score = -1e9\n");
+    // Shown without the odometry gate along the weakest direction (branch stall2d), as when the
+    // floor came: with the gate this seed's run no longer reaches such a scan unfloored.
+    const auto unfloored =
+        run("nofloor", "multi_start_min_score = -1e9\nweak_gate_min_points = 0\n");
     int negative = 0;
     for (const auto& s : unfloored) negative += s.score < 0;
     EXPECT_GT(negative, 0);
