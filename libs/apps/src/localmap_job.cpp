@@ -142,19 +142,23 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
     LocalMapReport rep;
     std::string sensor;  // the laser in use (first seen, or the one asked for)
     bool is3d = false;
-    // scans.csv: one line per 2D scan (what the ICP did), for diagnosing the odometry.
+    // scans.csv: one line per 2D scan (what the ICP did), for diagnosing the odometry; the poses
+    // are the online ones (before any loop closure moved them).
     std::string scan_log =
         "t,icp_used,inliers,iterations,min_constraint,degenerate,keyscan,correction_m,"
         "correction_deg,odometry_scale,odometry_yaw_scale,hypothesis,multi_start,score,"
-        "odometry_weight,weak_correction_m,weak_held\n";
+        "odometry_weight,weak_correction_m,weak_held,weak_along_m,x,y,phi_deg,prior_x,prior_y,"
+        "prior_deg,unheld_x,unheld_y,"
+        "unheld_deg\n";
     const auto addScan = [&](const core::ScanFrame& scan) {
         const localmap::ScanOdometry2DStep* step = nullptr;
         inBuilder([&] { step = &builder.addScan(scan); });
         const auto& st = *step;
-        char line[256];
+        char line[512];
         std::snprintf(line,
                       sizeof line,
-                      "%.6f,%d,%.3f,%d,%.1f,%d,%d,%.4f,%.3f,%.4f,%.4f,%d,%d,%.3f,%.3f,%.4f,%d\n",
+                      "%.6f,%d,%.3f,%d,%.1f,%d,%d,%.4f,%.3f,%.4f,%.4f,%d,%d,%.3f,%.3f,%.4f,%d,%.4f,"
+                      "%.4f,%.4f,%.3f,%.4f,%.4f,%.3f,%.4f,%.4f,%.3f\n",
                       scan.timestamp,
                       st.icp_used ? 1 : 0,
                       st.goodness,
@@ -172,7 +176,17 @@ LocalMapReport runLocalMap(const fs::path& rawlog,
                       builder.odometryWeight(),
                       st.weak_direction.dot(Eigen::Vector2d(st.T_map_robot.x() - st.prior.x(),
                                                             st.T_map_robot.y() - st.prior.y())),
-                      st.weak_held ? 1 : 0);
+                      st.weak_held ? 1 : 0,
+                      st.weak_along,
+                      st.T_map_robot.x(),
+                      st.T_map_robot.y(),
+                      st.T_map_robot.phi() * 180 / M_PI,
+                      st.prior.x(),
+                      st.prior.y(),
+                      st.prior.phi() * 180 / M_PI,
+                      st.unheld.x(),
+                      st.unheld.y(),
+                      st.unheld.phi() * 180 / M_PI);
         scan_log += line;
         if (builder.frames() % 200 == 0) core::report(progress, builder.frames(), 0, "scans");
     };

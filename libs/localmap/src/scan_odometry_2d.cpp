@@ -347,11 +347,18 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
         // Odometry gate: along a weakly constrained direction a correction far beyond what the
         // start's prior allows is the map's own lagging copy of the walls (or a few clutter
         // points) pulling, not the robot; that direction is held at the start.
+        // The reference is the odometry prior, the one measurement of the motion along that
+        // direction that does not come from the scans, unless the constant-velocity start won
+        // outright (then it and its weaker sigma). A multi-start result is also measured against
+        // the odometry when its first result came from constant velocity: that prediction
+        // carries the previous scan's correction, and holding at it repeats a slide.
+        const bool cv_start = step.hypothesis == 1;
+        const CPose2D& ref = cv_start ? cv_prior : prior;
+        const Eigen::Vector2d u = r.weak_direction;
+        const double along = u.dot(Eigen::Vector2d(r.pose.x() - ref.x(), r.pose.y() - ref.y()));
+        step.weak_along = ahead(u, prior).dot(u) * along;
+        step.unheld = r.pose;
         if (P.weak_gate_min_points > 0 && r.min_constraint < P.weak_gate_min_points) {
-            const Eigen::Vector2d u = r.weak_direction;
-            const double along =
-                u.dot(Eigen::Vector2d(r.pose.x() - start.x(), r.pose.y() - start.y()));
-            const bool cv_start = step.hypothesis == 1;
             const double sigma = cv_start ? sxy * P.no_odometry_prior_scale : sxy;
             if (std::abs(along) > P.weak_gate_sigmas * sigma) {
                 // Hold: 1 mm along u, the start's own prior elsewhere (the weak one after a

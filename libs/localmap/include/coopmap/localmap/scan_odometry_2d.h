@@ -36,7 +36,12 @@ struct ScanOdometry2DStep {
     /// The correction along the weakest direction was beyond the odometry gate and that direction
     /// was held at the start (ScanOdometry2DParams::weak_gate_min_points).
     bool weak_held = false;
-    double path = 0;  ///< [m] path travelled up to this scan (estimate)
+    /// [m] the chosen ICP result's move along its weakest direction from the gate's reference
+    /// (the odometry prior; the constant-velocity prediction when that start won outright),
+    /// before the gate, signed like weak_direction; 0 when the ICP did not run.
+    double weak_along = 0;
+    mrpt::poses::CPose2D unheld;  ///< T_map_robot of the chosen ICP result before the gate
+    double path = 0;              ///< [m] path travelled up to this scan (estimate)
     /// Covariance (x, y, phi) of the scan-to-map ICP result (Icp2DResult::covariance); large
     /// when the ICP was not used.
     Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity() * 1e6;
