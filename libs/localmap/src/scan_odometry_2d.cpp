@@ -358,7 +358,13 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
         const double along = u.dot(Eigen::Vector2d(r.pose.x() - ref.x(), r.pose.y() - ref.y()));
         step.weak_along = ahead(u, prior).dot(u) * along;
         step.unheld = r.pose;
-        if (P.weak_gate_min_points > 0 && r.min_constraint < P.weak_gate_min_points) {
+        // Only doubtful matches (weak_gate_doubtful_only): a scan matched whole, or one after an
+        // odometry turn (whose translation the odometry knows less well, and where the
+        // multi-start is the arbiter), keeps its correction.
+        const bool doubtful_match = r.inlier_fraction < P.multi_start_below_inliers &&
+                                    std::abs(increment.phi()) < P.multi_start_turn;
+        if (P.weak_gate_min_points > 0 && r.min_constraint < P.weak_gate_min_points &&
+            (!P.weak_gate_doubtful_only || doubtful_match)) {
             const double sigma = cv_start ? sxy * P.no_odometry_prior_scale : sxy;
             if (std::abs(along) > P.weak_gate_sigmas * sigma) {
                 // Hold: 1 mm along u, the start's own prior elsewhere (the weak one after a

@@ -193,3 +193,43 @@ TEST(ScanOdometry2D, WeakGateLeavesWellConstrainedCorrections) {
     }
     EXPECT_LT(worst, 0.05);
 }
+
+namespace {
+/// The corridor with a fixed recess in its left wall at x = 3 m (0.6 m of wall facing the
+/// axis), the only thing that fixes the position along it: a weak but true constraint. The
+/// robot drives at 5 cm a scan; from scan 30 the odometry is 0.15 m ahead (a wheel slip). The
+/// constant-velocity start, which would take such a single step, is off to isolate the gate.
+/// Returns the largest error of the estimate over the last 20 scans [m].
+double corridorSlipError(const ScanOdometry2DParams& p) {
+    std::mt19937 rng(7);
+    const std::vector<Segment2D> w{{{-100, -1}, {200, -1}},
+                                   {{-100, 1}, {3, 1}},
+                                   {{3, 1}, {3, 0.4}},
+                                   {{3, 0.4}, {3.3, 0.4}},
+                                   {{3.3, 0.4}, {3.3, 1}},
+                                   {{3.3, 1}, {200, 1}}};
+    ScanOdometry2D odo{p};
+    double worst = 0;
+    for (int i = 0; i < 60; ++i) {
+        const CPose2D truth(0.05 * i, 0.0, 0.0);
+        const CPose2D odom(0.05 * i + (i >= 30 ? 0.15 : 0.0), 0.0, 0.0);
+        const auto step = odo.process(coopmap::test::castScan2d(w, truth, 0.005, rng), odom);
+        if (i >= 40) worst = std::max(worst, step.T_map_robot.distanceTo(truth));
+    }
+    return worst;
+}
+}  // namespace
+
+TEST(ScanOdometry2D, WeakGateDoubtfulOnlyLeavesAWeakButCleanCorrection) {
+    // The recess matches tightly and the scan is matched whole: with weak_gate_doubtful_only
+    // the ICP's correction of the slip stands; the gate on every weak match holds the axis at
+    // the slipped odometry.
+    ScanOdometry2DParams p;
+    p.constant_velocity_hypothesis = false;
+    p.weak_gate_doubtful_only = true;
+    const double doubtful_only = corridorSlipError(p);
+    p.weak_gate_doubtful_only = false;
+    const double every = corridorSlipError(p);
+    EXPECT_LT(doubtful_only, 0.05);
+    EXPECT_GT(every, 0.1);
+}

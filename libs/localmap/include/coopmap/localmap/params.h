@@ -263,6 +263,10 @@ struct ScanOdometry2DParams {
     /// the closures take as well constrained (calibration_min_points, loop_min_constraint).
     double weak_gate_min_points = 30;
     double weak_gate_sigmas = 5;
+    /// The gate acts only on doubtful matches: under multi_start_below_inliers of the scan
+    /// matched, and not in an odometry turn of multi_start_turn or more (doc/localmap.md, branch
+    /// stall2d: on ACES it then holds no scan, the intel stall's slides matched 0.72-0.90).
+    bool weak_gate_doubtful_only = false;
     /// Stability check: every odometry reading is moved by N(0, jitter_xy) in x and y and
     /// N(0, jitter_yaw) in yaw (independent per reading, seeded by jitter_seed); 0 = off.
     /// Online odometry calibration: the wheel-odometry increments are scaled (translation and
@@ -432,6 +436,9 @@ struct ScanOdometry2DParams {
         v.field("weak_gate_sigmas",
                 weak_gate_sigmas,
                 "ICP corrections along it beyond this many prior sigmas are held at the start");
+        v.field("weak_gate_doubtful_only",
+                weak_gate_doubtful_only,
+                "the gate acts only on matches under multi_start_below_inliers, outside turns");
         v.field("odometry_calibration",
                 odometry_calibration,
                 "scale the odometry by factors fitted online to the ICP increments");
