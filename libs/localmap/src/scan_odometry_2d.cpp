@@ -360,11 +360,23 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
         step.unheld = r.pose;
         // Only doubtful matches (weak_gate_doubtful_only): a scan matched whole, or one after an
         // odometry turn (whose translation the odometry knows less well, and where the
-        // multi-start is the arbiter), keeps its correction.
-        const bool doubtful_match = r.inlier_fraction < P.multi_start_below_inliers &&
-                                    std::abs(increment.phi()) < P.multi_start_turn;
+        // multi-start is the arbiter), keeps its correction; with weak_gate_against_wheels a
+        // whole match keeps it only while it does not drive the robot against its wheels.
+        const bool turning = std::abs(increment.phi()) >= P.multi_start_turn;
+        const bool doubtful_match = r.inlier_fraction < P.multi_start_below_inliers && !turning;
+        // Against the wheels (weak_gate_against_wheels): the odometry's motion along u and the
+        // result's, both from the last pose; the result may lie anywhere from standing still to
+        // the odometry's motion (a slip over-reads), widened by the gate at both ends.
+        const double gate_odo = P.weak_gate_sigmas * sxy;
+        const Eigen::Vector2d last(s.pose.x(), s.pose.y());
+        const double odo_move = u.dot(Eigen::Vector2d(prior.x(), prior.y()) - last);
+        const double icp_move = u.dot(Eigen::Vector2d(r.pose.x(), r.pose.y()) - last);
+        const bool against_wheels = icp_move < std::min(0.0, odo_move) - gate_odo ||
+                                    icp_move > std::max(0.0, odo_move) + gate_odo;
+        const bool whole_against_wheels =
+            P.weak_gate_against_wheels && !turning && !cv_start && T_odom_robot && against_wheels;
         if (P.weak_gate_min_points > 0 && r.min_constraint < P.weak_gate_min_points &&
-            (!P.weak_gate_doubtful_only || doubtful_match)) {
+            (!P.weak_gate_doubtful_only || doubtful_match || whole_against_wheels)) {
             const double sigma = cv_start ? sxy * P.no_odometry_prior_scale : sxy;
             if (std::abs(along) > P.weak_gate_sigmas * sigma) {
                 // Hold: 1 mm along u, the start's own prior elsewhere (the weak one after a

@@ -194,6 +194,19 @@ TEST(ScanOdometry2D, WeakGateLeavesWellConstrainedCorrections) {
     EXPECT_LT(worst, 0.05);
 }
 
+TEST(ScanOdometry2D, WeakGateAgainstTheWheelsHoldsTheCartOfAWholeMatch) {
+    // The cart's slide is matched at over 0.9 of the scan, so weak_gate_doubtful_only alone lets
+    // it pass; it drives the robot backwards against forward odometry steps, which
+    // weak_gate_against_wheels holds.
+    ScanOdometry2DParams p;
+    p.weak_gate_doubtful_only = true;
+    const double doubtful_only = corridorCartError(p);
+    p.weak_gate_against_wheels = true;
+    const double against_wheels = corridorCartError(p);
+    EXPECT_GT(doubtful_only, 0.3);
+    EXPECT_LT(against_wheels, 0.05);
+}
+
 namespace {
 /// The corridor with a fixed recess in its left wall at x = 3 m (0.6 m of wall facing the
 /// axis), the only thing that fixes the position along it: a weak but true constraint. The
@@ -232,4 +245,9 @@ TEST(ScanOdometry2D, WeakGateDoubtfulOnlyLeavesAWeakButCleanCorrection) {
     const double every = corridorSlipError(p);
     EXPECT_LT(doubtful_only, 0.05);
     EXPECT_GT(every, 0.1);
+    // The slip made the odometry over-read: the correction moves the robot less far than its
+    // wheels, towards standing still, which weak_gate_against_wheels leaves alone.
+    p.weak_gate_doubtful_only = true;
+    p.weak_gate_against_wheels = true;
+    EXPECT_LT(corridorSlipError(p), 0.05);
 }

@@ -267,6 +267,14 @@ struct ScanOdometry2DParams {
     /// matched, and not in an odometry turn of multi_start_turn or more (doc/localmap.md, branch
     /// stall2d: on ACES it then holds no scan, the intel stall's slides matched 0.72-0.90).
     bool weak_gate_doubtful_only = false;
+    /// Under weak_gate_doubtful_only, a scan matched whole (outside turns, not a constant-velocity
+    /// win) is still held when its result moves the robot along the weak direction against its
+    /// wheels: outside the span from standing still to the odometry's own motion along it,
+    /// widened by the gate (weak_gate_sigmas prior sigmas) at both ends. A wheel slip makes the
+    /// odometry over-read, so a correction towards standing still stands; a match that drives
+    /// the robot backwards against a forward odometry step (a cart pushed away, the map's lagging
+    /// copy of a moving object) or beyond it does not (doc/localmap.md, stall2d round 3).
+    bool weak_gate_against_wheels = false;
     /// Stability check: every odometry reading is moved by N(0, jitter_xy) in x and y and
     /// N(0, jitter_yaw) in yaw (independent per reading, seeded by jitter_seed); 0 = off.
     /// Online odometry calibration: the wheel-odometry increments are scaled (translation and
@@ -439,6 +447,11 @@ struct ScanOdometry2DParams {
         v.field("weak_gate_doubtful_only",
                 weak_gate_doubtful_only,
                 "the gate acts only on matches under multi_start_below_inliers, outside turns");
+        v.field("weak_gate_against_wheels",
+                weak_gate_against_wheels,
+                "with weak_gate_doubtful_only: a match of the whole scan is still held when it "
+                "moves the robot along the weak direction outside [standing, odometry] widened "
+                "by the gate");
         v.field("odometry_calibration",
                 odometry_calibration,
                 "scale the odometry by factors fitted online to the ICP increments");
