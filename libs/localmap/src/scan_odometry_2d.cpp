@@ -35,6 +35,11 @@ std::vector<Eigen::Vector2d> robotPoints(const core::ScanFrame& scan,
 
 double angleDiff(double a, double b) { return std::remainder(a - b, 2 * M_PI); }
 
+/// `u` or -u, whichever points ahead of the robot at `pose` (not behind its heading).
+Eigen::Vector2d ahead(const Eigen::Vector2d& u, const CPose2D& pose) {
+    return u.dot(Eigen::Vector2d(std::cos(pose.phi()), std::sin(pose.phi()))) < 0 ? -u : u;
+}
+
 }  // namespace
 
 std::vector<Eigen::Vector2d> deskewedRobotPoints(const core::ScanFrame& scan,
@@ -247,6 +252,9 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
         settings.degenerate_min_points = s.params.degenerate_min_points;
         settings.prior_information.diagonal() << 1 / (sxy * sxy), 1 / (sxy * sxy),
             1 / (syaw * syaw);
+        Icp2DSettings weak_settings = settings;  // the weaker prior of the other starts
+        weak_settings.prior_information /=
+            s.params.no_odometry_prior_scale * s.params.no_odometry_prior_scale;
         auto r = alignPointToLine(s.map, pts, prior, settings);
         // Second hypothesis: constant velocity (the last ICP motion), when the wheels disagree
         // with it. Wheel odometry can be wrong outright (fr079: reversing reads as forward
@@ -336,9 +344,56 @@ ScanOdometry2DStep ScanOdometry2D::process(const core::ScanFrame& scan,
                 }
             }
         }
+        // Odometry gate: along a weakly constrained direction a correction far beyond what the
+        // start's prior allows is the map's own lagging copy of the walls (or a few clutter
+        // points) pulling, not the robot; that direction is held at the start.
+        // The reference is the odometry prior, the one measurement of the motion along that
+        // direction that does not come from the scans, unless the constant-velocity start won
+        // outright (then it and its weaker sigma). A multi-start result is also measured against
+        // the odometry when its first result came from constant velocity: that prediction
+        // carries the previous scan's correction, and holding at it repeats a slide.
+        const bool cv_start = step.hypothesis == 1;
+        const CPose2D& ref = cv_start ? cv_prior : prior;
+        const Eigen::Vector2d u = r.weak_direction;
+        const double along = u.dot(Eigen::Vector2d(r.pose.x() - ref.x(), r.pose.y() - ref.y()));
+        step.weak_along = ahead(u, prior).dot(u) * along;
+        step.unheld = r.pose;
+        // Only doubtful matches (weak_gate_doubtful_only): a scan matched whole, or one after an
+        // odometry turn (whose translation the odometry knows less well, and where the
+        // multi-start is the arbiter), keeps its correction; with weak_gate_against_wheels a
+        // whole match keeps it only while it does not drive the robot against its wheels.
+        const bool turning = std::abs(increment.phi()) >= P.multi_start_turn;
+        const bool doubtful_match = r.inlier_fraction < P.multi_start_below_inliers && !turning;
+        // Against the wheels (weak_gate_against_wheels): the odometry's motion along u and the
+        // result's, both from the last pose; the result may lie anywhere from standing still to
+        // the odometry's motion (a slip over-reads), widened by the gate at both ends.
+        const double gate_odo = P.weak_gate_sigmas * sxy;
+        const Eigen::Vector2d last(s.pose.x(), s.pose.y());
+        const double odo_move = u.dot(Eigen::Vector2d(prior.x(), prior.y()) - last);
+        const double icp_move = u.dot(Eigen::Vector2d(r.pose.x(), r.pose.y()) - last);
+        const bool against_wheels = icp_move < std::min(0.0, odo_move) - gate_odo ||
+                                    icp_move > std::max(0.0, odo_move) + gate_odo;
+        const bool whole_against_wheels =
+            P.weak_gate_against_wheels && !turning && !cv_start && T_odom_robot && against_wheels;
+        if (P.weak_gate_min_points > 0 && r.min_constraint < P.weak_gate_min_points &&
+            (!P.weak_gate_doubtful_only || doubtful_match || whole_against_wheels)) {
+            const double sigma = cv_start ? sxy * P.no_odometry_prior_scale : sxy;
+            if (std::abs(along) > P.weak_gate_sigmas * sigma) {
+                // Hold: 1 mm along u, the start's own prior elsewhere (the weak one after a
+                // multi-start or rescue switch, whose starts were turned).
+                Icp2DSettings held = step.hypothesis == 0 ? settings : weak_settings;
+                constexpr double kHold = 1e-3;  // [m]
+                held.prior_information.topLeftCorner<2, 2>() += u * u.transpose() / (kHold * kHold);
+                const CPose2D from(
+                    r.pose.x() - along * u.x(), r.pose.y() - along * u.y(), r.pose.phi());
+                r = alignPointToLine(s.map, pts, from, held);
+                step.weak_held = true;
+            }
+        }
         step.goodness = r.inlier_fraction;
         step.degenerate = r.degenerate;
         step.min_constraint = r.min_constraint;
+        step.weak_direction = ahead(r.weak_direction, prior);
         step.iterations = r.iterations;
         const bool plausible = r.pose.distanceTo(start) <= s.params.max_correction &&
                                std::abs(angleDiff(r.pose.phi(), start.phi())) <= 0.35;
