@@ -130,14 +130,20 @@ TEST(CoopmapMatch, MissingLocalMapFailsNamingIt) {
     EXPECT_FALSE(fs::exists(dir / "m" / "match.json"));
 }
 
-TEST(CoopmapLocalmap, SimulatedVlp16GivesAnAccurateLocalMap) {
-    const auto dir = coopmap::test::scratchDir("localmap_cli_3d");
+/// `coopmap simulate` of the lab's first 60 turns into DIR/sim and `coopmap localmap` of its
+/// robot 1 into DIR/lm.
+void mapTheLabsFirstTurns(const fs::path& dir) {
     auto r = runCoopmap("simulate --scene lab --max-turns 60 --no-top-view --out " +
                         (dir / "sim").string());
     ASSERT_EQ(r.exit_code, 0) << r.err;
     r = runCoopmap("localmap " + (dir / "sim" / "robot_1.rawlog").string() + " -o " +
                    (dir / "lm").string());
     ASSERT_EQ(r.exit_code, 0) << r.err;
+}
+
+TEST(CoopmapLocalmap, SimulatedVlp16GivesAnAccurateLocalMap) {
+    const auto dir = coopmap::test::scratchDir("localmap_cli_3d");
+    ASSERT_NO_FATAL_FAILURE(mapTheLabsFirstTurns(dir));
     for (const char* f :
          {"trajectory.tum", "keyframes.tum", "keyframes.simplemap", "map.ply", "stats.json"})
         EXPECT_TRUE(fs::exists(dir / "lm" / f)) << f;
@@ -299,12 +305,7 @@ double frameToFrameRotationRms(const std::filesystem::path& lm,
 // frame-to-frame rotation error 0.20 deg RMS before, 0.043 deg now.
 TEST(CoopmapLocalmap, TurnsWaitForTheirImuSamples) {
     const auto dir = coopmap::test::scratchDir("localmap_cli_imu_wait");
-    auto r = runCoopmap("simulate --scene lab --max-turns 60 --no-top-view --out " +
-                        (dir / "sim").string());
-    ASSERT_EQ(r.exit_code, 0) << r.err;
-    r = runCoopmap("localmap " + (dir / "sim" / "robot_1.rawlog").string() + " -o " +
-                   (dir / "lm").string());
-    ASSERT_EQ(r.exit_code, 0) << r.err;
+    ASSERT_NO_FATAL_FAILURE(mapTheLabsFirstTurns(dir));
     EXPECT_EQ(coopmap::io::loadTum(dir / "lm" / "trajectory.tum").size(), 60u);
     EXPECT_LT(frameToFrameRotationRms(dir / "lm", dir / "sim" / "robot_1.gt.tum"), 0.1);
 }

@@ -20,30 +20,38 @@ Eigen::Isometry3d truePose(double t, double w = kW) {
                        : test::planarPose(t - kMoveAt, -2, 0.3, 0.1, kV, w);
 }
 
-/// Mean position error of the moving frames of a run in the box room.
-double meanMovingError(const OdometryParams& odometry) {
-    constexpr double w = kW;
-    LocalMapBuilder3D b(odometry, MappingParams{});
+/// Drives the builder through kTurns turns of the box room: standing until kMoveAt, then at kV
+/// with yaw rate w, ideal gyro samples up to each turn's last firing, range noise sigma; `each`
+/// sees every turn's time and step.
+template <class Each>
+void driveBoxRoom(LocalMapBuilder3D& b, double w, double sigma, const Each& each) {
     auto imu = test::constantGyro(-0.1, kMoveAt - 0.005, 0.0);
     const auto moving = test::constantGyro(kMoveAt, kTurns * 0.1 + 0.2, w);
     imu.insert(imu.end(), moving.begin(), moving.end());
     std::size_t next_imu = 0;
-    const Eigen::Isometry3d T0 = truePose(0);
-    double sum = 0;
-    int n = 0;
     for (int k = 0; k < kTurns; ++k) {
         const double t = 0.1 * k;
         const core::LidarFrame f =
-            test::castTurn([t, w](double dt) { return truePose(t + dt, w); }, t, 0.01, 10 + k);
+            test::castTurn([t, w](double dt) { return truePose(t + dt, w); }, t, sigma, 10 + k);
         while (next_imu < imu.size() && imu[next_imu].timestamp <= t + f.duration())
             b.addImu(imu[next_imu++]);
-        const auto& step = b.addFrame(f);
-        if (t < kMoveAt + 0.3) continue;
-        const Eigen::Vector3d truth = (T0.inverse() * truePose(t, w)).translation();
+        each(t, b.addFrame(f));
+    }
+}
+
+/// Mean position error of the moving frames of a run in the box room.
+double meanMovingError(const OdometryParams& odometry) {
+    LocalMapBuilder3D b(odometry, MappingParams{});
+    const Eigen::Isometry3d T0 = truePose(0);
+    double sum = 0;
+    int n = 0;
+    driveBoxRoom(b, kW, 0.01, [&](double t, const LidarOdometryStep& step) {
+        if (t < kMoveAt + 0.3) return;
+        const Eigen::Vector3d truth = (T0.inverse() * truePose(t)).translation();
         const auto& T = step.T_map_sensor;
         sum += (Eigen::Vector3d(T.x(), T.y(), T.z()) - truth).norm();
         ++n;
-    }
+    });
     return sum / n;
 }
 
@@ -72,18 +80,7 @@ double meanDeskewedSurfaceDistance(double w) {
     MappingParams mapping;
     mapping.keyframe_every = 1;
     LocalMapBuilder3D b(odometry, mapping);
-    auto imu = test::constantGyro(-0.1, kMoveAt - 0.005, 0.0);
-    const auto moving = test::constantGyro(kMoveAt, kTurns * 0.1 + 0.2, w);
-    imu.insert(imu.end(), moving.begin(), moving.end());
-    std::size_t next_imu = 0;
-    for (int k = 0; k < kTurns; ++k) {
-        const double t = 0.1 * k;
-        const core::LidarFrame f =
-            test::castTurn([t, w](double dt) { return truePose(t + dt, w); }, t, 0.0, 10 + k);
-        while (next_imu < imu.size() && imu[next_imu].timestamp <= t + f.duration())
-            b.addImu(imu[next_imu++]);
-        b.addFrame(f);
-    }
+    driveBoxRoom(b, w, 0.0, [](double, const LidarOdometryStep&) {});
     double sum = 0;
     int n = 0;
     for (const auto& kf : b.keyframes()) {
