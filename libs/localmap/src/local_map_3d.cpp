@@ -92,12 +92,14 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
     // The translation within the turn: the velocity of the map poses over the last
     // deskew_velocity_window frames (anchored to the map, so a weak frame-to-frame estimate on
     // a featureless stretch does not feed back through the deskew), or the motion given.
+    // The map poses do not change before the end of this frame: one velocity serves both
+    // deskews and the motion check.
+    const std::optional<MapMotion> recent = recentMapMotion();
     const auto sweepTranslation = [&](const mrpt::poses::CPose3D& T_motion) {
         if (!prev_ || !odometry_.deskew_translation) return Eigen::Vector3d::Zero().eval();
         if (odometry_.deskew_velocity_window > 0) {
-            const std::optional<MapMotion> m = recentMapMotion();
-            if (!m) return Eigen::Vector3d::Zero().eval();
-            return (duration * m->velocity_sensor).eval();
+            if (!recent) return Eigen::Vector3d::Zero().eval();
+            return (duration * recent->velocity_sensor).eval();
         }
         return Eigen::Vector3d(sweep_share * translation(T_motion));
     };
@@ -145,8 +147,8 @@ const LidarOdometryStep& LocalMapBuilder3D::addFrame(const core::LidarFrame& fra
         // max_motion_change is kept off the map (a single-frame spike of up to 10 cm). So the
         // result is also checked against the map poses' recent velocity.
         if (odometry_.check_motion_against_map) {
-            if (const std::optional<MapMotion> m = recentMapMotion()) {
-                const Eigen::Vector3d t_ref = m->velocity_sensor * dt_frames;
+            if (recent) {
+                const Eigen::Vector3d t_ref = recent->velocity_sensor * dt_frames;
                 suspicious = suspicious || (translation(last_.motion.T_prev_cur) - t_ref).norm() >
                                                odometry_.max_motion_change;
             }
