@@ -4,10 +4,13 @@
 #include <coopmap/test/helpers.h>
 #include <coopmap/test/room2d.h>
 #include <coopmap/test/room_rawlog.h>
+#include <coopmap/test/shared_data.h>
 #include <gtest/gtest.h>
 #include <mrpt/poses/CPose2D.h>
 
+#include <cmath>
 #include <fstream>
+#include <iostream>
 #include <nlohmann/json.hpp>
 
 namespace {
@@ -128,6 +131,52 @@ TEST(CoopmapFeatures, LocalMapFolderGivesOneEntryPerKeyframe) {
     int lines = 0;
     for (const auto& k : j["keyframes"]) lines += k["G"][0].get<int>();
     EXPECT_GT(lines, 0);  // the room's walls
+}
+
+// Real data, issue 6's target, through the path a user takes: `coopmap convert` of the standing
+// VLP-16's capture (libs/io's decoder: both firings of every block, each return's azimuth
+// interpolated to its own firing time, returns under 0.3 m dropped) and `coopmap features` of
+// every turn. The first and last of the 14 turns are partial. In the 12 full turns the floor is
+// too sparse to fit (the -15 and -13 deg lasers return nothing), the room's 3 m wall 2.25 m from
+// the sensor is an l_w, and consecutive turns' G differ by at most one feature. Measured (doc/
+// features.md): 11 of 11 pairs with min_voxel_returns_range 4 m (the default) and 5 m, 8 of 11
+// with 7 m and 3 m. (This test replaces one that decoded the capture with a test-only reader
+// without the per-firing azimuths: there 7 m gave 11 of 11 and 4 m 9 of 11.)
+TEST(CoopmapFeatures, RealVlp16RoomWallIsALineAndGIsStableTurnToTurn) {
+    const fs::path pcap = coopmap::test::sharedDataDir() / "vlp16/einride_indoor_static.pcap";
+    COOPMAP_NEEDS_SHARED_DATA(pcap);
+    const auto dir = coopmap::test::scratchDir("features_real_vlp16");
+    auto r = runCoopmap("convert " + pcap.string() + " -o " + (dir / "room.rawlog").string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    r = runCoopmap("features " + (dir / "room.rawlog").string() + " -o " + (dir / "f").string() +
+                   " --keyframe-every 1");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = readJson(dir / "f" / "features.json");
+    const auto& kfs = j["keyframes"];
+    ASSERT_EQ(kfs.size(), 14u);
+    std::vector<std::vector<int>> Gs;
+    for (std::size_t k = 1; k + 1 < kfs.size(); ++k) {  // the 12 full turns
+        const auto& kf = kfs[k];
+        EXPECT_EQ(kf["ground_status"], "none") << "turn " << k;
+        bool wall = false;
+        for (const auto& f : kf["features"]) {
+            const auto& v0 = f["sensor"]["vertices"][0];
+            wall = wall ||
+                   (f["type"] == "l_w" && f["length"].get<double>() > 2.5 &&
+                    std::abs(std::hypot(v0[0].get<double>(), v0[1].get<double>()) - 2.25) < 0.3);
+        }
+        EXPECT_TRUE(wall) << "turn " << k;
+        Gs.push_back(kf["G"].get<std::vector<int>>());
+        std::cout << "turn " << k << ": G =";
+        for (int g : Gs.back()) std::cout << " " << g;
+        std::cout << "\n";
+    }
+    ASSERT_EQ(Gs.size(), 12u);
+    for (std::size_t t = 1; t < Gs.size(); ++t) {
+        int l1 = 0;
+        for (std::size_t i = 0; i < Gs[t].size(); ++i) l1 += std::abs(Gs[t][i] - Gs[t - 1][i]);
+        EXPECT_LE(l1, 1) << "turns " << t << " and " << t + 1;
+    }
 }
 
 TEST(CoopmapFeatures, BadInputFailsNamingTheFileAndWritesNothing) {

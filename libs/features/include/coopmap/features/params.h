@@ -24,7 +24,7 @@ struct ExtractionParams {
     int min_voxel_returns = 5;       ///< 3D frames: 2D voxels of fewer raw returns dropped (ours)
     /// [m] beyond the paper: farther than this the min_voxel_returns threshold falls as 1 / range
     /// (a far wall's cells get fewer returns), not below 2 (0: the same at every range)
-    double min_voxel_returns_range = 7.0;
+    double min_voxel_returns_range = 4.0;
     /// [m] 3D frames: 2D voxels whose lowest return is above this are dropped (overhead
     /// beams, lintels; 0: off, the paper) (ours)
     double voxel_max_bottom = 2.0;
