@@ -80,7 +80,8 @@ std::vector<PairTransform> overlapFramePairs(std::span<const KeyframeDescriptor>
                                              std::span<const std::optional<CPose2D>> pose_a,
                                              std::span<const std::optional<CPose2D>> pose_b,
                                              const MergeParams& params,
-                                             const similarity::IcpEvalParams& icp) {
+                                             const similarity::IcpEvalParams& icp,
+                                             OverlapCounts* counts = nullptr) {
     if (pose_a.size() != a.size() || pose_b.size() != b.size())
         throw std::invalid_argument("overlapFramePairs: one pose per keyframe needed");
     std::vector<PairTransform> out;
@@ -102,16 +103,22 @@ std::vector<PairTransform> overlapFramePairs(std::span<const KeyframeDescriptor>
             }
         }
         if (!best) continue;
+        if (counts) ++counts->candidates;
         const std::size_t i = *best;
         const CPose2D init = (-*pose_a[i]) + at;  // B's sensor in A's, as the poses put it
         const auto aligned = alignPair(a, b, i, j, maps_a, maps_b, init, icp, settings);
-        if (!aligned) continue;
+        if (!aligned) {
+            if (counts) ++counts->icp_failed;
+            continue;
+        }
         // The ICP moved B's sensor by at most the tolerance from where the poses put it.
         const CPose2D moved = (-*a[i].T_map_sensor) + aligned->T_mapa_mapb + *b[j].T_map_sensor;
         if (std::hypot(moved.x() - init.x(), moved.y() - init.y()) > params.overlap_tolerance ||
             std::abs(std::remainder(moved.phi() - init.phi(), 2 * M_PI)) >
-                params.consistency_rotation)
+                params.consistency_rotation) {
+            if (counts) ++counts->moved;
             continue;
+        }
         out.push_back(*aligned);
     }
     return out;
@@ -134,11 +141,15 @@ bool fitWholeOverlap(std::span<const KeyframeDescriptor> a,
                      const CPose2D& T) {
     out.overlap_pairs.clear();
     out.overlap_note.clear();
+    out.overlap_inliers = 0;
+    out.overlap_rms = 0;
     std::vector<std::optional<CPose2D>> pose_a(a.size()), pose_b(b.size());
     for (std::size_t i = 0; i < a.size(); ++i) pose_a[i] = a[i].T_map_sensor;
     for (std::size_t j = 0; j < b.size(); ++j)
         if (b[j].T_map_sensor) pose_b[j] = T + *b[j].T_map_sensor;
-    out.overlap_pairs = overlapFramePairs(a, b, maps_a, maps_b, pose_a, pose_b, params, icp);
+    out.overlap_counts = {};
+    out.overlap_pairs =
+        overlapFramePairs(a, b, maps_a, maps_b, pose_a, pose_b, params, icp, &out.overlap_counts);
     if (out.overlap_pairs.size() < static_cast<std::size_t>(params.overlap_min_pairs)) {
         out.overlap_note = "only " + std::to_string(out.overlap_pairs.size()) +
                            " frame pair(s) over the overlap agree";
@@ -346,6 +357,30 @@ PairMerge mergePairFrom(std::span<const KeyframeDescriptor> a,
             const CPose2D T = out.T_mapa_mapb;
             if (!fitWholeOverlap(a, b, maps_a, maps_b, params, icp, out, T)) break;
         }
+    // Wherever the transform puts a B keyframe next to an A keyframe (the overlap fit's
+    // candidates), the two must have seen the same place. An alias fits only where the
+    // building repeats: on the 30 Radish splits (doc/merge.md) ACES 30 % (a 12 m slide along a
+    // corridor) had 13 of 46 pairs confirming, ACES 75 % (a half-turn) 9 of 15; right merges
+    // 90-100 % (simulator 100 %). The counts are those of the transform the fit last started
+    // from; a refused candidate lets the next one be tried.
+    if (params.overlap_fit && params.overlap_min_agreement > 0) {
+        const auto& n = out.overlap_counts;
+        const std::size_t agreeing = out.overlap_fitted || out.overlap_inliers > 0
+                                         ? out.overlap_inliers
+                                         : out.overlap_pairs.size();
+        const auto disagreeing = static_cast<std::size_t>(n.candidates) - agreeing;
+        if (n.candidates > 0 &&
+            static_cast<double>(agreeing) <
+                params.overlap_min_agreement * static_cast<double>(n.candidates) &&
+            disagreeing >= static_cast<std::size_t>(params.overlap_min_pairs)) {
+            out.merged = false;
+            out.reason = "only " + std::to_string(agreeing) + " of the " +
+                         std::to_string(n.candidates) +
+                         " keyframe pairs the transform brings together confirm it (" +
+                         std::to_string(n.icp_failed) + " fail the ICP check; need a share of " +
+                         std::to_string(params.overlap_min_agreement) + ")";
+        }
+    }
     return out;
 }
 

@@ -27,6 +27,10 @@ void MergeParams::validate() const {
     require(overlap_heading > 0, "overlap_heading", overlap_heading * 180 / M_PI, "must be > 0");
     require(overlap_tolerance > 0, "overlap_tolerance", overlap_tolerance, "must be > 0");
     require(overlap_rounds >= 1, "overlap_rounds", overlap_rounds, "must be >= 1");
+    require(overlap_min_agreement >= 0 && overlap_min_agreement <= 1,
+            "overlap_min_agreement",
+            overlap_min_agreement,
+            "must be in [0, 1]");
     require(overlap_arm > 0, "overlap_arm", overlap_arm, "must be > 0");
     require(overlap_min_pairs >= 1, "overlap_min_pairs", overlap_min_pairs, "must be >= 1");
     require(

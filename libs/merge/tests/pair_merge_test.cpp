@@ -115,6 +115,50 @@ TEST(MergePair, TheOverlapFitSpreadsADriftingMapsErrorOverTheWholeOverlap) {
     EXPECT_LT(e_on, 0.6 * e_off) << "fit " << e_on << " m, one neighbourhood " << e_off << " m";
 }
 
+// B's second half is driven in another building (the same rooms 1.5 m to the side): near the
+// best pair everything fits, as at an alias of a repeating building, but where the transform
+// puts B's other keyframes next to A's the scans differ. The merge is refused, and taken with
+// the check off (overlap_min_agreement 0).
+TEST(MergePair, RefusesATransformTheRestOfTheOverlapDoesNotConfirm) {
+    const auto loop = coopmap::test::loopPath2d();
+    const CPose2D T_world_mapa(0.5, -0.2, 0.1), T_world_mapb(3.0, 2.0, 1.2);
+    const auto a = robot(everyNth(loop, 0, 5), T_world_mapa, 0.01, 1);
+    const auto path_b = everyNth(loop, 2, 5);
+    auto other = coopmap::test::room2d();
+    for (auto& seg : other) {
+        seg.a.y() -= 1.5;
+        seg.b.y() -= 1.5;
+    }
+    const std::size_t half = path_b.size() / 2;
+    auto b =
+        robot({path_b.begin(), path_b.begin() + static_cast<long>(half)}, T_world_mapb, 0.01, 2);
+    const auto b2 = robot(
+        {path_b.begin() + static_cast<long>(half), path_b.end()}, T_world_mapb, 0.01, 3, other);
+    for (auto d : b2) {
+        d.keyframe = static_cast<int>(b.size());
+        b.push_back(std::move(d));
+    }
+    const CPose2D T_true = T_world_mapb - T_world_mapa;
+    const CPose2D T_start = T_true + CPose2D(0.1, -0.05, 0.02);
+    const coopmap::similarity::IcpEvalParams icp;
+    // The free-space check (20 keyframes around the best pair) would see the other building
+    // here; the real aliases passed it (doc/merge.md), so it is off for this test.
+    MergeParams on;
+    on.max_conflict = 1.0;
+    const auto m = mergePairFrom(a, b, {}, 3, 3, T_start, on, icp);
+    EXPECT_FALSE(m.merged);
+    EXPECT_NE(m.reason.find("confirm"), std::string::npos) << m.reason;
+    const auto& n = m.overlap_counts;
+    EXPECT_GT(n.candidates, static_cast<int>(b.size() / 2));
+    EXPECT_GE(n.icp_failed + n.moved, 3);
+    EXPECT_LT(static_cast<double>(m.overlap_inliers), on.overlap_min_agreement * n.candidates);
+    MergeParams off = on;
+    off.overlap_min_agreement = 0;
+    const auto m_off = mergePairFrom(a, b, {}, 3, 3, T_start, off, icp);
+    ASSERT_TRUE(m_off.merged) << m_off.reason;
+    EXPECT_LT(m_off.T_mapa_mapb.distanceTo(T_true), 0.05);
+}
+
 TEST(MergePair, RefusesAStartThatDoesNotOverlap) {
     const auto loop = coopmap::test::loopPath2d();
     const CPose2D T_world_mapa(0, 0, 0), T_world_mapb(3.0, 2.0, 1.2);

@@ -27,6 +27,13 @@ struct PairTransform {
     Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
 };
 
+/// What the overlap fit found over the overlap a transform implies.
+struct OverlapCounts {
+    int candidates = 0;  ///< B keyframes the transform puts near an A keyframe
+    int icp_failed = 0;  ///< of those, pairs whose ICP failed the score check
+    int moved = 0;       ///< pairs whose ICP moved B's sensor beyond the tolerance
+};
+
 /// The outcome of mergePair.
 struct PairMerge {
     bool merged = false;
@@ -58,6 +65,7 @@ struct PairMerge {
     std::size_t overlap_inliers = 0;
     double overlap_rms = 0;  ///< [m] RMS anchor residual of the fit
     bool overlap_fitted = false;
+    OverlapCounts overlap_counts;   ///< overlap_pairs.size() = candidates - icp_failed - moved
     std::string overlap_note;       ///< why the fit was not used (empty when it was)
     mrpt::poses::CPose2D T_submap;  ///< the final ICP's transform of the submap pair
     int candidates_tried = 1;       ///< accepted candidates of the match whose merge was attempted

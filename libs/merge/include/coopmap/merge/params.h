@@ -29,6 +29,10 @@ struct MergeParams {
     int overlap_min_pairs = 3;                 ///< fewer agreeing pairs: the fit is not used
     double overlap_tolerance = 1.0;            ///< [m] a pair's transform agrees within
     int overlap_rounds = 1;                    ///< pairs collected again around the last fit
+    /// Beyond the paper: of the keyframe pairs the merged transform brings together (the overlap
+    /// fit's candidates), at least this share must confirm it (pass the ICP check and agree
+    /// with the fit); otherwise the candidate is refused (0 = off)
+    double overlap_min_agreement = 0.75;
     int fallback_keep_best = 200;  ///< ICP stage widened to this many pairs when no merge passes
     /// Beyond the paper: once a candidate merges, the accepted candidates of a score under this
     /// many times its own that imply a different transform are tried too; if one of them also
@@ -95,6 +99,11 @@ struct MergeParams {
         v.field("overlap_rounds",
                 overlap_rounds,
                 "overlap fit: rounds (the pairs collected again around the last fit)");
+        v.field("overlap_min_agreement",
+                overlap_min_agreement,
+                "of the keyframe pairs the merged transform brings together, at least this "
+                "share must confirm it (ICP check passed, agreeing with the fit); else refused "
+                "(0: off)");
         v.field("fallback_keep_best",
                 fallback_keep_best,
                 "when no accepted candidate merges, the ICP stage is re-run on this many pairs "
