@@ -329,6 +329,7 @@ PairMerge mergePairFrom(std::span<const KeyframeDescriptor> a,
                                                             params.conflict_cell,
                                                             params.conflict_margin);
     if (out.free_space_conflict > params.max_conflict) {
+        out.refuted = true;
         out.reason = "the merged maps contradict each other: " +
                      std::to_string(100 * out.free_space_conflict) +
                      " % of one robot's points lie in space the other saw free";
@@ -344,6 +345,7 @@ PairMerge mergePairFrom(std::span<const KeyframeDescriptor> a,
     // 25 and 3 of 83 frame pairs agreeing; right merges on the Radish splits had >= 33 %.
     if (static_cast<double>(out.consistent_pairs) <
         params.min_consistent_share * static_cast<double>(out.pairs.size())) {
+        out.refuted = true;
         out.reason = "only " + std::to_string(out.consistent_pairs) + " of the " +
                      std::to_string(out.pairs.size()) +
                      " frame pairs agree with the transform (need a share of " +
@@ -374,6 +376,7 @@ PairMerge mergePairFrom(std::span<const KeyframeDescriptor> a,
                 params.overlap_min_agreement * static_cast<double>(n.candidates) &&
             disagreeing >= static_cast<std::size_t>(params.overlap_min_pairs)) {
             out.merged = false;
+            out.refuted = true;
             out.reason = "only " + std::to_string(agreeing) + " of the " +
                          std::to_string(n.candidates) +
                          " keyframe pairs the transform brings together confirm it (" +
@@ -429,7 +432,9 @@ PairMerge mergePair(std::span<const KeyframeDescriptor> a,
             merged = std::move(out);
             continue;
         }
-        failed.push_back(T0);
+        // A transform the evidence contradicts is not tried again; one that lacked support
+        // around this keyframe pair may pass from another pair's neighbourhood.
+        if (out.refuted || !params.retry_unsupported) failed.push_back(T0);
         if (!first) first = std::move(out);
     }
     if (merged) {

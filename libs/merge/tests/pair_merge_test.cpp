@@ -159,6 +159,50 @@ TEST(MergePair, RefusesATransformTheRestOfTheOverlapDoesNotConfirm) {
     EXPECT_LT(m_off.T_mapa_mapb.distanceTo(T_true), 0.05);
 }
 
+// Two candidates of the match imply the same (true) transform. Around the first, both robots'
+// other keyframes saw nothing (their scans emptied), so its submap pair holds one frame pair:
+// too little support, not evidence against the transform. The second candidate, in the rest
+// of the loop, merges. With retry_unsupported off the transform counted as failed and the
+// second candidate was skipped.
+TEST(MergePair, ACandidateThatLacksSupportDoesNotRuleOutItsTransform) {
+    const auto loop = coopmap::test::loopPath2d();
+    const CPose2D T_world_mapa(0.5, -0.2, 0.1), T_world_mapb(3.0, 2.0, 1.2);
+    auto a = robot(everyNth(loop, 0, 5), T_world_mapa, 0.01, 1);
+    auto b = robot(everyNth(loop, 2, 5), T_world_mapb, 0.01, 2);
+    ASSERT_GE(a.size(), 35u);
+    ASSERT_GE(b.size(), 35u);
+    const int k1 = 5, k2 = 30;
+    for (int k = 0; k <= k1 + MergeParams{}.neighbourhood; ++k) {
+        if (k == k1) continue;
+        a[static_cast<std::size_t>(k)].points.clear();
+        b[static_cast<std::size_t>(k)].points.clear();
+    }
+    const CPose2D T_true = T_world_mapb - T_world_mapa;
+    coopmap::similarity::MatchResult match;
+    for (const int k : {k1, k2}) {
+        coopmap::similarity::Candidate c;
+        c.a = c.b = k;
+        c.accepted = true;
+        c.icp_score = k == k1 ? 0.01 : 0.02;
+        c.T_a_b = (-*a[static_cast<std::size_t>(k)].T_map_sensor) + T_true +
+                  *b[static_cast<std::size_t>(k)].T_map_sensor;
+        match.candidates.push_back(c);
+    }
+    const coopmap::similarity::IcpEvalParams icp;
+    const auto m = coopmap::merge::mergePair(a, b, match, MergeParams{}, icp);
+    ASSERT_TRUE(m.merged) << m.reason;
+    EXPECT_EQ(m.best_a, k2);
+    EXPECT_EQ(m.candidates_tried, 2);
+    EXPECT_LT(m.T_mapa_mapb.distanceTo(T_true), 0.05);
+    // The first alone fails for want of support, and is not refuted.
+    const auto first = mergePairFrom(a, b, {}, k1, k1, T_true, MergeParams{}, icp);
+    EXPECT_FALSE(first.merged);
+    EXPECT_FALSE(first.refuted) << first.reason;
+    MergeParams once;
+    once.retry_unsupported = false;
+    EXPECT_FALSE(coopmap::merge::mergePair(a, b, match, once, icp).merged);
+}
+
 TEST(MergePair, RefusesAStartThatDoesNotOverlap) {
     const auto loop = coopmap::test::loopPath2d();
     const CPose2D T_world_mapa(0, 0, 0), T_world_mapb(3.0, 2.0, 1.2);

@@ -69,6 +69,11 @@ struct PairMerge {
     std::string overlap_note;       ///< why the fit was not used (empty when it was)
     mrpt::poses::CPose2D T_submap;  ///< the final ICP's transform of the submap pair
     int candidates_tried = 1;       ///< accepted candidates of the match whose merge was attempted
+    /// Not merged because the evidence contradicts the transform (the maps' free space, the
+    /// frame pairs' disagreement, the overlap's agreement), not for want of support (too few
+    /// frame pairs around this keyframe pair): only a refuted transform is not tried again
+    /// from another keyframe pair.
+    bool refuted = false;
     /// Not merged because a second, different transform of a comparable score merged too
     /// (MergeParams::ambiguity_ratio); T_mapa_mapb is the better-scoring one.
     bool ambiguous = false;

@@ -33,6 +33,11 @@ struct MergeParams {
     /// fit's candidates), at least this share must confirm it (pass the ICP check and agree
     /// with the fit); otherwise the candidate is refused (0 = off)
     double overlap_min_agreement = 0.75;
+    /// Beyond the paper: a candidate whose merge failed for want of support (too few frame
+    /// pairs around it agree) does not rule out its transform: other candidates implying the
+    /// same transform are still tried. Only a refuted transform (free space, disagreement)
+    /// is skipped.
+    bool retry_unsupported = true;
     int fallback_keep_best = 200;  ///< ICP stage widened to this many pairs when no merge passes
     /// Beyond the paper: once a candidate merges, the accepted candidates of a score under this
     /// many times its own that imply a different transform are tried too; if one of them also
@@ -99,6 +104,10 @@ struct MergeParams {
         v.field("overlap_rounds",
                 overlap_rounds,
                 "overlap fit: rounds (the pairs collected again around the last fit)");
+        v.field("retry_unsupported",
+                retry_unsupported,
+                "a candidate that failed for want of support (too few agreeing frame pairs "
+                "around it) does not rule out its transform for the other candidates");
         v.field("overlap_min_agreement",
                 overlap_min_agreement,
                 "of the keyframe pairs the merged transform brings together, at least this "
