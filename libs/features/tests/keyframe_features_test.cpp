@@ -450,14 +450,19 @@ TEST(ComputeFeatures, OfficeRoom_ExpectedFeatures) {
     std::mt19937 rng(12);
     const auto kf = officeFeatures(V2(0.3, 0.2), 0.4, 0.01, rng);
     EXPECT_EQ(kf.ground_status, GroundStatus::Fitted);
-    // The room's closed wall, cut by the square column's shadow into two clusters, gives two
-    // polylines without the bridging (the default), plus the two columns; the 0.4 m bin is
-    // dropped. What the slice shows (and the simulator's truth lists: test
-    // VisibleStructures.OfficeRoomSeenPastItsColumnsIsOnePolyline) is one polyline: the second
-    // is a duplicate, which the bridging of two polylines removes (below).
-    EXPECT_EQ(kf.G[2] + kf.G[3], 2);
+    // The room's closed wall, cut by the square column's shadow into two clusters, is what the
+    // slice shows as one polyline (and the simulator's truth lists: test
+    // VisibleStructures.OfficeRoomSeenPastItsColumnsIsOnePolyline): the bridging of two
+    // polylines (on by default) joins the two pieces. Plus the two columns; the 0.4 m bin is
+    // dropped.
+    EXPECT_EQ(kf.G[2], 0);
+    EXPECT_EQ(kf.G[3], 1);  // the room: one polyline, five feet (its sixth corner is shadowed)
     EXPECT_EQ(kf.G[4], 1);
     EXPECT_EQ(kf.G[5], 1);
+    for (const auto& f : kf.features)
+        if (f.type == FeatureType::p_F) {
+            EXPECT_EQ(f.sensor.feet.size(), 5u);
+        }
     EXPECT_EQ(kf.counts.clusters_low, 0);  // the bin's voxels are dropped one by one
     EXPECT_GE(kf.counts.voxels_low, 5);
     for (const auto& f : kf.features) {
@@ -465,19 +470,14 @@ TEST(ComputeFeatures, OfficeRoom_ExpectedFeatures) {
             EXPECT_NEAR(f.sensor.radius, 0.25, 0.04);
         }
     }
-    FittingParams bridged;
-    bridged.bridge_max_gap = 6;
-    bridged.bridge_polylines = true;
+    // Without the bridging the two pieces are two polylines: one is a duplicate.
+    FittingParams unbridged;
+    unbridged.bridge_max_gap = 0;
     std::mt19937 rng2(12);
-    const auto kb = officeFeatures(V2(0.3, 0.2), 0.4, 0.01, rng2, 0, bridged);
-    EXPECT_EQ(kb.G[2], 0);
-    EXPECT_EQ(kb.G[3], 1);  // the room: one polyline, five feet (its sixth corner is shadowed)
-    EXPECT_EQ(kb.G[4], 1);
-    EXPECT_EQ(kb.G[5], 1);
-    for (const auto& f : kb.features)
-        if (f.type == FeatureType::p_F) {
-            EXPECT_EQ(f.sensor.feet.size(), 5u);
-        }
+    const auto ku = officeFeatures(V2(0.3, 0.2), 0.4, 0.01, rng2, 0, unbridged);
+    EXPECT_EQ(ku.G[2] + ku.G[3], 2);
+    EXPECT_EQ(ku.G[4], 1);
+    EXPECT_EQ(ku.G[5], 1);
 }
 
 // Beyond the paper (segmentation): a pier standing against a wall is one cluster with the wall;
@@ -758,13 +758,13 @@ void expectGKeptUnderFrameRotation(double sigma, const FittingParams& fp) {
     EXPECT_GE(same, (8 * total) / 10) << "G changed under a frame rotation";
 }
 TEST_P(FrameRotation, KeepsG_RandomPoses) { expectGKeptUnderFrameRotation(GetParam(), {}); }
-// The same with the bridging on (bridge_max_gap, bridge_polylines; off by default). Trial 4,
-// rotation 1.2 rad, failed at every noise level (L1 3-5) while the room corner next to the
-// square column's shadow left a 4-voxel stub of the next leg on the far piece in one rotation
-// (a p_f, bridged across the shadow into one p_F) and a 3-voxel one in the other (no segment:
-// nothing bridged). With the stubs (doc/features.md, "Bridging") both rotations give the p_F.
-// The bridged configuration feat10 measured (doc/features.md): bridging with line_end_trim 3 and
-// column-sized clusters never polylines (neither is a default, for the real splits' sake).
+// The defaults bridge (bridge_max_gap, bridge_polylines) and trim stray line ends
+// (line_end_trim 3) since the fifteenth session. With the bridging alone, trial 4 at rotation
+// 1.2 rad and 2 cm noise failed (L1 4): a 5 m wall carrying the first voxel of the next wall
+// at its end was noise in one grid alignment, and the trim makes it an l_w. Earlier (before
+// the stubs, doc/features.md "Bridging") the same trial failed at every noise level.
+// Below: the configuration feat10 measured, the defaults plus column-sized clusters never
+// polylines (column_sized_polylines false: not a default, for the real splits' sake).
 TEST_P(FrameRotation, KeepsG_RandomPoses_Bridged) {
     FittingParams fp;
     fp.bridge_max_gap = 6;

@@ -123,11 +123,11 @@ struct FittingParams {
     /// Beyond the paper: a straight piece of the segmentation that fails the line test is still
     /// an l_w when it passes without up to this many stray points at each end, each end's
     /// outermost one more than 2 x segment_error off the line (0: off; at most
-    /// min_segment_points - 1). Off by default: 3 gives the simulator +3 l_w (feat9), and with
-    /// column_sized_polylines = false 93.6 % overall (feat10), but on the 57 Radish splits
-    /// that pair gave fr079 a false merge (65 %: 11 m / 180 deg) and a miss, for two more right
-    /// ACES merges: the same totals, a false merge moved (doc/features.md, feat10)
-    int line_end_trim = 0;
+    /// min_segment_points - 1). On since the fifteenth session (with the bridging and the
+    /// merge's agreement check): a 5 m wall with the first voxel of the next wall at its end
+    /// was noise in one voxel-grid alignment (FrameRotation.KeepsG_RandomPoses, trial 4); the
+    /// 57 Radish splits go from 43 to 47 within 10 cm, with no false merge (doc/features.md)
+    int line_end_trim = 3;
     double corner_max_gap = 0.3;  ///< [m] beyond the paper: foot to joint point for a corner
     /// [m] beyond the paper: clusters this small are column candidates at any point count
     double column_max_extent = 1.3;
@@ -150,14 +150,14 @@ struct FittingParams {
     /// union within segment_error, the ends within bridge_max_offset of it) are one feature
     /// when the gap between them, up to bridge_max_gap, has no stretch longer than
     /// bridge_free_gap that nothing nearer to the sensor shadows (0: off). Only for clusters
-    /// seen from one viewpoint (fitFeatures' Viewpoint::One). Off by default until the
-    /// similarity stage fits its gathered neighbourhood clouds with Viewpoint::Several
-    /// (doc/features.md, "Bridging"); measured on: 6 m
-    double bridge_max_gap = 0.0;
+    /// seen from one viewpoint (fitFeatures' Viewpoint::One; the similarity stage fits its
+    /// gathered neighbourhood clouds with Viewpoint::Several). On since the fifteenth session
+    /// (doc/features.md, "Bridging")
+    double bridge_max_gap = 6.0;
     double bridge_free_gap = 0.5;     ///< [m] longest unshadowed stretch (a door is 0.9 m)
     double bridge_max_offset = 0.06;  ///< [m] facing end points off the union line
     /// Beyond the paper: two polylines may be bridged too (0: one of the two must be an l_w)
-    bool bridge_polylines = false;
+    bool bridge_polylines = true;
     /// [m] bridged: a facing end segment shorter than this (a stub next to a corner, its
     /// direction poorly fitted) need not be parallel; the union line test decides
     double bridge_short_segment = 0.5;
