@@ -361,15 +361,15 @@ PairMerge mergePairFrom(std::span<const KeyframeDescriptor> a,
         }
     // Wherever the transform puts a B keyframe next to an A keyframe (the overlap fit's
     // candidates), the two must have seen the same place. An alias fits only where the
-    // building repeats: on the 30 Radish splits (doc/merge.md) ACES 30 % (a 12 m slide along a
-    // corridor) had 13 of 46 pairs confirming, ACES 75 % (a half-turn) 9 of 15; right merges
-    // 90-100 % (simulator 100 %). The counts are those of the transform the fit last started
-    // from; a refused candidate lets the next one be tried.
+    // building repeats: on the 57 Radish splits (doc/merge.md) ACES's five aliases had 26-77 %
+    // of those pairs confirming (12 m slides along a corridor 28 %, half-turns 26-77 %), the
+    // right merges 84-100 % (the simulator's 100 %). The counts are those of the transform the
+    // fit last started from; a refused candidate lets the next one be tried.
     if (params.overlap_fit && params.overlap_min_agreement > 0) {
         const auto& n = out.overlap_counts;
-        const std::size_t agreeing = out.overlap_fitted || out.overlap_inliers > 0
-                                         ? out.overlap_inliers
-                                         : out.overlap_pairs.size();
+        // The fit's inliers when it ran, else the pairs that passed (fewer than it needs).
+        const std::size_t agreeing =
+            out.overlap_inliers > 0 ? out.overlap_inliers : out.overlap_pairs.size();
         const auto disagreeing = static_cast<std::size_t>(n.candidates) - agreeing;
         if (n.candidates > 0 &&
             static_cast<double>(agreeing) <
