@@ -87,6 +87,9 @@ int evalMatchDir(const fs::path& dir,
                                        0,
                                        0);
     }
+    if (mj.contains("candidates"))
+        for (const auto& c : mj["candidates"])
+            m.candidates.emplace_back(c.at("a").get<int>(), c.at("b").get<int>());
     m.narrow_fov = isScanMap(lm_a);
     const auto truth = eval::loadGroundTruth(truth_dir);
     if (truth.size() < 2) throw std::runtime_error(truth_dir.string() + ": fewer than two robots");
@@ -114,6 +117,22 @@ int evalMatchDir(const fs::path& dir,
                            {"direction", stage(e.direction)},
                            {"distribution", stage(e.distribution)},
                            {"icp", stage(e.icp)}};
+    {
+        auto& by = j["true_overlaps_by_stage"];
+        const char* names[6] = {"excluded",
+                                "dropped_by_attribute",
+                                "dropped_by_direction",
+                                "dropped_by_distribution",
+                                "rejected_by_icp",
+                                "accepted"};
+        for (std::size_t s = 0; s < 6; ++s) by[names[s]] = e.true_overlaps_by_stage[s];
+    }
+    j["candidates"] = {{"ranked", m.candidates.size()},
+                       {"with_truth", e.candidates_with_truth},
+                       {"true_overlaps", e.true_candidates},
+                       {"first_true_rank",
+                        e.first_true_candidate ? nlohmann::ordered_json(*e.first_true_candidate)
+                                               : nlohmann::ordered_json(nullptr)}};
     j["best"] = {{"found", e.has_best},
                  {"has_truth", e.best_has_truth},
                  {"true_overlap", e.best_is_overlap},
@@ -132,7 +151,8 @@ int evalMatchDir(const fs::path& dir,
                                       : "is NOT a true overlap")
               << " (" << e.best_distance << " m, " << e.best_heading_deg
               << " deg apart; T_a_b error " << e.best_translation_error << " m, "
-              << e.best_rotation_error_deg << " deg)\n";
+              << e.best_rotation_error_deg << " deg); " << e.true_candidates << " of "
+              << m.candidates.size() << " ranked candidates are true overlaps\n";
     return 0;
 }
 

@@ -58,6 +58,8 @@ MatchEvaluation evaluateMatch(const MatchOutcome& m,
             const bool truth = overlap(*x, *y);
             e.true_overlaps += truth;
             const int reached = m.stage(i, j);
+            if (truth && reached >= 0 && reached < 6)
+                ++e.true_overlaps_by_stage[static_cast<std::size_t>(reached)];
             // Stage s (1..4) decided "keep" when the pair got past it.
             for (int s = 1; s <= 4; ++s) {
                 if (reached < s) break;
@@ -71,6 +73,19 @@ MatchEvaluation evaluateMatch(const MatchOutcome& m,
         acc[s]->evaluated = entered[s];
         acc[s]->accuracy =
             entered[s] ? static_cast<double>(agreed[s]) / static_cast<double>(entered[s]) : 0.0;
+    }
+    for (std::size_t k = 0; k < m.candidates.size(); ++k) {
+        const auto [i, j] = m.candidates[k];
+        if (i < 0 || j < 0 || static_cast<std::size_t>(i) >= pa.size() ||
+            static_cast<std::size_t>(j) >= pb.size())
+            continue;
+        const auto& x = pa[static_cast<std::size_t>(i)];
+        const auto& y = pb[static_cast<std::size_t>(j)];
+        if (!x || !y) continue;
+        ++e.candidates_with_truth;
+        if (!overlap(*x, *y)) continue;
+        ++e.true_candidates;
+        if (!e.first_true_candidate) e.first_true_candidate = k;
     }
     if (m.best) {
         e.has_best = true;

@@ -50,6 +50,25 @@ TEST(EvaluateMatch, ScoresTheBestPairAndItsTransform) {
     EXPECT_DOUBLE_EQ(e.icp.accuracy, 1.0);  // kept the overlap, dropped the other
 }
 
+TEST(EvaluateMatch, SaysWhereTheFunnelLostTheOverlapsAndRanksTheCandidates) {
+    auto s = scenario();
+    // The six overlaps are (j + 5, j): one excluded, one accepted, the rest dropped by P_av.
+    s.m.stage(5, 0) = 0;
+    s.m.stage(7, 2) = 5;
+    s.m.stage(3, 9) = 4;  // not an overlap
+    // Ranked candidates: two that are not overlaps, then the accepted overlap, then another.
+    s.m.candidates = {{3, 9}, {0, 0}, {7, 2}, {10, 5}};
+    const auto e = evaluateMatch(s.m, s.a, s.b, EvalParams{});
+    EXPECT_EQ(e.true_overlaps_by_stage[0], 1u);
+    EXPECT_EQ(e.true_overlaps_by_stage[1], 4u);
+    EXPECT_EQ(e.true_overlaps_by_stage[4], 0u);
+    EXPECT_EQ(e.true_overlaps_by_stage[5], 1u);
+    EXPECT_EQ(e.candidates_with_truth, 4u);
+    EXPECT_EQ(e.true_candidates, 2u);
+    ASSERT_TRUE(e.first_true_candidate.has_value());
+    EXPECT_EQ(*e.first_true_candidate, 2u);
+}
+
 TEST(TruePoseAt, CarriesASparseTruthByTheRobotsOwnMotion) {
     RobotTruth t;
     t.T_world_sensor.push_back(10.0, CPose3D(100, 50, 0, M_PI / 2, 0, 0));

@@ -6,6 +6,7 @@
 #include <coopmap/eval/params.h>
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <optional>
 
@@ -18,6 +19,9 @@ struct MatchOutcome {
     std::vector<double> times_a, times_b;
     Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic> stage;
     std::optional<std::pair<int, int>> best;
+    /// The ranked candidate pairs (match.json's `candidates`, best first), which the merge tries
+    /// in this order.
+    std::vector<std::pair<int, int>> candidates;
     std::optional<mrpt::poses::CPose3D> T_a_b;  ///< the best pair's B sensor pose in A's
     bool narrow_fov = false;  ///< 2D scans narrower than 360 deg: overlap also needs the heading
     /// The robots' own trajectories (T_map_sensor, trajectory.tum), used to carry a sparse truth
@@ -35,6 +39,12 @@ struct StageAccuracy {
 struct MatchEvaluation {
     std::size_t pairs_with_truth = 0, true_overlaps = 0;
     StageAccuracy attribute, direction, distribution, icp;
+    /// The true overlaps by the stage they reached (index = similarity::Stage value, 0..5): where
+    /// the funnel lost them.
+    std::array<std::size_t, 6> true_overlaps_by_stage{};
+    std::size_t candidates_with_truth = 0, true_candidates = 0;
+    /// Rank (0 = best) of the first ranked candidate that is a true overlap, if any.
+    std::optional<std::size_t> first_true_candidate;
     bool has_best = false, best_is_overlap = false, best_has_truth = false;
     double best_distance = 0;           ///< [m] between the best pair's true sensor positions
     double best_heading_deg = 0;        ///< true heading difference
