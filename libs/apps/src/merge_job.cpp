@@ -223,6 +223,7 @@ Refined refineMerged(const std::vector<LocalMapData>& robots,
     merge::MergeParams around = all.merge;
     if (params.link_distance > 0) around.overlap_distance = params.link_distance;
     if (params.link_tolerance > 0) around.overlap_tolerance = params.link_tolerance;
+    if (params.link_submap_radius >= 0) around.pair_submap_radius = params.link_submap_radius;
     for (int round = 1; round < params.rounds && out.result.applied; ++round) {
         const auto& G = out.result.T_global_keyframe;
         const auto refinedPairs = [&](const PairOutcome& po) {
@@ -578,6 +579,15 @@ MergeReport runMerge(const std::vector<LocalMapData>& robots,
         je["consistent_pairs"] = po.merge.consistent_pairs;
         je["free_space_conflict"] = po.merge.free_space_conflict;
         je["candidates_tried"] = po.merge.candidates_tried;
+        auto attempts = nlohmann::ordered_json::array();
+        for (const auto& at : po.merge.attempts)
+            attempts.push_back({{"a", A.keyframes[static_cast<std::size_t>(at.a)].keyframe},
+                                {"b", B.keyframes[static_cast<std::size_t>(at.b)].keyframe},
+                                {"score", at.score},
+                                {"merged", at.merged},
+                                {"refuted", at.refuted},
+                                {"reason", at.reason}});
+        je["attempts"] = attempts;
         je["widened_icp_stage"] = po.merge.widened;
         je["error_by_count"] = po.merge.error_by_count;
         je["score"] = po.merge.final_score;

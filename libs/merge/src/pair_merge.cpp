@@ -4,6 +4,8 @@
 #include <coopmap/merge/overlap_fit.h>
 #include <coopmap/merge/pose_average.h>
 #include <coopmap/registration/icp_2d.h>
+#include <coopmap/registration/voxel_filter_2d.h>
+#include <coopmap/similarity/descriptor.h>
 #include <mrpt/poses/CPose3D.h>
 #include <mrpt/poses/CPosePDFGaussian.h>
 
@@ -31,19 +33,40 @@ CPose2D meanOf(std::span<const PairTransform> pairs) {
     return CPose2D(weightedMean(poses, inverseScoreWeights(scores)));
 }
 
-/// Lazily built point-to-line maps of one robot's keyframes.
+/// Lazily built point-to-line maps of one robot's keyframes: each keyframe's own points, and
+/// with MergeParams::pair_submap_radius > 0 its submap (the keyframes that many positions on
+/// either side, in its sensor frame, thinned to pair_submap_voxel) for the alignment.
 class LineMaps {
 public:
-    explicit LineMaps(std::span<const KeyframeDescriptor> seq) : seq_(seq) {}
+    LineMaps(std::span<const KeyframeDescriptor> seq, const MergeParams& params)
+        : seq_(seq), radius_(params.pair_submap_radius), voxel_(params.pair_submap_voxel) {}
+    /// The keyframe's own points (the ICP check scores these).
     const registration::LineMap2D& operator[](std::size_t k) {
         auto& m = maps_[k];
         if (!m) m = std::make_unique<registration::LineMap2D>(seq_[k].points);
         return *m;
     }
+    /// What keyframe k is aligned with: its submap, or its own points (radius 0, no pose).
+    const registration::LineMap2D& aligned(std::size_t k) {
+        if (radius_ <= 0 || !seq_[k].T_map_sensor) return (*this)[k];
+        auto& m = submaps_[k];
+        if (!m) {
+            auto pts = similarity::submapPoints(seq_, k, radius_);
+            if (voxel_ > 0) pts = registration::voxelCentroids(pts, voxel_);
+            m = std::make_unique<registration::LineMap2D>(std::move(pts));
+        }
+        return *m;
+    }
+    /// The points of keyframe k aligned as the scan (those `aligned(k)` was built from).
+    const std::vector<Eigen::Vector2d>& scan(std::size_t k) {
+        return radius_ > 0 && seq_[k].T_map_sensor ? aligned(k).points() : seq_[k].points;
+    }
 
 private:
     std::span<const KeyframeDescriptor> seq_;
-    std::map<std::size_t, std::unique_ptr<registration::LineMap2D>> maps_;
+    int radius_ = 0;
+    double voxel_ = 0;
+    std::map<std::size_t, std::unique_ptr<registration::LineMap2D>> maps_, submaps_;
 };
 
 /// ICP of B's keyframe j against A's keyframe i from `init` (B's sensor in A's sensor frame),
@@ -57,7 +80,11 @@ std::optional<PairTransform> alignPair(std::span<const KeyframeDescriptor> a,
                                        const CPose2D& init,
                                        const similarity::IcpEvalParams& icp,
                                        const registration::Icp2DSettings& settings) {
-    const auto r = registration::alignPointToLine(maps_a[i], b[j].points, init, settings);
+    // Aligned on the submaps when MergeParams::pair_submap_radius > 0 (a single 2D scan leaves
+    // a corridor's axis loose), checked on the keyframes themselves (the check's meaning and
+    // threshold stay those of the match's ICP stage).
+    const auto r =
+        registration::alignPointToLine(maps_a.aligned(i), maps_b.scan(j), init, settings);
     const auto s =
         registration::twoWayScore(maps_a[i], maps_b[j], r.pose, icp.score_match_distance);
     if (s.matched_fraction < icp.min_matched_fraction || !(s.score < icp.accept_score))
@@ -209,7 +236,7 @@ std::vector<PairTransform> overlapFramePairs(std::span<const KeyframeDescriptor>
                                              std::span<const std::optional<CPose2D>> pose_b,
                                              const MergeParams& params,
                                              const similarity::IcpEvalParams& icp) {
-    LineMaps maps_a(a), maps_b(b);
+    LineMaps maps_a(a, params), maps_b(b, params);
     return overlapFramePairs(a, b, maps_a, maps_b, pose_a, pose_b, params, icp);
 }
 
@@ -237,7 +264,7 @@ PairMerge mergePairFrom(std::span<const KeyframeDescriptor> a,
 
     // 1. The submap pair: the high-similarity frame pairs around the best pair, each aligned by
     //    ICP from the transform the best pair implies.
-    LineMaps maps_a(a), maps_b(b);
+    LineMaps maps_a(a, params), maps_b(b, params);
     const auto [a_lo, a_hi] = window(ia, a.size(), params.neighbourhood);
     const auto [b_lo, b_hi] = window(jb, b.size(), params.neighbourhood);
     for (std::size_t i = a_lo; i <= a_hi; ++i) {
@@ -398,6 +425,7 @@ PairMerge mergePair(std::span<const KeyframeDescriptor> a,
     // comparable score with another transform are tried as well.
     std::optional<PairMerge> first, merged;
     std::vector<CPose2D> failed;
+    std::vector<MergeAttempt> attempts;
     int tried = 0;
     for (const auto& c : match.candidates) {
         if (!c.accepted) continue;
@@ -417,10 +445,13 @@ PairMerge mergePair(std::span<const KeyframeDescriptor> a,
         auto out = mergePairFrom(a, b, match, c.a, c.b, T0, params, icp);
         out.best_score = c.icp_score;
         out.candidates_tried = tried;
+        attempts.push_back({c.a, c.b, c.icp_score, out.merged, out.refuted, out.reason});
+        out.attempts = attempts;
         if (out.merged && merged) {
             merged->merged = false;
             merged->ambiguous = true;
             merged->candidates_tried = tried;
+            merged->attempts = attempts;
             merged->reason = "ambiguous: keyframe pairs " + std::to_string(merged->best_a) + "/" +
                              std::to_string(merged->best_b) + " and " + std::to_string(out.best_a) +
                              "/" + std::to_string(out.best_b) +
@@ -439,6 +470,7 @@ PairMerge mergePair(std::span<const KeyframeDescriptor> a,
     }
     if (merged) {
         merged->candidates_tried = tried;
+        merged->attempts = attempts;
         return *merged;
     }
     if (!first) {
@@ -447,6 +479,7 @@ PairMerge mergePair(std::span<const KeyframeDescriptor> a,
         return out;
     }
     first->candidates_tried = tried;
+    first->attempts = attempts;
     first->reason += " (best candidate; " + std::to_string(tried) +
                      " distinct candidate transform(s) tried, none passed)";
     return *first;

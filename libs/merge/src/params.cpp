@@ -26,6 +26,8 @@ void MergeParams::validate() const {
     require(overlap_distance > 0, "overlap_distance", overlap_distance, "must be > 0");
     require(overlap_heading > 0, "overlap_heading", overlap_heading * 180 / M_PI, "must be > 0");
     require(overlap_tolerance > 0, "overlap_tolerance", overlap_tolerance, "must be > 0");
+    require(pair_submap_radius >= 0, "pair_submap_radius", pair_submap_radius, "must be >= 0");
+    require(pair_submap_voxel >= 0, "pair_submap_voxel", pair_submap_voxel, "must be >= 0");
     require(overlap_rounds >= 1, "overlap_rounds", overlap_rounds, "must be >= 1");
     require(overlap_min_agreement >= 0 && overlap_min_agreement <= 1,
             "overlap_min_agreement",
@@ -79,6 +81,7 @@ void RefineParams::validate() const {
     require(min_links >= 1, "min_links", min_links, "must be >= 1");
     require(rounds >= 1, "rounds", rounds, "must be >= 1");
     require(link_distance >= 0, "link_distance", link_distance, "must be >= 0");
+    require(link_submap_radius >= -1, "link_submap_radius", link_submap_radius, "must be >= -1");
     require(link_tolerance >= 0, "link_tolerance", link_tolerance, "must be >= 0");
     require(min_link_rms >= 0, "min_link_rms", min_link_rms, "must be >= 0");
 }

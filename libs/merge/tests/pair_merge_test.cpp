@@ -318,6 +318,53 @@ RobotEdge edge(int a, int b, const CPose2D& T, double score) {
     return e;
 }
 
+// A 2 m corridor, 80 m long (its ends beyond the 30 m range), with a side corridor. B's last
+// keyframes have passed the junction and, facing on, see two parallel walls only: aligned
+// alone, their ICP cannot tell where along the corridor they are and keeps the start's error;
+// aligned on the submaps (pair_submap_radius), the neighbours that saw the side corridor pin
+// them.
+TEST(OverlapFramePairs, SubmapsPinAPairThatSeesOnlyACorridor) {
+    using coopmap::test::Segment2D;
+    const std::vector<Segment2D> corridor = {{{-40, -1}, {40, -1}},
+                                             {{-40, 1}, {-1, 1}},
+                                             {{-1, 1}, {-1, 12}},
+                                             {{1, 1}, {1, 12}},
+                                             {{1, 1}, {40, 1}}};
+    std::vector<CPose2D> path_a, path_b;
+    for (int k = 0; k < 10; ++k) {
+        path_a.emplace_back(-2.2 + 0.4 * k, 0.1, 0.0);
+        path_b.emplace_back(-2.1 + 0.4 * k, -0.2, 0.05);
+    }
+    const CPose2D T_world_mapa(0.5, -0.2, 0.1), T_world_mapb(3.0, 2.0, 1.2);
+    const auto a = robot(path_a, T_world_mapa, 0.01, 1, corridor);
+    const auto b = robot(path_b, T_world_mapb, 0.01, 2, corridor);
+    const CPose2D T_true = T_world_mapb - T_world_mapa;
+    // Start 0.3 m off along the corridor (the world's x).
+    const CPose2D T_start = (-T_world_mapa) + CPose2D(0.3, 0, 0) + T_world_mapb;
+    std::vector<std::optional<CPose2D>> pose_a, pose_b;
+    for (const auto& d : a) pose_a.emplace_back(*d.T_map_sensor);
+    for (const auto& d : b) pose_b.emplace_back(T_start + *d.T_map_sensor);
+    // The error of the pair of each of B's keyframes 8 and 9 (x 1.1 and 1.5, past the side
+    // corridor's wall at x = 1).
+    const auto errors = [&](int radius) {
+        MergeParams p;
+        p.pair_submap_radius = radius;
+        const auto pairs = coopmap::merge::overlapFramePairs(a, b, pose_a, pose_b, p, {});
+        std::vector<double> e(2, -1.0);
+        for (const auto& pt : pairs)
+            if (pt.b >= 8)
+                e[static_cast<std::size_t>(pt.b - 8)] = pt.T_mapa_mapb.distanceTo(T_true);
+        return e;
+    };
+    const auto alone = errors(0), submaps = errors(2);
+    for (std::size_t k = 0; k < 2; ++k) {
+        ASSERT_GE(alone[k], 0) << "keyframe " << 8 + k << ": the lone pair failed the ICP check";
+        ASSERT_GE(submaps[k], 0) << "keyframe " << 8 + k << ": the submaps' pair failed";
+        EXPECT_GT(alone[k], 0.2) << "keyframe " << 8 + k << ": the corridor alone pins it?";
+        EXPECT_LT(submaps[k], 0.05) << "keyframe " << 8 + k;
+    }
+}
+
 TEST(JoinRobots, ChainsATreeAndReportsUnconnectedRobots) {
     const CPose2D T01(5, 0, 0.5), T12(2, 3, -0.2);
     std::vector<RobotEdge> edges{edge(0, 1, T01, 0.01), edge(2, 1, -T12, 0.02)};

@@ -34,6 +34,15 @@ struct OverlapCounts {
     int moved = 0;       ///< pairs whose ICP moved B's sensor beyond the tolerance
 };
 
+/// One candidate whose merge mergePair attempted, in the order tried.
+struct MergeAttempt {
+    int a = -1, b = -1;  ///< the candidate's keyframe pair (descriptor positions)
+    double score = 0;    ///< its ICP score in the match
+    bool merged = false;
+    bool refuted = false;  ///< PairMerge::refuted
+    std::string reason;    ///< why it did not merge (empty when it did)
+};
+
 /// The outcome of mergePair.
 struct PairMerge {
     bool merged = false;
@@ -69,6 +78,7 @@ struct PairMerge {
     std::string overlap_note;       ///< why the fit was not used (empty when it was)
     mrpt::poses::CPose2D T_submap;  ///< the final ICP's transform of the submap pair
     int candidates_tried = 1;       ///< accepted candidates of the match whose merge was attempted
+    std::vector<MergeAttempt> attempts;  ///< mergePair: each of those, in the order tried
     /// Not merged because the evidence contradicts the transform (the maps' free space, the
     /// frame pairs' disagreement, the overlap's agreement), not for want of support (too few
     /// frame pairs around this keyframe pair): only a refuted transform is not tried again

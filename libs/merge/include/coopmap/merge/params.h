@@ -29,6 +29,11 @@ struct MergeParams {
     int overlap_min_pairs = 3;                 ///< fewer agreeing pairs: the fit is not used
     double overlap_tolerance = 1.0;            ///< [m] a pair's transform agrees within
     int overlap_rounds = 1;                    ///< pairs collected again around the last fit
+    /// Beyond the paper: each frame pair's ICP (submap pair, overlap fit, refinement links)
+    /// aligns the two keyframes' submaps of this many keyframes on either side instead of the
+    /// two keyframes alone (0 = the keyframes alone).
+    int pair_submap_radius = 0;
+    double pair_submap_voxel = 0.15;  ///< [m] those submaps thinned to one point per cell
     /// Beyond the paper: of the keyframe pairs the merged transform brings together (the overlap
     /// fit's candidates), at least this share must confirm it (pass the ICP check and agree
     /// with the fit); otherwise the candidate is refused (0 = off)
@@ -104,6 +109,14 @@ struct MergeParams {
         v.field("overlap_rounds",
                 overlap_rounds,
                 "overlap fit: rounds (the pairs collected again around the last fit)");
+        v.field("pair_submap_radius",
+                pair_submap_radius,
+                "[keyframes] each frame pair's ICP (submap pair, overlap fit, refinement links) "
+                "aligns the keyframes' submaps of this many keyframes on either side (0 = the "
+                "two keyframes alone)");
+        v.field("pair_submap_voxel",
+                pair_submap_voxel,
+                "[m] those submaps thinned to one point per cell of this size (0 = every point)");
         v.field("retry_unsupported",
                 retry_unsupported,
                 "a candidate that failed for want of support (too few agreeing frame pairs "
@@ -150,6 +163,9 @@ struct RefineParams {
     double link_distance =
         0;  ///< [m] later rounds' pair search radius (0: [merge] overlap_distance)
     double link_tolerance = 0;  ///< [m] later rounds' ICP move limit (0: [merge] overlap_tolerance)
+    /// [keyframes] later rounds' link ICP on submaps of this many keyframes on either side
+    /// ([merge] pair_submap_radius for these links; -1: the same as [merge])
+    int link_submap_radius = 2;
 
     template <class V>
     void visit(V& v) {
@@ -198,6 +214,10 @@ struct RefineParams {
                 link_tolerance,
                 "[m] rounds after the first: a link's ICP may move B's keyframe this far from the "
                 "refined poses (0 = [merge] overlap_tolerance)");
+        v.field("link_submap_radius",
+                link_submap_radius,
+                "[keyframes] rounds after the first: each link's ICP aligns the keyframes' "
+                "submaps of this many keyframes on either side (-1: [merge] pair_submap_radius)");
         v.field("min_link_rms",
                 min_link_rms,
                 "[m] the refinement is applied only when the links disagree with the rigid merge "
