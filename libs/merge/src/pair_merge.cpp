@@ -4,7 +4,6 @@
 #include <coopmap/merge/overlap_fit.h>
 #include <coopmap/merge/pose_average.h>
 #include <coopmap/registration/icp_2d.h>
-#include <coopmap/registration/voxel_filter_2d.h>
 #include <coopmap/similarity/descriptor.h>
 #include <mrpt/poses/CPose3D.h>
 #include <mrpt/poses/CPosePDFGaussian.h>
@@ -48,21 +47,20 @@ public:
     }
     /// What keyframe k is aligned with: its submap, or its own points (radius 0, no pose).
     const registration::LineMap2D& aligned(std::size_t k) {
-        if (radius_ <= 0 || !seq_[k].T_map_sensor) return (*this)[k];
+        if (!usesSubmap(k)) return (*this)[k];
         auto& m = submaps_[k];
-        if (!m) {
-            auto pts = similarity::submapPoints(seq_, k, radius_);
-            if (voxel_ > 0) pts = registration::voxelCentroids(pts, voxel_);
-            m = std::make_unique<registration::LineMap2D>(std::move(pts));
-        }
+        if (!m)
+            m = std::make_unique<registration::LineMap2D>(
+                similarity::thinnedSubmapPoints(seq_, k, radius_, voxel_));
         return *m;
     }
     /// The points of keyframe k aligned as the scan (those `aligned(k)` was built from).
     const std::vector<Eigen::Vector2d>& scan(std::size_t k) {
-        return radius_ > 0 && seq_[k].T_map_sensor ? aligned(k).points() : seq_[k].points;
+        return usesSubmap(k) ? aligned(k).points() : seq_[k].points;
     }
 
 private:
+    bool usesSubmap(std::size_t k) const { return radius_ > 0 && seq_[k].T_map_sensor; }
     std::span<const KeyframeDescriptor> seq_;
     int radius_ = 0;
     double voxel_ = 0;

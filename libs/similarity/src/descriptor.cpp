@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "coopmap/similarity/descriptor.h"
 
+#include <coopmap/registration/voxel_filter_2d.h>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -187,6 +189,13 @@ std::vector<Eigen::Vector2d> submapPoints(std::span<const KeyframeDescriptor> se
         }
     }
     return out;
+}
+
+std::vector<Eigen::Vector2d> thinnedSubmapPoints(std::span<const KeyframeDescriptor> seq,
+                                                 std::size_t centre,
+                                                 int radius,
+                                                 double voxel) {
+    return registration::voxelCentroids(submapPoints(seq, centre, radius), voxel);
 }
 
 }  // namespace coopmap::similarity

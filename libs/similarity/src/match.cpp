@@ -79,8 +79,8 @@ public:
         if (params_.icp.submap_radius > 0 && a_[i].T_map_sensor && b_[j].T_map_sensor &&
             c.icp_score < accept_score) {
             const auto submap = [this](std::span<const KeyframeDescriptor> seq, std::size_t k) {
-                return registration::voxelCentroids(submapPoints(seq, k, params_.icp.submap_radius),
-                                                    params_.icp.submap_voxel);
+                return thinnedSubmapPoints(
+                    seq, k, params_.icp.submap_radius, params_.icp.submap_voxel);
             };
             const auto& sa = cached(submaps_a_, i, [&] { return submap(a_, i); });
             const auto& sb = cached(submaps_b_, j, [&] { return submap(b_, j); });

@@ -98,4 +98,9 @@ void setFeatures(KeyframeDescriptor& d,
                                                         std::size_t centre,
                                                         int radius);
 
+/// submapPoints thinned to the centroid of each cell of `voxel` (0 = every point): the clouds
+/// of the match's submap check and of the merge's submap alignments.
+[[nodiscard]] std::vector<Eigen::Vector2d> thinnedSubmapPoints(
+    std::span<const KeyframeDescriptor> seq, std::size_t centre, int radius, double voxel);
+
 }  // namespace coopmap::similarity
